@@ -1,0 +1,36 @@
+//! Typed errors. One enum per library area; every variant names what went wrong.
+
+use thiserror::Error;
+
+/// A parameter of the model or the manoeuvre was rejected at construction.
+///
+/// `parameter` is the user-facing name (`masses`, `stiffness`, `friction`, ...) and `reason`
+/// says why, in words a user can act on.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("invalid parameter `{parameter}`: {reason}")]
+pub struct ParameterError {
+    /// The parameter's name as the CLI and the page call it.
+    pub parameter: &'static str,
+    /// Why it was rejected.
+    pub reason: String,
+}
+
+impl ParameterError {
+    pub(crate) fn new(parameter: &'static str, reason: impl Into<String>) -> Self {
+        Self { parameter, reason: reason.into() }
+    }
+}
+
+/// Why a solve did not return a solution.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SolveError {
+    /// The model or the manoeuvre is invalid.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// Newton's method (with continuation) did not reach the required accuracy.
+    #[error("did not converge after {iterations} iterations (final-state error {residual:.3e})")]
+    NotConverged { iterations: usize, residual: f64 },
+    /// No admissible bang-bang profile of the expected structure was found.
+    #[error("infeasible: {reason}")]
+    Infeasible { reason: String },
+}

@@ -1,0 +1,110 @@
+//! The net (linearising) input of eq. (7), `u_net = u - f_c sign(v_s)`, as a time-delay filter
+//! (eq. (9)): a unit step through `G(s) = sum_j a_j e^{-s T_j}` produces it. While the actuated
+//! mass is stuck the net input is the spring-cancelling input of eq. (48), `-m_s (A x)_{p+s}`
+//! (the friction then balances the input), so that segment is state-dependent and the
+//! amplitudes at its ends are the jumps there.
+
+use crate::simulation::{Mode, Plant, Trajectory};
+use crate::solution::{NetInput, NetSegment, NetSegmentKind};
+
+/// Net input of a simulated trajectory; segments shorter than `tol` are dropped.
+pub fn net_input(plant: &Plant, traj: &Trajectory, tol: f64) -> NetInput {
+    let sys = plant.system();
+    let fc = sys.friction();
+    let mut segments: Vec<NetSegment> = Vec::new();
+    // (value at start, value at end) of each kept segment, for the jumps.
+    let mut ends: Vec<(f64, f64)> = Vec::new();
+    for seg in traj.segments.iter().filter(|s| s.end - s.start > tol) {
+        let (kind, v0, v1) = match seg.mode {
+            Mode::Sliding(sigma) => {
+                let v = seg.u - fc * sigma;
+                (NetSegmentKind::Constant { value: v }, v, v)
+            }
+            Mode::Stuck => {
+                let x1 = crate::simulation::state_at(plant, traj, seg.end);
+                (NetSegmentKind::SpringCancelling, -sys.coupling_force(&seg.x0), -sys.coupling_force(&x1))
+            }
+        };
+        match (segments.last_mut(), kind) {
+            (Some(last), NetSegmentKind::Constant { value }) if last.kind == (NetSegmentKind::Constant { value }) => {
+                last.end = seg.end;
+            }
+            (Some(last), NetSegmentKind::SpringCancelling) if last.kind == NetSegmentKind::SpringCancelling => {
+                last.end = seg.end;
+                ends.last_mut().expect("paired with segments").1 = v1;
+            }
+            _ => {
+                segments.push(NetSegment { start: seg.start, end: seg.end, kind });
+                ends.push((v0, v1));
+            }
+        }
+    }
+    let mut amplitudes = Vec::with_capacity(segments.len() + 1);
+    let mut delays = Vec::with_capacity(segments.len() + 1);
+    let mut prev = 0.0;
+    for (seg, (v0, v1)) in segments.iter().zip(&ends) {
+        amplitudes.push(v0 - prev);
+        delays.push(seg.start);
+        prev = *v1;
+    }
+    if let Some(last) = segments.last() {
+        amplitudes.push(-prev);
+        delays.push(last.end);
+    }
+    NetInput { amplitudes, delays, segments }
+}
+
+fn trim(v: f64, decimals: usize) -> String {
+    let s = format!("{:.*}", decimals, v);
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+/// `G(s)` written like eq. (35): `G(s) = 0.6 - 2e^{-1.8164s} + 0.8e^{-2.1177s} + ...`, with
+/// a note on any spring-cancelling (stuck) segment.
+pub fn transfer_function(net: &NetInput) -> String {
+    let mut out = String::from("G(s) =");
+    // A zero amplitude (a boundary where the net input is continuous, such as a breakaway by
+    // the springs) is not written.
+    let terms = net.amplitudes.iter().zip(&net.delays).filter(|(a, _)| a.abs() > 1e-12);
+    for (i, (&a, &t)) in terms.enumerate() {
+        let mag = trim(a.abs(), 4);
+        let sign = if a < 0.0 { "-" } else { "+" };
+        let term = if t == 0.0 { mag } else { format!("{mag}e^{{-{}s}}", trim(t, 4)) };
+        if i == 0 {
+            out.push_str(&format!(" {}{term}", if a < 0.0 { "-" } else { "" }));
+        } else {
+            out.push_str(&format!(" {sign} {term}"));
+        }
+    }
+    for seg in net.segments.iter().filter(|s| s.kind == NetSegmentKind::SpringCancelling) {
+        out.push_str(&format!(
+            "; stuck on [{}, {}]: spring-cancelling input (eq. (48)) between those delays",
+            trim(seg.start, 4),
+            trim(seg.end, 4)
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_g_of_s_like_eq_35() {
+        let net = NetInput {
+            amplitudes: vec![0.6, -2.0, 0.8, 2.0, -0.8, -2.0, 1.4],
+            delays: vec![0.0, 1.8164, 2.1177, 3.1498, 3.5918, 4.4047, 5.2298],
+            segments: vec![],
+        };
+        assert_eq!(
+            transfer_function(&net),
+            "G(s) = 0.6 - 2e^{-1.8164s} + 0.8e^{-2.1177s} + 2e^{-3.1498s} - 0.8e^{-3.5918s} - 2e^{-4.4047s} + 1.4e^{-5.2298s}"
+        );
+    }
+}

@@ -1,0 +1,258 @@
+//! The frictionless time-optimal rest-to-rest solution of the same chain (`f_c = 0`), the
+//! starting point of the friction continuation and the "friction ignored" case of Figure 5.
+//!
+//! Unknowns are the `2p - 1` switch times of a bang-bang input starting at `+U` and the final
+//! time. For the undamped chain the optimum is symmetric about `t_f / 2`; its time-delay filter
+//! (eq. (9) with `f_c = 0`) multiplied by `e^{s t_f / 2}` is real at `s = i omega`, which reduces
+//! the pole-cancellation conditions (11)-(12) to one equation per mode,
+//! `cos(omega t_f / 2) + 2 sum_i (-1)^i cos(omega tau_i) + (-1)^p = 0` with
+//! `tau_i = t_f / 2 - T_i`, and the displacement (eq. (13), the rigid-body second moment) to
+//! `d = U / (2M) [t_f^2 + sum_i 2 (-1)^i (t_f^2 / 2 + 2 tau_i^2) + (-1)^p t_f^2 / 2]`.
+//! For two masses this is solved in closed form for `tau(t_f)` and a scalar root search in
+//! `t_f`; for more masses by multi-start Newton. The full (unsymmetric) conditions are then
+//! polished by Newton on the exact final state, with damping brought in by continuation.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::SolveError;
+use crate::model::System;
+use crate::newton::{forward_jacobian, newton};
+use crate::propagation::augmented_exp;
+
+/// Final state of the linear plant (no friction) under a bang-bang input, and optionally the
+/// exact Jacobian with respect to `theta = [T_1 .. T_n, t_f]`:
+/// `dx_f/dT_i = e^{A (t_f - T_i)} B (u_{i-1} - u_i)` and `dx_f/dt_f = A x_f + B u_n`.
+pub fn linear_final_state(system: &System, theta: &[f64], with_jacobian: bool) -> (DVector<f64>, Option<DMatrix<f64>>) {
+    let n = theta.len() - 1;
+    let (a, b, umax) = (system.a(), system.b(), system.u_max());
+    let level = |i: usize| if i % 2 == 0 { umax } else { -umax };
+    let mut x = DVector::zeros(system.dim());
+    let mut phis = Vec::with_capacity(n + 1);
+    let mut prev = 0.0;
+    for (i, &t) in theta.iter().enumerate() {
+        let (phi, gb) = augmented_exp(a, b, t - prev);
+        x = &phi * x + gb * level(i);
+        phis.push(phi);
+        prev = t;
+    }
+    if !with_jacobian {
+        return (x, None);
+    }
+    let mut j = DMatrix::zeros(system.dim(), n + 1);
+    j.set_column(n, &(a * &x + b * level(n)));
+    let mut p = DMatrix::identity(system.dim(), system.dim());
+    for i in (1..=n).rev() {
+        p = &p * &phis[i];
+        j.set_column(i - 1, &(&p * b * (level(i - 1) - level(i))));
+    }
+    (x, Some(j))
+}
+
+fn ordered(theta: &[f64]) -> bool {
+    theta[0] > 0.0 && theta.windows(2).all(|w| w[0] < w[1]) && theta.iter().all(|t| t.is_finite())
+}
+
+/// Newton on the exact final state of the frictionless plant from `guess`.
+pub fn polish(system: &System, d: f64, guess: Vec<f64>, max_iter: usize) -> Result<(Vec<f64>, usize), SolveError> {
+    let target = system.target(d);
+    let tol = 1e-13 * d.max(1.0);
+    let out = newton(
+        |th, jac| {
+            if !ordered(th) {
+                return None;
+            }
+            let (x, j) = linear_final_state(system, th, jac);
+            Some((x - &target, j))
+        },
+        guess,
+        tol,
+        max_iter,
+    );
+    if out.converged {
+        Ok((out.theta, out.iterations))
+    } else {
+        Err(SolveError::NotConverged { iterations: out.iterations, residual: out.residual })
+    }
+}
+
+/// Expands the symmetric parameters `tau_1 > .. > tau_{p-1}` and `t_f` into
+/// `[T_1 .. T_{2p-1}, t_f]`.
+fn expand(taus: &[f64], tf: f64) -> Vec<f64> {
+    let h = 0.5 * tf;
+    let mut out: Vec<f64> = taus.iter().map(|t| h - t).collect();
+    out.push(h);
+    out.extend(taus.iter().rev().map(|t| h + t));
+    out.push(tf);
+    out
+}
+
+/// Symmetric frictionless optimum of the undamped chain (see the module docs).
+fn symmetric_undamped(system: &System, d: f64) -> Result<Vec<f64>, SolveError> {
+    let p = system.masses();
+    let m = system.total_mass();
+    let umax = system.u_max();
+    let omegas = system.flexible_frequencies();
+    let t_rigid = 2.0 * (m * d / umax).sqrt();
+    let parity = if p % 2 == 0 { 1.0 } else { -1.0 };
+    let displacement = |taus: &[f64], tf: f64| {
+        let mut s = tf * tf + parity * tf * tf / 2.0;
+        for (i, t) in taus.iter().enumerate() {
+            let sign = if (i + 1) % 2 == 0 { 1.0 } else { -1.0 };
+            s += 2.0 * sign * (tf * tf / 2.0 + 2.0 * t * t);
+        }
+        umax * s / (2.0 * m)
+    };
+    if p == 2 {
+        // cos(w tau) = (1 + cos(w tf / 2)) / 2 = cos^2(w tf / 4): the principal branch gives the
+        // smallest tau, hence the largest displacement for a given tf.
+        let w = omegas[0];
+        let tau = |tf: f64| ((w * tf / 4.0).cos().powi(2)).clamp(-1.0, 1.0).acos() / w;
+        let g = |tf: f64| displacement(&[tau(tf)], tf) - d;
+        let dt = (t_rigid.min(2.0 * std::f64::consts::PI / w)) / 64.0;
+        let mut lo = t_rigid;
+        let limit = (t_rigid * t_rigid + 8.0 * (std::f64::consts::PI / w).powi(2)).sqrt() + dt;
+        while g(lo + dt) < 0.0 {
+            lo += dt;
+            if lo > limit {
+                return Err(SolveError::Infeasible { reason: "no symmetric frictionless solution found".into() });
+            }
+        }
+        let mut hi = lo + dt;
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if g(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+            if hi - lo <= 1e-15 * hi {
+                break;
+            }
+        }
+        let tf = 0.5 * (lo + hi);
+        // Keep the three switches distinct when the notch degenerates (tau -> 0).
+        let t = tau(tf).max(1e-9 * tf);
+        return Ok(expand(&[t], tf));
+    }
+    // p >= 3: multi-start Newton on the reduced system, keeping the admissible root with the
+    // smallest final time.
+    let reduced = |y: &[f64]| -> Option<DVector<f64>> {
+        let (taus, tf) = (&y[..p - 1], y[p - 1]);
+        let admissible = tf > 0.0 && taus[0] < tf / 2.0 && taus.windows(2).all(|w| w[0] > w[1]) && taus[p - 2] > 0.0;
+        if !admissible {
+            return None;
+        }
+        let mut r = DVector::zeros(p);
+        for (mu, w) in omegas.iter().enumerate() {
+            let mut s = (w * tf / 2.0).cos() + parity;
+            for (i, t) in taus.iter().enumerate() {
+                let sign = if (i + 1) % 2 == 0 { 1.0 } else { -1.0 };
+                s += 2.0 * sign * (w * t).cos();
+            }
+            r[mu] = s;
+        }
+        r[p - 1] = (displacement(taus, tf) - d) / d.max(1e-300);
+        Some(r)
+    };
+    let mut best: Option<Vec<f64>> = None;
+    for scale in [1.05, 1.15, 1.3, 1.5, 1.75, 2.0, 2.5, 3.0, 4.0] {
+        for spread in [0.2, 0.4, 0.6, 0.8, 0.95] {
+            let tf = t_rigid * scale;
+            let mut y: Vec<f64> = (1..p).map(|i| 0.5 * tf * spread * (p - i) as f64 / p as f64).collect();
+            y.push(tf);
+            let out = newton(
+                |y, jac| {
+                    let r = reduced(y)?;
+                    let j = if jac { forward_jacobian(reduced, y, &r, 1e-8) } else { None };
+                    Some((r, j))
+                },
+                y,
+                1e-12,
+                40,
+            );
+            if out.converged && best.as_ref().map_or(true, |b| out.theta[p - 1] < b[p - 1]) {
+                best = Some(out.theta);
+            }
+        }
+    }
+    let y = best.ok_or_else(|| SolveError::Infeasible { reason: "no symmetric frictionless solution found".into() })?;
+    Ok(expand(&y[..p - 1], y[p - 1]))
+}
+
+/// Frictionless time-optimal `[T_1 .. T_{2p-1}, t_f]` for displacement `d` (the friction of
+/// `system` is ignored). Damped chains are reached by continuation in the damping from the
+/// undamped symmetric optimum.
+pub fn frictionless_optimum(system: &System, d: f64) -> Result<(Vec<f64>, usize), SolveError> {
+    let free = system.with_friction(0.0)?;
+    let undamped = free.with_damping_scaled(0.0);
+    let guess = symmetric_undamped(&undamped, d)?;
+    let (mut theta, mut iters) = polish(&undamped, d, guess, 30)?;
+    if free.is_undamped() {
+        return Ok((theta, iters));
+    }
+    let mut lambda: f64 = 0.0;
+    let mut step: f64 = 1.0;
+    while lambda < 1.0 {
+        let next = (lambda + step).min(1.0);
+        match polish(&free.with_damping_scaled(next), d, theta.clone(), 30) {
+            Ok((t, k)) => {
+                theta = t;
+                iters += k;
+                lambda = next;
+                step *= 2.0;
+            }
+            Err(e) => {
+                step *= 0.5;
+                if step < 1e-4 {
+                    return Err(e);
+                }
+            }
+        }
+    }
+    Ok((theta, iters))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::SystemParams;
+
+    #[test]
+    fn benchmark_frictionless_is_symmetric_and_exact() {
+        let s = System::benchmark();
+        let (theta, _) = frictionless_optimum(&s, 1.0).unwrap();
+        assert_eq!(theta.len(), 4);
+        let tf = theta[3];
+        assert!((theta[1] - tf / 2.0).abs() < 1e-10);
+        assert!((theta[0] + theta[2] - tf).abs() < 1e-10);
+        let (x, _) = linear_final_state(&s, &theta, false);
+        assert!((x - s.target(1.0)).amax() < 1e-12);
+        // Lower bound: the rigid body alone needs 2 sqrt(M d / U) = 2 sqrt(3).
+        assert!(tf > 2.0 * 3f64.sqrt());
+    }
+
+    #[test]
+    fn exact_jacobian_matches_finite_differences() {
+        let s = System::new(SystemParams { damping: vec![0.1], ..Default::default() }).unwrap();
+        let theta = vec![1.0, 2.2, 3.1, 4.5];
+        let (x0, j) = linear_final_state(&s, &theta, true);
+        let fd = forward_jacobian(|t| Some(linear_final_state(&s, t, false).0), &theta, &x0, 1e-7).unwrap();
+        assert!((j.unwrap() - fd).amax() < 1e-5);
+    }
+
+    #[test]
+    fn three_masses_and_damping_converge() {
+        let s = System::new(SystemParams {
+            masses: vec![1.0, 1.0, 1.0],
+            stiffness: vec![1.0, 1.0],
+            damping: vec![0.05, 0.05],
+            friction: 0.0,
+            ..Default::default()
+        })
+        .unwrap();
+        let (theta, _) = frictionless_optimum(&s, 1.0).unwrap();
+        assert_eq!(theta.len(), 6);
+        let (x, _) = linear_final_state(&s, &theta, false);
+        assert!((x - s.target(1.0)).amax() < 1e-11);
+    }
+}

@@ -1,0 +1,47 @@
+//! # frictopt
+//!
+//! Time-optimal rest-to-rest manoeuvres of mass-spring chains whose actuated mass suffers
+//! Coulomb friction and stiction, after Kim, Kased and Singh, "Time-optimal control of flexible
+//! systems subject to friction", *Optimal Control Applications and Methods* 29 (2008) 257-277.
+//! Equation numbers in the docs are the paper's.
+//!
+//! The friction force `-f_c sign(v_s)` is folded into a net input `u - f_c sign(v_s)` (eq. (7)),
+//! which makes the plant linear once the zero-velocity instants are known. This crate finds the
+//! actual bang-bang switch times and the final time by Newton's method on the exact,
+//! event-driven simulation of the nonlinear plant (which discovers velocity reversals and
+//! stuck intervals by itself), reports the net input as a time-delay filter (eq. (9)), and
+//! certifies optimality with Pontryagin's principle (sections 5 and 7).
+//!
+//! ```
+//! use frictopt::{solve, System, Region};
+//! let sol = solve(&System::benchmark(), 1.0, None).unwrap();
+//! assert!((sol.final_time - 5.2298).abs() < 1e-4); // eq. (35)
+//! assert_eq!(sol.region, Region::I);
+//! ```
+
+pub mod certificate;
+pub mod error;
+pub mod filter;
+pub mod frictionless;
+pub mod model;
+pub mod newton;
+pub mod plot;
+pub mod propagation;
+pub mod series;
+pub mod simulation;
+pub mod solution;
+pub mod solver;
+pub mod sweep;
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;
+
+pub use error::{ParameterError, SolveError};
+pub use filter::transfer_function;
+pub use model::{validate_displacement, System, SystemParams, MAX_DISPLACEMENT, MAX_MASSES};
+pub use series::{sample, sample_ignored};
+pub use solution::{
+    Certificate, FrictionIgnored, IgnoredSeries, NetInput, NetSegment, NetSegmentKind, Region, RegionBoundary,
+    Solution, Sweep, SweepPoint, TimeSeries,
+};
+pub use solver::solve;
+pub use sweep::sweep;

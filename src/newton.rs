@@ -1,0 +1,122 @@
+//! Damped Newton's method with a bounded number of iterations, shared by the frictionless and
+//! the friction solvers.
+
+use nalgebra::{DMatrix, DVector};
+
+/// What Newton's method ended with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NewtonOutcome {
+    pub theta: Vec<f64>,
+    /// Largest component of the residual at `theta`.
+    pub residual: f64,
+    pub iterations: usize,
+    pub converged: bool,
+}
+
+/// Solves `r(theta) = 0` for square systems.
+///
+/// `eval(theta, with_jacobian)` returns the residual and, when asked, the Jacobian, or `None`
+/// when `theta` is not admissible (the step is then shortened). Each iteration takes the
+/// Newton step (least-squares through an SVD, so a near-singular Jacobian at a structure change
+/// does not blow up) and halves it until the residual decreases. Stops when the largest
+/// residual component is at most `tol`, or after `max_iter` iterations.
+pub fn newton<F>(mut eval: F, theta0: Vec<f64>, tol: f64, max_iter: usize) -> NewtonOutcome
+where
+    F: FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>,
+{
+    let mut theta = theta0;
+    let Some((mut r, _)) = eval(&theta, false) else {
+        return NewtonOutcome { theta, residual: f64::INFINITY, iterations: 0, converged: false };
+    };
+    let mut norm = r.amax();
+    let mut iterations = 0;
+    while norm > tol && iterations < max_iter {
+        iterations += 1;
+        let Some((_, Some(j))) = eval(&theta, true) else { break };
+        let svd = j.svd(true, true);
+        let smax = svd.singular_values.max();
+        let Ok(delta) = svd.solve(&(-&r), smax * 1e-13) else { break };
+        let mut alpha = 1.0;
+        let mut accepted = false;
+        for _ in 0..12 {
+            let trial: Vec<f64> = theta.iter().zip(delta.iter()).map(|(t, d)| t + alpha * d).collect();
+            if let Some((rt, _)) = eval(&trial, false) {
+                let nt = rt.amax();
+                if nt < norm * (1.0 - 1e-4 * alpha) || nt <= tol {
+                    theta = trial;
+                    r = rt;
+                    norm = nt;
+                    accepted = true;
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        if !accepted {
+            break;
+        }
+    }
+    NewtonOutcome { theta, residual: norm, iterations, converged: norm <= tol }
+}
+
+/// Forward-difference Jacobian of `f` at `theta` (columns), given `f(theta) = r0`.
+/// Returns `None` when a perturbed point is not admissible.
+pub fn forward_jacobian<F>(mut f: F, theta: &[f64], r0: &DVector<f64>, rel_step: f64) -> Option<DMatrix<f64>>
+where
+    F: FnMut(&[f64]) -> Option<DVector<f64>>,
+{
+    let n = theta.len();
+    let mut j = DMatrix::zeros(r0.len(), n);
+    let mut pert = theta.to_vec();
+    for k in 0..n {
+        let h = rel_step * theta[k].abs().max(1.0);
+        // Step backwards for the last unknown (the final time) keeps ordering near t_f;
+        // forwards otherwise, falling back to the other side when inadmissible.
+        let mut sign = 1.0;
+        pert[k] = theta[k] + h;
+        let r = match f(&pert) {
+            Some(r) => r,
+            None => {
+                sign = -1.0;
+                pert[k] = theta[k] - h;
+                f(&pert)?
+            }
+        };
+        j.set_column(k, &((r - r0) / (sign * h)));
+        pert[k] = theta[k];
+    }
+    Some(j)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_a_nonlinear_system() {
+        // x^2 + y^2 = 4, x y = 1 has a root near (1.932, 0.5176).
+        let f = |t: &[f64]| Some(DVector::from_vec(vec![t[0] * t[0] + t[1] * t[1] - 4.0, t[0] * t[1] - 1.0]));
+        let out = newton(
+            |t, jac| {
+                let r = f(t)?;
+                let j = if jac { forward_jacobian(f, t, &r, 1e-7) } else { None };
+                Some((r, j))
+            },
+            vec![2.0, 0.3],
+            1e-13,
+            30,
+        );
+        assert!(out.converged, "{out:?}");
+        let (x, y) = (out.theta[0], out.theta[1]);
+        let expect_x = ((4.0 + 12f64.sqrt()) / 2.0).sqrt();
+        assert!((x - expect_x).abs() < 1e-12 && (y - 1.0 / expect_x).abs() < 1e-12);
+    }
+
+    #[test]
+    fn reports_non_convergence() {
+        // x^2 + 1 = 0 has no real root.
+        let out = newton(|t, _| Some((DVector::from_vec(vec![t[0] * t[0] + 1.0]), Some(DMatrix::from_element(1, 1, 2.0 * t[0])))), vec![0.5], 1e-12, 20);
+        assert!(!out.converged);
+        assert!(out.iterations <= 20);
+    }
+}

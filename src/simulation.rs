@@ -1,0 +1,416 @@
+//! Exact event-driven simulation of the nonlinear plant with Coulomb friction and stiction
+//! (eq. (1) with eq. (45)): the referee for every solution.
+//!
+//! Between events the plant is linear: sliding with `sigma = sign(v_s)` it follows
+//! `x' = A x + B (u - f_c sigma)`; stuck it follows `x' = A^c x` (eq. (50)), with `v_s = 0` and
+//! the friction force equal to the other forces on mass `s`. Events:
+//! - `v_s` reaches 0 while sliding: if the force on mass `s` from the input, springs and dampers
+//!   exceeds `f_c` in size the mass moves on in its direction (a reversal when that is opposite
+//!   to `sigma`), otherwise it sticks (static = kinetic friction);
+//! - while stuck, that force reaches `f_c` in size (breakaway by the springs) or a control
+//!   switch makes it exceed `f_c` (breakaway by the input).
+//!
+//! Event instants are roots of the Taylor polynomial of the exact flow on steps short enough
+//! for the series to be exact to rounding (see [`crate::propagation`]), refined to ~1e-15.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::SolveError;
+use crate::model::System;
+use crate::propagation::{augmented_exp, coefficients, first_descent_root, max_step, power_rows, taylor};
+
+/// Piecewise-constant input: `levels[0]` on `[0, times[0])`, `levels[i]` on
+/// `[times[i-1], times[i])`, the last level up to the end of the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Input {
+    pub times: Vec<f64>,
+    pub levels: Vec<f64>,
+}
+
+impl Input {
+    /// Bang-bang input starting at `+U` and changing sign at each of `switches`.
+    pub fn bang_bang(u_max: f64, switches: &[f64]) -> Self {
+        let levels = (0..=switches.len()).map(|i| if i % 2 == 0 { u_max } else { -u_max }).collect();
+        Self { times: switches.to_vec(), levels }
+    }
+
+    /// The input level at time `t` (right-continuous).
+    pub fn level_at(&self, t: f64) -> f64 {
+        let i = self.times.partition_point(|&s| s <= t);
+        self.levels[i]
+    }
+}
+
+/// What the actuated mass is doing on a segment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mode {
+    /// Sliding with velocity sign `sigma` (+1 or -1); friction `-f_c sigma`.
+    Sliding(f64),
+    /// Stuck: `v_s = 0`, friction balances the other forces.
+    Stuck,
+}
+
+/// A stretch of constant input and constant friction mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    pub start: f64,
+    pub end: f64,
+    /// State at `start`.
+    pub x0: DVector<f64>,
+    /// Actual input on the segment.
+    pub u: f64,
+    pub mode: Mode,
+}
+
+/// What happened at an event.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EventKind {
+    /// The input changed level.
+    ControlSwitch,
+    /// `v_s` reached zero while sliding; `reversal` when the mass moves on the other way,
+    /// `sticks` when it stays stuck.
+    VelocityZero { reversal: bool, sticks: bool },
+    /// A stuck mass broke free, by a control switch or by the springs.
+    Breakaway { by_switch: bool },
+}
+
+/// An event with its instant and the state there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    pub time: f64,
+    pub kind: EventKind,
+    pub state: DVector<f64>,
+}
+
+/// The result of a simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    pub segments: Vec<Segment>,
+    pub events: Vec<Event>,
+    pub final_state: DVector<f64>,
+    pub end: f64,
+}
+
+impl Trajectory {
+    /// Interior instants where `v_s` reached zero while sliding, excluding those within `tol`
+    /// of the end.
+    pub fn velocity_zeros(&self, tol: f64) -> Vec<f64> {
+        self.events
+            .iter()
+            .filter(|e| matches!(e.kind, EventKind::VelocityZero { .. }) && e.time < self.end - tol && e.time > tol)
+            .map(|e| e.time)
+            .collect()
+    }
+
+    /// Stuck intervals `[start, end]` longer than `tol`.
+    pub fn stuck_intervals(&self, tol: f64) -> Vec<[f64; 2]> {
+        let mut out: Vec<[f64; 2]> = Vec::new();
+        for s in self.segments.iter().filter(|s| s.mode == Mode::Stuck) {
+            match out.last_mut() {
+                Some(last) if (last[1] - s.start).abs() <= tol => last[1] = s.end,
+                _ => out.push([s.start, s.end]),
+            }
+        }
+        out.retain(|iv| iv[1] - iv[0] > tol && iv[0] < self.end - tol);
+        out
+    }
+
+    /// True when a velocity zero was followed by motion in the other direction.
+    pub fn has_reversal(&self) -> bool {
+        self.events.iter().any(|e| matches!(e.kind, EventKind::VelocityZero { reversal: true, .. }))
+    }
+}
+
+/// Most events one simulation may have; more means chattering (a stick-slip limit cycle the
+/// solver does not handle).
+pub const MAX_EVENTS: usize = 500;
+
+/// The plant with its precomputed exact step propagators.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    system: System,
+    step: f64,
+    phi: DMatrix<f64>,
+    gamma_b: DVector<f64>,
+    phi_stuck: DMatrix<f64>,
+    /// `e_q^T A^k`: Taylor rows for `v_s` while sliding.
+    rows_velocity: Vec<DVector<f64>>,
+    /// `m_s A_q (A^c)^k`: Taylor rows for the spring and damper force on mass `s` while stuck.
+    rows_force: Vec<DVector<f64>>,
+    zero: DVector<f64>,
+}
+
+impl Plant {
+    /// Precomputes `e^{Ah}`, `int_0^h e^{A tau} B dtau` and `e^{A^c h}` for the step `h`.
+    pub fn new(system: &System) -> Self {
+        let n = system.dim();
+        let q = system.velocity_index();
+        let step = max_step(system.a()).min(max_step(system.a_stuck()));
+        let (phi, gamma_b) = augmented_exp(system.a(), system.b(), step);
+        let zero = DVector::zeros(n);
+        let (phi_stuck, _) = augmented_exp(system.a_stuck(), &zero, step);
+        let mut eq = DVector::zeros(n);
+        eq[q] = 1.0;
+        let rows_velocity = power_rows(&eq, system.a());
+        let force_row = system.a().row(q).transpose() * system.actuated_mass();
+        let rows_force = power_rows(&force_row, system.a_stuck());
+        Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, zero }
+    }
+
+    /// The system simulated.
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// Force on mass `s` from the input, springs and dampers (everything but friction).
+    fn applied_force(&self, x: &DVector<f64>, u: f64) -> f64 {
+        self.system.coupling_force(x) + u
+    }
+
+    /// Margin by which the applied force must exceed `f_c` to break a stuck mass free:
+    /// `1e-12 U`. Without it a force that only grazes the friction level (touching `f_c` at its
+    /// extremum) would, through rounding, alternate stick and slip at one instant forever.
+    fn breakaway_margin(&self) -> f64 {
+        1e-12 * self.system.u_max()
+    }
+
+    /// The friction mode of a mass at rest under applied force `force` (eq. (45)).
+    fn mode_at_rest(&self, force: f64) -> Mode {
+        if force.abs() > self.system.friction() + self.breakaway_margin() {
+            Mode::Sliding(force.signum())
+        } else {
+            Mode::Stuck
+        }
+    }
+
+    /// The flow matrix and forcing of a mode under input `u`.
+    pub fn dynamics(&self, mode: Mode, u: f64) -> (&DMatrix<f64>, DVector<f64>) {
+        match mode {
+            Mode::Sliding(sigma) => (self.system.a(), self.system.b() * (u - self.system.friction() * sigma)),
+            Mode::Stuck => (self.system.a_stuck(), self.zero.clone()),
+        }
+    }
+
+    /// Simulates from rest at the origin under `input` up to `t_end`.
+    ///
+    /// Returns `Err(Infeasible)` when `t_end` is not finite and positive, the input times are
+    /// not increasing, or the motion chatters (more than [`MAX_EVENTS`] events).
+    pub fn simulate(&self, input: &Input, t_end: f64) -> Result<Trajectory, SolveError> {
+        if !(t_end.is_finite() && t_end > 0.0) {
+            return Err(SolveError::Infeasible { reason: format!("final time must be positive, got {t_end}") });
+        }
+        if input.levels.len() != input.times.len() + 1
+            || input.times.windows(2).any(|w| !(w[0] <= w[1]))
+            || input.times.iter().any(|t| !t.is_finite() || *t < 0.0)
+        {
+            return Err(SolveError::Infeasible { reason: "switch times must be finite, non-negative and ordered".into() });
+        }
+        let q = self.system.velocity_index();
+        let fc = self.system.friction();
+        let mut t = 0.0;
+        let mut x = DVector::zeros(self.system.dim());
+        let mut next = 0; // index of the next input breakpoint
+        let mut u = input.levels[0];
+        let mut mode = self.mode_at_rest(self.applied_force(&x, u));
+        let mut segments = Vec::new();
+        let mut events = Vec::new();
+        let mut seg = Segment { start: 0.0, end: 0.0, x0: x.clone(), u, mode };
+
+        macro_rules! event {
+            ($kind:expr, $new_mode:expr) => {{
+                seg.end = t;
+                let new_seg = Segment { start: t, end: t, x0: x.clone(), u, mode: $new_mode };
+                segments.push(std::mem::replace(&mut seg, new_seg));
+                events.push(Event { time: t, kind: $kind, state: x.clone() });
+                mode = $new_mode;
+                if events.len() > MAX_EVENTS {
+                    return Err(SolveError::Infeasible {
+                        reason: format!("the actuated mass chatters (more than {MAX_EVENTS} stick-slip events)"),
+                    });
+                }
+            }};
+        }
+
+        while t < t_end {
+            let t_stop = if next < input.times.len() { input.times[next].min(t_end) } else { t_end };
+            // Advance in the current mode until t_stop or an event.
+            'advance: while t < t_stop {
+                let tau_max = (t_stop - t).min(self.step);
+                let reached_stop = tau_max >= t_stop - t;
+                match mode {
+                    Mode::Sliding(sigma) => {
+                        let (a, f) = self.dynamics(mode, u);
+                        let mut c = coefficients(a, &f, &self.rows_velocity, &x);
+                        c.iter_mut().for_each(|ci| *ci *= sigma);
+                        if let Some(tau) = first_descent_root(&c, tau_max) {
+                            x = taylor(a, &f, &x, tau);
+                            t = if tau >= tau_max && reached_stop { t_stop } else { t + tau };
+                            x[q] = 0.0;
+                            let force = self.applied_force(&x, u);
+                            let new_mode = self.mode_at_rest(force);
+                            let kind = EventKind::VelocityZero {
+                                reversal: new_mode == Mode::Sliding(-sigma),
+                                sticks: new_mode == Mode::Stuck,
+                            };
+                            event!(kind, new_mode);
+                            break 'advance;
+                        }
+                        x = if tau_max == self.step {
+                            &self.phi * &x + &self.gamma_b * (u - fc * sigma)
+                        } else {
+                            taylor(a, &f, &x, tau_max)
+                        };
+                    }
+                    Mode::Stuck => {
+                        let (a, f) = self.dynamics(mode, u);
+                        let c = coefficients(a, &f, &self.rows_force, &x);
+                        // fc - (F) > 0 while below the upper level; F + fc > 0 above the lower.
+                        let mut upper = c;
+                        upper.iter_mut().for_each(|ci| *ci = -*ci);
+                        let level = fc + self.breakaway_margin();
+                        upper[0] += level - u;
+                        let mut lower = c;
+                        lower[0] += level + u;
+                        let up = first_descent_root(&upper, tau_max);
+                        let down = first_descent_root(&lower, tau_max);
+                        let hit = match (up, down) {
+                            (Some(a), Some(b)) => Some(if a <= b { (a, 1.0) } else { (b, -1.0) }),
+                            (Some(a), None) => Some((a, 1.0)),
+                            (None, Some(b)) => Some((b, -1.0)),
+                            (None, None) => None,
+                        };
+                        if let Some((tau, sign)) = hit {
+                            x = taylor(a, &f, &x, tau);
+                            t = if tau >= tau_max && reached_stop { t_stop } else { t + tau };
+                            x[q] = 0.0;
+                            event!(EventKind::Breakaway { by_switch: false }, Mode::Sliding(sign));
+                            break 'advance;
+                        }
+                        x = if tau_max == self.step { &self.phi_stuck * &x } else { taylor(a, &f, &x, tau_max) };
+                        x[q] = 0.0;
+                    }
+                }
+                t = if reached_stop { t_stop } else { t + tau_max };
+            }
+            if t >= t_end {
+                break;
+            }
+            if next < input.times.len() && t >= input.times[next] {
+                // Apply every breakpoint at this instant (coincident switches cancel out).
+                while next < input.times.len() && input.times[next] <= t {
+                    next += 1;
+                }
+                u = input.levels[next];
+                if u != seg.u {
+                    let was_stuck = mode == Mode::Stuck;
+                    let new_mode = if was_stuck { self.mode_at_rest(self.applied_force(&x, u)) } else { mode };
+                    event!(EventKind::ControlSwitch, new_mode);
+                    if was_stuck && new_mode != Mode::Stuck {
+                        events.push(Event { time: t, kind: EventKind::Breakaway { by_switch: true }, state: x.clone() });
+                    }
+                }
+            }
+        }
+        seg.end = t;
+        segments.push(seg);
+        Ok(Trajectory { segments, events, final_state: x, end: t })
+    }
+}
+
+/// Exact state at time `t` of a simulated trajectory.
+pub fn state_at(plant: &Plant, traj: &Trajectory, t: f64) -> DVector<f64> {
+    let i = traj.segments.partition_point(|s| s.end < t).min(traj.segments.len() - 1);
+    let seg = &traj.segments[i];
+    let (a, f) = plant.dynamics(seg.mode, seg.u);
+    let (phi, gamma) = augmented_exp(a, &f, (t - seg.start).max(0.0));
+    phi * &seg.x0 + gamma
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::SystemParams;
+
+    fn benchmark_switches() -> (Vec<f64>, f64) {
+        // eq. (35): control switches and final time of the paper's solution at d = 1.
+        (vec![1.8164, 3.1498, 4.4047], 5.2298)
+    }
+
+    #[test]
+    fn paper_input_reproduces_paper_velocity_zeros() {
+        // Driving the plant with the paper's (4-decimal) switch times gives velocity zeros
+        // near eq. (35)'s 2.1177 and 3.5918, reversal, no sticking, and a final state near
+        // [1, 1, 0, 0].
+        let plant = Plant::new(&System::benchmark());
+        let (sw, tf) = benchmark_switches();
+        let traj = plant.simulate(&Input::bang_bang(1.0, &sw), tf).unwrap();
+        let zeros = traj.velocity_zeros(1e-9);
+        assert_eq!(zeros.len(), 2, "{zeros:?}");
+        assert!((zeros[0] - 2.1177).abs() < 2e-3 && (zeros[1] - 3.5918).abs() < 2e-3, "{zeros:?}");
+        assert!(traj.has_reversal());
+        assert!(traj.stuck_intervals(1e-9).is_empty());
+        let xf = &traj.final_state;
+        assert!((xf[0] - 1.0).abs() < 1e-2 && (xf[1] - 1.0).abs() < 1e-2 && xf[2].abs() < 1e-2, "{xf}");
+    }
+
+    #[test]
+    fn single_mass_like_stops_and_sticks() {
+        // Stiff, light second mass: mass 1 sliding under u = -U with friction. Velocity reaches
+        // zero when the mass decelerates, then the input U = 1 > fc reverses it.
+        let plant = Plant::new(&System::benchmark());
+        let traj = plant.simulate(&Input::bang_bang(1.0, &[1.0]), 3.0).unwrap();
+        assert!(traj.velocity_zeros(1e-9).len() >= 1);
+        // v1 is exactly zero at each velocity-zero event
+        for e in &traj.events {
+            if let EventKind::VelocityZero { .. } = e.kind {
+                assert_eq!(e.state[2], 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn event_times_are_exact_against_closed_form() {
+        // With k tiny the plant is one mass m1 = 1 under u - fc: from rest, u = +1 up to t1,
+        // then u = -1: v(t) = 0.6 t1 - 1.4 (t - t1), zero at t1 + 0.6 t1 / 1.4; then the
+        // force -1 exceeds fc so it reverses.
+        let sys = System::new(SystemParams { stiffness: vec![1e-6], ..Default::default() }).unwrap();
+        let plant = Plant::new(&sys);
+        let t1 = 1.0;
+        let traj = plant.simulate(&Input::bang_bang(1.0, &[t1]), 2.5).unwrap();
+        let z = traj.velocity_zeros(1e-12)[0];
+        let expect = t1 + 0.6 * t1 / 1.4;
+        assert!((z - expect).abs() < 1e-6, "{z} vs {expect}"); // 1e-6: the spring is not zero
+        assert!(traj.has_reversal());
+    }
+
+    #[test]
+    fn stiction_holds_when_force_is_below_friction() {
+        // u = -U decelerates the mass; with U = 1 and fc = 0.9 and a soft spring, at the
+        // velocity zero the applied force is about -1, above fc: reversal. With input off
+        // (level 0) after the stop, the mass sticks and stays.
+        let sys = System::new(SystemParams { friction: 0.5, stiffness: vec![1e-3], ..Default::default() }).unwrap();
+        let plant = Plant::new(&sys);
+        let input = Input { times: vec![1.0], levels: vec![1.0, 0.0] };
+        let traj = plant.simulate(&input, 5.0).unwrap();
+        let stuck = traj.stuck_intervals(1e-9);
+        assert_eq!(stuck.len(), 1, "{:?}", traj.events);
+        // sliding after t = 1 under -fc: v = 0.5 - 0.5 (t - 1) = 0 at t = 2 (to the spring's 1e-3)
+        assert!((stuck[0][0] - 2.0).abs() < 1e-2, "{stuck:?}");
+        assert!((traj.final_state[0] - traj.events.last().unwrap().state[0]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn state_at_matches_final_state() {
+        let plant = Plant::new(&System::benchmark());
+        let (sw, tf) = benchmark_switches();
+        let traj = plant.simulate(&Input::bang_bang(1.0, &sw), tf).unwrap();
+        assert!((state_at(&plant, &traj, tf) - &traj.final_state).amax() < 1e-12);
+    }
+
+    #[test]
+    fn rejects_unordered_switches() {
+        let plant = Plant::new(&System::benchmark());
+        assert!(plant.simulate(&Input::bang_bang(1.0, &[2.0, 1.0]), 3.0).is_err());
+        assert!(plant.simulate(&Input::bang_bang(1.0, &[1.0]), f64::NAN).is_err());
+    }
+}

@@ -1,0 +1,186 @@
+//! What a solve returns: named, serialisable results (no tuples), in the paper's words.
+//!
+//! Every type here is plain data (`Serialize + Deserialize`), so a [`Solution`] can cross the
+//! wasm boundary, be written as JSON by the CLI, and come back as a warm start.
+
+use serde::{Deserialize, Serialize};
+
+/// The paper's classification of the friction structure (section 7, Figure 10).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+pub enum Region {
+    /// The actuated mass reverses its velocity; no stuck interval.
+    #[default]
+    I,
+    /// Velocity reversal and a stuck interval.
+    II,
+    /// A stuck interval without reversal.
+    III,
+    /// The actuated mass's velocity stays positive throughout (friction-biased bang-bang).
+    IV,
+}
+
+impl Region {
+    /// `"I"`, `"II"`, `"III"` or `"IV"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Region::I => "I",
+            Region::II => "II",
+            Region::III => "III",
+            Region::IV => "IV",
+        }
+    }
+}
+
+impl std::fmt::Display for Region {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What the net input does on one segment between its discontinuities.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum NetSegmentKind {
+    /// Constant `u - f_c sign(v_s)`.
+    Constant { value: f64 },
+    /// The actuated mass is stuck: the net input is the spring-cancelling input of eq. (48),
+    /// `-m_s (A x)_{p+s}`, which varies with the other masses' motion.
+    SpringCancelling,
+}
+
+/// One segment of the net input.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NetSegment {
+    pub start: f64,
+    pub end: f64,
+    #[serde(flatten)]
+    pub kind: NetSegmentKind,
+}
+
+/// The net (linearising) input of eq. (7) as a time-delay filter (eq. (9)): a unit step
+/// through `G(s) = sum_j amplitudes[j] exp(-s delays[j])` gives the net input. Where a stuck
+/// interval makes one segment spring-cancelling, the amplitudes are the jumps at the
+/// segment's ends and `segments` says which segment is state-dependent.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct NetInput {
+    pub amplitudes: Vec<f64>,
+    pub delays: Vec<f64>,
+    pub segments: Vec<NetSegment>,
+}
+
+/// The optimality certificate of sections 5 and 7 (Pontryagin's principle with interior-point
+/// constraints at the zero-velocity instants).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Certificate {
+    /// True when the switching function `B^T lambda` changes sign at, and only at, the control
+    /// switches, with `u = -U sign(B^T lambda)` elsewhere (stuck intervals excepted).
+    pub switching_function_ok: bool,
+    /// Largest `|H(t)|` on the sampling grid (should be 0 up to rounding).
+    pub max_abs_hamiltonian: f64,
+    /// `lambda(0)` from the null space of eq. (25)/(43)/(63), scaled so that `H(0) = 0`.
+    pub initial_costate: Vec<f64>,
+    /// Free jumps `nu` of the costate of `v_s` at the start of each stuck interval (eq. (59):
+    /// `lambda_{p+s}(T^-) = 0` and a finite jump of undetermined size).
+    pub stuck_jumps: Vec<f64>,
+    /// Why the check failed, if it did.
+    pub note: Option<String>,
+}
+
+/// The frictionless time-optimal solution applied to the plant with friction (Figure 5, top).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct FrictionIgnored {
+    /// Final time of the frictionless optimum.
+    pub final_time: f64,
+    /// Its control switches.
+    pub control_switches: Vec<f64>,
+    /// Largest `|x_i(t_f) - d|` when it drives the plant with friction.
+    pub position_error: f64,
+    /// Amplitude of the vibration left after `t_f` (largest deviation of any mass from its
+    /// mean position over one slowest period after `t_f`, input off).
+    pub residual_vibration: f64,
+}
+
+/// A time-optimal rest-to-rest solution, checked by the exact simulation.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Solution {
+    /// The displacement `d` this solves for.
+    pub displacement: f64,
+    /// Minimum time `t_f`.
+    pub final_time: f64,
+    /// Times where the actual input `u` changes sign (it starts at `+U`).
+    pub control_switches: Vec<f64>,
+    /// Interior instants where `v_s` reaches zero while sliding (excluding 0 and `t_f`).
+    pub velocity_zeros: Vec<f64>,
+    /// Intervals `[start, end]` where the actuated mass is stuck.
+    pub stuck_intervals: Vec<[f64; 2]>,
+    /// The paper's region of the friction structure.
+    pub region: Region,
+    /// The net input as a time-delay filter.
+    pub net_input: NetInput,
+    /// Largest final-state error `|x(t_f) - x_f|` of the exact simulation.
+    pub residual: f64,
+    /// Pontryagin check.
+    pub certificate: Certificate,
+    /// The frictionless optimum and what it does to the plant with friction.
+    pub frictionless: FrictionIgnored,
+    /// Newton iterations this solve took (all continuation steps together).
+    pub iterations: usize,
+}
+
+/// Sampled time series of a solution on a uniform grid (plus the event instants).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TimeSeries {
+    pub time: Vec<f64>,
+    /// Actual input `u(t)`.
+    pub input: Vec<f64>,
+    /// Net input `u - f_c sign(v_s)` (spring-cancelling when stuck).
+    pub net_input: Vec<f64>,
+    /// Switching function `B^T lambda(t)`.
+    pub switching_function: Vec<f64>,
+    /// Hamiltonian `H(t)`.
+    pub hamiltonian: Vec<f64>,
+    /// `positions[i][k]`: position of mass `i + 1` at `time[k]`.
+    pub positions: Vec<Vec<f64>>,
+    /// `velocities[i][k]`: velocity of mass `i + 1` at `time[k]`.
+    pub velocities: Vec<Vec<f64>>,
+}
+
+/// The friction-ignored run sampled in time (Figure 5 top), continued past `t_f` with the
+/// input off so the residual vibration shows.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct IgnoredSeries {
+    pub time: Vec<f64>,
+    pub input: Vec<f64>,
+    pub positions: Vec<Vec<f64>>,
+    pub velocities: Vec<Vec<f64>>,
+    /// The frictionless optimum's final time (the input is off after it).
+    pub final_time: f64,
+}
+
+/// One displacement of a sweep (a column of Figure 10).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct SweepPoint {
+    pub displacement: f64,
+    pub final_time: f64,
+    pub region: Region,
+    pub control_switches: Vec<f64>,
+    pub velocity_zeros: Vec<f64>,
+    pub stuck_intervals: Vec<[f64; 2]>,
+}
+
+/// Where the region changes along a sweep, located by bisection on `d`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RegionBoundary {
+    pub displacement: f64,
+    pub from: Region,
+    pub to: Region,
+}
+
+/// Switch times, velocity zeros, final time and region against displacement (Figure 10).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Sweep {
+    pub points: Vec<SweepPoint>,
+    pub boundaries: Vec<RegionBoundary>,
+    /// Displacements where no solution was found (the sweep goes on past them).
+    pub failures: Vec<f64>,
+}

@@ -1,0 +1,218 @@
+//! The time-optimal solver: Newton's method on the exact simulation, with continuation.
+//!
+//! Unknowns are the actual bang-bang switch times `T_1 < .. < T_{2p-1}` and the final time
+//! (`2p` unknowns); equations are "final state of the exact simulation (which finds velocity
+//! reversals and stuck intervals by itself) = every mass at `d`, at rest" (`2p` equations). The
+//! friction structure is therefore an outcome, not an assumption. A cold solve starts from the
+//! frictionless optimum ([`crate::frictionless`]) and continues in `f_c` from 0 with adaptive
+//! steps; a warm solve starts from a previous solution. At the solution the simulation's
+//! velocity-zero instants satisfy eq. (14) (`v_s = 0` there) and the net input's time-delay
+//! filter satisfies eq. (10)-(13) (those are the same final-state conditions in the filter's
+//! form); both are checked in the tests.
+
+use nalgebra::DVector;
+
+use crate::certificate::certify;
+use crate::error::SolveError;
+use crate::filter::net_input;
+use crate::frictionless::{frictionless_optimum, polish};
+use crate::model::{validate_displacement, System};
+use crate::newton::{forward_jacobian, newton, NewtonOutcome};
+use crate::series::ignored_run;
+use crate::simulation::{Input, Plant, Trajectory};
+use crate::solution::{FrictionIgnored, Region, Solution};
+
+/// Newton iterations allowed per continuation step.
+pub const MAX_NEWTON_ITERATIONS: usize = 40;
+
+/// Largest final-state error accepted for a solution (per unit displacement above 1).
+pub const RESIDUAL_TOLERANCE: f64 = 1e-11;
+
+/// Number of samples on which the certificate checks the switching function and `H`.
+pub const CERTIFICATE_SAMPLES: usize = 600;
+
+fn ordered(theta: &[f64]) -> bool {
+    theta.iter().all(|t| t.is_finite()) && theta[0] > 0.0 && theta.windows(2).all(|w| w[0] < w[1])
+}
+
+/// Runs the exact simulation for `theta = [switches, t_f]`.
+pub(crate) fn simulate_theta(plant: &Plant, theta: &[f64]) -> Result<Trajectory, SolveError> {
+    let n = theta.len() - 1;
+    plant.simulate(&Input::bang_bang(plant.system().u_max(), &theta[..n]), theta[n])
+}
+
+/// Newton on the final-state residual of the plant with friction.
+fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>) -> NewtonOutcome {
+    let target = plant.system().target(d);
+    let tol = RESIDUAL_TOLERANCE * d.max(1.0);
+    let residual = |th: &[f64]| -> Option<DVector<f64>> {
+        if !ordered(th) {
+            return None;
+        }
+        simulate_theta(plant, th).ok().map(|tr| tr.final_state - &target)
+    };
+    newton(
+        |th, jac| {
+            let r = residual(th)?;
+            let j = if jac { forward_jacobian(residual, th, &r, 1e-7) } else { None };
+            Some((r, j))
+        },
+        theta0,
+        tol,
+        MAX_NEWTON_ITERATIONS,
+    )
+}
+
+/// Continuation in friction from `fc0` (where `theta` solves the problem) to the system's `f_c`.
+fn continue_in_friction(system: &System, d: f64, mut theta: Vec<f64>, fc0: f64, iterations: &mut usize) -> Result<Vec<f64>, SolveError> {
+    let target_fc = system.friction();
+    let mut fc = fc0;
+    let mut step = target_fc - fc0;
+    let mut last_residual = f64::INFINITY;
+    let mut prev: Option<(f64, Vec<f64>)> = None;
+    while fc < target_fc {
+        let next = (fc + step).min(target_fc);
+        let plant = Plant::new(&system.with_friction(next)?);
+        // Secant predictor from the last two continuation points.
+        let guess = match &prev {
+            Some((fp, tp)) if fc > *fp => {
+                let r = (next - fc) / (fc - fp);
+                theta.iter().zip(tp).map(|(t, o)| t + r * (t - o)).collect::<Vec<_>>()
+            }
+            _ => theta.clone(),
+        };
+        let guess = if ordered(&guess) { guess } else { theta.clone() };
+        let out = newton_friction(&plant, d, guess);
+        *iterations += out.iterations;
+        if out.converged {
+            prev = Some((fc, theta));
+            theta = out.theta;
+            fc = next;
+            step *= 2.0;
+        } else {
+            last_residual = out.residual;
+            step *= 0.25;
+            if step < 1e-6 * target_fc.max(1e-3) {
+                return Err(SolveError::NotConverged { iterations: *iterations, residual: last_residual });
+            }
+        }
+    }
+    let _ = last_residual;
+    Ok(theta)
+}
+
+/// Time-optimal rest-to-rest solution for displacement `d`, optionally warm-started.
+///
+/// Returns `Err(Parameter)` for an invalid displacement, `Err(NotConverged)` when Newton's
+/// method with continuation does not bring the final-state error below
+/// [`RESIDUAL_TOLERANCE`], and `Err(Infeasible)` when no frictionless starting point exists.
+/// Every `Ok` solution has been re-simulated exactly (its `residual` is that final-state
+/// error) and carries its optimality [`crate::Certificate`].
+pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
+    validate_displacement(d)?;
+    let n = 2 * system.masses() - 1;
+    let plant = Plant::new(system);
+    let mut iterations = 0;
+
+    // The frictionless optimum, from the warm start's when it has the right shape.
+    let frictionless = match warm.filter(|w| w.frictionless.control_switches.len() == n && w.frictionless.final_time > 0.0) {
+        Some(w) => {
+            let mut g = w.frictionless.control_switches.clone();
+            g.push(w.frictionless.final_time);
+            let free = system.with_friction(0.0)?;
+            match polish(&free, d, g, 20) {
+                Ok((t, k)) => {
+                    iterations += k;
+                    t
+                }
+                Err(_) => frictionless_optimum(system, d)?.0,
+            }
+        }
+        None => frictionless_optimum(system, d)?.0,
+    };
+
+    let mut theta = None;
+    if let Some(w) = warm.filter(|w| w.control_switches.len() == n && w.final_time > 0.0) {
+        let mut g = w.control_switches.clone();
+        g.push(w.final_time);
+        if ordered(&g) {
+            let out = newton_friction(&plant, d, g);
+            iterations += out.iterations;
+            if out.converged {
+                theta = Some(out.theta);
+            }
+        }
+    }
+    let theta = match theta {
+        Some(t) => t,
+        None if system.friction() == 0.0 => frictionless.clone(),
+        None => continue_in_friction(system, d, frictionless.clone(), 0.0, &mut iterations)?,
+    };
+    build_solution(&plant, d, &theta, &frictionless, iterations)
+}
+
+/// Region of a trajectory (section 7, Figure 10).
+pub(crate) fn region_of(reversal: bool, stuck: bool) -> Region {
+    match (reversal, stuck) {
+        (true, false) => Region::I,
+        (true, true) => Region::II,
+        (false, true) => Region::III,
+        (false, false) => Region::IV,
+    }
+}
+
+fn build_solution(plant: &Plant, d: f64, theta: &[f64], frictionless: &[f64], iterations: usize) -> Result<Solution, SolveError> {
+    let sys = plant.system();
+    let n = theta.len() - 1;
+    let tf = theta[n];
+    let traj = simulate_theta(plant, theta)?;
+    let residual = (&traj.final_state - sys.target(d)).amax();
+    if !(residual <= RESIDUAL_TOLERANCE * d.max(1.0) * 10.0) {
+        return Err(SolveError::NotConverged { iterations, residual });
+    }
+    let tol = 1e-9 * tf;
+    let velocity_zeros = traj.velocity_zeros(tol);
+    let stuck_intervals = traj.stuck_intervals(tol);
+    let reversal = traj
+        .events
+        .iter()
+        .any(|e| e.time < tf - tol && matches!(e.kind, crate::simulation::EventKind::VelocityZero { reversal: true, .. }));
+    let region = region_of(reversal, !stuck_intervals.is_empty());
+    let net = net_input(plant, &traj, tol);
+    let certificate = certify(plant, &traj, CERTIFICATE_SAMPLES);
+
+    // Friction ignored: the frictionless optimum on the plant with friction.
+    let nf = frictionless.len() - 1;
+    let (ign, tf0) = ignored_run(plant, &frictionless[..nf], frictionless[nf])?;
+    let at_tf0 = crate::simulation::state_at(plant, &ign, tf0);
+    let p = sys.masses();
+    let position_error = (0..p).map(|i| (at_tf0[i] - d).abs()).fold(0.0, f64::max);
+    let tail = crate::series::sample_trajectory(plant, &ign, None, 400);
+    let mut residual_vibration: f64 = 0.0;
+    for pos in &tail.positions {
+        let after: Vec<f64> = tail.time.iter().zip(pos).filter(|(t, _)| **t >= tf0).map(|(_, x)| *x).collect();
+        let (lo, hi) = after.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+        if lo.is_finite() {
+            residual_vibration = residual_vibration.max(0.5 * (hi - lo));
+        }
+    }
+
+    Ok(Solution {
+        displacement: d,
+        final_time: tf,
+        control_switches: theta[..n].to_vec(),
+        velocity_zeros,
+        stuck_intervals,
+        region,
+        net_input: net,
+        residual,
+        certificate,
+        frictionless: FrictionIgnored {
+            final_time: frictionless[nf],
+            control_switches: frictionless[..nf].to_vec(),
+            position_error,
+            residual_vibration,
+        },
+        iterations,
+    })
+}

@@ -1,0 +1,77 @@
+//! Sweep over displacement (Figure 10): switch times, velocity zeros, final time and region,
+//! by continuation with warm starts, with region boundaries located by bisection.
+
+use crate::error::{ParameterError, SolveError};
+use crate::model::{validate_displacement, System};
+use crate::solution::{RegionBoundary, Solution, Sweep, SweepPoint};
+use crate::solver::solve;
+
+/// Most points a sweep accepts.
+pub const MAX_SWEEP_STEPS: usize = 5000;
+
+/// Bisection steps per region boundary (the boundary is located to `(to - from) / steps / 2^k`).
+const BISECTIONS: usize = 20;
+
+fn point(s: &Solution) -> SweepPoint {
+    SweepPoint {
+        displacement: s.displacement,
+        final_time: s.final_time,
+        region: s.region,
+        control_switches: s.control_switches.clone(),
+        velocity_zeros: s.velocity_zeros.clone(),
+        stuck_intervals: s.stuck_intervals.clone(),
+    }
+}
+
+/// Solves at `steps` displacements evenly spaced on `[from, to]`, each warm-started from the
+/// previous one, and locates every region change between neighbours by bisection.
+///
+/// Returns `Err` for invalid end points or a step count outside `2 ..= MAX_SWEEP_STEPS`.
+/// Displacements where no solution is found are listed in `failures`; the sweep goes on.
+pub fn sweep(system: &System, from: f64, to: f64, steps: usize) -> Result<Sweep, SolveError> {
+    validate_displacement(from).map_err(|e| ParameterError::new("from", e.reason))?;
+    validate_displacement(to).map_err(|e| ParameterError::new("to", e.reason))?;
+    if to <= from {
+        return Err(ParameterError::new("to", format!("must be greater than from = {from}, got {to}")).into());
+    }
+    if !(2..=MAX_SWEEP_STEPS).contains(&steps) {
+        return Err(ParameterError::new("steps", format!("must be between 2 and {MAX_SWEEP_STEPS}, got {steps}")).into());
+    }
+    let mut out = Sweep::default();
+    let mut prev: Option<Solution> = None;
+    for k in 0..steps {
+        let d = from + (to - from) * k as f64 / (steps - 1) as f64;
+        let sol = match solve(system, d, prev.as_ref()) {
+            Ok(s) => Ok(s),
+            Err(_) if prev.is_some() => solve(system, d, None),
+            Err(e) => Err(e),
+        };
+        match sol {
+            Ok(s) => {
+                if let Some(p) = &prev {
+                    if p.region != s.region {
+                        out.boundaries.push(locate(system, p, &s));
+                    }
+                }
+                out.points.push(point(&s));
+                prev = Some(s);
+            }
+            Err(_) => out.failures.push(d),
+        }
+    }
+    Ok(out)
+}
+
+/// Bisects on `d` between two solutions of different regions.
+fn locate(system: &System, lo: &Solution, hi: &Solution) -> RegionBoundary {
+    let (mut a, mut b) = (lo.clone(), hi.clone());
+    for _ in 0..BISECTIONS {
+        let mid = 0.5 * (a.displacement + b.displacement);
+        match solve(system, mid, Some(&a)) {
+            Ok(s) if s.region == a.region => a = s,
+            Ok(s) => b = s,
+            Err(_) => break,
+        }
+    }
+    RegionBoundary { displacement: 0.5 * (a.displacement + b.displacement), from: a.region, to: b.region }
+}
