@@ -67,6 +67,7 @@ pub fn polish(system: &System, d: f64, guess: Vec<f64>, max_iter: usize) -> Resu
         guess,
         tol,
         max_iter,
+        false,
     );
     if out.converged {
         Ok((out.theta, out.iterations))
@@ -108,16 +109,19 @@ fn symmetric_undamped(system: &System, d: f64) -> Result<Vec<f64>, SolveError> {
         let w = omegas[0];
         let tau = |tf: f64| ((w * tf / 4.0).cos().powi(2)).clamp(-1.0, 1.0).acos() / w;
         let g = |tf: f64| displacement(&[tau(tf)], tf) - d;
-        let dt = (t_rigid.min(2.0 * std::f64::consts::PI / w)) / 64.0;
+        // Scan upwards in steps of at most 1/64 of the current time and of the period
+        // (geometric while t_f is shorter than the period), then bisect.
+        let period = 2.0 * std::f64::consts::PI / w;
+        let dt = |t: f64| t.min(period) / 64.0;
         let mut lo = t_rigid;
-        let limit = (t_rigid * t_rigid + 8.0 * (std::f64::consts::PI / w).powi(2)).sqrt() + dt;
-        while g(lo + dt) < 0.0 {
-            lo += dt;
+        let limit = (t_rigid * t_rigid + 8.0 * (std::f64::consts::PI / w).powi(2)).sqrt() + dt(t_rigid);
+        while g(lo + dt(lo)) < 0.0 {
+            lo += dt(lo);
             if lo > limit {
                 return Err(SolveError::Infeasible { reason: "no symmetric frictionless solution found".into() });
             }
         }
-        let mut hi = lo + dt;
+        let mut hi = lo + dt(lo);
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);
             if g(mid) < 0.0 {
@@ -169,6 +173,7 @@ fn symmetric_undamped(system: &System, d: f64) -> Result<Vec<f64>, SolveError> {
                 y,
                 1e-12,
                 40,
+                false,
             );
             if out.converged && best.as_ref().map_or(true, |b| out.theta[p - 1] < b[p - 1]) {
                 best = Some(out.theta);

@@ -37,7 +37,7 @@ pub mod wasm;
 
 pub use error::{ParameterError, SolveError};
 pub use filter::transfer_function;
-pub use model::{validate_displacement, System, SystemParams, MAX_DISPLACEMENT, MAX_MASSES};
+pub use model::{validate_displacement, System, SystemParams, MAX_DISPLACEMENT, MAX_MASSES, MIN_DISPLACEMENT};
 pub use series::{sample, sample_ignored};
 pub use solution::{
     Certificate, FrictionIgnored, IgnoredSeries, NetInput, NetSegment, NetSegmentKind, Region, RegionBoundary,

@@ -15,6 +15,9 @@ pub const MAX_MASSES: usize = 6;
 /// Largest displacement accepted, in the length unit of the model.
 pub const MAX_DISPLACEMENT: f64 = 1.0e4;
 
+/// Smallest displacement accepted.
+pub const MIN_DISPLACEMENT: f64 = 1.0e-6;
+
 /// Smallest and largest accepted mass, stiffness and input bound (the model is otherwise
 /// scale-free; outside this range the conditioning of the matrix exponentials degrades).
 const MAGNITUDE_RANGE: (f64, f64) = (1.0e-6, 1.0e6);
@@ -270,10 +273,13 @@ impl System {
     }
 }
 
-/// Checks a displacement: finite, positive, at most [`MAX_DISPLACEMENT`].
+/// Checks a displacement: finite, in `[MIN_DISPLACEMENT, MAX_DISPLACEMENT]`.
 pub fn validate_displacement(d: f64) -> Result<(), ParameterError> {
     if !d.is_finite() || d <= 0.0 {
         return Err(ParameterError::new("displacement", format!("must be a finite positive distance, got {d}")));
+    }
+    if d < MIN_DISPLACEMENT {
+        return Err(ParameterError::new("displacement", format!("must be at least {MIN_DISPLACEMENT:e}, got {d}")));
     }
     if d > MAX_DISPLACEMENT {
         return Err(ParameterError::new("displacement", format!("must be at most {MAX_DISPLACEMENT:e}, got {d}")));
@@ -367,7 +373,7 @@ mod tests {
     }
     #[test]
     fn rejects_bad_displacement() {
-        for d in [0.0, -1.0, f64::NAN, f64::INFINITY, 2.0 * MAX_DISPLACEMENT] {
+        for d in [0.0, -1.0, 1e-9, f64::NAN, f64::INFINITY, 2.0 * MAX_DISPLACEMENT] {
             assert_eq!(validate_displacement(d).unwrap_err().parameter, "displacement");
         }
         assert!(validate_displacement(1.0).is_ok());

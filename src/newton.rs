@@ -20,7 +20,11 @@ pub struct NewtonOutcome {
 /// Newton step (least-squares through an SVD, so a near-singular Jacobian at a structure change
 /// does not blow up) and halves it until the residual decreases. Stops when the largest
 /// residual component is at most `tol`, or after `max_iter` iterations.
-pub fn newton<F>(mut eval: F, theta0: Vec<f64>, tol: f64, max_iter: usize) -> NewtonOutcome
+///
+/// With `broyden`, the Jacobian is evaluated once and then updated by Broyden's rank-one
+/// formula after each full step; it is evaluated afresh whenever a full step is refused.
+/// That saves the `2p` extra simulations of a finite-difference Jacobian per iteration.
+pub fn newton<F>(mut eval: F, theta0: Vec<f64>, tol: f64, max_iter: usize, broyden: bool) -> NewtonOutcome
 where
     F: FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>,
 {
@@ -30,10 +34,18 @@ where
     };
     let mut norm = r.amax();
     let mut iterations = 0;
+    let mut jac: Option<DMatrix<f64>> = None;
     while norm > tol && iterations < max_iter {
         iterations += 1;
-        let Some((_, Some(j))) = eval(&theta, true) else { break };
-        let svd = j.svd(true, true);
+        let fresh = jac.is_none();
+        let j = match jac.take() {
+            Some(j) => j,
+            None => match eval(&theta, true) {
+                Some((_, Some(j))) => j,
+                _ => break,
+            },
+        };
+        let svd = j.clone().svd(true, true);
         let smax = svd.singular_values.max();
         let Ok(delta) = svd.solve(&(-&r), smax * 1e-13) else { break };
         let mut alpha = 1.0;
@@ -43,6 +55,14 @@ where
             if let Some((rt, _)) = eval(&trial, false) {
                 let nt = rt.amax();
                 if nt < norm * (1.0 - 1e-4 * alpha) || nt <= tol {
+                    if broyden && alpha == 1.0 {
+                        // J += (dr - J dtheta) dtheta^T / |dtheta|^2
+                        let dr = &rt - &r;
+                        let dd = delta.norm_squared();
+                        if dd > 0.0 {
+                            jac = Some(&j + (dr - &j * &delta) * delta.transpose() / dd);
+                        }
+                    }
                     theta = trial;
                     r = rt;
                     norm = nt;
@@ -50,9 +70,13 @@ where
                     break;
                 }
             }
+            if broyden && !fresh {
+                // A stale Jacobian: re-evaluate rather than creep along its direction.
+                break;
+            }
             alpha *= 0.5;
         }
-        if !accepted {
+        if !accepted && fresh {
             break;
         }
     }
@@ -105,6 +129,7 @@ mod tests {
             vec![2.0, 0.3],
             1e-13,
             30,
+            false,
         );
         assert!(out.converged, "{out:?}");
         let (x, y) = (out.theta[0], out.theta[1]);
@@ -115,7 +140,7 @@ mod tests {
     #[test]
     fn reports_non_convergence() {
         // x^2 + 1 = 0 has no real root.
-        let out = newton(|t, _| Some((DVector::from_vec(vec![t[0] * t[0] + 1.0]), Some(DMatrix::from_element(1, 1, 2.0 * t[0])))), vec![0.5], 1e-12, 20);
+        let out = newton(|t, _| Some((DVector::from_vec(vec![t[0] * t[0] + 1.0]), Some(DMatrix::from_element(1, 1, 2.0 * t[0])))), vec![0.5], 1e-12, 20, false);
         assert!(!out.converged);
         assert!(out.iterations <= 20);
     }

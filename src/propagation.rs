@@ -4,15 +4,15 @@
 //! - the augmented matrix exponential of eq. (51),
 //!   `exp([[A, f], [0, 0]] t) = [[e^{At}, int_0^t e^{A(t-tau)} f dtau], [0, 1]]`, for whole
 //!   segments and cached fixed steps;
-//! - its Taylor series on short steps (`||A|| tau <= 1/4`, truncated where the remainder is below
-//!   `1e-20` relative), which gives the state as a polynomial in `tau` so that event instants
+//! - its Taylor series on short steps (`||A||_1 tau <= 1/2`, 18 terms: the remainder is below
+//!   `0.5^19 / 19! < 2e-23` relative), which gives the state as a polynomial in `tau` so that event instants
 //!   (a velocity reaching zero, a force reaching the friction level) are found as polynomial
 //!   roots to machine precision.
 
 use nalgebra::{DMatrix, DVector};
 
-/// Number of Taylor terms used on a step of length at most [`Flow::max_step`].
-/// With `||A|| tau <= 1/4`, the remainder is below `0.25^19 / 19! < 1e-28`.
+/// Number of Taylor terms used on a step of length at most [`max_step`].
+/// With `||A||_1 tau <= 1/2`, the remainder is below `0.5^19 / 19! < 2e-23`.
 pub const TAYLOR_TERMS: usize = 18;
 
 /// `e^{At}` and `int_0^t e^{A(t - tau)} f dtau` from the augmented exponential (eq. (51)).
@@ -35,11 +35,11 @@ pub struct Flow {
     gamma: DVector<f64>,
 }
 
-/// Largest step for Taylor evaluation of `e^{A tau}`: `1 / (4 ||A||_1)`, at most 1.
+/// Largest step for Taylor evaluation of `e^{A tau}`: `1 / (2 ||A||_1)`, at most 1.
 pub fn max_step(a: &DMatrix<f64>) -> f64 {
     let norm = a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
     if norm > 0.0 {
-        (0.25 / norm).min(1.0)
+        (0.5 / norm).min(1.0)
     } else {
         1.0
     }
@@ -80,6 +80,18 @@ impl Flow {
         }
     }
 
+    /// In-place [`Flow::advance`]: `x <- x(tau)`, using `tmp` as scratch (no allocation on the
+    /// cached step).
+    pub fn advance_mut(&self, x: &mut DVector<f64>, tau: f64, tmp: &mut DVector<f64>) {
+        if (tau - self.step).abs() <= 1e-13 * self.step {
+            tmp.copy_from(&self.gamma);
+            tmp.gemv(1.0, &self.phi, x, 1.0);
+            std::mem::swap(x, tmp);
+        } else {
+            *x = self.advance(x, tau);
+        }
+    }
+
     /// The Taylor series of this flow over `tau` (accurate for `tau <= max_step(A)`).
     pub fn taylor(&self, x: &DVector<f64>, tau: f64) -> DVector<f64> {
         taylor(&self.a, &self.f, x, tau)
@@ -87,7 +99,7 @@ impl Flow {
 }
 
 /// The Taylor series of the flow `x' = A x + f` from `x` over `tau` (accurate for
-/// `||A|| tau <= 1/4`, see [`max_step`]).
+/// `||A||_1 tau <= 1/2`, see [`max_step`]).
 pub fn taylor(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f64) -> DVector<f64> {
     let mut d = a * x + f;
     let mut out = x.clone();
@@ -145,6 +157,16 @@ pub fn poly_eval(c: &[f64], tau: f64) -> (f64, f64) {
 /// precision.
 pub fn first_descent_root(c: &[f64], tau_max: f64) -> Option<f64> {
     const PIECES: usize = 4;
+    // Quick rejection: g(tau) >= c_0 - sum_{k>=1} |c_k| tau_max^k > 0 on the whole step.
+    if c[0] > 0.0 {
+        let mut bound = 0.0;
+        for &ck in c[1..].iter().rev() {
+            bound = (bound + ck.abs()) * tau_max;
+        }
+        if c[0] > bound {
+            return None;
+        }
+    }
     let h = tau_max / PIECES as f64;
     let mut a = 0.0;
     let (mut ga, mut dga) = poly_eval(c, 0.0);

@@ -83,6 +83,8 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
     let mut state_flows: Vec<(Mode, f64, Flow)> = Vec::new();
     let mut costate_flows: Vec<(bool, Flow)> = Vec::new();
     let zero = DVector::zeros(sys.dim());
+    let mut tmp = zero.clone();
+    let mut drift = zero.clone();
     for (k, seg) in traj.segments.iter().enumerate() {
         if let (Some(l), true) = (lambda.as_mut(), k > 0) {
             match jump(plant, &traj.segments[k - 1], seg) {
@@ -126,28 +128,32 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
         times.push(seg.end);
         let mut x = seg.x0.clone();
         let mut l = lambda.clone();
+        let (a_mode, f_mode) = plant.dynamics(seg.mode, seg.u);
         let mut t_prev = seg.start;
         for &t in &times {
             let tau = t - t_prev;
             if tau > 0.0 {
-                x = flow.advance(&x, tau);
+                flow.advance_mut(&mut x, tau, &mut tmp);
                 if stuck {
                     x[q] = 0.0;
                 }
                 if let Some(lv) = l.as_mut() {
-                    *lv = cflow.advance(lv, tau);
+                    cflow.advance_mut(lv, tau, &mut tmp);
                 }
             }
             t_prev = t;
-            let (u_net, drift) = match seg.mode {
-                Mode::Sliding(sigma) => (seg.u - fc * sigma, sys.a() * &x + sys.b() * (seg.u - fc * sigma)),
-                Mode::Stuck => (-sys.coupling_force(&x), sys.a_stuck() * &x),
+            let u_net = match seg.mode {
+                Mode::Sliding(sigma) => seg.u - fc * sigma,
+                Mode::Stuck => -sys.coupling_force(&x),
             };
             out.time.push(t);
             out.input.push(seg.u);
             out.net_input.push(u_net);
             match &l {
                 Some(lv) => {
+                    // H = 1 + lambda^T (A_mode x + f_mode)
+                    drift.copy_from(&f_mode);
+                    drift.gemv(1.0, a_mode, &x, 1.0);
                     out.switching_function.push(sys.b().dot(lv));
                     out.hamiltonian.push(1.0 + lv.dot(&drift));
                 }

@@ -125,6 +125,11 @@ impl Trajectory {
 /// solver does not handle).
 pub const MAX_EVENTS: usize = 500;
 
+/// Most fixed steps one simulation may take (each step is at most half the inverse norm of
+/// `A`, about a twelfth of the fastest vibration period); beyond this the manoeuvre spans too
+/// many vibration periods to be solved interactively.
+pub const MAX_STEPS: f64 = 200_000.0;
+
 /// The plant with its precomputed exact step propagators.
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -199,6 +204,14 @@ impl Plant {
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(SolveError::Infeasible { reason: format!("final time must be positive, got {t_end}") });
         }
+        if t_end / self.step > MAX_STEPS {
+            return Err(SolveError::Infeasible {
+                reason: format!(
+                    "the manoeuvre lasts {t_end:.3e}, more than {MAX_STEPS:e} exact steps of {:.3e}: the stiffness is too high for the masses and displacement",
+                    self.step
+                ),
+            });
+        }
         if input.levels.len() != input.times.len() + 1
             || input.times.windows(2).any(|w| !(w[0] <= w[1]))
             || input.times.iter().any(|t| !t.is_finite() || *t < 0.0)
@@ -209,6 +222,7 @@ impl Plant {
         let fc = self.system.friction();
         let mut t = 0.0;
         let mut x = DVector::zeros(self.system.dim());
+        let mut tmp = x.clone();
         let mut next = 0; // index of the next input breakpoint
         let mut u = input.levels[0];
         let mut mode = self.mode_at_rest(self.applied_force(&x, u));
@@ -234,12 +248,12 @@ impl Plant {
         while t < t_end {
             let t_stop = if next < input.times.len() { input.times[next].min(t_end) } else { t_end };
             // Advance in the current mode until t_stop or an event.
+            let (a, f) = self.dynamics(mode, u);
             'advance: while t < t_stop {
                 let tau_max = (t_stop - t).min(self.step);
                 let reached_stop = tau_max >= t_stop - t;
                 match mode {
                     Mode::Sliding(sigma) => {
-                        let (a, f) = self.dynamics(mode, u);
                         let mut c = coefficients(a, &f, &self.rows_velocity, &x);
                         c.iter_mut().for_each(|ci| *ci *= sigma);
                         if let Some(tau) = first_descent_root(&c, tau_max) {
@@ -255,14 +269,15 @@ impl Plant {
                             event!(kind, new_mode);
                             break 'advance;
                         }
-                        x = if tau_max == self.step {
-                            &self.phi * &x + &self.gamma_b * (u - fc * sigma)
+                        if tau_max == self.step {
+                            tmp.copy_from(&self.gamma_b);
+                            tmp.gemv(1.0, &self.phi, &x, u - fc * sigma);
+                            std::mem::swap(&mut x, &mut tmp);
                         } else {
-                            taylor(a, &f, &x, tau_max)
-                        };
+                            x = taylor(a, &f, &x, tau_max);
+                        }
                     }
                     Mode::Stuck => {
-                        let (a, f) = self.dynamics(mode, u);
                         let c = coefficients(a, &f, &self.rows_force, &x);
                         // fc - (F) > 0 while below the upper level; F + fc > 0 above the lower.
                         let mut upper = c;
@@ -286,7 +301,12 @@ impl Plant {
                             event!(EventKind::Breakaway { by_switch: false }, Mode::Sliding(sign));
                             break 'advance;
                         }
-                        x = if tau_max == self.step { &self.phi_stuck * &x } else { taylor(a, &f, &x, tau_max) };
+                        if tau_max == self.step {
+                            tmp.gemv(1.0, &self.phi_stuck, &x, 0.0);
+                            std::mem::swap(&mut x, &mut tmp);
+                        } else {
+                            x = taylor(a, &f, &x, tau_max);
+                        }
                         x[q] = 0.0;
                     }
                 }

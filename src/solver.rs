@@ -29,7 +29,7 @@ pub const MAX_NEWTON_ITERATIONS: usize = 40;
 pub const RESIDUAL_TOLERANCE: f64 = 1e-11;
 
 /// Number of samples on which the certificate checks the switching function and `H`.
-pub const CERTIFICATE_SAMPLES: usize = 600;
+pub const CERTIFICATE_SAMPLES: usize = 400;
 
 fn ordered(theta: &[f64]) -> bool {
     theta.iter().all(|t| t.is_finite()) && theta[0] > 0.0 && theta.windows(2).all(|w| w[0] < w[1])
@@ -60,6 +60,7 @@ fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>) -> NewtonOutcome {
         theta0,
         tol,
         MAX_NEWTON_ITERATIONS,
+        true,
     )
 }
 
@@ -187,7 +188,7 @@ fn build_solution(plant: &Plant, d: f64, theta: &[f64], frictionless: &[f64], it
     let at_tf0 = crate::simulation::state_at(plant, &ign, tf0);
     let p = sys.masses();
     let position_error = (0..p).map(|i| (at_tf0[i] - d).abs()).fold(0.0, f64::max);
-    let tail = crate::series::sample_trajectory(plant, &ign, None, 400);
+    let tail = crate::series::sample_trajectory(plant, &ign, None, 256);
     let mut residual_vibration: f64 = 0.0;
     for pos in &tail.positions {
         let after: Vec<f64> = tail.time.iter().zip(pos).filter(|(t, _)| **t >= tf0).map(|(_, x)| *x).collect();

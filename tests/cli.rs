@@ -1,0 +1,64 @@
+//! The `frictopt` command line: output, exit status and error lines.
+
+use std::process::Command;
+
+fn frictopt(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_frictopt")).args(args).output().expect("runs");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+#[test]
+fn solve_json_has_the_documented_keys() {
+    let (code, out, _) = frictopt(&["solve", "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in ["final_time", "control_switches", "velocity_zeros", "stuck_intervals", "region", "net_input", "residual", "certificate", "frictionless"] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert!((v["final_time"].as_f64().unwrap() - 5.2298).abs() < 5e-5);
+    assert_eq!(v["region"], "I");
+    assert!(v["certificate"]["switching_function_ok"].as_bool().unwrap());
+    for key in ["final_time", "control_switches", "position_error", "residual_vibration"] {
+        assert!(v["frictionless"].get(key).is_some(), "missing frictionless.{key}");
+    }
+    assert_eq!(v["net_input"]["amplitudes"].as_array().unwrap().len(), 7);
+}
+
+#[test]
+fn summary_writes_g_of_s() {
+    let (code, out, _) = frictopt(&["solve", "--masses", "1,2", "--stiffness", "1", "--friction", "0.4", "--u-max", "1", "--displacement", "1"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("G(s) = 0.6 - 2e^{-1.8164s}"), "{out}");
+    assert!(out.contains("region            I"));
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line_naming_the_parameter() {
+    for (args, name) in [
+        (vec!["solve", "--friction", "1.2"], "friction"),
+        (vec!["solve", "--masses", "1,-2"], "masses"),
+        (vec!["solve", "--stiffness", "1,1"], "stiffness"),
+        (vec!["solve", "--damping", "-0.1"], "damping"),
+        (vec!["solve", "--displacement", "-1"], "displacement"),
+        (vec!["solve", "--u-max", "0"], "u_max"),
+        (vec!["solve", "--actuated", "3"], "actuated"),
+        (vec!["sweep", "--from", "5", "--to", "1"], "to"),
+    ] {
+        let (code, _, err) = frictopt(&args);
+        assert_eq!(code, 2, "{args:?}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains(name), "{args:?}: {err}");
+    }
+    let (code, _, _) = frictopt(&["solve", "--displacement", "abc"]);
+    assert_eq!(code, 2);
+}
+
+#[test]
+fn sweep_csv_has_a_header_and_one_row_per_displacement() {
+    let (code, out, _) = frictopt(&["sweep", "--from", "1", "--to", "13", "--steps", "7", "--csv"]);
+    assert_eq!(code, 0);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 8);
+    assert!(lines[0].starts_with("displacement,final_time,region,switch_1"));
+    assert!(lines[1].starts_with("1,5.2297"));
+}

@@ -1,0 +1,219 @@
+//! Native integration tests of the solver against the paper (Kim, Kased & Singh 2008).
+
+use frictopt::frictionless::{frictionless_optimum, linear_final_state};
+use frictopt::simulation::{Input, Plant};
+use frictopt::{sample, solve, sweep, Region, Solution, System, SystemParams};
+
+fn benchmark(d: f64) -> Solution {
+    solve(&System::benchmark(), d, None).unwrap_or_else(|e| panic!("d = {d}: {e}"))
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol
+}
+
+#[test]
+fn reproduces_paper_switch_times_eq_35() {
+    // eq. (35): G(s) = 0.6 - 2e^{-1.8164s} + 0.8e^{-2.1177s} + 2e^{-3.1498s} - 0.8e^{-3.5918s}
+    //                  - 2e^{-4.4047s} + 1.4e^{-5.2298s}
+    let sol = benchmark(1.0);
+    let delays = [0.0, 1.8164, 2.1177, 3.1498, 3.5918, 4.4047, 5.2298];
+    let amplitudes = [0.6, -2.0, 0.8, 2.0, -0.8, -2.0, 1.4];
+    assert_eq!(sol.net_input.delays.len(), 7, "{:?}", sol.net_input);
+    for (got, want) in sol.net_input.delays.iter().zip(delays) {
+        assert!(close(*got, want, 5e-5), "delay {got} vs {want}");
+    }
+    for (got, want) in sol.net_input.amplitudes.iter().zip(amplitudes) {
+        assert!(close(*got, want, 1e-12), "amplitude {got} vs {want}");
+    }
+    assert!(close(sol.final_time, 5.2298, 5e-5), "{}", sol.final_time);
+    assert_eq!(sol.region, Region::I);
+    for (got, want) in sol.control_switches.iter().zip([1.8164, 3.1498, 4.4047]) {
+        assert!(close(*got, want, 5e-5), "switch {got} vs {want}");
+    }
+    for (got, want) in sol.velocity_zeros.iter().zip([2.1177, 3.5918]) {
+        assert!(close(*got, want, 5e-5), "velocity zero {got} vs {want}");
+    }
+    assert!(sol.stuck_intervals.is_empty());
+    assert_eq!(
+        frictopt::transfer_function(&sol.net_input),
+        "G(s) = 0.6 - 2e^{-1.8164s} + 0.8e^{-2.1177s} + 2e^{-3.1498s} - 0.8e^{-3.5918s} - 2e^{-4.4047s} + 1.4e^{-5.2298s}"
+    );
+}
+
+#[test]
+fn net_input_satisfies_the_papers_constraints_eq_29_to_34() {
+    // The time-delay-filter form of the optimality problem, evaluated on our solution: rigid
+    // pole cancellation (29), flexible pole cancellation (30)-(31), displacement (32) with the
+    // factor 1/(2 (m1 + m2)) = 1/6 (the printed 1/4 is a typo) and v1 = 0 at T2, T4 (33)-(34).
+    let sol = benchmark(1.0);
+    let (a, t) = (&sol.net_input.amplitudes, &sol.net_input.delays);
+    let w = 1.5f64.sqrt();
+    let s0: f64 = a.iter().sum();
+    let s1: f64 = a.iter().zip(t).map(|(a, t)| a * t).sum();
+    let c: f64 = a.iter().zip(t).map(|(a, t)| a * (w * t).cos()).sum();
+    let s: f64 = a.iter().zip(t).map(|(a, t)| a * (w * t).sin()).sum();
+    let disp: f64 = a.iter().zip(t).map(|(a, t)| a * t * t).sum::<f64>() / 6.0;
+    assert!(s0.abs() < 1e-12 && s1.abs() < 1e-10 && c.abs() < 1e-10 && s.abs() < 1e-10, "{s0} {s1} {c} {s}");
+    assert!(close(disp, 1.0, 1e-10), "{disp}");
+    // (33): v1(T2) from the net input's closed form (m1 = 1, m2 = 2, fc = 0.4).
+    let (m1, m2, fc) = (1.0, 2.0, 0.4);
+    let g = |x: f64| m2 / (m1 * w) * (w * x).sin() + x;
+    let (t1, t2, t3, t4) = (t[1], t[2], t[3], t[4]);
+    let v_t2 = ((1.0 - fc) * g(t2) - 2.0 * g(t2 - t1)) / (m1 + m2);
+    let v_t4 = ((1.0 - fc) * g(t4) - 2.0 * g(t4 - t1) + 2.0 * fc * g(t4 - t2) + 2.0 * g(t4 - t3)) / (m1 + m2);
+    assert!(v_t2.abs() < 1e-10 && v_t4.abs() < 1e-10, "{v_t2} {v_t4}");
+}
+
+#[test]
+fn finds_the_region_i_to_ii_transition_near_3_4() {
+    // Section 7: "The transition displacement for this example is d ~ 3.4".
+    let sw = sweep(&System::benchmark(), 3.0, 3.8, 9).unwrap();
+    assert!(sw.failures.is_empty(), "{:?}", sw.failures);
+    let b = sw.boundaries.first().expect("a boundary");
+    assert_eq!((b.from, b.to), (Region::I, Region::II));
+    assert!(close(b.displacement, 3.4, 0.05), "{}", b.displacement);
+}
+
+#[test]
+fn sweep_visits_all_four_regions_in_order() {
+    // Figure 10: I, II, III, IV as the displacement grows to 14.
+    let sw = sweep(&System::benchmark(), 0.5, 14.0, 28).unwrap();
+    assert!(sw.failures.is_empty(), "{:?}", sw.failures);
+    let regions: Vec<Region> = sw.boundaries.iter().map(|b| b.to).collect();
+    assert_eq!(regions, vec![Region::II, Region::III, Region::IV], "{:?}", sw.boundaries);
+    // The final time grows with the displacement.
+    assert!(sw.points.windows(2).all(|w| w[1].final_time > w[0].final_time));
+}
+
+/// One displacement per region (and the spring-breakaway case of region II, after eq. (45)).
+const REGION_CASES: [(f64, Region); 5] = [(1.0, Region::I), (5.0, Region::II), (8.0, Region::II), (11.6, Region::III), (13.0, Region::IV)];
+
+#[test]
+fn every_region_is_simulated_exactly_and_certified() {
+    let sys = System::benchmark();
+    let plant = Plant::new(&sys);
+    for (d, region) in REGION_CASES {
+        let sol = benchmark(d);
+        assert_eq!(sol.region, region, "d = {d}");
+        // Independent re-simulation of the returned switch times.
+        let traj = plant.simulate(&Input::bang_bang(1.0, &sol.control_switches), sol.final_time).unwrap();
+        let err = (&traj.final_state - sys.target(d)).amax();
+        assert!(err <= 1e-9 && sol.residual <= 1e-9, "d = {d}: {err} {}", sol.residual);
+        let c = &sol.certificate;
+        assert!(c.switching_function_ok, "d = {d}: {:?}", c.note);
+        assert!(c.max_abs_hamiltonian < 1e-9, "d = {d}: {}", c.max_abs_hamiltonian);
+        assert_eq!(sol.control_switches.len(), 3, "three actual switches in every region (section 7)");
+    }
+}
+
+#[test]
+fn spring_breaks_the_mass_free_before_the_switch_at_d_8() {
+    // After eq. (45): "the spring force itself can overcome the friction force before the new
+    // control switch happens". At d = 8 the stuck interval ends before the second switch.
+    let sol = benchmark(8.0);
+    let st = sol.stuck_intervals[0];
+    assert!(st[1] < sol.control_switches[1] - 1e-3, "{st:?} {:?}", sol.control_switches);
+}
+
+#[test]
+fn region_ii_matches_the_stiction_formulation_eq_52() {
+    // eq. (52): v1 = 0 at the velocity zero T2 and at the stick start T3, final state at rest,
+    // and during the stuck interval the applied force stays within the friction (eq. (45)).
+    let sol = benchmark(5.0);
+    assert_eq!(sol.region, Region::II);
+    assert_eq!(sol.velocity_zeros.len(), 2);
+    let st = sol.stuck_intervals[0];
+    assert!(close(st[0], sol.velocity_zeros[1], 1e-12));
+    assert!(close(st[1], sol.control_switches[1], 1e-12), "stuck until the control switch (Figure 8)");
+    let ts = sample(&System::benchmark(), &sol, 2000).unwrap();
+    for (k, &t) in ts.time.iter().enumerate() {
+        if t > st[0] + 1e-9 && t < st[1] - 1e-9 {
+            assert_eq!(ts.velocities[0][k], 0.0);
+            let force = ts.input[k] + (ts.positions[1][k] - ts.positions[0][k]);
+            assert!(force.abs() <= 0.4 + 1e-9, "{t}: {force}");
+        }
+    }
+}
+
+#[test]
+fn frictionless_limit_matches_the_frictionless_solution() {
+    let free = System::new(SystemParams { friction: 0.0, ..Default::default() }).unwrap();
+    let (theta, _) = frictionless_optimum(&free, 1.0).unwrap();
+    let sol = solve(&free, 1.0, None).unwrap();
+    assert!(close(sol.final_time, theta[3], 1e-12));
+    // and it tends to it as fc -> 0
+    let mut last = f64::INFINITY;
+    for fc in [0.1, 0.01, 0.001] {
+        let s = solve(&System::new(SystemParams { friction: fc, ..Default::default() }).unwrap(), 1.0, None).unwrap();
+        let gap = (s.final_time - theta[3]).abs().max(
+            s.control_switches.iter().zip(&theta[..3]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max),
+        );
+        assert!(gap < last, "fc = {fc}: {gap} !< {last}");
+        last = gap;
+    }
+    assert!(last < 2e-3, "{last}");
+}
+
+#[test]
+fn frictionless_optimum_is_exact_on_the_linear_plant() {
+    let sys = System::benchmark();
+    let sol = benchmark(1.0);
+    let mut theta = sol.frictionless.control_switches.clone();
+    theta.push(sol.frictionless.final_time);
+    let (x, _) = linear_final_state(&sys, &theta, false);
+    assert!((x - sys.target(1.0)).amax() < 1e-11);
+    // Figure 5: ignoring friction leaves a position error and residual vibration.
+    assert!(sol.frictionless.position_error > 0.05, "{}", sol.frictionless.position_error);
+    assert!(sol.frictionless.residual_vibration > 0.01, "{}", sol.frictionless.residual_vibration);
+    // friction makes the manoeuvre slower
+    assert!(sol.final_time > sol.frictionless.final_time);
+}
+
+#[test]
+fn warm_restart_matches_cold_solve() {
+    let base = benchmark(1.0);
+    for params in [
+        SystemParams { friction: 0.404, ..Default::default() },
+        SystemParams { stiffness: vec![1.01], ..Default::default() },
+    ] {
+        let sys = System::new(params).unwrap();
+        let warm = solve(&sys, 1.0, Some(&base)).unwrap();
+        let cold = solve(&sys, 1.0, None).unwrap();
+        assert!(close(warm.final_time, cold.final_time, 1e-9));
+        assert!(warm.iterations <= cold.iterations && warm.iterations <= 15, "{} vs {}", warm.iterations, cold.iterations);
+    }
+    let warm = solve(&System::benchmark(), 1.01, Some(&base)).unwrap();
+    assert!(close(warm.final_time, benchmark(1.01).final_time, 1e-9));
+}
+
+#[test]
+fn three_masses_with_friction_and_damping() {
+    let sys = System::new(SystemParams {
+        masses: vec![1.0, 1.0, 1.0],
+        stiffness: vec![1.0, 1.0],
+        damping: vec![0.02, 0.02],
+        friction: 0.2,
+        ..Default::default()
+    })
+    .unwrap();
+    let sol = solve(&sys, 1.0, None).unwrap();
+    assert_eq!(sol.control_switches.len(), 5);
+    assert!(sol.residual <= 1e-9);
+    assert!(sol.certificate.max_abs_hamiltonian < 1e-8, "{:?}", sol.certificate);
+}
+
+#[test]
+fn time_series_show_the_switches_and_a_flat_hamiltonian() {
+    let sol = benchmark(1.0);
+    let ts = sample(&System::benchmark(), &sol, 400).unwrap();
+    assert!(ts.time.len() >= 400);
+    assert!(ts.time.windows(2).all(|w| w[1] >= w[0]));
+    assert!(ts.hamiltonian.iter().all(|h| h.abs() < 1e-9));
+    // u = -U sign(B^T lambda) away from the switches (Figure 6)
+    let agree = ts.switching_function.iter().zip(&ts.input).filter(|(s, u)| **s * **u < 0.0).count();
+    assert!(agree as f64 > 0.98 * ts.time.len() as f64);
+    // last sample is the target at rest
+    let k = ts.time.len() - 1;
+    assert!((ts.positions[0][k] - 1.0).abs() < 1e-9 && (ts.positions[1][k] - 1.0).abs() < 1e-9);
+}
