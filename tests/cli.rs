@@ -1,5 +1,7 @@
 //! The `frictopt` command line: output, exit status and error lines.
 
+#![cfg(not(target_arch = "wasm32"))]
+
 use std::process::Command;
 
 fn frictopt(args: &[&str]) -> (i32, String, String) {

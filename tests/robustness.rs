@@ -1,6 +1,8 @@
 //! Property test: no input reachable from the public API panics. Every call returns `Ok` or a
 //! typed `Err`, and every `Ok` solution is exact.
 
+#![cfg(not(target_arch = "wasm32"))]
+
 use frictopt::{sample, sample_ignored, solve, System, SystemParams, SolveError};
 use proptest::prelude::*;
 

@@ -1,5 +1,7 @@
 //! Native integration tests of the solver against the paper (Kim, Kased & Singh 2008).
 
+#![cfg(not(target_arch = "wasm32"))]
+
 use frictopt::frictionless::{frictionless_optimum, linear_final_state};
 use frictopt::simulation::{Input, Plant};
 use frictopt::{sample, solve, sweep, Region, Solution, System, SystemParams};

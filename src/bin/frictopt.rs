@@ -3,211 +3,224 @@
 //! Exit status: 0 on success, 2 for bad input (one line on stderr naming the parameter),
 //! 1 when a solve fails (the reason on stderr).
 
-use std::process::ExitCode;
+// The CLI is native only (clap and serde_json are not wasm dependencies); for wasm32 this
+// binary is an empty stub so that `cargo test --target wasm32-unknown-unknown` can build it.
+#[cfg(target_arch = "wasm32")]
+fn main() {}
 
-use clap::{Args, Parser, Subcommand};
-use frictopt::{solve, sweep, transfer_function, ParameterError, Solution, SolveError, System, SystemParams};
-
-#[derive(Parser)]
-#[command(name = "frictopt", version, about = "Time-optimal rest-to-rest control of mass-spring systems with Coulomb friction (Kim, Kased & Singh 2008)")]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
+#[cfg(not(target_arch = "wasm32"))]
+fn main() -> std::process::ExitCode {
+    cli::main()
 }
 
-#[derive(Subcommand)]
-enum Command {
-    /// Solve one manoeuvre and print the solution.
-    Solve {
-        #[command(flatten)]
-        model: ModelArgs,
-        /// Displacement d of every mass.
-        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-        displacement: f64,
-        /// Print one JSON object instead of a summary.
-        #[arg(long)]
-        json: bool,
-    },
-    /// Solve for evenly spaced displacements (the paper's Figure 10).
-    Sweep {
-        #[command(flatten)]
-        model: ModelArgs,
-        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
-        from: f64,
-        #[arg(long, default_value_t = 14.0, allow_negative_numbers = true)]
-        to: f64,
-        #[arg(long, default_value_t = 200)]
-        steps: usize,
-        /// Print CSV (header row, one row per displacement).
-        #[arg(long)]
-        csv: bool,
-    },
-}
+#[cfg(not(target_arch = "wasm32"))]
+mod cli {
+    use std::process::ExitCode;
 
-/// The model; defaults are the paper's benchmark (eq. (26)).
-#[derive(Args)]
-struct ModelArgs {
-    /// Masses m1,..,mp.
-    #[arg(long, value_delimiter = ',', default_value = "1,2", allow_negative_numbers = true)]
-    masses: Vec<f64>,
-    /// Spring stiffnesses, one per spring (p - 1 values).
-    #[arg(long, value_delimiter = ',', default_value = "1", allow_negative_numbers = true)]
-    stiffness: Vec<f64>,
-    /// Damper coefficients, one per spring (default: undamped).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
-    damping: Vec<f64>,
-    /// Coulomb friction force on the actuated mass.
-    #[arg(long, default_value_t = 0.4, allow_negative_numbers = true)]
-    friction: f64,
-    /// Input bound U.
-    #[arg(long = "u-max", default_value_t = 1.0, allow_negative_numbers = true)]
-    u_max: f64,
-    /// The mass (1-based) carrying the input and the friction.
-    #[arg(long, default_value_t = 1)]
-    actuated: usize,
-}
+    use clap::{Args, Parser, Subcommand};
+    use frictopt::{solve, sweep, transfer_function, ParameterError, Solution, SolveError, System, SystemParams};
 
-impl ModelArgs {
-    fn system(&self) -> Result<System, ParameterError> {
-        System::new(SystemParams {
-            masses: self.masses.clone(),
-            stiffness: self.stiffness.clone(),
-            damping: self.damping.clone(),
-            actuated: self.actuated,
-            friction: self.friction,
-            u_max: self.u_max,
-        })
+    #[derive(Parser)]
+    #[command(name = "frictopt", version, about = "Time-optimal rest-to-rest control of mass-spring systems with Coulomb friction (Kim, Kased & Singh 2008)")]
+    struct Cli {
+        #[command(subcommand)]
+        command: Command,
     }
-}
 
-fn fail(e: SolveError) -> ExitCode {
-    eprintln!("frictopt: {e}");
-    match e {
-        SolveError::Parameter(_) => ExitCode::from(2),
-        _ => ExitCode::from(1),
+    #[derive(Subcommand)]
+    enum Command {
+        /// Solve one manoeuvre and print the solution.
+        Solve {
+            #[command(flatten)]
+            model: ModelArgs,
+            /// Displacement d of every mass.
+            #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+            displacement: f64,
+            /// Print one JSON object instead of a summary.
+            #[arg(long)]
+            json: bool,
+        },
+        /// Solve for evenly spaced displacements (the paper's Figure 10).
+        Sweep {
+            #[command(flatten)]
+            model: ModelArgs,
+            #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+            from: f64,
+            #[arg(long, default_value_t = 14.0, allow_negative_numbers = true)]
+            to: f64,
+            #[arg(long, default_value_t = 200)]
+            steps: usize,
+            /// Print CSV (header row, one row per displacement).
+            #[arg(long)]
+            csv: bool,
+        },
     }
-}
 
-fn list(v: &[f64]) -> String {
-    v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", ")
-}
+    /// The model; defaults are the paper's benchmark (eq. (26)).
+    #[derive(Args)]
+    struct ModelArgs {
+        /// Masses m1,..,mp.
+        #[arg(long, value_delimiter = ',', default_value = "1,2", allow_negative_numbers = true)]
+        masses: Vec<f64>,
+        /// Spring stiffnesses, one per spring (p - 1 values).
+        #[arg(long, value_delimiter = ',', default_value = "1", allow_negative_numbers = true)]
+        stiffness: Vec<f64>,
+        /// Damper coefficients, one per spring (default: undamped).
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        damping: Vec<f64>,
+        /// Coulomb friction force on the actuated mass.
+        #[arg(long, default_value_t = 0.4, allow_negative_numbers = true)]
+        friction: f64,
+        /// Input bound U.
+        #[arg(long = "u-max", default_value_t = 1.0, allow_negative_numbers = true)]
+        u_max: f64,
+        /// The mass (1-based) carrying the input and the friction.
+        #[arg(long, default_value_t = 1)]
+        actuated: usize,
+    }
 
-fn summary(sol: &Solution) -> String {
-    let c = &sol.certificate;
-    let f = &sol.frictionless;
-    let stuck = sol.stuck_intervals.iter().map(|iv| format!("[{:.6}, {:.6}]", iv[0], iv[1])).collect::<Vec<_>>().join(", ");
-    format!(
-        "displacement      {d}\n\
-         final time        {tf:.6}\n\
-         region            {region}\n\
-         control switches  {sw}\n\
-         velocity zeros    {vz}\n\
-         stuck intervals   {stuck}\n\
-         net input         {g}\n\
-         residual          {res:.2e} (largest final-state error of the exact simulation)\n\
-         certificate       switching function consistent: {ok}; max |H| = {h:.2e}{note}\n\
-         friction ignored  frictionless optimum t_f = {ftf:.6}, switches {fsw}: final position error {pe:.4e}, residual vibration {rv:.4e}\n",
-        d = sol.displacement,
-        tf = sol.final_time,
-        region = sol.region,
-        sw = list(&sol.control_switches),
-        vz = if sol.velocity_zeros.is_empty() { "none".into() } else { list(&sol.velocity_zeros) },
-        stuck = if stuck.is_empty() { "none".into() } else { stuck },
-        g = transfer_function(&sol.net_input),
-        res = sol.residual,
-        ok = if c.switching_function_ok { "yes" } else { "no" },
-        h = c.max_abs_hamiltonian,
-        note = c.note.as_ref().map(|n| format!(" ({n})")).unwrap_or_default(),
-        ftf = f.final_time,
-        fsw = list(&f.control_switches),
-        pe = f.position_error,
-        rv = f.residual_vibration,
-    )
-}
-
-fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(c) => c,
-        Err(e) => {
-            // Help and version go to stdout with status 0; usage errors are bad input (2).
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
+    impl ModelArgs {
+        fn system(&self) -> Result<System, ParameterError> {
+            System::new(SystemParams {
+                masses: self.masses.clone(),
+                stiffness: self.stiffness.clone(),
+                damping: self.damping.clone(),
+                actuated: self.actuated,
+                friction: self.friction,
+                u_max: self.u_max,
+            })
         }
-    };
-    match cli.command {
-        Command::Solve { model, displacement, json } => {
-            let system = match model.system() {
-                Ok(s) => s,
-                Err(e) => return fail(e.into()),
-            };
-            match solve(&system, displacement, None) {
-                Ok(sol) if json => {
-                    println!("{}", serde_json::to_string_pretty(&sol).expect("a solution serialises"));
-                    ExitCode::SUCCESS
-                }
-                Ok(sol) => {
-                    print!("{}", summary(&sol));
-                    ExitCode::SUCCESS
-                }
-                Err(e) => fail(e),
-            }
+    }
+
+    fn fail(e: SolveError) -> ExitCode {
+        eprintln!("frictopt: {e}");
+        match e {
+            SolveError::Parameter(_) => ExitCode::from(2),
+            _ => ExitCode::from(1),
         }
-        Command::Sweep { model, from, to, steps, csv } => {
-            let system = match model.system() {
-                Ok(s) => s,
-                Err(e) => return fail(e.into()),
-            };
-            let sw = match sweep(&system, from, to, steps) {
-                Ok(s) => s,
-                Err(e) => return fail(e),
-            };
-            let n = 2 * system.masses() - 1;
-            let nz = sw.points.iter().map(|p| p.velocity_zeros.len()).max().unwrap_or(0);
-            if csv {
-                let mut header = vec!["displacement".to_string(), "final_time".into(), "region".into()];
-                header.extend((1..=n).map(|i| format!("switch_{i}")));
-                header.extend((1..=nz).map(|i| format!("velocity_zero_{i}")));
-                header.push("stuck_start".into());
-                header.push("stuck_end".into());
-                println!("{}", header.join(","));
-            } else {
-                println!("{:>12} {:>12} {:>6}  control switches | velocity zeros | stuck", "d", "t_f", "region");
+    }
+
+    fn list(v: &[f64]) -> String {
+        v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", ")
+    }
+
+    fn summary(sol: &Solution) -> String {
+        let c = &sol.certificate;
+        let f = &sol.frictionless;
+        let stuck = sol.stuck_intervals.iter().map(|iv| format!("[{:.6}, {:.6}]", iv[0], iv[1])).collect::<Vec<_>>().join(", ");
+        format!(
+            "displacement      {d}\n\
+             final time        {tf:.6}\n\
+             region            {region}\n\
+             control switches  {sw}\n\
+             velocity zeros    {vz}\n\
+             stuck intervals   {stuck}\n\
+             net input         {g}\n\
+             residual          {res:.2e} (largest final-state error of the exact simulation)\n\
+             certificate       switching function consistent: {ok}; max |H| = {h:.2e}{note}\n\
+             friction ignored  frictionless optimum t_f = {ftf:.6}, switches {fsw}: final position error {pe:.4e}, residual vibration {rv:.4e}\n",
+            d = sol.displacement,
+            tf = sol.final_time,
+            region = sol.region,
+            sw = list(&sol.control_switches),
+            vz = if sol.velocity_zeros.is_empty() { "none".into() } else { list(&sol.velocity_zeros) },
+            stuck = if stuck.is_empty() { "none".into() } else { stuck },
+            g = transfer_function(&sol.net_input),
+            res = sol.residual,
+            ok = if c.switching_function_ok { "yes" } else { "no" },
+            h = c.max_abs_hamiltonian,
+            note = c.note.as_ref().map(|n| format!(" ({n})")).unwrap_or_default(),
+            ftf = f.final_time,
+            fsw = list(&f.control_switches),
+            pe = f.position_error,
+            rv = f.residual_vibration,
+        )
+    }
+
+    pub fn main() -> ExitCode {
+        let cli = match Cli::try_parse() {
+            Ok(c) => c,
+            Err(e) => {
+                // Help and version go to stdout with status 0; usage errors are bad input (2).
+                let code = if e.use_stderr() { 2 } else { 0 };
+                let _ = e.print();
+                return ExitCode::from(code);
             }
-            for p in &sw.points {
+        };
+        match cli.command {
+            Command::Solve { model, displacement, json } => {
+                let system = match model.system() {
+                    Ok(s) => s,
+                    Err(e) => return fail(e.into()),
+                };
+                match solve(&system, displacement, None) {
+                    Ok(sol) if json => {
+                        println!("{}", serde_json::to_string_pretty(&sol).expect("a solution serialises"));
+                        ExitCode::SUCCESS
+                    }
+                    Ok(sol) => {
+                        print!("{}", summary(&sol));
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => fail(e),
+                }
+            }
+            Command::Sweep { model, from, to, steps, csv } => {
+                let system = match model.system() {
+                    Ok(s) => s,
+                    Err(e) => return fail(e.into()),
+                };
+                let sw = match sweep(&system, from, to, steps) {
+                    Ok(s) => s,
+                    Err(e) => return fail(e),
+                };
+                let n = 2 * system.masses() - 1;
+                let nz = sw.points.iter().map(|p| p.velocity_zeros.len()).max().unwrap_or(0);
                 if csv {
-                    let mut row = vec![format!("{}", p.displacement), format!("{}", p.final_time), p.region.to_string()];
-                    row.extend(p.control_switches.iter().map(|t| t.to_string()));
-                    row.extend((0..nz).map(|i| p.velocity_zeros.get(i).map(|t| t.to_string()).unwrap_or_default()));
-                    let st = p.stuck_intervals.first();
-                    row.push(st.map(|s| s[0].to_string()).unwrap_or_default());
-                    row.push(st.map(|s| s[1].to_string()).unwrap_or_default());
-                    println!("{}", row.join(","));
+                    let mut header = vec!["displacement".to_string(), "final_time".into(), "region".into()];
+                    header.extend((1..=n).map(|i| format!("switch_{i}")));
+                    header.extend((1..=nz).map(|i| format!("velocity_zero_{i}")));
+                    header.push("stuck_start".into());
+                    header.push("stuck_end".into());
+                    println!("{}", header.join(","));
                 } else {
-                    let st = p.stuck_intervals.iter().map(|s| format!("[{:.4}, {:.4}]", s[0], s[1])).collect::<Vec<_>>().join(" ");
-                    println!(
-                        "{:>12.6} {:>12.6} {:>6}  {} | {} | {}",
-                        p.displacement,
-                        p.final_time,
-                        p.region.to_string(),
-                        list(&p.control_switches),
-                        list(&p.velocity_zeros),
-                        st
-                    );
+                    println!("{:>12} {:>12} {:>6}  control switches | velocity zeros | stuck", "d", "t_f", "region");
                 }
-            }
-            if !csv {
-                for b in &sw.boundaries {
-                    println!("region {} -> {} at d = {:.6}", b.from, b.to, b.displacement);
+                for p in &sw.points {
+                    if csv {
+                        let mut row = vec![format!("{}", p.displacement), format!("{}", p.final_time), p.region.to_string()];
+                        row.extend(p.control_switches.iter().map(|t| t.to_string()));
+                        row.extend((0..nz).map(|i| p.velocity_zeros.get(i).map(|t| t.to_string()).unwrap_or_default()));
+                        let st = p.stuck_intervals.first();
+                        row.push(st.map(|s| s[0].to_string()).unwrap_or_default());
+                        row.push(st.map(|s| s[1].to_string()).unwrap_or_default());
+                        println!("{}", row.join(","));
+                    } else {
+                        let st = p.stuck_intervals.iter().map(|s| format!("[{:.4}, {:.4}]", s[0], s[1])).collect::<Vec<_>>().join(" ");
+                        println!(
+                            "{:>12.6} {:>12.6} {:>6}  {} | {} | {}",
+                            p.displacement,
+                            p.final_time,
+                            p.region.to_string(),
+                            list(&p.control_switches),
+                            list(&p.velocity_zeros),
+                            st
+                        );
+                    }
                 }
+                if !csv {
+                    for b in &sw.boundaries {
+                        println!("region {} -> {} at d = {:.6}", b.from, b.to, b.displacement);
+                    }
+                }
+                for d in &sw.failures {
+                    eprintln!("frictopt: no solution found at d = {d}");
+                }
+                if sw.points.is_empty() {
+                    return ExitCode::from(1);
+                }
+                ExitCode::SUCCESS
             }
-            for d in &sw.failures {
-                eprintln!("frictopt: no solution found at d = {d}");
-            }
-            if sw.points.is_empty() {
-                return ExitCode::from(1);
-            }
-            ExitCode::SUCCESS
         }
     }
 }

@@ -1,0 +1,25 @@
+//! `cargo bench`: cold solve of the paper's benchmark, warm re-solves after a 1% change of
+//! f_c, k or d (a slider step), and a 200-point sweep over d in [0.5, 14] (Figure 10).
+//! Targets (native, this machine): warm <= 100 us, cold <= 2 ms, sweep <= 50 ms.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use frictopt::{solve, sweep, System, SystemParams};
+use std::hint::black_box;
+
+fn benches(c: &mut Criterion) {
+    let bench = System::benchmark();
+    let base = solve(&bench, 1.0, None).unwrap();
+    c.bench_function("cold solve, benchmark d = 1", |b| b.iter(|| solve(black_box(&bench), 1.0, None).unwrap()));
+    let fc = System::new(SystemParams { friction: 0.404, ..Default::default() }).unwrap();
+    c.bench_function("warm re-solve, fc +1%", |b| b.iter(|| solve(black_box(&fc), 1.0, Some(&base)).unwrap()));
+    let k = System::new(SystemParams { stiffness: vec![1.01], ..Default::default() }).unwrap();
+    c.bench_function("warm re-solve, k +1%", |b| b.iter(|| solve(black_box(&k), 1.0, Some(&base)).unwrap()));
+    c.bench_function("warm re-solve, d +1%", |b| b.iter(|| solve(black_box(&bench), 1.01, Some(&base)).unwrap()));
+    let mut group = c.benchmark_group("sweep");
+    group.sample_size(10);
+    group.bench_function("200-point sweep d = 0.5..14", |b| b.iter(|| sweep(black_box(&bench), 0.5, 14.0, 200).unwrap()));
+    group.finish();
+}
+
+criterion_group!(solver, benches);
+criterion_main!(solver);
