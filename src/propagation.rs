@@ -104,12 +104,17 @@ pub fn taylor(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f64) ->
     let mut d = a * x + f;
     let mut out = x.clone();
     let mut c = 1.0;
+    let mut next = d.clone();
     for k in 1..=TAYLOR_TERMS {
         c *= tau / k as f64;
         out.axpy(c, &d, 1.0);
-        if k < TAYLOR_TERMS {
-            d = a * &d;
+        // Terms shrink at least geometrically (ratio ||A|| tau / k <= 1/2): stop once the
+        // last one is below rounding.
+        if k == TAYLOR_TERMS || (c * d.amax()).abs() <= 1e-18 * out.amax() {
+            break;
         }
+        next.gemv(1.0, a, &d, 0.0);
+        std::mem::swap(&mut d, &mut next);
     }
     out
 }

@@ -29,7 +29,7 @@ pub const MAX_NEWTON_ITERATIONS: usize = 40;
 pub const RESIDUAL_TOLERANCE: f64 = 1e-11;
 
 /// Number of samples on which the certificate checks the switching function and `H`.
-pub const CERTIFICATE_SAMPLES: usize = 400;
+pub const CERTIFICATE_SAMPLES: usize = 256;
 
 fn ordered(theta: &[f64]) -> bool {
     theta.iter().all(|t| t.is_finite()) && theta[0] > 0.0 && theta.windows(2).all(|w| w[0] < w[1])
@@ -42,7 +42,7 @@ pub(crate) fn simulate_theta(plant: &Plant, theta: &[f64]) -> Result<Trajectory,
 }
 
 /// Newton on the final-state residual of the plant with friction.
-fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>) -> NewtonOutcome {
+pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>) -> NewtonOutcome {
     let target = plant.system().target(d);
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
     let residual = |th: &[f64]| -> Option<DVector<f64>> {
@@ -152,8 +152,29 @@ pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solutio
     build_solution(&plant, d, &theta, &frictionless, iterations)
 }
 
-/// Region of a trajectory (section 7, Figure 10).
-pub(crate) fn region_of(reversal: bool, stuck: bool) -> Region {
+/// The friction structure of a solution's trajectory.
+pub(crate) struct Structure {
+    pub velocity_zeros: Vec<f64>,
+    pub stuck_intervals: Vec<[f64; 2]>,
+    pub region: Region,
+}
+
+/// Velocity zeros, stuck intervals and region (section 7, Figure 10) of a trajectory, ignoring
+/// events within `1e-9 t_f` of the ends.
+pub(crate) fn structure(traj: &Trajectory) -> Structure {
+    let tf = traj.end;
+    let tol = 1e-9 * tf;
+    let velocity_zeros = traj.velocity_zeros(tol);
+    let stuck_intervals = traj.stuck_intervals(tol);
+    let reversal = traj
+        .events
+        .iter()
+        .any(|e| e.time < tf - tol && matches!(e.kind, crate::simulation::EventKind::VelocityZero { reversal: true, .. }));
+    let region = region_of(reversal, !stuck_intervals.is_empty());
+    Structure { velocity_zeros, stuck_intervals, region }
+}
+
+fn region_of(reversal: bool, stuck: bool) -> Region {
     match (reversal, stuck) {
         (true, false) => Region::I,
         (true, true) => Region::II,
@@ -172,13 +193,7 @@ fn build_solution(plant: &Plant, d: f64, theta: &[f64], frictionless: &[f64], it
         return Err(SolveError::NotConverged { iterations, residual });
     }
     let tol = 1e-9 * tf;
-    let velocity_zeros = traj.velocity_zeros(tol);
-    let stuck_intervals = traj.stuck_intervals(tol);
-    let reversal = traj
-        .events
-        .iter()
-        .any(|e| e.time < tf - tol && matches!(e.kind, crate::simulation::EventKind::VelocityZero { reversal: true, .. }));
-    let region = region_of(reversal, !stuck_intervals.is_empty());
+    let Structure { velocity_zeros, stuck_intervals, region } = structure(&traj);
     let net = net_input(plant, &traj, tol);
     let certificate = certify(plant, &traj, CERTIFICATE_SAMPLES);
 

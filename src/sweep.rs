@@ -3,28 +3,51 @@
 
 use crate::error::{ParameterError, SolveError};
 use crate::model::{validate_displacement, System};
-use crate::solution::{RegionBoundary, Solution, Sweep, SweepPoint};
-use crate::solver::solve;
+use crate::simulation::Plant;
+use crate::solution::{RegionBoundary, Sweep, SweepPoint};
+use crate::solver::{newton_friction, simulate_theta, solve, structure};
 
 /// Most points a sweep accepts.
 pub const MAX_SWEEP_STEPS: usize = 5000;
 
 /// Bisection steps per region boundary (the boundary is located to `(to - from) / steps / 2^k`).
-const BISECTIONS: usize = 20;
+const BISECTIONS: usize = 14;
 
-fn point(s: &Solution) -> SweepPoint {
-    SweepPoint {
-        displacement: s.displacement,
-        final_time: s.final_time,
-        region: s.region,
-        control_switches: s.control_switches.clone(),
-        velocity_zeros: s.velocity_zeros.clone(),
-        stuck_intervals: s.stuck_intervals.clone(),
+/// A sweep point from `theta = [switches, t_f]` (re-simulated for its structure).
+fn point(plant: &Plant, d: f64, theta: &[f64]) -> Option<SweepPoint> {
+    let traj = simulate_theta(plant, theta).ok()?;
+    let st = structure(&traj);
+    let n = theta.len() - 1;
+    Some(SweepPoint {
+        displacement: d,
+        final_time: theta[n],
+        region: st.region,
+        control_switches: theta[..n].to_vec(),
+        velocity_zeros: st.velocity_zeros,
+        stuck_intervals: st.stuck_intervals,
+    })
+}
+
+/// Solves at `d` by Newton from `warm` (the neighbour's times), falling back to a cold solve.
+fn solve_point(system: &System, plant: &Plant, d: f64, warm: Option<&[f64]>) -> Option<(Vec<f64>, SweepPoint)> {
+    if let Some(w) = warm {
+        let out = newton_friction(plant, d, w.to_vec());
+        if out.converged {
+            let p = point(plant, d, &out.theta)?;
+            return Some((out.theta, p));
+        }
     }
+    let sol = solve(system, d, None).ok()?;
+    let mut theta = sol.control_switches.clone();
+    theta.push(sol.final_time);
+    let p = point(plant, d, &theta)?;
+    Some((theta, p))
 }
 
 /// Solves at `steps` displacements evenly spaced on `[from, to]`, each warm-started from the
-/// previous one, and locates every region change between neighbours by bisection.
+/// previous one, and locates every region change between neighbours by bisection. Points
+/// carry the switch times and the friction structure only (no certificate: use
+/// [`crate::solve`] for one displacement).
 ///
 /// Returns `Err` for invalid end points or a step count outside `2 ..= MAX_SWEEP_STEPS`.
 /// Displacements where no solution is found are listed in `failures`; the sweep goes on.
@@ -37,41 +60,37 @@ pub fn sweep(system: &System, from: f64, to: f64, steps: usize) -> Result<Sweep,
     if !(2..=MAX_SWEEP_STEPS).contains(&steps) {
         return Err(ParameterError::new("steps", format!("must be between 2 and {MAX_SWEEP_STEPS}, got {steps}")).into());
     }
+    let plant = Plant::new(system);
     let mut out = Sweep::default();
-    let mut prev: Option<Solution> = None;
+    let mut prev: Option<(Vec<f64>, SweepPoint)> = None;
     for k in 0..steps {
         let d = from + (to - from) * k as f64 / (steps - 1) as f64;
-        let sol = match solve(system, d, prev.as_ref()) {
-            Ok(s) => Ok(s),
-            Err(_) if prev.is_some() => solve(system, d, None),
-            Err(e) => Err(e),
-        };
-        match sol {
-            Ok(s) => {
+        match solve_point(system, &plant, d, prev.as_ref().map(|p| &p.0[..])) {
+            Some(cur) => {
                 if let Some(p) = &prev {
-                    if p.region != s.region {
-                        out.boundaries.push(locate(system, p, &s));
+                    if p.1.region != cur.1.region {
+                        out.boundaries.push(locate(system, &plant, p, &cur));
                     }
                 }
-                out.points.push(point(&s));
-                prev = Some(s);
+                out.points.push(cur.1.clone());
+                prev = Some(cur);
             }
-            Err(_) => out.failures.push(d),
+            None => out.failures.push(d),
         }
     }
     Ok(out)
 }
 
 /// Bisects on `d` between two solutions of different regions.
-fn locate(system: &System, lo: &Solution, hi: &Solution) -> RegionBoundary {
+fn locate(system: &System, plant: &Plant, lo: &(Vec<f64>, SweepPoint), hi: &(Vec<f64>, SweepPoint)) -> RegionBoundary {
     let (mut a, mut b) = (lo.clone(), hi.clone());
     for _ in 0..BISECTIONS {
-        let mid = 0.5 * (a.displacement + b.displacement);
-        match solve(system, mid, Some(&a)) {
-            Ok(s) if s.region == a.region => a = s,
-            Ok(s) => b = s,
-            Err(_) => break,
+        let mid = 0.5 * (a.1.displacement + b.1.displacement);
+        match solve_point(system, plant, mid, Some(&a.0)) {
+            Some(s) if s.1.region == a.1.region => a = s,
+            Some(s) => b = s,
+            None => break,
         }
     }
-    RegionBoundary { displacement: 0.5 * (a.displacement + b.displacement), from: a.region, to: b.region }
+    RegionBoundary { displacement: 0.5 * (a.1.displacement + b.1.displacement), from: a.1.region, to: b.1.region }
 }

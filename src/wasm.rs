@@ -1,0 +1,438 @@
+//! The WebAssembly boundary: the only module that touches wasm-bindgen, web-sys,
+//! plotters-canvas and serde-wasm-bindgen.
+//!
+//! Parameters arrive as a plain JS object `{masses, stiffness, damping, actuated, friction,
+//! u_max, displacement, samples}` (missing fields take the paper's benchmark, `displacement`
+//! 1 and `samples` 400); results leave as plain JS objects (maps as objects, via
+//! `Serializer::json_compatible()`); every error becomes a `JsError` whose message names the
+//! parameter or says why the solve failed. Nothing here panics on user input.
+
+use plotters_canvas::CanvasBackend;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use wasm_bindgen::prelude::*;
+use web_sys::HtmlCanvasElement;
+
+use crate::plot::{self, PlotFrame, PlotOptions};
+use crate::{
+    sample, sample_ignored, transfer_function, validate_displacement, IgnoredSeries, Solution, Sweep, System,
+    SystemParams, TimeSeries,
+};
+
+/// Default number of samples of the time series.
+const DEFAULT_SAMPLES: usize = 400;
+/// Accepted range of `samples`.
+const SAMPLES_RANGE: (usize, usize) = (2, 20_000);
+
+/// Installs the panic hook, so a bug shows as a readable console message instead of
+/// `unreachable executed`.
+#[wasm_bindgen(start)]
+pub fn start() {
+    console_error_panic_hook::set_once();
+}
+
+/// The crate version, e.g. `"0.1.0"`.
+#[wasm_bindgen]
+pub fn version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parameters in, results out.
+
+/// What the page asks for: the model and the manoeuvre.
+struct Request {
+    system: SystemParams,
+    displacement: f64,
+    samples: usize,
+}
+
+fn invalid(name: &str, why: impl std::fmt::Display) -> JsError {
+    JsError::new(&format!("invalid parameter `{name}`: {why}"))
+}
+
+/// `params[name]` deserialised, or `None` when it is missing, `null` or `undefined`.
+fn field<T: DeserializeOwned>(params: &JsValue, name: &str) -> Result<Option<T>, JsError> {
+    let value = js_sys::Reflect::get(params, &JsValue::from_str(name)).map_err(|_| invalid(name, "cannot be read"))?;
+    if value.is_null() || value.is_undefined() {
+        return Ok(None);
+    }
+    serde_wasm_bindgen::from_value(value).map(Some).map_err(|e| invalid(name, e))
+}
+
+/// The fields of `params`, each optional (missing, `null` or `undefined` means the default).
+#[derive(Default, Deserialize)]
+#[serde(default)]
+struct Fields {
+    masses: Option<Vec<f64>>,
+    stiffness: Option<Vec<f64>>,
+    damping: Option<Vec<f64>>,
+    actuated: Option<f64>,
+    friction: Option<f64>,
+    u_max: Option<f64>,
+    displacement: Option<f64>,
+    samples: Option<f64>,
+}
+
+impl Fields {
+    /// One pass over `params`; when that fails, field by field, so the error names the field.
+    fn from_js(params: &JsValue) -> Result<Self, JsError> {
+        if let Ok(fields) = serde_wasm_bindgen::from_value(params.clone()) {
+            return Ok(fields);
+        }
+        let fields = Fields {
+            masses: field(params, "masses")?,
+            stiffness: field(params, "stiffness")?,
+            damping: field(params, "damping")?,
+            actuated: field(params, "actuated")?,
+            friction: field(params, "friction")?,
+            u_max: field(params, "u_max")?,
+            displacement: field(params, "displacement")?,
+            samples: field(params, "samples")?,
+        };
+        Ok(fields)
+    }
+}
+
+impl Request {
+    /// Reads `params`; a malformed field is reported by its name.
+    fn from_js(params: &JsValue) -> Result<Self, JsError> {
+        let mut request = Request { system: SystemParams::default(), displacement: 1.0, samples: DEFAULT_SAMPLES };
+        if params.is_null() || params.is_undefined() {
+            return Ok(request);
+        }
+        if !params.is_object() {
+            return Err(invalid("params", "must be an object"));
+        }
+        let f = Fields::from_js(params)?;
+        let s = &mut request.system;
+        if let Some(v) = f.masses {
+            s.masses = v;
+        }
+        if let Some(v) = f.stiffness {
+            s.stiffness = v;
+        }
+        if let Some(v) = f.damping {
+            s.damping = v;
+        }
+        if let Some(v) = f.actuated {
+            if v.fract() != 0.0 || !(1.0..=1.0e6).contains(&v) {
+                return Err(invalid("actuated", format!("must be a mass number 1, 2, ..., got {v}")));
+            }
+            s.actuated = v as usize;
+        }
+        if let Some(v) = f.friction {
+            s.friction = v;
+        }
+        if let Some(v) = f.u_max {
+            s.u_max = v;
+        }
+        if let Some(v) = f.displacement {
+            request.displacement = v;
+        }
+        if let Some(v) = f.samples {
+            let (lo, hi) = SAMPLES_RANGE;
+            if v.fract() != 0.0 || !(lo as f64..=hi as f64).contains(&v) {
+                return Err(invalid("samples", format!("must be a whole number in [{lo}, {hi}], got {v}")));
+            }
+            request.samples = v as usize;
+        }
+        Ok(request)
+    }
+
+    fn system(&self) -> Result<System, JsError> {
+        System::new(self.system.clone()).map_err(to_js)
+    }
+}
+
+fn to_js(err: impl std::fmt::Display) -> JsError {
+    JsError::new(&err.to_string())
+}
+
+fn to_value<T: Serialize + ?Sized>(value: &T) -> Result<JsValue, JsError> {
+    value.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(to_js)
+}
+
+fn set(obj: &js_sys::Object, key: &str, value: &JsValue) -> Result<(), JsError> {
+    js_sys::Reflect::set(obj, &JsValue::from_str(key), value).map(|_| ()).map_err(|_| JsError::new("cannot build the result object"))
+}
+
+/// A column of samples as a `Float64Array` (one copy out of wasm memory; serialising each
+/// number into a JS array costs several milliseconds per solve).
+fn column(values: &[f64]) -> JsValue {
+    js_sys::Float64Array::from(values).into()
+}
+
+/// One column per mass, as an array of `Float64Array`s.
+fn per_mass(rows: &[Vec<f64>]) -> JsValue {
+    rows.iter().map(|r| column(r)).collect::<js_sys::Array>().into()
+}
+
+/// A [`TimeSeries`] as `{time, input, net_input, switching_function, hamiltonian, positions,
+/// velocities}` with `Float64Array` columns.
+fn series_to_js(s: &TimeSeries) -> Result<JsValue, JsError> {
+    let o = js_sys::Object::new();
+    set(&o, "time", &column(&s.time))?;
+    set(&o, "input", &column(&s.input))?;
+    set(&o, "net_input", &column(&s.net_input))?;
+    set(&o, "switching_function", &column(&s.switching_function))?;
+    set(&o, "hamiltonian", &column(&s.hamiltonian))?;
+    set(&o, "positions", &per_mass(&s.positions))?;
+    set(&o, "velocities", &per_mass(&s.velocities))?;
+    Ok(o.into())
+}
+
+/// An [`IgnoredSeries`] as `{time, input, positions, velocities, final_time}` with
+/// `Float64Array` columns.
+fn ignored_to_js(s: &IgnoredSeries) -> Result<JsValue, JsError> {
+    let o = js_sys::Object::new();
+    set(&o, "time", &column(&s.time))?;
+    set(&o, "input", &column(&s.input))?;
+    set(&o, "positions", &per_mass(&s.positions))?;
+    set(&o, "velocities", &per_mass(&s.velocities))?;
+    set(&o, "final_time", &JsValue::from_f64(s.final_time))?;
+    Ok(o.into())
+}
+
+/// A solve with everything the page shows.
+struct Solved {
+    system: System,
+    solution: Solution,
+    series: TimeSeries,
+    ignored: IgnoredSeries,
+}
+
+impl Solved {
+    /// `{solution, series, ignored, transfer_function}`; the series' columns are `Float64Array`s.
+    fn to_js(&self) -> Result<JsValue, JsError> {
+        let o = js_sys::Object::new();
+        set(&o, "solution", &to_value(&self.solution)?)?;
+        set(&o, "series", &series_to_js(&self.series)?)?;
+        set(&o, "ignored", &ignored_to_js(&self.ignored)?)?;
+        set(&o, "transfer_function", &JsValue::from_str(&transfer_function(&self.solution.net_input)))?;
+        Ok(o.into())
+    }
+}
+
+/// Solves `request`, from `warm` when given; a warm start that fails is retried cold.
+fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, JsError> {
+    let system = request.system()?;
+    validate_displacement(request.displacement).map_err(to_js)?;
+    let solution = match crate::solve(&system, request.displacement, warm) {
+        Ok(s) => s,
+        Err(_) if warm.is_some() => crate::solve(&system, request.displacement, None).map_err(to_js)?,
+        Err(e) => return Err(to_js(e)),
+    };
+    let series = sample(&system, &solution, request.samples).map_err(to_js)?;
+    let ignored = sample_ignored(&system, &solution, request.samples).map_err(to_js)?;
+    Ok(Solved { system, solution, series, ignored })
+}
+
+/// Solves the time-optimal rest-to-rest problem for `params` (see the module doc).
+///
+/// `previous` is `undefined`/`null` or an earlier return value, whose `solution` warm-starts
+/// the solve. Returns `{solution, series, ignored, transfer_function}`: `solution` is the
+/// serialised `Solution`; `series` and `ignored` have the fields of `TimeSeries` and
+/// `IgnoredSeries`, with `Float64Array` columns (`positions` and `velocities`: an array of them,
+/// one per mass). `Err` names the rejected parameter, or says why the solve failed.
+#[wasm_bindgen]
+pub fn solve(params: JsValue, previous: JsValue) -> Result<JsValue, JsError> {
+    let request = Request::from_js(&params)?;
+    let warm: Option<Solution> = if previous.is_null() || previous.is_undefined() {
+        None
+    } else {
+        field(&previous, "solution")?
+    };
+    solve_request(&request, warm.as_ref())?.to_js()
+}
+
+/// Switch times, velocity zeros, final time and region for `steps` displacements from `from`
+/// to `to` (the paper's Figure 10), for the model in `params` (its `displacement` is ignored).
+/// Returns the serialised `Sweep`; `Err` names the rejected parameter.
+#[wasm_bindgen]
+pub fn sweep(params: JsValue, from: f64, to: f64, steps: usize) -> Result<JsValue, JsError> {
+    let request = Request::from_js(&params)?;
+    let result = crate::sweep(&request.system()?, from, to, steps).map_err(to_js)?;
+    to_value(&result)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Drawing on a canvas.
+
+/// A plotters backend on `canvas`.
+fn backend(canvas: HtmlCanvasElement) -> Result<CanvasBackend, JsError> {
+    CanvasBackend::with_canvas_object(canvas).ok_or_else(|| JsError::new("the canvas has no 2d context"))
+}
+
+/// Backend pixels per CSS pixel: the window's device pixel ratio (the page sizes each canvas
+/// to `css size * devicePixelRatio`). Read from the window, not from the canvas's CSS size,
+/// which would force a page layout on every draw.
+fn pixel_ratio() -> f64 {
+    web_sys::window().map(|w| w.device_pixel_ratio()).filter(|r| r.is_finite() && *r > 0.0).unwrap_or(1.0)
+}
+
+/// The chart names the page uses for [`Explorer::frame`].
+const PLOTS: [&str; 6] = ["input", "switching", "hamiltonian", "states", "sweep", "ignored"];
+
+/// Keeps the last good solve and sweep, warm-starts the next solve from them, and draws them.
+///
+/// A failed solve leaves the kept state as it was, so the last good plots can still be drawn
+/// (the page marks them stale).
+#[wasm_bindgen]
+pub struct Explorer {
+    solved: Option<Solved>,
+    sweep: Option<Sweep>,
+    frames: [Option<PlotFrame>; 6],
+}
+
+impl Default for Explorer {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+#[wasm_bindgen]
+impl Explorer {
+    /// An explorer with nothing solved yet.
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> Explorer {
+        Explorer { solved: None, sweep: None, frames: [None; 6] }
+    }
+
+    /// Like the free [`solve`], warm-started from this explorer's last solution when the model
+    /// has the same number of masses. Keeps the result for drawing.
+    pub fn solve(&mut self, params: JsValue) -> Result<JsValue, JsError> {
+        let request = Request::from_js(&params)?;
+        let warm = self
+            .solved
+            .as_ref()
+            .filter(|s| s.system.masses() == request.system.masses.len())
+            .map(|s| &s.solution);
+        let solved = solve_request(&request, warm)?;
+        let out = solved.to_js();
+        self.solved = Some(solved);
+        out
+    }
+
+    /// Like the free [`sweep`]; keeps the result for [`Explorer::draw_sweep`].
+    pub fn sweep(&mut self, params: JsValue, from: f64, to: f64, steps: usize) -> Result<JsValue, JsError> {
+        let request = Request::from_js(&params)?;
+        let result = crate::sweep(&request.system()?, from, to, steps).map_err(to_js)?;
+        let out = to_value(&result);
+        self.sweep = Some(result);
+        out
+    }
+
+    /// Keeps `sweep` (a value returned by `sweep`, e.g. computed in a worker) for
+    /// [`Explorer::draw_sweep`]. `Err` when it is not a sweep.
+    pub fn set_sweep(&mut self, sweep: JsValue) -> Result<(), JsError> {
+        self.sweep = Some(serde_wasm_bindgen::from_value(sweep).map_err(|e| invalid("sweep", e))?);
+        Ok(())
+    }
+
+    /// The time series of the last good solve as CSV: `t, u, u_net, switching_function,
+    /// hamiltonian, x_1 .. x_p, v_1 .. v_p`, one row per sample.
+    pub fn series_csv(&self) -> Result<String, JsError> {
+        let solved = self.last()?;
+        let s = &solved.series;
+        let p = s.positions.len();
+        let mut out = String::from("t,u,u_net,switching_function,hamiltonian");
+        for i in 1..=p {
+            out.push_str(&format!(",x_{i}"));
+        }
+        for i in 1..=s.velocities.len() {
+            out.push_str(&format!(",v_{i}"));
+        }
+        out.push('\n');
+        let cell = |col: &[f64], k: usize| col.get(k).map(|v| format!("{v:e}")).unwrap_or_default();
+        for k in 0..s.time.len() {
+            let mut row = vec![cell(&s.time, k), cell(&s.input, k), cell(&s.net_input, k), cell(&s.switching_function, k), cell(&s.hamiltonian, k)];
+            row.extend(s.positions.iter().map(|x| cell(x, k)));
+            row.extend(s.velocities.iter().map(|v| cell(v, k)));
+            out.push_str(&row.join(","));
+            out.push('\n');
+        }
+        Ok(out)
+    }
+
+    /// Chart 1 (net and actual input) of the last good solve.
+    pub fn draw_input(&mut self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
+        let s = self.last()?;
+        let drawn = with_canvas(canvas, s, |b, o| plot::draw_input(b, &s.solution, &s.series, o))?;
+        self.keep(0, drawn)
+    }
+
+    /// Chart 2 (switching function) of the last good solve.
+    pub fn draw_switching(&mut self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
+        let s = self.last()?;
+        let drawn = with_canvas(canvas, s, |b, o| plot::draw_switching(b, &s.solution, &s.series, o))?;
+        self.keep(1, drawn)
+    }
+
+    /// Chart 3 (Hamiltonian, honest scale) of the last good solve.
+    pub fn draw_hamiltonian(&mut self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
+        let s = self.last()?;
+        let drawn = with_canvas(canvas, s, |b, o| plot::draw_hamiltonian(b, &s.solution, &s.series, o))?;
+        self.keep(2, drawn)
+    }
+
+    /// Chart 4 (positions and the actuated mass's velocity) of the last good solve.
+    pub fn draw_states(&mut self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
+        let s = self.last()?;
+        let drawn = with_canvas(canvas, s, |b, o| plot::draw_states(b, &s.solution, &s.series, o))?;
+        self.keep(3, drawn)
+    }
+
+    /// Chart 5 (Figure 10): `sweep` if given (a value returned by `sweep`), else the kept
+    /// sweep, with the last good solve's displacement marked.
+    pub fn draw_sweep(&mut self, canvas: HtmlCanvasElement, sweep: JsValue) -> Result<(), JsError> {
+        let given: Option<Sweep> = if sweep.is_null() || sweep.is_undefined() {
+            None
+        } else {
+            Some(serde_wasm_bindgen::from_value(sweep).map_err(|e| invalid("sweep", e))?)
+        };
+        let data = given.as_ref().or(self.sweep.as_ref()).ok_or_else(|| JsError::new("no sweep computed yet"))?;
+        let d = self.solved.as_ref().map(|s| s.solution.displacement);
+        let opts = PlotOptions { scale: pixel_ratio(), actuated: self.solved.as_ref().map_or(1, |s| s.system.actuated() + 1) };
+        let drawn = plot::draw_sweep(backend(canvas)?, data, d, &opts).map_err(to_js)?;
+        self.keep(4, drawn)
+    }
+
+    /// Chart 6 (friction ignored, Figure 5 top) of the last good solve.
+    pub fn draw_ignored(&mut self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
+        let s = self.last()?;
+        let drawn = with_canvas(canvas, s, |b, o| plot::draw_ignored(b, &s.solution, &s.ignored, o))?;
+        self.keep(5, drawn)
+    }
+
+    /// Where the named chart (`input`, `switching`, `hamiltonian`, `states`, `sweep`,
+    /// `ignored`) last drew its plotting area: `{left, right, top, bottom, x_min, x_max}` in
+    /// canvas pixels, or `undefined` before it was drawn. The page places its time cursor with it.
+    pub fn frame(&self, plot: &str) -> Result<JsValue, JsError> {
+        let i = PLOTS.iter().position(|p| *p == plot).ok_or_else(|| invalid("plot", format!("unknown plot {plot:?}")))?;
+        match &self.frames[i] {
+            Some(f) => to_value(f),
+            None => Ok(JsValue::UNDEFINED),
+        }
+    }
+}
+
+impl Explorer {
+    fn last(&self) -> Result<&Solved, JsError> {
+        self.solved.as_ref().ok_or_else(|| JsError::new("nothing solved yet"))
+    }
+
+    fn keep(&mut self, i: usize, frame: PlotFrame) -> Result<(), JsError> {
+        self.frames[i] = Some(frame);
+        Ok(())
+    }
+}
+
+fn with_canvas(
+    canvas: HtmlCanvasElement,
+    solved: &Solved,
+    draw: impl FnOnce(CanvasBackend, &PlotOptions) -> Result<PlotFrame, plot::PlotError>,
+) -> Result<PlotFrame, JsError> {
+    let opts = PlotOptions { scale: pixel_ratio(), actuated: solved.system.actuated() + 1 };
+    draw(backend(canvas)?, &opts).map_err(to_js)
+}

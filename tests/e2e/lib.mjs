@@ -1,0 +1,132 @@
+// Helpers for the end-to-end tests and the browser benchmark: a headless Chromium on the
+// repository's static server, slider dragging with the real mouse, and page probes.
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { startServer } from '../../scripts/serve.mjs';
+
+export const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
+export const ARTIFACTS = path.join(ROOT, 'artifacts');
+export const SLIDERS = ['fc', 'k', 'd'];
+export const CANVASES = ['input', 'switching', 'hamiltonian', 'states', 'sweep', 'ignored'];
+
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+const ARGS = ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+  '--disable-sync', '--no-first-run'];
+
+/** Starts the server (port 0) and the browser; `close()` stops both. */
+export async function start() {
+  const pkg = path.join(ROOT, 'www/pkg/frictopt_bg.wasm');
+  if (!fs.existsSync(pkg)) {
+    throw new Error(`${path.relative(ROOT, pkg)} is missing: build it first (bash scripts/wasm-env.sh build)`);
+  }
+  if (!fs.existsSync(CHROMIUM)) throw new Error(`${CHROMIUM} not found (apt-get install chromium)`);
+  const server = await startServer({ port: 0, root: ROOT });
+  let browser;
+  try {
+    browser = await chromium.launch({ executablePath: CHROMIUM, args: ARGS });
+  } catch (e) {
+    await server.close();
+    throw e;
+  }
+  return {
+    url: server.url,
+    browser,
+    async close() {
+      await browser.close().catch(() => {});
+      await server.close();
+    },
+  };
+}
+
+/**
+ * A new page on `url` (relative to the server) that records console errors and page errors
+ * in `page.problems`; waits until the first solve has been shown.
+ */
+export async function open(env, url = 'index.html', { deviceScaleFactor = 1, width = 1280, height = 900 } = {}) {
+  const context = await env.browser.newContext({ viewport: { width, height }, deviceScaleFactor });
+  const page = await context.newPage();
+  page.setDefaultTimeout(15000);
+  page.problems = [];
+  page.on('console', (m) => { if (m.type() === 'error') page.problems.push(`console error: ${m.text()}`); });
+  page.on('pageerror', (e) => page.problems.push(`page error: ${e.message}`));
+  page.on('requestfailed', (r) => page.problems.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
+  await page.goto(new URL(url, env.url).href);
+  await page.waitForFunction(() => {
+    const s = document.getElementById('status');
+    return s && s.textContent !== 'loading…';
+  });
+  return page;
+}
+
+export async function closePage(page) {
+  await page.context().close();
+}
+
+/** Resolves after two animation frames, so a scheduled solve and redraw have run. */
+export async function frames(page, n = 2) {
+  await page.evaluate((k) => new Promise((resolve) => {
+    const step = (i) => (i === 0 ? resolve() : requestAnimationFrame(() => step(i - 1)));
+    step(k);
+  }), n);
+}
+
+/** Waits until the sweep is not being recomputed. */
+export async function sweepSettled(page) {
+  await page.waitForFunction(() => !document.getElementById('fig-sweep').classList.contains('pending'), null,
+    { timeout: 20000 });
+  await frames(page);
+}
+
+export async function text(page, selector) {
+  return (await page.textContent(selector)).trim();
+}
+
+/** PNG data URLs of all plot canvases, by name. */
+export async function canvasImages(page) {
+  return page.evaluate((names) => Object.fromEntries(
+    names.map((n) => [n, document.getElementById(`plot-${n}`).toDataURL()]),
+  ), CANVASES);
+}
+
+/** Geometry of a range input: where the thumb is for a value. */
+async function sliderGeometry(page, id) {
+  const box = await page.locator(`#${id}`).boundingBox();
+  const range = await page.$eval(`#${id}`, (el) => ({ min: +el.min, max: +el.max, value: +el.value }));
+  const thumb = 16; // Chromium's default thumb width in CSS pixels
+  const xOf = (v) => box.x + thumb / 2 + ((v - range.min) / (range.max - range.min)) * (box.width - thumb);
+  return { box, range, xOf, y: box.y + box.height / 2 };
+}
+
+/**
+ * Drags slider `id` with the mouse from its thumb to `to` in `steps` moves, waiting
+ * `onStep(i)` after each move (e.g. to measure). Returns the slider's value afterwards.
+ */
+export async function drag(page, id, to, { steps = 12, onStep } = {}) {
+  const g = await sliderGeometry(page, id);
+  await page.mouse.move(g.xOf(g.range.value), g.y);
+  await page.mouse.down();
+  const x0 = g.xOf(g.range.value);
+  const x1 = g.xOf(Math.min(Math.max(to, g.range.min), g.range.max));
+  for (let i = 1; i <= steps; i += 1) {
+    await page.mouse.move(x0 + ((x1 - x0) * i) / steps, g.y);
+    if (onStep) await onStep(i);
+  }
+  await page.mouse.up();
+  await frames(page);
+  return Number(await page.$eval(`#${id}`, (el) => el.value));
+}
+
+/** Types `value` into the number box of control `id` (fires `input`), opening its panel if folded. */
+export async function type(page, id, value) {
+  await page.$eval(`#${id}-num`, (el) => { const d = el.closest('details'); if (d) d.open = true; });
+  await page.fill(`#${id}-num`, String(value));
+  await frames(page);
+}
+
+export class Failure extends Error {}
+
+export function check(condition, message) {
+  if (!condition) throw new Failure(message);
+}

@@ -1,0 +1,404 @@
+//! Browser tests of the wasm boundary `frictopt::wasm`, run in headless Chromium by
+//! `wasm-pack test --headless --chrome -- --test web` (see scripts/wasm-env.sh).
+//!
+//! They check that the solver compiled to wasm reproduces the paper's benchmark (Kim, Kased and
+//! Singh 2008, eq. (35)), that bad parameters come back as JS errors naming the parameter, that
+//! a warm start gives the cold answer, and that the `Explorer` really draws into a canvas.
+#![cfg(target_arch = "wasm32")]
+
+use frictopt::wasm::{self, Explorer};
+use js_sys::{Array, Reflect, JSON};
+use wasm_bindgen::{JsCast, JsValue};
+use wasm_bindgen_test::*;
+use web_sys::HtmlCanvasElement;
+
+wasm_bindgen_test_configure!(run_in_browser);
+
+// ------------------------------------------------------------------ helpers
+
+/// The paper's benchmark, written out (every field given).
+const BENCHMARK: &str = r#"{"masses":[1,2],"stiffness":[1],"damping":[],"actuated":1,
+  "friction":0.4,"u_max":1,"displacement":1,"samples":400}"#;
+
+fn params(json: &str) -> JsValue {
+    JSON::parse(json).unwrap_or_else(|e| panic!("bad test JSON {json}: {e:?}"))
+}
+
+/// The benchmark with some fields replaced, e.g. `with(r#""friction":1.5"#)`.
+fn with(overrides: &str) -> JsValue {
+    let p = params(BENCHMARK);
+    let o = params(&format!("{{{overrides}}}"));
+    let (target, source): (&js_sys::Object, &js_sys::Object) = (p.unchecked_ref(), o.unchecked_ref());
+    js_sys::Object::assign(target, source);
+    p
+}
+
+fn get(obj: &JsValue, key: &str) -> JsValue {
+    let v = Reflect::get(obj, &JsValue::from_str(key))
+        .unwrap_or_else(|e| panic!("cannot read `{key}`: {e:?}"));
+    assert!(!v.is_undefined(), "field `{key}` missing in {}", show(obj));
+    v
+}
+
+fn num(obj: &JsValue, key: &str) -> f64 {
+    let v = get(obj, key);
+    v.as_f64().unwrap_or_else(|| panic!("field `{key}` is not a number: {v:?}"))
+}
+
+fn string(obj: &JsValue, key: &str) -> String {
+    let v = get(obj, key);
+    v.as_string().unwrap_or_else(|| panic!("field `{key}` is not a string: {v:?}"))
+}
+
+/// A JS array (or typed array) of numbers as a Vec.
+fn to_vec(v: &JsValue) -> Vec<f64> {
+    if let Some(t) = v.dyn_ref::<js_sys::Float64Array>() {
+        return t.to_vec();
+    }
+    let a = v.dyn_ref::<Array>().unwrap_or_else(|| panic!("not an array: {v:?}"));
+    a.iter()
+        .map(|x| x.as_f64().unwrap_or_else(|| panic!("array element is not a number: {x:?}")))
+        .collect()
+}
+
+fn nums(obj: &JsValue, key: &str) -> Vec<f64> {
+    to_vec(&get(obj, key))
+}
+
+/// An array of arrays (e.g. `positions`, `stuck_intervals`).
+fn rows(obj: &JsValue, key: &str) -> Vec<Vec<f64>> {
+    let v = get(obj, key);
+    let a = v.dyn_ref::<Array>().unwrap_or_else(|| panic!("field `{key}` is not an array: {v:?}"));
+    a.iter().map(|r| to_vec(&r)).collect()
+}
+
+fn len(obj: &JsValue, key: &str) -> u32 {
+    let v = get(obj, key);
+    v.dyn_ref::<Array>().unwrap_or_else(|| panic!("field `{key}` is not an array: {v:?}")).length()
+}
+
+fn show(v: &JsValue) -> String {
+    JSON::stringify(v).ok().and_then(|s| s.as_string()).unwrap_or_else(|| format!("{v:?}"))
+}
+
+fn error_message(e: wasm_bindgen::JsError) -> String {
+    let v: JsValue = e.into();
+    match v.dyn_ref::<js_sys::Error>() {
+        Some(err) => String::from(err.message()),
+        None => v.as_string().unwrap_or_else(|| panic!("error is neither an Error nor a string: {v:?}")),
+    }
+}
+
+fn solve(p: &JsValue) -> JsValue {
+    wasm::solve(p.clone(), JsValue::UNDEFINED)
+        .unwrap_or_else(|e| panic!("solve failed: {}", error_message(e)))
+}
+
+fn assert_close(what: &str, got: f64, want: f64, tol: f64) {
+    assert!((got - want).abs() < tol, "{what}: got {got}, want {want} (tolerance {tol})");
+}
+
+fn assert_all_close(what: &str, got: &[f64], want: &[f64], tol: f64) {
+    assert_eq!(got.len(), want.len(), "{what}: got {got:?}, want {want:?}");
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!((g - w).abs() < tol, "{what}[{i}]: got {g}, want {w} (tolerance {tol}); all: {got:?}");
+    }
+}
+
+fn document() -> web_sys::Document {
+    web_sys::window().expect("no window").document().expect("no document")
+}
+
+/// A real canvas in the page, `width` x `height`, appended to `<body>`.
+fn canvas(width: u32, height: u32) -> HtmlCanvasElement {
+    let doc = document();
+    let c: HtmlCanvasElement = doc
+        .create_element("canvas")
+        .expect("create_element(canvas)")
+        .dyn_into()
+        .expect("not a canvas");
+    c.set_width(width);
+    c.set_height(height);
+    doc.body().expect("no body").append_child(&c).expect("append canvas");
+    c
+}
+
+fn data_url(c: &HtmlCanvasElement) -> String {
+    c.to_data_url().expect("to_data_url")
+}
+
+// ------------------------------------------------------------------ solve: the paper's numbers
+
+/// Eq. (35) of the paper: the benchmark (m = [1, 2], k = 1, friction 0.4 on mass 1, U = 1, d = 1).
+fn check_benchmark(result: &JsValue) {
+    let sol = get(result, "solution");
+    assert_close("final_time", num(&sol, "final_time"), 5.2298, 5e-5);
+    assert_all_close("control_switches", &nums(&sol, "control_switches"), &[1.8164, 3.1498, 4.4047], 5e-5);
+    assert_all_close("velocity_zeros", &nums(&sol, "velocity_zeros"), &[2.1177, 3.5918], 5e-5);
+    assert_eq!(len(&sol, "stuck_intervals"), 0, "benchmark has no stuck interval");
+    assert_eq!(string(&sol, "region"), "I");
+
+    let net = get(&sol, "net_input");
+    assert_all_close("net_input.amplitudes", &nums(&net, "amplitudes"), &[0.6, -2.0, 0.8, 2.0, -0.8, -2.0, 1.4], 1e-6);
+    assert_all_close(
+        "net_input.delays",
+        &nums(&net, "delays"),
+        &[0.0, 1.8164, 2.1177, 3.1498, 3.5918, 4.4047, 5.2298],
+        5e-5,
+    );
+    assert!(len(&net, "segments") >= 1, "net_input.segments is empty");
+
+    let residual = num(&sol, "residual");
+    assert!(residual.is_finite() && residual < 1e-6, "residual {residual}");
+
+    let cert = get(&sol, "certificate");
+    assert_eq!(get(&cert, "switching_function_ok").as_bool(), Some(true), "certificate: {}", show(&cert));
+    let h = num(&cert, "max_abs_hamiltonian");
+    assert!(h.is_finite() && h < 1e-6, "max |H| = {h}");
+
+    let fl = get(&sol, "frictionless");
+    let tf0 = num(&fl, "final_time");
+    assert!(tf0 > 0.0 && tf0.is_finite(), "frictionless final_time {tf0}");
+    let sw0 = nums(&fl, "control_switches");
+    assert!(!sw0.is_empty() && sw0.iter().all(|&t| t > 0.0 && t < tf0), "frictionless switches {sw0:?}");
+    let pe = num(&fl, "position_error");
+    assert!(pe.is_finite() && pe > 1e-6, "ignoring friction should leave a position error, got {pe}");
+    assert!(num(&fl, "residual_vibration").is_finite());
+}
+
+#[wasm_bindgen_test]
+fn version_is_reported() {
+    let v = wasm::version();
+    assert!(!v.is_empty() && v.chars().any(|c| c.is_ascii_digit()), "version {v:?}");
+}
+
+#[wasm_bindgen_test]
+fn benchmark_matches_the_paper() {
+    check_benchmark(&solve(&params(BENCHMARK)));
+}
+
+#[wasm_bindgen_test]
+fn missing_fields_default_to_the_benchmark() {
+    check_benchmark(&solve(&params("{}")));
+    // `null`/`undefined` previous are both a cold start.
+    let r = wasm::solve(params(r#"{"displacement":1}"#), JsValue::NULL)
+        .unwrap_or_else(|e| panic!("solve failed: {}", error_message(e)));
+    check_benchmark(&r);
+}
+
+#[wasm_bindgen_test]
+fn series_are_consistent() {
+    let r = solve(&params(BENCHMARK));
+    let tf = num(&get(&r, "solution"), "final_time");
+    let s = get(&r, "series");
+    let time = nums(&s, "time");
+    assert!(time.len() >= 400, "{} samples for samples = 400", time.len());
+    assert!(time.windows(2).all(|w| w[1] >= w[0]), "time is not sorted");
+    assert!(time[0].abs() < 1e-12, "time starts at {}", time[0]);
+    assert_close("last sample", *time.last().unwrap(), tf, 1e-9);
+    for key in ["input", "net_input", "switching_function", "hamiltonian"] {
+        let v = nums(&s, key);
+        assert_eq!(v.len(), time.len(), "series.{key} length");
+        assert!(v.iter().all(|x| x.is_finite()), "series.{key} has a non-finite value");
+    }
+    let u = nums(&s, "input");
+    assert!(u.iter().all(|x| x.abs() <= 1.0 + 1e-12), "|u| > u_max");
+    for key in ["positions", "velocities"] {
+        let m = rows(&s, key);
+        assert_eq!(m.len(), 2, "series.{key}: one row per mass");
+        for row in &m {
+            assert_eq!(row.len(), time.len(), "series.{key} row length");
+        }
+    }
+    // Rest to rest: both masses end at the displacement, at rest.
+    let pos = rows(&s, "positions");
+    let vel = rows(&s, "velocities");
+    for i in 0..2 {
+        assert_close(&format!("x{}(tf)", i + 1), *pos[i].last().unwrap(), 1.0, 1e-6);
+        assert_close(&format!("v{}(tf)", i + 1), *vel[i].last().unwrap(), 0.0, 1e-6);
+        assert_close(&format!("x{}(0)", i + 1), pos[i][0], 0.0, 1e-12);
+    }
+    // The friction-ignored run and the transfer function are there.
+    let ignored = get(&r, "ignored");
+    assert!(!nums(&ignored, "time").is_empty(), "ignored.time is empty");
+    assert!(!get(&r, "transfer_function").is_null());
+}
+
+// ------------------------------------------------------------------ errors name the parameter
+
+fn expect_error(p: JsValue, parameter: &str) {
+    match wasm::solve(p.clone(), JsValue::UNDEFINED) {
+        Ok(v) => panic!("{} was accepted: {}", show(&p), show(&get(&v, "solution"))),
+        Err(e) => {
+            let msg = error_message(e);
+            assert!(msg.contains(parameter), "error for {} does not name `{parameter}`: {msg:?}", show(&p));
+        }
+    }
+}
+
+#[wasm_bindgen_test]
+fn bad_friction_is_rejected() {
+    expect_error(with(r#""friction":1.5"#), "friction");
+}
+
+#[wasm_bindgen_test]
+fn bad_masses_are_rejected() {
+    expect_error(with(r#""masses":[1,-2]"#), "masses");
+}
+
+#[wasm_bindgen_test]
+fn bad_displacement_is_rejected() {
+    expect_error(with(r#""displacement":-1"#), "displacement");
+}
+
+#[wasm_bindgen_test]
+fn bad_parameters_are_rejected_by_the_explorer_too() {
+    let mut ex = Explorer::new();
+    match ex.solve(with(r#""friction":1.5"#)) {
+        Ok(_) => panic!("friction 1.5 accepted by Explorer"),
+        Err(e) => {
+            let msg = error_message(e);
+            assert!(msg.contains("friction"), "{msg:?}");
+        }
+    }
+}
+
+// ------------------------------------------------------------------ warm start
+
+fn assert_same_solution(what: &str, a: &JsValue, b: &JsValue) {
+    let (a, b) = (get(a, "solution"), get(b, "solution"));
+    assert_close(&format!("{what}: final_time"), num(&a, "final_time"), num(&b, "final_time"), 1e-9);
+    assert_all_close(&format!("{what}: control_switches"), &nums(&a, "control_switches"), &nums(&b, "control_switches"), 1e-9);
+    assert_all_close(&format!("{what}: velocity_zeros"), &nums(&a, "velocity_zeros"), &nums(&b, "velocity_zeros"), 1e-9);
+    let (sa, sb) = (rows(&a, "stuck_intervals"), rows(&b, "stuck_intervals"));
+    assert_eq!(sa.len(), sb.len(), "{what}: stuck_intervals {sa:?} vs {sb:?}");
+    for (x, y) in sa.iter().zip(&sb) {
+        assert_all_close(&format!("{what}: stuck interval"), x, y, 1e-9);
+    }
+    assert_eq!(string(&a, "region"), string(&b, "region"), "{what}: region");
+}
+
+#[wasm_bindgen_test]
+fn warm_start_equals_cold_start() {
+    let cold = solve(&params(BENCHMARK));
+    let warm = wasm::solve(params(BENCHMARK), cold.clone())
+        .unwrap_or_else(|e| panic!("warm solve failed: {}", error_message(e)));
+    assert_same_solution("warm re-solve", &warm, &cold);
+
+    // Warm start from a neighbouring displacement lands on that displacement's cold answer.
+    let cold2 = solve(&with(r#""displacement":1.2"#));
+    let warm2 = wasm::solve(with(r#""displacement":1.2"#), cold.clone())
+        .unwrap_or_else(|e| panic!("warm solve (d = 1.2) failed: {}", error_message(e)));
+    assert_same_solution("warm from d = 1", &warm2, &cold2);
+}
+
+#[wasm_bindgen_test]
+fn explorer_solve_equals_cold_solve() {
+    let mut ex = Explorer::new();
+    let first = ex.solve(params(BENCHMARK)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    check_benchmark(&first);
+    // Second call is warm-started from the first.
+    let again = ex.solve(params(BENCHMARK)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert_same_solution("Explorer re-solve", &again, &first);
+    let moved = ex.solve(with(r#""displacement":1.2"#)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert_same_solution("Explorer d = 1.2", &moved, &solve(&with(r#""displacement":1.2"#)));
+}
+
+// ------------------------------------------------------------------ sweep
+
+#[wasm_bindgen_test]
+fn sweep_reports_points_and_regions() {
+    let steps = 6;
+    let r = wasm::sweep(params(BENCHMARK), 0.5, 3.0, steps)
+        .unwrap_or_else(|e| panic!("sweep failed: {}", error_message(e)));
+    let points = get(&r, "points");
+    let points: Vec<JsValue> = points.dyn_ref::<Array>().expect("points is not an array").iter().collect();
+    let failures = nums(&r, "failures");
+    assert!(points.len() >= 2, "only {} points", points.len());
+    assert!(points.len() + failures.len() >= steps, "{} points + {} failures < {steps} steps", points.len(), failures.len());
+    let mut last = (f64::NEG_INFINITY, 0.0);
+    for p in &points {
+        let d = num(p, "displacement");
+        let tf = num(p, "final_time");
+        assert!((0.5 - 1e-9..=3.0 + 1e-9).contains(&d), "displacement {d} outside [0.5, 3]");
+        assert!(d > last.0, "points not in increasing displacement");
+        assert!(tf > last.1, "minimum time should grow with the displacement ({} at {d})", tf);
+        assert!(["I", "II", "III", "IV"].contains(&string(p, "region").as_str()));
+        let _ = nums(p, "control_switches");
+        let _ = nums(p, "velocity_zeros");
+        let _ = rows(p, "stuck_intervals");
+        last = (d, tf);
+    }
+    let boundaries = get(&r, "boundaries");
+    for b in boundaries.dyn_ref::<Array>().expect("boundaries is not an array").iter() {
+        let d = num(&b, "displacement");
+        assert!((0.5..=3.0).contains(&d), "boundary at {d}");
+        assert_ne!(string(&b, "from"), string(&b, "to"));
+    }
+    // A sweep through d = 1 agrees with the single solve there.
+    let one = wasm::sweep(params(BENCHMARK), 1.0, 2.0, 2).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let p0 = get(&one, "points");
+    let p0 = p0
+        .dyn_ref::<Array>()
+        .unwrap()
+        .iter()
+        .find(|p| (num(p, "displacement") - 1.0).abs() < 1e-12)
+        .unwrap_or_else(|| panic!("no point at d = 1 in a sweep from 1 to 2: {}", show(&one)));
+    assert_close("sweep final_time at d = 1", num(&p0, "final_time"), 5.2298, 5e-5);
+    assert_eq!(string(&p0, "region"), "I");
+}
+
+// ------------------------------------------------------------------ drawing
+
+type Draw = fn(&mut Explorer, &HtmlCanvasElement) -> Result<(), wasm_bindgen::JsError>;
+
+fn draws() -> Vec<(&'static str, Draw)> {
+    vec![
+        ("draw_input", |e, c| e.draw_input(c.clone())),
+        ("draw_switching", |e, c| e.draw_switching(c.clone())),
+        ("draw_hamiltonian", |e, c| e.draw_hamiltonian(c.clone())),
+        ("draw_states", |e, c| e.draw_states(c.clone())),
+        ("draw_ignored", |e, c| e.draw_ignored(c.clone())),
+    ]
+}
+
+#[wasm_bindgen_test]
+fn explorer_draws_into_a_real_canvas() {
+    let blank = data_url(&canvas(480, 300));
+    let mut ex = Explorer::new();
+    ex.solve(params(BENCHMARK)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    for (name, draw) in draws() {
+        let c = canvas(480, 300);
+        draw(&mut ex, &c).unwrap_or_else(|e| panic!("{name} failed: {}", error_message(e)));
+        let url = data_url(&c);
+        assert!(url.starts_with("data:image/png"), "{name}: {}", &url[..url.len().min(40)]);
+        assert_ne!(url, blank, "{name} left the canvas blank");
+    }
+}
+
+#[wasm_bindgen_test]
+fn drawing_follows_the_input() {
+    let mut ex = Explorer::new();
+    let c = canvas(480, 300);
+    ex.solve(with(r#""displacement":1"#)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let mut before = Vec::new();
+    for (name, draw) in draws() {
+        draw(&mut ex, &c).unwrap_or_else(|e| panic!("{name} failed: {}", error_message(e)));
+        before.push(data_url(&c));
+    }
+    ex.solve(with(r#""displacement":6"#)).unwrap_or_else(|e| panic!("d = 6: {}", error_message(e)));
+    for ((name, draw), old) in draws().into_iter().zip(&before) {
+        draw(&mut ex, &c).unwrap_or_else(|e| panic!("{name} (d = 6) failed: {}", error_message(e)));
+        assert_ne!(&data_url(&c), old, "{name}: same picture for d = 1 and d = 6");
+    }
+}
+
+#[wasm_bindgen_test]
+fn explorer_draws_a_sweep() {
+    let blank = data_url(&canvas(480, 300));
+    let mut ex = Explorer::new();
+    let sweep = wasm::sweep(params(BENCHMARK), 0.5, 3.0, 6).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let c = canvas(480, 300);
+    ex.draw_sweep(c.clone(), sweep).unwrap_or_else(|e| panic!("draw_sweep failed: {}", error_message(e)));
+    assert_ne!(data_url(&c), blank, "draw_sweep left the canvas blank");
+}
