@@ -68,6 +68,7 @@ pub fn polish(system: &System, d: f64, guess: Vec<f64>, max_iter: usize) -> Resu
         tol,
         max_iter,
         false,
+        None,
     );
     if out.converged {
         Ok((out.theta, out.iterations))
@@ -174,6 +175,7 @@ fn symmetric_undamped(system: &System, d: f64) -> Result<Vec<f64>, SolveError> {
                 1e-12,
                 40,
                 false,
+                None,
             );
             if out.converged && best.as_ref().map_or(true, |b| out.theta[p - 1] < b[p - 1]) {
                 best = Some(out.theta);

@@ -11,6 +11,8 @@ pub struct NewtonOutcome {
     pub residual: f64,
     pub iterations: usize,
     pub converged: bool,
+    /// The last freshly evaluated Jacobian, for warm starts of a nearby problem.
+    pub jacobian: Option<DMatrix<f64>>,
 }
 
 /// Solves `r(theta) = 0` for square systems.
@@ -24,17 +26,21 @@ pub struct NewtonOutcome {
 /// With `broyden`, the Jacobian is evaluated once and then updated by Broyden's rank-one
 /// formula after each full step; it is evaluated afresh whenever a full step is refused.
 /// That saves the `2p` extra simulations of a finite-difference Jacobian per iteration.
-pub fn newton<F>(mut eval: F, theta0: Vec<f64>, tol: f64, max_iter: usize, broyden: bool) -> NewtonOutcome
+/// `jacobian0`, when given (a nearby problem's last Jacobian), is used instead of the first
+/// evaluation.
+pub fn newton<F>(mut eval: F, theta0: Vec<f64>, tol: f64, max_iter: usize, broyden: bool, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome
 where
     F: FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>,
 {
     let mut theta = theta0;
     let Some((mut r, _)) = eval(&theta, false) else {
-        return NewtonOutcome { theta, residual: f64::INFINITY, iterations: 0, converged: false };
+        return NewtonOutcome { theta, residual: f64::INFINITY, iterations: 0, converged: false, jacobian: None };
     };
     let mut norm = r.amax();
     let mut iterations = 0;
-    let mut jac: Option<DMatrix<f64>> = None;
+    let n = theta.len();
+    let mut jac: Option<DMatrix<f64>> = jacobian0.filter(|j| j.nrows() == r.len() && j.ncols() == n);
+    let mut last: Option<DMatrix<f64>> = None;
     while norm > tol && iterations < max_iter {
         iterations += 1;
         let fresh = jac.is_none();
@@ -45,6 +51,9 @@ where
                 _ => break,
             },
         };
+        if fresh {
+            last = Some(j.clone());
+        }
         let svd = j.clone().svd(true, true);
         let smax = svd.singular_values.max();
         let Ok(delta) = svd.solve(&(-&r), smax * 1e-13) else { break };
@@ -80,7 +89,7 @@ where
             break;
         }
     }
-    NewtonOutcome { theta, residual: norm, iterations, converged: norm <= tol }
+    NewtonOutcome { theta, residual: norm, iterations, converged: norm <= tol, jacobian: last }
 }
 
 /// Forward-difference Jacobian of `f` at `theta` (columns), given `f(theta) = r0`.
@@ -130,6 +139,7 @@ mod tests {
             1e-13,
             30,
             false,
+            None,
         );
         assert!(out.converged, "{out:?}");
         let (x, y) = (out.theta[0], out.theta[1]);
@@ -140,7 +150,7 @@ mod tests {
     #[test]
     fn reports_non_convergence() {
         // x^2 + 1 = 0 has no real root.
-        let out = newton(|t, _| Some((DVector::from_vec(vec![t[0] * t[0] + 1.0]), Some(DMatrix::from_element(1, 1, 2.0 * t[0])))), vec![0.5], 1e-12, 20, false);
+        let out = newton(|t, _| Some((DVector::from_vec(vec![t[0] * t[0] + 1.0]), Some(DMatrix::from_element(1, 1, 2.0 * t[0])))), vec![0.5], 1e-12, 20, false, None);
         assert!(!out.converged);
         assert!(out.iterations <= 20);
     }

@@ -16,6 +16,7 @@ use std::error::Error;
 use std::ops::Range;
 
 use plotters::coord::types::RangedCoordf64;
+use plotters::chart::DualCoordChartContext;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -91,6 +92,8 @@ const REGION_FILLS: [(Region, RGBColor); 4] = [
 const HAMILTONIAN_FLOOR: f64 = 1.0e-9;
 
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+type DualChart<'a, DB> =
+    DualCoordChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// A backend error, stringified (backends' error types differ; only the message matters).
 struct Fail(String);
@@ -331,6 +334,47 @@ fn mesh<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, x_desc: &str, y_desc: &st
     Ok(())
 }
 
+/// About `n` round tick values in `[lo, hi]` (steps of 1, 2 or 5 times a power of ten) and the
+/// number of decimals that shows them exactly.
+fn ticks(lo: f64, hi: f64, n: usize) -> (Vec<f64>, usize) {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) || n == 0 {
+        return (Vec::new(), 0);
+    }
+    let raw = (hi - lo) / n as f64;
+    let e = raw.log10().floor();
+    let base = 10f64.powf(e);
+    let step = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * base).find(|s| *s >= raw).unwrap_or(10.0 * base);
+    let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    let values = (first..=last).take(50).map(|k| k as f64 * step).map(|v| if v == 0.0 { 0.0 } else { v }).collect();
+    (values, decimals.min(12))
+}
+
+/// The secondary (right) axis: its line and description from plotters, its ticks and labels
+/// drawn here. plotters measures every right-axis label to align it, which on a canvas costs
+/// a page layout per label; a left-anchored label needs no measuring.
+fn right_axis<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &mut DualChart<'_, DB>, desc: &str, z: Sizes) -> Result<(), Fail> {
+    c.configure_secondary_axes()
+        .y_desc(desc)
+        .axis_desc_style(z.desc())
+        .y_labels(0)
+        .axis_style(INK.stroke_width(z.upx(1.0)))
+        .draw()?;
+    let secondary = c.borrow_secondary();
+    let (y, x) = (secondary.y_range(), secondary.x_range());
+    let (values, decimals) = ticks(y.start, y.end, 5);
+    let (bx, by) = area.get_base_pixel();
+    let font = z.tick().pos(Pos::new(HPos::Left, VPos::Center));
+    for v in values {
+        let (px, py) = secondary.backend_coord(&(x.end, v));
+        let (px, py) = (px - bx, py - by);
+        area.draw(&PathElement::new(vec![(px, py), (px + z.px(4.0), py)], INK.stroke_width(z.upx(1.0))))?;
+        area.draw_text(&format!("{v:.decimals$}"), &font, (px + z.px(7.0), py))?;
+    }
+    Ok(())
+}
+
 fn frame<DB: DrawingBackend>(chart: &Chart<'_, DB>) -> PlotFrame {
     let (xs, ys) = chart.plotting_area().get_pixel_range();
     let xr = chart.x_range();
@@ -373,36 +417,21 @@ fn lines<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, t: &[f64], y: &[f64], st
     Ok(())
 }
 
-/// Lines of text in a box with a translucent white background, anchored at the plotting
-/// area's corner `(h, v)`.
-fn note<DB: DrawingBackend>(chart: &Chart<'_, DB>, text: &[String], h: HPos, v: VPos, z: Sizes) -> Result<(), Fail> {
-    let area = chart.plotting_area().strip_coord_spec();
+/// Splits off a strip under the legend holding `items` on one line (one per line when they do
+/// not fit), so the numbers a chart reports never cover its data; returns the rest.
+fn headline<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, items: &[String], z: Sizes) -> Result<DrawingArea<DB, Shift>, Fail> {
     let font = z.font(12.5).color(&INK).pos(Pos::new(HPos::Left, VPos::Top));
-    let (w, hgt) = area.dim_in_pixel();
-    let mut width = 0;
-    for line in text {
-        width = width.max(text_size(&area, line, &font)?.0 as i32);
+    let (width, _) = root.dim_in_pixel();
+    let left = z.px(68.0);
+    let joined = items.join("      ");
+    let fits = left + text_size(root, &joined, &font)?.0 as i32 <= width as i32 - z.px(10.0);
+    let lines = if fits { vec![joined] } else { items.to_vec() };
+    let line_h = z.px(17.0);
+    let (strip, rest) = root.split_vertically(line_h * lines.len() as i32 + z.px(4.0));
+    for (i, line) in lines.iter().enumerate() {
+        strip.draw_text(line, &font, (left, z.px(1.0) + i as i32 * line_h))?;
     }
-    let (pad, line_h) = (z.px(5.0), z.px(17.0));
-    let box_w = width + 2 * pad;
-    let box_h = line_h * text.len() as i32 + 2 * pad - z.px(2.0);
-    let inset = z.px(6.0);
-    let x0 = match h {
-        HPos::Left => inset,
-        HPos::Center => (w as i32 - box_w) / 2,
-        HPos::Right => w as i32 - inset - box_w,
-    };
-    let y0 = match v {
-        VPos::Top => inset,
-        VPos::Center => (hgt as i32 - box_h) / 2,
-        VPos::Bottom => hgt as i32 - inset - box_h,
-    };
-    area.draw(&Rectangle::new([(x0, y0), (x0 + box_w, y0 + box_h)], WHITE.mix(0.85).filled()))?;
-    area.draw(&Rectangle::new([(x0, y0), (x0 + box_w, y0 + box_h)], GREY.mix(0.6).stroke_width(z.upx(1.0))))?;
-    for (i, line) in text.iter().enumerate() {
-        area.draw_text(line, &font, (x0 + pad, y0 + pad + i as i32 * line_h))?;
-    }
-    Ok(())
+    Ok(rest)
 }
 
 thread_local! {
@@ -419,7 +448,7 @@ type TextKey = (&'static str, u64, String, String);
 const TEXT_CACHE_LIMIT: usize = 512;
 
 /// The extent of `text` in `font` on `area`'s backend, memoised. Digits are measured as `0`
-/// (digits have one width in common fonts), so a note whose numbers change with every solve
+/// (digits have one width in common fonts), so a headline whose numbers change with every solve
 /// is still measured only once.
 fn text_size<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, text: &str, font: &TextStyle) -> Result<(u32, u32), Fail> {
     let f = &font.font;
@@ -520,12 +549,12 @@ pub fn draw_switching<DB: DrawingBackend>(
             ],
             z,
         )?;
+        let rest = headline(&rest, &[format!("changes sign only at the control switches: {ok}")], z)?;
         let mut c = chart(&rest, x, y, "time t", "switching function B^T λ", false, z)?;
         shade(&mut c, &solution.stuck_intervals, STUCK_FILL, STUCK_ALPHA)?;
         vlines(&mut c, &solution.control_switches, GREY.stroke_width(z.upx(1.5)), false, z)?;
         hline(&mut c, 0.0, INK.stroke_width(z.upx(1.0)))?;
         lines(&mut c, &series.time, &series.switching_function, z.line(BLUE, 2.5))?;
-        note(&c, &[format!("sign changes only at switches: {ok}")], HPos::Right, VPos::Top, z)?;
         Ok(frame(&c))
     })())
 }
@@ -551,7 +580,7 @@ fn hamiltonian_scale(max_abs: f64) -> (f64, i32) {
 ///
 /// The scale is honest: the y axis is symmetric about 0 with a half-range of at least `1e-9`
 /// (so `1e-13` rounding noise is a flat line, not a wiggle), the axis label states the power
-/// of ten the ticks are in, and a note gives `max |H|`.
+/// of ten the ticks are in, and a line above the chart gives `max |H|`.
 ///
 /// Returns `Err` when the series is empty or its columns differ in length, or the backend fails.
 pub fn draw_hamiltonian<DB: DrawingBackend>(
@@ -584,16 +613,16 @@ pub fn draw_hamiltonian<DB: DrawingBackend>(
             ],
             z,
         )?;
+        let mut text = vec![format!("max |H| = {max_abs:.1e}{noise}")];
+        if certificate.is_finite() && certificate != max_abs {
+            text.push(format!("certificate: max |H| = {certificate:.1e}"));
+        }
+        let rest = headline(&rest, &text, z)?;
         let mut c = chart(&rest, x, y, "time t", &y_desc, false, z)?;
         shade(&mut c, &solution.stuck_intervals, STUCK_FILL, STUCK_ALPHA)?;
         vlines(&mut c, &solution.control_switches, GREY.stroke_width(z.upx(1.5)), false, z)?;
         hline(&mut c, 0.0, INK.stroke_width(z.upx(1.0)))?;
         lines(&mut c, &series.time, &scaled, z.line(BLUE, 2.5))?;
-        let mut text = vec![format!("max |H| = {max_abs:.1e}{noise}")];
-        if certificate.is_finite() && certificate != max_abs {
-            text.push(format!("certificate: max |H| = {certificate:.1e}"));
-        }
-        note(&c, &text, HPos::Right, VPos::Top, z)?;
         Ok(frame(&c))
     })())
 }
@@ -642,15 +671,7 @@ pub fn draw_states<DB: DrawingBackend>(
         let base = chart(&rest, x.clone(), y, "time t", "position x_i", true, z)?;
         let mut c = base.set_secondary_coord(x, vy.clone());
         mesh(&mut c, "time t", "position x_i", z)?;
-        c.configure_secondary_axes()
-            .y_desc(format!("velocity v_{s}"))
-            .label_style(z.tick())
-            .axis_desc_style(z.desc())
-            .y_labels(6)
-            // Inward ticks: plotters measures every outward right-axis label to align it.
-            .set_all_tick_mark_size(-z.px(4.0))
-            .axis_style(INK.stroke_width(z.upx(1.0)))
-            .draw()?;
+        right_axis(&rest, &mut c, &format!("velocity v_{s}"), z)?;
         shade(&mut c, &solution.stuck_intervals, STUCK_FILL, STUCK_ALPHA)?;
         if d.is_finite() {
             let xr = c.x_range();
@@ -825,14 +846,6 @@ pub fn draw_sweep<DB: DrawingBackend>(
         let xr = c.x_range();
         let fails = sweep.failures.iter().filter(|d| d.is_finite() && xr.contains(d));
         c.draw_series(fails.map(|&dd| Cross::new((dd, y.start), z.px(4.0), VERMILLION.stroke_width(z.upx(2.0)))))?;
-        let name_font = z.font(15.0).color(&INK).pos(Pos::new(HPos::Center, VPos::Top));
-        let name_y = y.end - (y.end - y.start) * 0.015;
-        for &(region, a, b) in &spans {
-            let (pa, pb) = (c.backend_coord(&(a, name_y)), c.backend_coord(&(b, name_y)));
-            if pb.0 - pa.0 >= z.px(18.0) {
-                c.draw_series(std::iter::once(Text::new(region.name().to_string(), (0.5 * (a + b), name_y), name_font.clone())))?;
-            }
-        }
         if let Some(dd) = current_d.filter(|v| v.is_finite() && xr.contains(v)) {
             c.draw_series(std::iter::once(PathElement::new(vec![(dd, y.start), (dd, y.end)], z.line(VERMILLION, 2.0))))?;
             let label = format!("d = {dd:.3}");
@@ -847,6 +860,20 @@ pub fn draw_sweep<DB: DrawingBackend>(
             let by = z.px(26.0);
             area.draw(&Rectangle::new([(bx, by), (bx + w as i32 + 2 * pad, by + h)], WHITE.mix(0.9).filled()))?;
             area.draw_text(&label, &font, (bx + pad, by + pad / 2))?;
+        }
+        let name_font = z.font(15.0).color(&INK).pos(Pos::new(HPos::Center, VPos::Top));
+        let area = c.plotting_area().strip_coord_spec();
+        let (x0, _) = c.plotting_area().get_pixel_range();
+        for &(region, a, b) in &spans {
+            let (pa, pb) = (c.backend_coord(&(a, y.end)).0 - x0.start, c.backend_coord(&(b, y.end)).0 - x0.start);
+            if pb - pa < z.px(18.0) {
+                continue;
+            }
+            let (w, _) = text_size(&area, region.name(), &name_font)?;
+            let (mid, top, pad) = ((pa + pb) / 2, z.px(3.0), z.px(3.0));
+            let half = w as i32 / 2 + pad;
+            area.draw(&Rectangle::new([(mid - half, top), (mid + half, top + z.px(18.0))], WHITE.mix(0.75).filled()))?;
+            area.draw_text(region.name(), &name_font, (mid, top + z.px(2.0)))?;
         }
         Ok(frame(&c))
     })())
@@ -896,18 +923,11 @@ pub fn draw_ignored<DB: DrawingBackend>(
         entries.push(entry("u, frictionless optimum (right axis)", Swatch::Line(GREY, 1.5)));
         entries.push(entry("its t_f (input off after)", Swatch::Dashed(VERMILLION, 1.5)));
         let rest = legend(&root, &entries, z)?;
+        let rest = headline(&rest, &text, z)?;
         let base = chart(&rest, x.clone(), y, "time t", "position x_i", true, z)?;
         let mut c = base.set_secondary_coord(x, uy);
         mesh(&mut c, "time t", "position x_i", z)?;
-        c.configure_secondary_axes()
-            .y_desc("force u")
-            .label_style(z.tick())
-            .axis_desc_style(z.desc())
-            .y_labels(5)
-            // Inward ticks: plotters measures every outward right-axis label to align it.
-            .set_all_tick_mark_size(-z.px(4.0))
-            .axis_style(INK.stroke_width(z.upx(1.0)))
-            .draw()?;
+        right_axis(&rest, &mut c, "force u", z)?;
         for piece in pieces(&ignored.time, &ignored.input) {
             c.draw_secondary_series(std::iter::once(PathElement::new(piece, GREY.mix(0.8).stroke_width(z.upx(1.5)))))?;
         }
@@ -920,7 +940,6 @@ pub fn draw_ignored<DB: DrawingBackend>(
         for (i, xi) in ignored.positions.iter().enumerate() {
             lines(&mut c, &ignored.time, xi, z.line(MASS_COLOURS[i % MASS_COLOURS.len()], 2.5))?;
         }
-        note(&c, &text, HPos::Right, VPos::Bottom, z)?;
         Ok(frame(&c))
     })())
 }
@@ -1136,6 +1155,14 @@ mod tests {
             let _ = draw_ignored(SVGBackend::with_string(&mut out, size), &sol, &ign, &o);
             let _ = draw_sweep(SVGBackend::with_string(&mut out, size), &synthetic_sweep(), Some(f64::NAN), &o);
         }
+    }
+
+    #[test]
+    fn ticks_are_round_and_inside_the_range() {
+        assert_eq!(ticks(-1.7, 1.7, 5), (vec![-1.0, 0.0, 1.0], 0));
+        assert_eq!(ticks(-0.12, 1.62, 5), (vec![0.0, 0.5, 1.0, 1.5], 1));
+        assert_eq!(ticks(0.0, 0.0, 5).0, Vec::<f64>::new());
+        assert_eq!(ticks(f64::NAN, 1.0, 5).0, Vec::<f64>::new());
     }
 
     #[test]

@@ -201,6 +201,19 @@ impl Plant {
     /// Returns `Err(Infeasible)` when `t_end` is not finite and positive, the input times are
     /// not increasing, or the motion chatters (more than [`MAX_EVENTS`] events).
     pub fn simulate(&self, input: &Input, t_end: f64) -> Result<Trajectory, SolveError> {
+        self.simulate_sliding_after(input, t_end, f64::INFINITY)
+    }
+
+    /// [`Plant::simulate`], except that a sliding mass whose velocity reaches zero after
+    /// `slide_after` keeps its friction direction (the event is not taken).
+    ///
+    /// The solver's residual uses this with `slide_after` = the last control switch: at the
+    /// optimum the actuated mass comes to rest exactly at `t_f`, so whether that stop is
+    /// reached just before or just after `t_f` would otherwise put a kink (a jump in the
+    /// derivative) in the final state as a function of the switch times, right at the
+    /// solution, and Newton's method would lose its quadratic convergence. Solutions are
+    /// always re-checked with the plain simulation.
+    pub fn simulate_sliding_after(&self, input: &Input, t_end: f64, slide_after: f64) -> Result<Trajectory, SolveError> {
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(SolveError::Infeasible { reason: format!("final time must be positive, got {t_end}") });
         }
@@ -256,7 +269,8 @@ impl Plant {
                     Mode::Sliding(sigma) => {
                         let mut c = coefficients(a, &f, &self.rows_velocity, &x);
                         c.iter_mut().for_each(|ci| *ci *= sigma);
-                        if let Some(tau) = first_descent_root(&c, tau_max) {
+                        let root = if t >= slide_after { None } else { first_descent_root(&c, tau_max.min(slide_after - t)) };
+                        if let Some(tau) = root {
                             x = taylor(a, &f, &x, tau);
                             t = if tau >= tau_max && reached_stop { t_stop } else { t + tau };
                             x[q] = 0.0;

@@ -125,6 +125,11 @@ pub struct Solution {
     pub frictionless: FrictionIgnored,
     /// Newton iterations this solve took (all continuation steps together).
     pub iterations: usize,
+    /// The solver's last Jacobian of the final state with respect to `[switches, t_f]`
+    /// (column-major), kept in memory so that a warm start needs no finite differences.
+    /// Not serialised.
+    #[serde(skip)]
+    pub jacobian: Option<Vec<f64>>,
 }
 
 /// Sampled time series of a solution on a uniform grid (plus the event instants).

@@ -10,7 +10,7 @@
 //! filter satisfies eq. (10)-(13) (those are the same final-state conditions in the filter's
 //! form); both are checked in the tests.
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 use crate::certificate::certify;
 use crate::error::SolveError;
@@ -42,14 +42,16 @@ pub(crate) fn simulate_theta(plant: &Plant, theta: &[f64]) -> Result<Trajectory,
 }
 
 /// Newton on the final-state residual of the plant with friction.
-pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>) -> NewtonOutcome {
+pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome {
     let target = plant.system().target(d);
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
     let residual = |th: &[f64]| -> Option<DVector<f64>> {
         if !ordered(th) {
             return None;
         }
-        simulate_theta(plant, th).ok().map(|tr| tr.final_state - &target)
+        let n = th.len() - 1;
+        let input = Input::bang_bang(plant.system().u_max(), &th[..n]);
+        plant.simulate_sliding_after(&input, th[n], th[n - 1]).ok().map(|tr| tr.final_state - &target)
     };
     newton(
         |th, jac| {
@@ -61,16 +63,18 @@ pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>) -> Newton
         tol,
         MAX_NEWTON_ITERATIONS,
         true,
+        jacobian0,
     )
 }
 
 /// Continuation in friction from `fc0` (where `theta` solves the problem) to the system's `f_c`.
-fn continue_in_friction(system: &System, d: f64, mut theta: Vec<f64>, fc0: f64, iterations: &mut usize) -> Result<Vec<f64>, SolveError> {
+fn continue_in_friction(system: &System, d: f64, mut theta: Vec<f64>, fc0: f64, iterations: &mut usize) -> Result<(Vec<f64>, Option<DMatrix<f64>>), SolveError> {
     let target_fc = system.friction();
     let mut fc = fc0;
     let mut step = target_fc - fc0;
     let mut last_residual = f64::INFINITY;
     let mut prev: Option<(f64, Vec<f64>)> = None;
+    let mut jacobian = None;
     while fc < target_fc {
         let next = (fc + step).min(target_fc);
         let plant = Plant::new(&system.with_friction(next)?);
@@ -83,11 +87,12 @@ fn continue_in_friction(system: &System, d: f64, mut theta: Vec<f64>, fc0: f64, 
             _ => theta.clone(),
         };
         let guess = if ordered(&guess) { guess } else { theta.clone() };
-        let out = newton_friction(&plant, d, guess);
+        let out = newton_friction(&plant, d, guess, None);
         *iterations += out.iterations;
         if out.converged {
             prev = Some((fc, theta));
             theta = out.theta;
+            jacobian = out.jacobian;
             fc = next;
             step *= 2.0;
         } else {
@@ -99,7 +104,7 @@ fn continue_in_friction(system: &System, d: f64, mut theta: Vec<f64>, fc0: f64, 
         }
     }
     let _ = last_residual;
-    Ok(theta)
+    Ok((theta, jacobian))
 }
 
 /// Time-optimal rest-to-rest solution for displacement `d`, optionally warm-started.
@@ -132,24 +137,28 @@ pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solutio
         None => frictionless_optimum(system, d)?.0,
     };
 
-    let mut theta = None;
+    let mut found = None;
     if let Some(w) = warm.filter(|w| w.control_switches.len() == n && w.final_time > 0.0) {
         let mut g = w.control_switches.clone();
         g.push(w.final_time);
         if ordered(&g) {
-            let out = newton_friction(&plant, d, g);
+            let dim = system.dim();
+            let j0 = w.jacobian.as_ref().filter(|j| j.len() == dim * dim).map(|j| DMatrix::from_column_slice(dim, dim, j));
+            let out = newton_friction(&plant, d, g, j0);
             iterations += out.iterations;
             if out.converged {
-                theta = Some(out.theta);
+                found = Some((out.theta, out.jacobian));
             }
         }
     }
-    let theta = match theta {
+    let (theta, jacobian) = match found {
         Some(t) => t,
-        None if system.friction() == 0.0 => frictionless.clone(),
+        None if system.friction() == 0.0 => (frictionless.clone(), None),
         None => continue_in_friction(system, d, frictionless.clone(), 0.0, &mut iterations)?,
     };
-    build_solution(&plant, d, &theta, &frictionless, iterations)
+    let mut solution = build_solution(&plant, d, &theta, &frictionless, iterations)?;
+    solution.jacobian = jacobian.map(|j| j.as_slice().to_vec());
+    Ok(solution)
 }
 
 /// The friction structure of a solution's trajectory.
@@ -230,5 +239,6 @@ fn build_solution(plant: &Plant, d: f64, theta: &[f64], frictionless: &[f64], it
             residual_vibration,
         },
         iterations,
+        jacobian: None,
     })
 }

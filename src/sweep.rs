@@ -1,6 +1,8 @@
 //! Sweep over displacement (Figure 10): switch times, velocity zeros, final time and region,
 //! by continuation with warm starts, with region boundaries located by bisection.
 
+use nalgebra::DMatrix;
+
 use crate::error::{ParameterError, SolveError};
 use crate::model::{validate_displacement, System};
 use crate::simulation::Plant;
@@ -28,20 +30,26 @@ fn point(plant: &Plant, d: f64, theta: &[f64]) -> Option<SweepPoint> {
     })
 }
 
-/// Solves at `d` by Newton from `warm` (the neighbour's times), falling back to a cold solve.
-fn solve_point(system: &System, plant: &Plant, d: f64, warm: Option<&[f64]>) -> Option<(Vec<f64>, SweepPoint)> {
-    if let Some(w) = warm {
-        let out = newton_friction(plant, d, w.to_vec());
+/// A solved point: times, the point, and the last Jacobian (for the neighbour's warm start).
+type Solved = (Vec<f64>, SweepPoint, Option<DMatrix<f64>>);
+
+/// Solves at `d` by Newton from `warm` (the neighbour's times and Jacobian), falling back to a
+/// cold solve.
+fn solve_point(system: &System, plant: &Plant, d: f64, warm: Option<&Solved>) -> Option<Solved> {
+    if let Some((w, _, j)) = warm {
+        let out = newton_friction(plant, d, w.clone(), j.clone());
         if out.converged {
             let p = point(plant, d, &out.theta)?;
-            return Some((out.theta, p));
+            return Some((out.theta, p, out.jacobian));
         }
     }
     let sol = solve(system, d, None).ok()?;
     let mut theta = sol.control_switches.clone();
     theta.push(sol.final_time);
     let p = point(plant, d, &theta)?;
-    Some((theta, p))
+    let dim = theta.len();
+    let j = sol.jacobian.map(|j| DMatrix::from_column_slice(dim, dim, &j));
+    Some((theta, p, j))
 }
 
 /// Solves at `steps` displacements evenly spaced on `[from, to]`, each warm-started from the
@@ -62,10 +70,10 @@ pub fn sweep(system: &System, from: f64, to: f64, steps: usize) -> Result<Sweep,
     }
     let plant = Plant::new(system);
     let mut out = Sweep::default();
-    let mut prev: Option<(Vec<f64>, SweepPoint)> = None;
+    let mut prev: Option<Solved> = None;
     for k in 0..steps {
         let d = from + (to - from) * k as f64 / (steps - 1) as f64;
-        match solve_point(system, &plant, d, prev.as_ref().map(|p| &p.0[..])) {
+        match solve_point(system, &plant, d, prev.as_ref()) {
             Some(cur) => {
                 if let Some(p) = &prev {
                     if p.1.region != cur.1.region {
@@ -82,11 +90,11 @@ pub fn sweep(system: &System, from: f64, to: f64, steps: usize) -> Result<Sweep,
 }
 
 /// Bisects on `d` between two solutions of different regions.
-fn locate(system: &System, plant: &Plant, lo: &(Vec<f64>, SweepPoint), hi: &(Vec<f64>, SweepPoint)) -> RegionBoundary {
+fn locate(system: &System, plant: &Plant, lo: &Solved, hi: &Solved) -> RegionBoundary {
     let (mut a, mut b) = (lo.clone(), hi.clone());
     for _ in 0..BISECTIONS {
         let mid = 0.5 * (a.1.displacement + b.1.displacement);
-        match solve_point(system, plant, mid, Some(&a.0)) {
+        match solve_point(system, plant, mid, Some(&a)) {
             Some(s) if s.1.region == a.1.region => a = s,
             Some(s) => b = s,
             None => break,

@@ -3,14 +3,16 @@
 //!
 //! Parameters arrive as a plain JS object `{masses, stiffness, damping, actuated, friction,
 //! u_max, displacement, samples}` (missing fields take the paper's benchmark, `displacement`
-//! 1 and `samples` 400); results leave as plain JS objects (maps as objects, via
-//! `Serializer::json_compatible()`); every error becomes a `JsError` whose message names the
-//! parameter or says why the solve failed. Nothing here panics on user input.
+//! 1 and `samples` 400). Results leave as plain JS objects (serde structs via
+//! `Serializer::json_compatible()`, so maps become objects; sampled series as `Float64Array`
+//! columns, which cost one copy instead of one JS value per number). Every error becomes a
+//! `JsError` whose message names the parameter or says why the solve failed. Nothing here
+//! panics on user input.
 
 use plotters_canvas::CanvasBackend;
-use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 use web_sys::HtmlCanvasElement;
 
 use crate::plot::{self, PlotFrame, PlotOptions};
@@ -51,51 +53,51 @@ fn invalid(name: &str, why: impl std::fmt::Display) -> JsError {
     JsError::new(&format!("invalid parameter `{name}`: {why}"))
 }
 
-/// `params[name]` deserialised, or `None` when it is missing, `null` or `undefined`.
-fn field<T: DeserializeOwned>(params: &JsValue, name: &str) -> Result<Option<T>, JsError> {
+/// `params[name]`, or `None` when it is missing, `null` or `undefined`.
+fn get(params: &JsValue, name: &str) -> Result<Option<JsValue>, JsError> {
     let value = js_sys::Reflect::get(params, &JsValue::from_str(name)).map_err(|_| invalid(name, "cannot be read"))?;
-    if value.is_null() || value.is_undefined() {
-        return Ok(None);
-    }
-    serde_wasm_bindgen::from_value(value).map(Some).map_err(|e| invalid(name, e))
+    Ok(if value.is_null() || value.is_undefined() { None } else { Some(value) })
 }
 
-/// The fields of `params`, each optional (missing, `null` or `undefined` means the default).
-#[derive(Default, Deserialize)]
-#[serde(default)]
-struct Fields {
-    masses: Option<Vec<f64>>,
-    stiffness: Option<Vec<f64>>,
-    damping: Option<Vec<f64>>,
-    actuated: Option<f64>,
-    friction: Option<f64>,
-    u_max: Option<f64>,
-    displacement: Option<f64>,
-    samples: Option<f64>,
+/// `params[name]` as a number (`NaN` passes, for the model to reject with its reason).
+fn number(params: &JsValue, name: &str) -> Result<Option<f64>, JsError> {
+    get(params, name)?
+        .map(|v| v.as_f64().ok_or_else(|| invalid(name, format!("must be a number, got {}", describe(&v)))))
+        .transpose()
 }
 
-impl Fields {
-    /// One pass over `params`; when that fails, field by field, so the error names the field.
-    fn from_js(params: &JsValue) -> Result<Self, JsError> {
-        if let Ok(fields) = serde_wasm_bindgen::from_value(params.clone()) {
-            return Ok(fields);
-        }
-        let fields = Fields {
-            masses: field(params, "masses")?,
-            stiffness: field(params, "stiffness")?,
-            damping: field(params, "damping")?,
-            actuated: field(params, "actuated")?,
-            friction: field(params, "friction")?,
-            u_max: field(params, "u_max")?,
-            displacement: field(params, "displacement")?,
-            samples: field(params, "samples")?,
-        };
-        Ok(fields)
+/// `params[name]` as a list of numbers (an array or a `Float64Array`).
+fn numbers(params: &JsValue, name: &str) -> Result<Option<Vec<f64>>, JsError> {
+    let Some(v) = get(params, name)? else { return Ok(None) };
+    if let Some(t) = v.dyn_ref::<js_sys::Float64Array>() {
+        return Ok(Some(t.to_vec()));
     }
+    let array = v
+        .dyn_ref::<js_sys::Array>()
+        .ok_or_else(|| invalid(name, format!("must be a list of numbers, got {}", describe(&v))))?;
+    array
+        .iter()
+        .map(|x| x.as_f64().ok_or_else(|| invalid(name, format!("must be a list of numbers, got an element {}", describe(&x)))))
+        .collect::<Result<Vec<f64>, JsError>>()
+        .map(Some)
+}
+
+/// A short description of a rejected value: the text itself, or its JS type.
+fn describe(v: &JsValue) -> String {
+    match v.as_string() {
+        Some(s) => format!("the text {s:?}"),
+        None => format!("a value of type {}", v.js_typeof().as_string().unwrap_or_default()),
+    }
+}
+
+/// `previous.solution` deserialised, for a warm start.
+fn previous_solution(previous: &JsValue) -> Result<Option<Solution>, JsError> {
+    get(previous, "solution")?.map(|v| serde_wasm_bindgen::from_value(v).map_err(|e| invalid("previous", e))).transpose()
 }
 
 impl Request {
-    /// Reads `params`; a malformed field is reported by its name.
+    /// Reads `params` field by field (no serde pass: this runs on every slider step); a
+    /// malformed field is reported by its name.
     fn from_js(params: &JsValue) -> Result<Self, JsError> {
         let mut request = Request { system: SystemParams::default(), displacement: 1.0, samples: DEFAULT_SAMPLES };
         if params.is_null() || params.is_undefined() {
@@ -104,33 +106,32 @@ impl Request {
         if !params.is_object() {
             return Err(invalid("params", "must be an object"));
         }
-        let f = Fields::from_js(params)?;
         let s = &mut request.system;
-        if let Some(v) = f.masses {
+        if let Some(v) = numbers(params, "masses")? {
             s.masses = v;
         }
-        if let Some(v) = f.stiffness {
+        if let Some(v) = numbers(params, "stiffness")? {
             s.stiffness = v;
         }
-        if let Some(v) = f.damping {
+        if let Some(v) = numbers(params, "damping")? {
             s.damping = v;
         }
-        if let Some(v) = f.actuated {
+        if let Some(v) = number(params, "actuated")? {
             if v.fract() != 0.0 || !(1.0..=1.0e6).contains(&v) {
                 return Err(invalid("actuated", format!("must be a mass number 1, 2, ..., got {v}")));
             }
             s.actuated = v as usize;
         }
-        if let Some(v) = f.friction {
+        if let Some(v) = number(params, "friction")? {
             s.friction = v;
         }
-        if let Some(v) = f.u_max {
+        if let Some(v) = number(params, "u_max")? {
             s.u_max = v;
         }
-        if let Some(v) = f.displacement {
+        if let Some(v) = number(params, "displacement")? {
             request.displacement = v;
         }
-        if let Some(v) = f.samples {
+        if let Some(v) = number(params, "samples")? {
             let (lo, hi) = SAMPLES_RANGE;
             if v.fract() != 0.0 || !(lo as f64..=hi as f64).contains(&v) {
                 return Err(invalid("samples", format!("must be a whole number in [{lo}, {hi}], got {v}")));
@@ -238,11 +239,7 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, J
 #[wasm_bindgen]
 pub fn solve(params: JsValue, previous: JsValue) -> Result<JsValue, JsError> {
     let request = Request::from_js(&params)?;
-    let warm: Option<Solution> = if previous.is_null() || previous.is_undefined() {
-        None
-    } else {
-        field(&previous, "solution")?
-    };
+    let warm = if previous.is_null() || previous.is_undefined() { None } else { previous_solution(&previous)? };
     solve_request(&request, warm.as_ref())?.to_js()
 }
 
