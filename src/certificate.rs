@@ -18,7 +18,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::propagation::augmented_exp;
 use crate::simulation::{Mode, Plant, Segment, Trajectory};
-use crate::solution::Certificate;
+use crate::solution::{Certificate, TimeSeries};
 
 /// How the costate changes between two consecutive segments.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -141,25 +141,26 @@ pub(crate) fn initial_costate(plant: &Plant, traj: &Trajectory) -> Result<DVecto
 }
 
 /// Builds the certificate from a trajectory: `z` from the null space, then the switching
-/// function and Hamiltonian sampled on `samples` points plus the event instants.
-pub fn certify(plant: &Plant, traj: &Trajectory, samples: usize) -> Certificate {
+/// function and Hamiltonian sampled on `samples` points plus the event instants. Returns the
+/// sampled series too (with zero switching function and Hamiltonian when the null-space step
+/// fails).
+pub fn certify(plant: &Plant, traj: &Trajectory, samples: usize) -> (Certificate, TimeSeries) {
     let n = plant.system().dim();
     let z = match initial_costate(plant, traj) {
         Ok(z) => z,
-        Err(note) => return Certificate { switching_function_ok: false, max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() },
+        Err(note) => {
+            let series = crate::series::sample_trajectory(plant, traj, None, samples);
+            let c = Certificate { switching_function_ok: false, max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() };
+            return (c, series);
+        }
     };
     let initial_costate: Vec<f64> = z.rows(0, n).iter().copied().collect();
     let stuck_jumps: Vec<f64> = z.rows(n, z.len() - n).iter().copied().collect();
     let series = crate::series::sample_trajectory(plant, traj, Some((&initial_costate, &stuck_jumps)), samples);
     let max_abs_hamiltonian = series.hamiltonian.iter().fold(0.0_f64, |m, h| m.max(h.abs()));
     let note = switching_check(plant, traj, &series.time, &series.switching_function, &series.input);
-    Certificate {
-        switching_function_ok: note.is_none(),
-        max_abs_hamiltonian,
-        initial_costate,
-        stuck_jumps,
-        note,
-    }
+    let c = Certificate { switching_function_ok: note.is_none(), max_abs_hamiltonian, initial_costate, stuck_jumps, note };
+    (c, series)
 }
 
 /// `None` when `u = -U sign(B^T lambda)` at every sample away from the control switches and

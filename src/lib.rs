@@ -41,7 +41,7 @@ pub use model::{validate_displacement, System, SystemParams, MAX_DISPLACEMENT, M
 pub use series::{sample, sample_ignored};
 pub use solution::{
     Certificate, FrictionIgnored, IgnoredSeries, NetInput, NetSegment, NetSegmentKind, Region, RegionBoundary,
-    Solution, Sweep, SweepPoint, TimeSeries,
+    Sampled, Solution, Sweep, SweepPoint, TimeSeries,
 };
-pub use solver::solve;
+pub use solver::{solve, solve_sampled};
 pub use sweep::sweep;

@@ -14,7 +14,7 @@ use crate::solution::{IgnoredSeries, Solution, TimeSeries};
 /// Smallest and largest number of uniform samples accepted.
 pub const SAMPLE_RANGE: (usize, usize) = (2, 20_000);
 
-fn check_samples(n: usize) -> Result<(), SolveError> {
+pub(crate) fn check_samples(n: usize) -> Result<(), SolveError> {
     if !(SAMPLE_RANGE.0..=SAMPLE_RANGE.1).contains(&n) {
         return Err(crate::error::ParameterError::new(
             "samples",
@@ -96,7 +96,9 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
                 Jump::None => {}
             }
         }
-        if seg.end <= seg.start {
+        // Zero-length segments carry only jumps; slivers at rounding level (a stop found a hair
+        // before t_f) are not sampled either, so the last sample shows the motion's own input.
+        if seg.end - seg.start <= 1e-12 * traj.end {
             continue;
         }
         let stuck = seg.mode == Mode::Stuck;

@@ -162,6 +162,14 @@ pub struct IgnoredSeries {
     pub final_time: f64,
 }
 
+/// A solution with its sampled time series (see [`crate::solver::solve_sampled`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Sampled {
+    pub solution: Solution,
+    pub series: TimeSeries,
+    pub ignored: IgnoredSeries,
+}
+
 /// One displacement of a sweep (a column of Figure 10).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct SweepPoint {

@@ -20,7 +20,7 @@ use crate::model::{validate_displacement, System};
 use crate::newton::{forward_jacobian, newton, NewtonOutcome};
 use crate::series::ignored_run;
 use crate::simulation::{Input, Plant, Trajectory};
-use crate::solution::{FrictionIgnored, Region, Solution};
+use crate::solution::{FrictionIgnored, IgnoredSeries, Region, Sampled, Solution};
 
 /// Newton iterations allowed per continuation step.
 pub const MAX_NEWTON_ITERATIONS: usize = 40;
@@ -115,7 +115,18 @@ fn continue_in_friction(system: &System, d: f64, mut theta: Vec<f64>, fc0: f64, 
 /// Every `Ok` solution has been re-simulated exactly (its `residual` is that final-state
 /// error) and carries its optimality [`crate::Certificate`].
 pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
+    solve_sampled(system, d, warm, CERTIFICATE_SAMPLES).map(|s| s.solution)
+}
+
+/// [`solve`], also returning the time series of the solution and of the friction-ignored run
+/// on `samples` uniform instants (plus events), from the same simulations the certificate and
+/// the comparison use: what [`crate::sample`] and [`crate::sample_ignored`] would give, without
+/// simulating again. The certificate is then checked on that grid.
+///
+/// Returns `Err` as [`solve`] does, and for `samples` outside [`crate::series::SAMPLE_RANGE`].
+pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: usize) -> Result<Sampled, SolveError> {
     validate_displacement(d)?;
+    crate::series::check_samples(samples)?;
     let n = 2 * system.masses() - 1;
     let plant = Plant::new(system);
     let mut iterations = 0;
@@ -154,11 +165,16 @@ pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solutio
     let (theta, jacobian) = match found {
         Some(t) => t,
         None if system.friction() == 0.0 => (frictionless.clone(), None),
-        None => continue_in_friction(system, d, frictionless.clone(), 0.0, &mut iterations)?,
+        None => {
+            // A simulation that cannot run at all (too many steps) is reported as such rather
+            // than as a Newton failure.
+            simulate_theta(&plant, &frictionless)?;
+            continue_in_friction(system, d, frictionless.clone(), 0.0, &mut iterations)?
+        }
     };
-    let mut solution = build_solution(&plant, d, &theta, &frictionless, iterations)?;
-    solution.jacobian = jacobian.map(|j| j.as_slice().to_vec());
-    Ok(solution)
+    let mut sampled = build_solution(&plant, d, &theta, &frictionless, iterations, samples)?;
+    sampled.solution.jacobian = jacobian.map(|j| j.as_slice().to_vec());
+    Ok(sampled)
 }
 
 /// The friction structure of a solution's trajectory.
@@ -192,7 +208,7 @@ fn region_of(reversal: bool, stuck: bool) -> Region {
     }
 }
 
-fn build_solution(plant: &Plant, d: f64, theta: &[f64], frictionless: &[f64], iterations: usize) -> Result<Solution, SolveError> {
+fn build_solution(plant: &Plant, d: f64, theta: &[f64], frictionless: &[f64], iterations: usize, samples: usize) -> Result<Sampled, SolveError> {
     let sys = plant.system();
     let n = theta.len() - 1;
     let tf = theta[n];
@@ -204,7 +220,7 @@ fn build_solution(plant: &Plant, d: f64, theta: &[f64], frictionless: &[f64], it
     let tol = 1e-9 * tf;
     let Structure { velocity_zeros, stuck_intervals, region } = structure(&traj);
     let net = net_input(plant, &traj, tol);
-    let certificate = certify(plant, &traj, CERTIFICATE_SAMPLES);
+    let (certificate, series) = certify(plant, &traj, samples);
 
     // Friction ignored: the frictionless optimum on the plant with friction.
     let nf = frictionless.len() - 1;
@@ -212,7 +228,7 @@ fn build_solution(plant: &Plant, d: f64, theta: &[f64], frictionless: &[f64], it
     let at_tf0 = crate::simulation::state_at(plant, &ign, tf0);
     let p = sys.masses();
     let position_error = (0..p).map(|i| (at_tf0[i] - d).abs()).fold(0.0, f64::max);
-    let tail = crate::series::sample_trajectory(plant, &ign, None, 256);
+    let tail = crate::series::sample_trajectory(plant, &ign, None, samples);
     let mut residual_vibration: f64 = 0.0;
     for pos in &tail.positions {
         let after: Vec<f64> = tail.time.iter().zip(pos).filter(|(t, _)| **t >= tf0).map(|(_, x)| *x).collect();
@@ -222,7 +238,7 @@ fn build_solution(plant: &Plant, d: f64, theta: &[f64], frictionless: &[f64], it
         }
     }
 
-    Ok(Solution {
+    let solution = Solution {
         displacement: d,
         final_time: tf,
         control_switches: theta[..n].to_vec(),
@@ -240,5 +256,7 @@ fn build_solution(plant: &Plant, d: f64, theta: &[f64], frictionless: &[f64], it
         },
         iterations,
         jacobian: None,
-    })
+    };
+    let ignored = IgnoredSeries { time: tail.time, input: tail.input, positions: tail.positions, velocities: tail.velocities, final_time: tf0 };
+    Ok(Sampled { solution, series, ignored })
 }

@@ -17,7 +17,7 @@ use web_sys::HtmlCanvasElement;
 
 use crate::plot::{self, PlotFrame, PlotOptions};
 use crate::{
-    sample, sample_ignored, transfer_function, validate_displacement, IgnoredSeries, Solution, Sweep, System,
+    transfer_function, validate_displacement, IgnoredSeries, Solution, Sweep, System,
     SystemParams, TimeSeries,
 };
 
@@ -219,13 +219,13 @@ impl Solved {
 fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, JsError> {
     let system = request.system()?;
     validate_displacement(request.displacement).map_err(to_js)?;
-    let solution = match crate::solve(&system, request.displacement, warm) {
+    let (d, n) = (request.displacement, request.samples);
+    // One pass: the series come from the simulations the certificate already ran.
+    let crate::Sampled { solution, series, ignored } = match crate::solve_sampled(&system, d, warm, n) {
         Ok(s) => s,
-        Err(_) if warm.is_some() => crate::solve(&system, request.displacement, None).map_err(to_js)?,
+        Err(_) if warm.is_some() => crate::solve_sampled(&system, d, None, n).map_err(to_js)?,
         Err(e) => return Err(to_js(e)),
     };
-    let series = sample(&system, &solution, request.samples).map_err(to_js)?;
-    let ignored = sample_ignored(&system, &solution, request.samples).map_err(to_js)?;
     Ok(Solved { system, solution, series, ignored })
 }
 

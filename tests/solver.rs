@@ -219,3 +219,67 @@ fn time_series_show_the_switches_and_a_flat_hamiltonian() {
     let k = ts.time.len() - 1;
     assert!((ts.positions[0][k] - 1.0).abs() < 1e-9 && (ts.positions[1][k] - 1.0).abs() < 1e-9);
 }
+
+#[test]
+fn solve_sampled_series_equal_a_fresh_sampling() {
+    let sys = System::benchmark();
+    let s = frictopt::solve_sampled(&sys, 5.0, None, 300).unwrap();
+    let again = sample(&sys, &s.solution, 300).unwrap();
+    assert_eq!(s.series.time.len(), again.time.len());
+    let diff = s.series.positions[1].iter().zip(&again.positions[1]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(diff < 1e-12, "{diff}");
+    let ign = frictopt::sample_ignored(&sys, &s.solution, 300).unwrap();
+    assert_eq!(ign.time.len(), s.ignored.time.len());
+    assert!((ign.positions[0].last().unwrap() - s.ignored.positions[0].last().unwrap()).abs() < 1e-12);
+}
+
+#[test]
+fn velocity_zero_instants_match_an_independent_bisection() {
+    // Independent referee: v1(t) on the segment after the first switch, evaluated with the
+    // augmented matrix exponential alone (eq. (51)) and bisected to 1e-15; the simulation's
+    // Taylor-polynomial root must agree to 1e-12.
+    use frictopt::propagation::augmented_exp;
+    let sys = System::benchmark();
+    let sol = benchmark(1.0);
+    let t1 = sol.control_switches[0];
+    let (phi, g) = augmented_exp(sys.a(), &(sys.b() * 0.6), t1);
+    let x1 = phi * nalgebra::DVector::zeros(4) + g;
+    let v = |t: f64| {
+        let (phi, g) = augmented_exp(sys.a(), &(sys.b() * -1.4), t - t1);
+        (&phi * &x1 + g)[2]
+    };
+    let (mut lo, mut hi) = (t1, t1 + 1.0);
+    assert!(v(lo) > 0.0 && v(hi) < 0.0);
+    while hi - lo > 1e-15 {
+        let m = 0.5 * (lo + hi);
+        if v(m) > 0.0 { lo = m } else { hi = m }
+    }
+    assert!((sol.velocity_zeros[0] - lo).abs() < 1e-12, "{} vs {lo}", sol.velocity_zeros[0]);
+}
+
+#[test]
+fn a_manoeuvre_too_long_for_the_stiffness_is_infeasible() {
+    // k = 1e4 with m = (1, 2): the exact step is ~3e-5, so a run of 1e3 time units needs
+    // ~3e7 steps, beyond the simulation's budget: a typed error, not a hang.
+    let sys = System::new(SystemParams { stiffness: vec![1e4], ..Default::default() }).unwrap();
+    match Plant::new(&sys).simulate(&Input::bang_bang(1.0, &[500.0]), 1e3) {
+        Err(frictopt::SolveError::Infeasible { reason }) => assert!(reason.contains("steps"), "{reason}"),
+        other => panic!("{other:?}"),
+    }
+    // and the solver says so in a typed error too
+    assert!(solve(&sys, 1e4, None).is_err());
+}
+
+#[test]
+fn newton_that_runs_out_of_iterations_says_so() {
+    // One iteration from a poor guess cannot reach 1e-13.
+    let err = frictopt::frictionless::polish(&System::benchmark(), 1.0, vec![1.0, 2.0, 3.0, 4.0], 1).unwrap_err();
+    match err {
+        frictopt::SolveError::NotConverged { iterations, residual } => {
+            assert_eq!(iterations, 1);
+            assert!(residual > 1e-13);
+            assert!(err.to_string().contains("did not converge after 1 iterations"));
+        }
+        other => panic!("{other:?}"),
+    }
+}

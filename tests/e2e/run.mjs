@@ -130,6 +130,35 @@ test('parameters round-trip through the URL', async (env) => {
   await benchmarkDefaults(again);
   noProblems(again);
   await closePage(again);
+
+  const bad = await open(env, 'index.html?fc=1.5&d=1');
+  const status = await text(bad, '#status');
+  check(status.includes('friction') && (await text(bad, '#fc-error')).includes('friction'), `a bad URL shows "${status}"`);
+  await type(bad, 'fc', 0.4);
+  await benchmarkDefaults(bad);
+  await sweepSettled(bad);
+  noProblems(bad);
+  await closePage(bad);
+});
+
+test('presets reproduce the paper situations; exports carry the solution', async (env) => {
+  const page = await open(env);
+  for (const [d, region] of [['3.6', 'II'], ['14', 'IV'], ['1', 'I']]) {
+    await page.selectOption('#preset', d);
+    await frames(page);
+    check((await text(page, '#region')) === region, `preset d = ${d}: region ${await text(page, '#region')}, expected ${region}`);
+    check(Number(await page.inputValue('#d-num')) === Number(d), `preset d = ${d} not shown in #d-num`);
+  }
+  const [json] = await Promise.all([page.waitForEvent('download'), page.click('#export-json')]);
+  const doc = JSON.parse(fs.readFileSync(await json.path(), 'utf8'));
+  check(Math.abs(doc.solution.final_time - 5.2298) < 1e-4, `exported final_time ${doc.solution.final_time}`);
+  check(doc.parameters.friction === 0.4 && doc.transfer_function.startsWith('G(s)'), 'exported parameters / G(s)');
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#export-csv')]);
+  const lines = fs.readFileSync(await csv.path(), 'utf8').trim().split('\n');
+  check(lines[0].startsWith('t,u,u_net,switching_function,hamiltonian,x_1,x_2,v_1,v_2'), `CSV header "${lines[0]}"`);
+  check(lines.length > 400 && lines.every((l) => l.split(',').length === 9), `CSV has ${lines.length} lines`);
+  noProblems(page);
+  await closePage(page);
 });
 
 test('high-DPI canvases are drawn at device resolution', async (env) => {

@@ -1,0 +1,377 @@
+// The page: reads the controls, asks the wasm Explorer to solve and draw, shows the readouts.
+// No numerics here: every number shown comes from the library (the animation only interpolates
+// the sampled series).
+import init, { Explorer, version } from './pkg/frictopt.js';
+import { drawMasses } from './animation.js';
+
+const $ = (id) => document.getElementById(id);
+
+// Controls: slider id -> URL key. Each slider has a number box `${id}-num` and an error slot `${id}-error`.
+const CONTROLS = { fc: 'fc', k: 'k', d: 'd', m1: 'm1', m2: 'm2', umax: 'U' };
+const BENCHMARK = { fc: 0.4, k: 1, d: 1, m1: 1, m2: 2, umax: 1 }; // eq. (26)
+const MODEL_KEYS = ['fc', 'k', 'm1', 'm2', 'umax']; // a change of these recomputes the sweep
+const PARAM_CONTROL = { friction: 'fc', stiffness: 'k', displacement: 'd', u_max: 'umax', masses: 'm1' };
+const SWEEP = { from: 0.1, to: 16, steps: 120 };
+const SAMPLES = 400;
+const TIME_PLOTS = ['input', 'switching', 'hamiltonian', 'states', 'ignored'];
+const REGION_TEXT = {
+  I: 'Region I: the pushed mass moves backwards for a while (velocity reversal), no sticking.',
+  II: 'Region II: the pushed mass reverses, then sticks until the input has turned.',
+  III: 'Region III: the pushed mass sticks for a while but never moves backwards.',
+  IV: 'Region IV: the pushed mass always moves forward; friction only biases the bang-bang input.',
+};
+
+const canvases = Object.fromEntries(
+  ['input', 'switching', 'hamiltonian', 'states', 'sweep', 'ignored'].map((n) => [n, $(`plot-${n}`)]),
+);
+const cursors = Object.fromEntries(TIME_PLOTS.map((n) => [n, canvases[n].parentElement.querySelector('.cursor')]));
+const out = {
+  status: $('status'), tf: $('tf'), region: $('region'), certOk: $('cert-ok'), certH: $('cert-h'),
+  residual: $('residual'), solveMs: $('solve-ms'), totalMs: $('total-ms'), gs: $('gs'),
+  regionText: $('region-text'), time: $('time'), timeValue: $('time-value'), play: $('play'),
+};
+const anim = $('anim');
+
+let explorer;
+let result = null; // last good solve: {solution, series, ignored, transfer_function}
+let resultParams = null;
+let lastChanged = 'd';
+let scheduled = false;
+let sweepKey = null; // model the kept sweep belongs to
+let urlTimer = 0;
+const frames = {};
+const pixelRatio = new Map(); // canvas -> canvas pixels per CSS pixel
+const player = { playing: false, t: 0, last: 0 };
+
+// ---- parameters ------------------------------------------------------------------------------
+
+function readParams() {
+  return Object.fromEntries(Object.keys(CONTROLS).map((id) => [id, parseFloat($(`${id}-num`).value)]));
+}
+
+function request(p) {
+  return {
+    masses: [p.m1, p.m2], stiffness: [p.k], friction: p.fc, u_max: p.umax,
+    displacement: p.d, samples: SAMPLES,
+  };
+}
+
+function setControls(p) {
+  for (const id of Object.keys(CONTROLS)) {
+    if (p[id] === undefined) continue;
+    $(`${id}-num`).value = p[id];
+    $(id).value = p[id];
+  }
+  syncFrictionRange();
+}
+
+function syncFrictionRange() {
+  const u = parseFloat($('umax-num').value);
+  if (Number.isFinite(u) && u > 0) $('fc').max = String(Math.round(u * 990) / 1000);
+}
+
+function paramsFromUrl() {
+  const q = new URLSearchParams(location.search);
+  const p = {};
+  for (const [id, key] of Object.entries(CONTROLS)) if (q.has(key)) p[id] = q.get(key);
+  return p;
+}
+
+function writeUrl(p) {
+  clearTimeout(urlTimer); // replaceState on every drag step would be throttled by the browser
+  urlTimer = setTimeout(() => {
+    const q = new URLSearchParams();
+    for (const [id, key] of Object.entries(CONTROLS)) q.set(key, String(p[id]));
+    history.replaceState(null, '', `${location.pathname}?${q}`);
+  }, 200);
+}
+
+// ---- solve and draw ----------------------------------------------------------------------------
+
+function schedule() {
+  if (scheduled) return; // coalesce: the next frame reads the latest control values
+  scheduled = true;
+  requestAnimationFrame(() => {
+    scheduled = false;
+    update();
+  });
+}
+
+function update() {
+  const p = readParams();
+  writeUrl(p);
+  const t0 = performance.now();
+  let r;
+  try {
+    r = explorer.solve(request(p));
+  } catch (e) {
+    showError(e.message || String(e));
+    return;
+  }
+  const t1 = performance.now();
+  result = r;
+  resultParams = p;
+  clearError();
+  try {
+    drawTimePlots();
+    const key = JSON.stringify(MODEL_KEYS.map((k) => p[k]));
+    if (key !== sweepKey) requestSweep(p, key);
+    else drawSweep();
+  } catch (e) {
+    showError(`drawing failed: ${e.message || e}`);
+  }
+  showReadouts(r, t1 - t0, performance.now() - t0);
+}
+
+function drawTimePlots() {
+  for (const name of TIME_PLOTS) {
+    explorer[`draw_${name}`](canvases[name]);
+    frames[name] = explorer.frame(name);
+  }
+  setTime(Math.min(player.t, result.solution.final_time));
+}
+
+function drawSweep() {
+  if (sweepKey !== null) explorer.draw_sweep(canvases.sweep, undefined);
+}
+
+function showReadouts(r, solveMs, totalMs) {
+  const s = r.solution;
+  out.tf.textContent = s.final_time.toFixed(4);
+  out.region.textContent = s.region;
+  out.regionText.textContent = REGION_TEXT[s.region] || '';
+  out.certOk.textContent = s.certificate.switching_function_ok ? 'yes' : `no${s.certificate.note ? ` (${s.certificate.note})` : ''}`;
+  out.certH.textContent = s.certificate.max_abs_hamiltonian.toExponential(1);
+  out.residual.textContent = s.residual.toExponential(1);
+  out.gs.textContent = r.transfer_function;
+  out.solveMs.textContent = solveMs.toFixed(2);
+  out.totalMs.textContent = totalMs.toFixed(1);
+  out.time.max = String(s.final_time);
+}
+
+// ---- errors ------------------------------------------------------------------------------------
+
+function controlFor(message) {
+  const m = /invalid parameter `(\w+)`/.exec(message);
+  if (!m) return lastChanged;
+  if (m[1] === 'masses') return /mass 2/.test(message) ? 'm2' : 'm1';
+  return PARAM_CONTROL[m[1]] || lastChanged;
+}
+
+function showError(message) {
+  clearError();
+  const id = controlFor(message);
+  $(`${id}-error`).textContent = message;
+  if ($(id).closest('details')) $(id).closest('details').open = true;
+  out.status.textContent = message;
+  out.status.className = 'error';
+  document.body.classList.add('stale');
+}
+
+function clearError() {
+  for (const id of Object.keys(CONTROLS)) $(`${id}-error`).textContent = '';
+  out.status.textContent = 'ok';
+  out.status.className = 'ok';
+  document.body.classList.remove('stale');
+}
+
+// ---- the sweep (Figure 10), computed in a worker so dragging stays smooth ----------------------
+
+const sweeper = { worker: null, busy: false, next: null, id: 0 };
+
+function requestSweep(p, key) {
+  $('fig-sweep').classList.add('pending');
+  sweeper.next = { id: ++sweeper.id, key, params: request(p), ...SWEEP };
+  if (!sweeper.busy) sendSweep();
+}
+
+function sendSweep() {
+  const job = sweeper.next;
+  sweeper.next = null;
+  if (!job) return;
+  sweeper.busy = true;
+  if (sweeper.worker) {
+    sweeper.worker.postMessage(job);
+    return;
+  }
+  setTimeout(() => { // no worker: compute here, after the main solve has been drawn
+    try {
+      receiveSweep({ id: job.id, key: job.key, sweep: explorer.sweep(job.params, job.from, job.to, job.steps) });
+    } catch (e) {
+      receiveSweep({ id: job.id, key: job.key, error: e.message || String(e) });
+    }
+  }, 250);
+}
+
+function receiveSweep(msg) {
+  sweeper.busy = false;
+  if (msg.id === sweeper.id) { // stale answers (the model changed meanwhile) are dropped
+    $('fig-sweep').classList.remove('pending');
+    if (msg.error) {
+      $('fig-sweep').dataset.error = msg.error;
+    } else {
+      delete $('fig-sweep').dataset.error;
+      try {
+        if (msg.sweep) explorer.set_sweep(msg.sweep);
+        sweepKey = msg.key;
+        drawSweep();
+      } catch (e) {
+        $('fig-sweep').dataset.error = e.message || String(e);
+      }
+    }
+  }
+  sendSweep();
+}
+
+function startSweeper() {
+  try {
+    sweeper.worker = new Worker(new URL('./sweep-worker.js', import.meta.url), { type: 'module' });
+    sweeper.worker.onmessage = (e) => receiveSweep(e.data);
+    sweeper.worker.onerror = () => { sweeper.worker = null; sweeper.busy = false; sendSweep(); };
+  } catch {
+    sweeper.worker = null;
+  }
+}
+
+// ---- time cursor and animation -----------------------------------------------------------------
+
+function setTime(t) {
+  player.t = t;
+  out.time.value = String(t);
+  out.timeValue.textContent = t.toFixed(2);
+  for (const name of TIME_PLOTS) placeCursor(cursors[name], canvases[name], frames[name], t);
+  if (result) {
+    const s = result.series;
+    drawMasses(anim, {
+      time: s.time, positions: s.positions, velocities: s.velocities, input: s.input,
+      target: result.solution.displacement, stuck: result.solution.stuck_intervals,
+      uMax: resultParams.umax, friction: resultParams.fc,
+    }, t, pixelRatio.get(anim) || 1);
+  }
+}
+
+function placeCursor(el, canvas, f, t) {
+  const ratio = pixelRatio.get(canvas);
+  if (!f || !ratio || !(t > f.x_min && t <= f.x_max)) { // hidden at the start
+    el.style.display = 'none';
+    return;
+  }
+  const x = f.left + ((t - f.x_min) / (f.x_max - f.x_min)) * (f.right - f.left);
+  Object.assign(el.style, {
+    display: 'block', left: `${x / ratio}px`, top: `${f.top / ratio}px`, height: `${(f.bottom - f.top) / ratio}px`,
+  });
+}
+
+function togglePlay() {
+  if (!result) return;
+  player.playing = !player.playing;
+  out.play.textContent = player.playing ? 'Pause' : 'Play';
+  if (player.playing) {
+    if (player.t >= result.solution.final_time) player.t = 0;
+    player.last = performance.now();
+    requestAnimationFrame(tick);
+  }
+}
+
+function tick(now) {
+  if (!player.playing || !result) return;
+  const tf = result.solution.final_time;
+  const speed = tf / Math.min(Math.max(tf * 0.7, 3), 8); // model time per second: 3 to 8 s per manoeuvre
+  const t = Math.min(player.t + ((now - player.last) / 1000) * speed, tf);
+  player.last = now;
+  setTime(t);
+  if (t >= tf) togglePlay();
+  else requestAnimationFrame(tick);
+}
+
+// ---- layout, export, wiring ----------------------------------------------------------------------
+
+function sizeCanvases() {
+  const dpr = window.devicePixelRatio || 1;
+  for (const c of [...Object.values(canvases), anim]) {
+    c.width = Math.max(1, Math.round(c.clientWidth * dpr));
+    c.height = Math.max(1, Math.round(c.clientHeight * dpr));
+    // canvas pixels per CSS pixel, kept so that drawing never reads layout (a forced reflow)
+    pixelRatio.set(c, c.clientWidth > 0 ? c.width / c.clientWidth : 0);
+  }
+}
+
+function redrawAll() {
+  sizeCanvases();
+  if (!result) return;
+  drawTimePlots();
+  drawSweep();
+}
+
+function download(name, type, text) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(new Blob([text], { type }));
+  a.download = name;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+function exportJson() {
+  if (!result) return;
+  const doc = { parameters: request(resultParams), solution: result.solution, transfer_function: result.transfer_function };
+  download('frictopt-solution.json', 'application/json', JSON.stringify(doc, null, 2));
+}
+
+function exportCsv() {
+  if (result) download('frictopt-series.csv', 'text/csv', explorer.series_csv());
+}
+
+function wire() {
+  for (const id of Object.keys(CONTROLS)) {
+    const slider = $(id);
+    const num = $(`${id}-num`);
+    slider.addEventListener('input', () => {
+      num.value = slider.value;
+      lastChanged = id;
+      if (id === 'umax') syncFrictionRange();
+      schedule();
+    });
+    num.addEventListener('input', () => {
+      if (num.value !== '') slider.value = num.value;
+      lastChanged = id;
+      if (id === 'umax') syncFrictionRange();
+      schedule();
+    });
+  }
+  $('reset').addEventListener('click', () => { setControls(BENCHMARK); schedule(); });
+  $('preset').addEventListener('change', (e) => {
+    if (e.target.value) {
+      setControls({ ...BENCHMARK, d: parseFloat(e.target.value) });
+      schedule();
+    }
+    e.target.value = '';
+  });
+  $('export-json').addEventListener('click', exportJson);
+  $('export-csv').addEventListener('click', exportCsv);
+  out.play.addEventListener('click', togglePlay);
+  out.time.addEventListener('input', () => {
+    if (player.playing) togglePlay();
+    setTime(parseFloat(out.time.value));
+  });
+  let resizeFrame = 0;
+  window.addEventListener('resize', () => {
+    cancelAnimationFrame(resizeFrame);
+    resizeFrame = requestAnimationFrame(redrawAll);
+  });
+}
+
+async function main() {
+  await init();
+  explorer = new Explorer();
+  $('version').textContent = version();
+  setControls({ ...BENCHMARK, ...paramsFromUrl() });
+  wire();
+  startSweeper();
+  sizeCanvases();
+  update();
+}
+
+main().catch((e) => {
+  out.status.textContent = `failed to start: ${e.message || e}`;
+  out.status.className = 'error';
+});
