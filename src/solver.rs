@@ -131,8 +131,10 @@ pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: 
     let plant = Plant::new(system);
     let mut iterations = 0;
 
-    // The frictionless optimum, from the warm start's when it has the right shape.
-    let frictionless = match warm.filter(|w| w.frictionless.control_switches.len() == n && w.frictionless.final_time > 0.0) {
+    // The frictionless optimum: in closed form for two undamped masses, else from the warm
+    // start's when it has the right shape.
+    let closed_form = system.masses() == 2 && system.is_undamped();
+    let frictionless = match warm.filter(|w| !closed_form && w.frictionless.control_switches.len() == n && w.frictionless.final_time > 0.0) {
         Some(w) => {
             let mut g = w.frictionless.control_switches.clone();
             g.push(w.frictionless.final_time);
