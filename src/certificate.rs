@@ -158,14 +158,14 @@ pub fn certify(plant: &Plant, traj: &Trajectory, samples: usize) -> (Certificate
     let stuck_jumps: Vec<f64> = z.rows(n, z.len() - n).iter().copied().collect();
     let series = crate::series::sample_trajectory(plant, traj, Some((&initial_costate, &stuck_jumps)), samples);
     let max_abs_hamiltonian = series.hamiltonian.iter().fold(0.0_f64, |m, h| m.max(h.abs()));
-    let note = switching_check(plant, traj, &series.time, &series.switching_function, &series.input);
+    let note = switching_check(traj, &series.time, &series.switching_function, &series.input);
     let c = Certificate { switching_function_ok: note.is_none(), max_abs_hamiltonian, initial_costate, stuck_jumps, note };
     (c, series)
 }
 
 /// `None` when `u = -U sign(B^T lambda)` at every sample away from the control switches and
 /// outside stuck intervals; otherwise where it fails.
-fn switching_check(plant: &Plant, traj: &Trajectory, time: &[f64], s: &[f64], u: &[f64]) -> Option<String> {
+fn switching_check(traj: &Trajectory, time: &[f64], s: &[f64], u: &[f64]) -> Option<String> {
     let tf = traj.end;
     let window = 1e-6 * tf;
     let switches: Vec<f64> = traj
@@ -176,7 +176,6 @@ fn switching_check(plant: &Plant, traj: &Trajectory, time: &[f64], s: &[f64], u:
         .collect();
     let stuck = traj.stuck_intervals(0.0);
     let scale = s.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-300);
-    let _ = plant;
     for ((&t, &sk), &uk) in time.iter().zip(s).zip(u) {
         if t < window || t > tf - window || switches.iter().any(|&ts| (t - ts).abs() <= window) {
             continue;

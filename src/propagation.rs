@@ -206,13 +206,10 @@ pub fn first_descent_root(c: &[f64], tau_max: f64) -> Option<f64> {
         }
     }
     let h = tau_max / PIECES as f64;
+    // The start counts as positive even when g(0) = 0 (a stop or a breakaway just happened):
+    // only a later sign change is a root.
     let mut a = 0.0;
-    let (mut ga, mut dga) = poly_eval(c, 0.0);
-    if ga <= 0.0 {
-        // Starting exactly at zero (e.g. after a breakaway): the sign just after 0 is that of
-        // the first non-zero coefficient; treat the start as positive if it rises.
-        ga = f64::MIN_POSITIVE;
-    }
+    let mut dga = poly_eval(c, 0.0).1;
     for i in 1..=PIECES {
         let b = if i == PIECES { tau_max } else { h * i as f64 };
         let (gb, dgb) = poly_eval(c, b);
@@ -227,10 +224,8 @@ pub fn first_descent_root(c: &[f64], tau_max: f64) -> Option<f64> {
             }
         }
         a = b;
-        ga = gb;
         dga = dgb;
     }
-    let _ = ga;
     None
 }
 

@@ -72,7 +72,6 @@ fn continue_in_friction(system: &System, d: f64, mut theta: Vec<f64>, fc0: f64, 
     let target_fc = system.friction();
     let mut fc = fc0;
     let mut step = target_fc - fc0;
-    let mut last_residual = f64::INFINITY;
     let mut prev: Option<(f64, Vec<f64>)> = None;
     let mut jacobian = None;
     while fc < target_fc {
@@ -96,14 +95,12 @@ fn continue_in_friction(system: &System, d: f64, mut theta: Vec<f64>, fc0: f64, 
             fc = next;
             step *= 2.0;
         } else {
-            last_residual = out.residual;
             step *= 0.25;
             if step < 1e-6 * target_fc.max(1e-3) {
-                return Err(SolveError::NotConverged { iterations: *iterations, residual: last_residual });
+                return Err(SolveError::NotConverged { iterations: *iterations, residual: out.residual });
             }
         }
     }
-    let _ = last_residual;
     Ok((theta, jacobian))
 }
 
