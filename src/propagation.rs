@@ -26,8 +26,8 @@ pub fn augmented_exp(a: &DMatrix<f64>, f: &DVector<f64>, t: f64) -> (DMatrix<f64
 }
 
 /// Matrix exponential by scaling and squaring with a Taylor series: `M / 2^s` has 1-norm at
-/// most 1/2, its series is summed until the terms fall below `1e-18` (at most 20 terms; the
-/// remainder is then below `0.5^21 / 21! < 1e-25`), and the result is squared `s` times.
+/// most 1/2, its series is summed up to the first term whose norm bound `||M/2^s||^k / k!` is
+/// below `1e-18` (at most 20 terms), and the result is squared `s` times.
 /// For the small matrices here this is several times faster than a Pade approximant with
 /// norm estimation, and as accurate (checked against closed forms and nalgebra's `exp` in
 /// the tests).
@@ -35,17 +35,22 @@ pub fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
     let n = m.nrows();
     let norm = one_norm(m);
     let s = if norm > 0.5 { (norm / 0.5).log2().ceil() as i32 } else { 0 };
+    let scaled_norm = norm * 0.5f64.powi(s);
+    // Terms needed: the first k with ||M/2^s||^k / k! <= 1e-18 (the k-th term's norm bound).
+    let mut terms = 0;
+    let mut bound = 1.0;
+    while terms < 20 && bound > 1e-18 {
+        terms += 1;
+        bound *= scaled_norm / terms as f64;
+    }
     let a = m * 0.5f64.powi(s);
     let mut sum = DMatrix::identity(n, n);
     let mut term = DMatrix::identity(n, n);
     let mut next = DMatrix::zeros(n, n);
-    for k in 1..=20 {
+    for k in 1..=terms {
         next.gemm(1.0 / k as f64, &term, &a, 0.0);
         std::mem::swap(&mut term, &mut next);
         sum += &term;
-        if one_norm(&term) <= 1e-18 {
-            break;
-        }
     }
     for _ in 0..s {
         next.gemm(1.0, &sum, &sum, 0.0);
