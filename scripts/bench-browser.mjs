@@ -5,6 +5,10 @@
 //
 //   node scripts/bench-browser.mjs [--steps N] [--strict] [--soak SECONDS]
 //
+// --steps N: mouse positions per end-to-end drag (default 150, about one per pixel of the
+// 150 px wide sliders, which is what a slow hand drag produces; a fast drag skips pixels, so
+// e.g. --steps 40 makes each step a larger parameter change and the solves a bit slower).
+//
 // Targets: solve median <= 1 ms, solve + redraw p95 <= 16 ms (one frame at 60 Hz). Prints
 // both; with --strict exits 1 when a target is missed. `--soak S` then drags every slider end to
 // end repeatedly for S seconds and reports JS heap and wasm memory before and after (after a
@@ -12,7 +16,7 @@
 import { start, open, closePage, drag, sweepSettled, text, frames } from '../tests/e2e/lib.mjs';
 
 const args = process.argv.slice(2);
-const STEPS = args.includes('--steps') ? Number(args[args.indexOf('--steps') + 1]) : 40;
+const STEPS = args.includes('--steps') ? Number(args[args.indexOf('--steps') + 1]) : 150;
 const STRICT = args.includes('--strict');
 const SOAK = args.includes('--soak') ? Number(args[args.indexOf('--soak') + 1]) : 0;
 const TARGETS = { solveMedian: 1, totalP95: 16 };
