@@ -34,7 +34,9 @@ pub fn augmented_exp(a: &DMatrix<f64>, f: &DVector<f64>, t: f64) -> (DMatrix<f64
 pub fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
     let n = m.nrows();
     let norm = one_norm(m);
-    let s = if norm > 0.5 { (norm / 0.5).log2().ceil() as i32 } else { 0 };
+    // (capped: beyond 2^1100 the result overflows anyway, and an infinite norm must not
+    // turn into billions of squarings)
+    let s = if norm > 0.5 { ((norm / 0.5).log2().ceil() as i32).min(1100) } else { 0 };
     let scaled_norm = norm * 0.5f64.powi(s);
     // Terms needed: the first k with ||M/2^s||^k / k! <= 1e-18 (the k-th term's norm bound).
     let mut terms = 0;
@@ -289,6 +291,14 @@ mod tests {
         assert!((gamma[0] - (1.0 - 2f64.cos())).abs() < 1e-14);
         assert!((gamma[1] - 2f64.sin()).abs() < 1e-14);
         assert!((phi[(0, 0)] - 2f64.cos()).abs() < 1e-14);
+    }
+
+    #[test]
+    fn expm_of_a_non_finite_matrix_returns_quickly() {
+        let m = DMatrix::from_element(3, 3, f64::INFINITY);
+        assert!(expm(&m).iter().all(|v| !v.is_finite()));
+        let m = DMatrix::from_element(3, 3, f64::NAN);
+        assert!(expm(&m).iter().all(|v| v.is_nan()));
     }
 
     #[test]

@@ -25,6 +25,9 @@ use crate::solution::{FrictionIgnored, IgnoredSeries, Region, Sampled, Solution}
 /// Newton iterations allowed per continuation step.
 pub const MAX_NEWTON_ITERATIONS: usize = 40;
 
+/// Most continuation steps in friction before a cold solve gives up.
+pub const MAX_CONTINUATION_STEPS: usize = 200;
+
 /// Largest final-state error accepted for a solution (per unit displacement above 1).
 pub const RESIDUAL_TOLERANCE: f64 = 1e-11;
 
@@ -74,7 +77,12 @@ fn continue_in_friction(system: &System, d: f64, mut theta: Vec<f64>, fc0: f64, 
     let mut step = target_fc - fc0;
     let mut prev: Option<(f64, Vec<f64>)> = None;
     let mut jacobian = None;
+    let mut steps = 0;
     while fc < target_fc {
+        steps += 1;
+        if steps > MAX_CONTINUATION_STEPS {
+            return Err(SolveError::NotConverged { iterations: *iterations, residual: f64::NAN });
+        }
         let next = (fc + step).min(target_fc);
         let plant = Plant::new(&system.with_friction(next)?);
         // Secant predictor from the last two continuation points.
