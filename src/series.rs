@@ -130,7 +130,6 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
         times.push(seg.end);
         let mut x = seg.x0.clone();
         let mut l = lambda.clone();
-        let (a_mode, f_mode) = plant.dynamics(seg.mode, seg.u);
         let mut t_prev = seg.start;
         for &t in &times {
             let tau = t - t_prev;
@@ -154,8 +153,8 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
             match &l {
                 Some(lv) => {
                     // H = 1 + lambda^T (A_mode x + f_mode)
-                    drift.copy_from(&f_mode);
-                    drift.gemv(1.0, a_mode, &x, 1.0);
+                    drift.copy_from(flow.f());
+                    drift.gemv(1.0, flow.a(), &x, 1.0);
                     out.switching_function.push(sys.b().dot(lv));
                     out.hamiltonian.push(1.0 + lv.dot(&drift));
                 }

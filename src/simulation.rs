@@ -115,9 +115,12 @@ impl Trajectory {
         out
     }
 
-    /// True when a velocity zero was followed by motion in the other direction.
-    pub fn has_reversal(&self) -> bool {
-        self.events.iter().any(|e| matches!(e.kind, EventKind::VelocityZero { reversal: true, .. }))
+    /// True when a velocity zero more than `tol` before the end was followed by motion in the
+    /// other direction.
+    pub fn has_reversal(&self, tol: f64) -> bool {
+        self.events
+            .iter()
+            .any(|e| e.time < self.end - tol && matches!(e.kind, EventKind::VelocityZero { reversal: true, .. }))
     }
 }
 
@@ -381,7 +384,7 @@ mod tests {
         let zeros = traj.velocity_zeros(1e-9);
         assert_eq!(zeros.len(), 2, "{zeros:?}");
         assert!((zeros[0] - 2.1177).abs() < 2e-3 && (zeros[1] - 3.5918).abs() < 2e-3, "{zeros:?}");
-        assert!(traj.has_reversal());
+        assert!(traj.has_reversal(1e-9));
         assert!(traj.stuck_intervals(1e-9).is_empty());
         let xf = &traj.final_state;
         assert!((xf[0] - 1.0).abs() < 1e-2 && (xf[1] - 1.0).abs() < 1e-2 && xf[2].abs() < 1e-2, "{xf}");
@@ -414,7 +417,7 @@ mod tests {
         let z = traj.velocity_zeros(1e-12)[0];
         let expect = t1 + 0.6 * t1 / 1.4;
         assert!((z - expect).abs() < 1e-6, "{z} vs {expect}"); // 1e-6: the spring is not zero
-        assert!(traj.has_reversal());
+        assert!(traj.has_reversal(1e-9));
     }
 
     #[test]

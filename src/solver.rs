@@ -198,11 +198,7 @@ pub(crate) fn structure(traj: &Trajectory) -> Structure {
     let tol = 1e-9 * tf;
     let velocity_zeros = traj.velocity_zeros(tol);
     let stuck_intervals = traj.stuck_intervals(tol);
-    let reversal = traj
-        .events
-        .iter()
-        .any(|e| e.time < tf - tol && matches!(e.kind, crate::simulation::EventKind::VelocityZero { reversal: true, .. }));
-    let region = region_of(reversal, !stuck_intervals.is_empty());
+    let region = region_of(traj.has_reversal(tol), !stuck_intervals.is_empty());
     Structure { velocity_zeros, stuck_intervals, region }
 }
 
@@ -232,10 +228,10 @@ fn build_solution(plant: &Plant, d: f64, theta: &[f64], frictionless: &[f64], it
     // Friction ignored: the frictionless optimum on the plant with friction.
     let nf = frictionless.len() - 1;
     let (ign, tf0) = ignored_run(plant, &frictionless[..nf], frictionless[nf])?;
-    let at_tf0 = crate::simulation::state_at(plant, &ign, tf0);
-    let p = sys.masses();
-    let position_error = (0..p).map(|i| (at_tf0[i] - d).abs()).fold(0.0, f64::max);
     let tail = crate::series::sample_trajectory(plant, &ign, None, samples);
+    // tf0 is a segment boundary (the input switches off there), so it is sampled exactly.
+    let k0 = tail.time.partition_point(|&t| t < tf0).min(tail.time.len() - 1);
+    let position_error = tail.positions.iter().map(|x| (x[k0] - d).abs()).fold(0.0, f64::max);
     let mut residual_vibration: f64 = 0.0;
     for pos in &tail.positions {
         let after: Vec<f64> = tail.time.iter().zip(pos).filter(|(t, _)| **t >= tf0).map(|(_, x)| *x).collect();
