@@ -23,9 +23,15 @@ use crate::propagation::augmented_exp;
 /// exact Jacobian with respect to `theta = [T_1 .. T_n, t_f]`:
 /// `dx_f/dT_i = e^{A (t_f - T_i)} B (u_{i-1} - u_i)` and `dx_f/dt_f = A x_f + B u_n`.
 pub fn linear_final_state(system: &System, theta: &[f64], with_jacobian: bool) -> (DVector<f64>, Option<DMatrix<f64>>) {
+    biased_final_state(system, theta, 0.0, with_jacobian)
+}
+
+/// [`linear_final_state`] with the net input `u - bias` (the plant with friction while the
+/// actuated mass slides forwards throughout, `bias = f_c`).
+pub fn biased_final_state(system: &System, theta: &[f64], bias: f64, with_jacobian: bool) -> (DVector<f64>, Option<DMatrix<f64>>) {
     let n = theta.len() - 1;
     let (a, b, umax) = (system.a(), system.b(), system.u_max());
-    let level = |i: usize| if i % 2 == 0 { umax } else { -umax };
+    let level = |i: usize| if i % 2 == 0 { umax - bias } else { -umax - bias };
     let mut x = DVector::zeros(system.dim());
     let mut phis = Vec::with_capacity(n + 1);
     let mut prev = 0.0;
@@ -54,6 +60,11 @@ fn ordered(theta: &[f64]) -> bool {
 
 /// Newton on the exact final state of the frictionless plant from `guess`.
 pub fn polish(system: &System, d: f64, guess: Vec<f64>, max_iter: usize) -> Result<(Vec<f64>, usize), SolveError> {
+    polish_biased(system, d, 0.0, guess, max_iter)
+}
+
+/// [`polish`] for the net input `u - bias` ([`biased_final_state`]).
+fn polish_biased(system: &System, d: f64, bias: f64, guess: Vec<f64>, max_iter: usize) -> Result<(Vec<f64>, usize), SolveError> {
     let target = system.target(d);
     let tol = 1e-13 * d.max(1.0);
     let out = newton(
@@ -61,7 +72,7 @@ pub fn polish(system: &System, d: f64, guess: Vec<f64>, max_iter: usize) -> Resu
             if !ordered(th) {
                 return None;
             }
-            let (x, j) = linear_final_state(system, th, jac);
+            let (x, j) = biased_final_state(system, th, bias, jac);
             Some((x - &target, j))
         },
         guess,
@@ -217,6 +228,81 @@ pub fn frictionless_optimum(system: &System, d: f64) -> Result<(Vec<f64>, usize)
         }
     }
     Ok((theta, iters))
+}
+
+/// The friction-biased profile: the bang-bang `[T_1 .. T_{2p-1}, t_f]` that brings the linear
+/// plant with net input `u - bias` to rest at `d`, by continuation in the bias from the
+/// frictionless optimum `start` (all linear: no simulation). With `bias = f_c` it is the
+/// time-optimal candidate in which the actuated mass slides forwards throughout (no reversal,
+/// no stuck interval: the paper's region IV).
+pub fn biased_optimum(system: &System, d: f64, bias: f64, start: &[f64]) -> Result<(Vec<f64>, usize), SolveError> {
+    let mut theta = start.to_vec();
+    let mut iters = 0;
+    let mut done = 0.0;
+    let mut step = bias;
+    while done < bias {
+        let next = (done + step).min(bias);
+        match polish_biased(system, d, next, theta.clone(), 30) {
+            Ok((t, k)) => {
+                theta = t;
+                iters += k;
+                done = next;
+                step *= 2.0;
+            }
+            Err(e) => {
+                step *= 0.25;
+                if step < 1e-4 * bias {
+                    return Err(e);
+                }
+            }
+        }
+    }
+    Ok((theta, iters))
+}
+
+/// Other branches of the friction-biased problem: the rigid-body bang-bang of the biased plant
+/// (accelerate with `U - bias`, brake with `U + bias`) with the `p - 1` pulse pairs that cancel
+/// the vibration placed before or after its main switch, at several positions, each polished by
+/// Newton on the linear plant. Returns every distinct converged profile (the continuation of
+/// [`biased_optimum`] reaches only one of them, not always the fastest).
+pub fn biased_branches(system: &System, d: f64, bias: f64) -> Vec<Vec<f64>> {
+    let p = system.masses();
+    let m = system.total_mass();
+    let umax = system.u_max();
+    let (acc, dec) = ((umax - bias) / m, (umax + bias) / m);
+    // Rigid body: acc t1 = dec t2 and acc t1^2 / 2 + dec t2^2 / 2 = d.
+    let t1 = (2.0 * d * dec / (acc * (acc + dec))).sqrt();
+    let t2 = acc * t1 / dec;
+    let Some(&w) = system.flexible_frequencies().first() else { return Vec::new() };
+    let period = 2.0 * std::f64::consts::PI / w;
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    for &before in &[true, false] {
+        for &s in &[0.2, 0.5, 0.8] {
+            for &width in &[0.15, 0.35] {
+                let pulse = (width * period).min(0.3 * if before { t1 } else { t2 } / (p - 1) as f64);
+                let pairs = 2 * (p - 1);
+                let room = if before { t1 } else { t2 } - pulse * pairs as f64;
+                let mut theta = Vec::with_capacity(2 * p);
+                if before {
+                    theta.extend((0..pairs).map(|j| s * room + pulse * j as f64));
+                    theta.push(t1);
+                } else {
+                    theta.push(t1);
+                    theta.extend((0..pairs).map(|j| t1 + s * room + pulse * (j + 1) as f64));
+                }
+                theta.push(t1 + t2);
+                if !crate::profile::admissible(&theta) {
+                    continue;
+                }
+                if let Ok((t, _)) = polish_biased(system, d, bias, theta, 30) {
+                    if !out.iter().any(|o| o.iter().zip(&t).all(|(a, b)| (a - b).abs() <= 1e-7 * t[t.len() - 1])) {
+                        out.push(t);
+                    }
+                }
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -20,17 +20,21 @@
 //! ```
 
 pub mod certificate;
+pub mod costate;
 pub mod error;
 pub mod filter;
 pub mod frictionless;
+pub mod ignored;
 pub mod model;
 pub mod newton;
 pub mod plot;
+pub mod profile;
 pub mod propagation;
 pub mod series;
 pub mod simulation;
 pub mod solution;
 pub mod solver;
+pub mod structure;
 pub mod sweep;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;
@@ -39,8 +43,9 @@ pub use error::{ParameterError, SolveError};
 pub use filter::transfer_function;
 pub use model::{validate_displacement, System, SystemParams, MAX_DISPLACEMENT, MAX_MASSES, MIN_DISPLACEMENT};
 pub use series::{sample, sample_ignored};
+pub use profile::Profile;
 pub use solution::{
-    Certificate, FrictionIgnored, IgnoredSeries, NetInput, NetSegment, NetSegmentKind, Region, RegionBoundary,
+    Candidate, Certificate, Origin, FrictionIgnored, IgnoredSeries, NetInput, NetSegment, NetSegmentKind, Region, RegionBoundary,
     Sampled, Solution, Sweep, SweepPoint, TimeSeries,
 };
 pub use solver::{solve, solve_sampled};

@@ -4,7 +4,7 @@
 
 use nalgebra::DVector;
 
-use crate::certificate::{costate_matrix, jump, Jump};
+use crate::costate::{costate_matrix, jump, Jump};
 use crate::error::SolveError;
 use crate::model::System;
 use crate::propagation::Flow;
@@ -46,21 +46,9 @@ pub fn sample_ignored(system: &System, solution: &Solution, n: usize) -> Result<
     check_samples(n)?;
     let plant = Plant::new(system);
     let tf = solution.frictionless.final_time;
-    let (traj, _) = ignored_run(&plant, &solution.frictionless.control_switches, tf)?;
+    let traj = crate::ignored::run(&plant, &solution.frictionless.control_switches, tf)?;
     let ts = sample_trajectory(&plant, &traj, None, n);
     Ok(IgnoredSeries { time: ts.time, input: ts.input, positions: ts.positions, velocities: ts.velocities, final_time: tf })
-}
-
-/// Simulates the frictionless optimum (`switches`, `tf`) on the plant with friction, then with
-/// the input off for two slowest periods. Returns the trajectory and the time the input ends.
-pub(crate) fn ignored_run(plant: &Plant, switches: &[f64], tf: f64) -> Result<(Trajectory, f64), SolveError> {
-    let sys = plant.system();
-    let mut input = Input::bang_bang(sys.u_max(), switches);
-    input.times.push(tf);
-    input.levels.push(0.0);
-    let slowest = sys.flexible_frequencies().first().copied().unwrap_or(1.0);
-    let tail = 2.0 * 2.0 * std::f64::consts::PI / slowest;
-    Ok((plant.simulate(&input, tf + tail)?, tf))
 }
 
 /// Samples a simulated trajectory. With `costate = Some((lambda0, nu))` the switching function

@@ -72,10 +72,17 @@ pub struct NetInput {
 /// constraints at the zero-velocity instants).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
+    /// The verdict: the switching function is consistent with the input and `|H|` stays
+    /// below [`crate::certificate::HAMILTONIAN_TOLERANCE`]. Pontryagin's conditions are
+    /// necessary, not sufficient: the solver compares every certified extremal it finds and
+    /// returns the fastest.
+    pub certified: bool,
     /// True when the switching function `B^T lambda` changes sign at, and only at, the control
-    /// switches, with `u = -U sign(B^T lambda)` elsewhere (stuck intervals excepted).
+    /// switches, with `u = -U sign(B^T lambda)` elsewhere (stuck intervals excepted), checked
+    /// on exact polynomial steps of every arc (independent of any plot's sampling).
     pub switching_function_ok: bool,
-    /// Largest `|H(t)|` on the sampling grid (should be 0 up to rounding).
+    /// Largest `|H|` at the ends of the arcs (`H` is constant on each arc; it should be 0 up to
+    /// rounding).
     pub max_abs_hamiltonian: f64,
     /// `lambda(0)` from the null space of eq. (25)/(43)/(63), scaled so that `H(0) = 0`.
     pub initial_costate: Vec<f64>,
@@ -98,6 +105,33 @@ pub struct FrictionIgnored {
     /// Amplitude of the vibration left after `t_f` (largest deviation of any mass from its
     /// mean position over one slowest period after `t_f`, input off).
     pub residual_vibration: f64,
+}
+
+/// Which start led the solver to a candidate extremal (several coexist; the fastest certified
+/// one wins). A warm start keeps the origin of each extremal it tracks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Origin {
+    /// The friction-biased profile without reversal: with `v_s > 0` throughout the plant is
+    /// linear with the constant bias `-f_c`, solved like the frictionless problem.
+    FrictionBiased,
+    /// Newton on the plant with friction straight from the frictionless optimum.
+    FrictionlessStart,
+    /// Continuation in `f_c` from the frictionless optimum (`f_c = 0`).
+    #[default]
+    FrictionContinuation,
+}
+
+/// Another extremal the solver found for the same problem (kept so that a warm start can track
+/// every branch, and so that a user can see what the answer was compared with).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    pub origin: Origin,
+    pub final_time: f64,
+    pub control_switches: Vec<f64>,
+    /// `Some(verdict)` when its certificate was checked (candidates slower than the first
+    /// certified one are not).
+    pub certified: Option<bool>,
 }
 
 /// A time-optimal rest-to-rest solution, checked by the exact simulation.
@@ -123,13 +157,26 @@ pub struct Solution {
     pub certificate: Certificate,
     /// The frictionless optimum and what it does to the plant with friction.
     pub frictionless: FrictionIgnored,
-    /// Newton iterations this solve took (all continuation steps together).
+    /// Newton iterations this solve took (all candidates and continuation steps together).
     pub iterations: usize,
+    /// Which start found this extremal.
+    #[serde(default)]
+    pub origin: Origin,
+    /// Every distinct extremal found (this one included), fastest first.
+    #[serde(default)]
+    pub candidates: Vec<Candidate>,
     /// The solver's last Jacobian of the final state with respect to `[switches, t_f]`
     /// (column-major), kept in memory so that a warm start needs no finite differences.
     /// Not serialised.
     #[serde(skip)]
     pub jacobian: Option<Vec<f64>>,
+}
+
+impl Solution {
+    /// The bang-bang profile of this solution (it starts at `+U`).
+    pub fn profile(&self) -> crate::Profile {
+        crate::Profile { initial_sign: 1.0, switches: self.control_switches.clone(), final_time: self.final_time }
+    }
 }
 
 /// Sampled time series of a solution on a uniform grid (plus the event instants).

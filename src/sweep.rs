@@ -7,7 +7,8 @@ use crate::error::{ParameterError, SolveError};
 use crate::model::{validate_displacement, System};
 use crate::simulation::Plant;
 use crate::solution::{RegionBoundary, Sweep, SweepPoint};
-use crate::solver::{newton_friction, simulate_theta, solve, structure};
+use crate::solver::{newton_friction, simulate_theta, solve};
+use crate::structure::structure;
 
 /// Most points a sweep accepts.
 pub const MAX_SWEEP_STEPS: usize = 5000;

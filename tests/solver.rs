@@ -183,7 +183,8 @@ fn warm_restart_matches_cold_solve() {
         let warm = solve(&sys, 1.0, Some(&base)).unwrap();
         let cold = solve(&sys, 1.0, None).unwrap();
         assert!(close(warm.final_time, cold.final_time, 1e-9));
-        assert!(warm.iterations <= cold.iterations && warm.iterations <= 15, "{} vs {}", warm.iterations, cold.iterations);
+        // Every branch was tracked, so the cold starts were not needed.
+        assert!(warm.iterations < cold.iterations && warm.iterations <= 15, "{} vs {}", warm.iterations, cold.iterations);
     }
     let warm = solve(&System::benchmark(), 1.01, Some(&base)).unwrap();
     assert!(close(warm.final_time, benchmark(1.01).final_time, 1e-9));
@@ -281,5 +282,29 @@ fn newton_that_runs_out_of_iterations_says_so() {
             assert!(err.to_string().contains("did not converge after 1 iterations"));
         }
         other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn finds_the_faster_certified_branch_cold_and_from_a_slower_warm_start() {
+    // Two points of the page's sliders (m = 1, 2, U = 1) where friction continuation from the
+    // frictionless optimum ends on a slower branch (9.5266710518, 14.0302782203, both failing
+    // their certificates). Reference final times from an independent computation (direct
+    // transcription with CasADi/IPOPT from several starts, then an exact shooting solve of the
+    // structure found, checked by two independent stick-slip simulations and Pontryagin's
+    // conditions): 9.2017131895 and 13.862384714, both without velocity reversal.
+    for (k, fc, d, reference, slower) in [(4.989, 0.145, 6.7266, 9.2017131895, 9.5266710518), (1.9893, 0.0427, 15.841, 13.862384714, 14.0302782203)] {
+        let sys = System::new(SystemParams { stiffness: vec![k], friction: fc, ..Default::default() }).unwrap();
+        let cold = solve(&sys, d, None).unwrap();
+        assert!(close(cold.final_time, reference, 2e-9), "k = {k}: cold t_f = {:.10}", cold.final_time);
+        assert!(cold.certificate.certified, "k = {k}: {:?}", cold.certificate.note);
+        assert!(cold.velocity_zeros.is_empty() && cold.region == Region::IV, "k = {k}: {:?}", cold.region);
+        let slow = cold.candidates.iter().find(|c| close(c.final_time, slower, 1e-6)).unwrap_or_else(|| panic!("k = {k}: slower branch not among {:?}", cold.candidates));
+        assert_ne!(slow.certified, Some(true));
+        // A warm start that knows only the slower branch, as a page dragged along it would.
+        let warm_start = Solution { control_switches: slow.control_switches.clone(), final_time: slow.final_time, displacement: d, ..Default::default() };
+        let warm = solve(&sys, d, Some(&warm_start)).unwrap();
+        assert!(close(warm.final_time, reference, 2e-9), "k = {k}: warm t_f = {:.10}", warm.final_time);
+        assert!(warm.certificate.certified);
     }
 }

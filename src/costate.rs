@@ -1,0 +1,145 @@
+//! Costates of the time-optimal problem (sections 5 and 7): their dynamics on sliding and stuck
+//! arcs, their jumps at the zero-velocity instants, and the initial costate from a null space.
+//!
+//! The costate obeys `lambda' = -A^T lambda` while sliding (eq. (20)) and
+//! `lambda' = -(A^c)^T lambda` while stuck (eq. (57): `-A^T + (dC/dx)^T B^T` with
+//! `C = m_s (A x)_{p+s} + u` is exactly `-(A^c)^T`). At a velocity reversal only the costate of
+//! `v_s` jumps, by the factor `1 + gamma` that keeps `H` continuous (eq. (21)-(24), (40)):
+//! `gamma = (w^- - w^+) / (m_s a^+)`, with `w` the net input before and after and `a^+` the
+//! acceleration of mass `s` just after. At the start of a stuck interval `H` continuity needs
+//! `lambda_{p+s}(T^-) = 0` and leaves the jump free (eq. (59), the paper's "infinite" `J_2`):
+//! each such jump `nu_j` is an extra unknown. The unknowns `z = [lambda(0); nu]` satisfy one
+//! homogeneous condition per control switch (`B^T lambda = 0`, eq. (19), (25), (43), (63)) and
+//! per stuck start; `z` spans the null space of that matrix and is scaled so that `H(0) = 0`
+//! (eq. (44), (64)).
+//!
+//! Both the certificate ([`crate::certificate`]) and the sampled series ([`crate::series`])
+//! read the costates from here.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::propagation::augmented_exp;
+use crate::simulation::{Mode, Plant, Segment, Trajectory};
+
+/// How the costate changes between two consecutive segments.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Jump {
+    /// Continuous.
+    None,
+    /// `lambda_{p+s} *= factor` (velocity reversal).
+    Reversal { factor: f64 },
+    /// Start of a stuck interval: `lambda_{p+s}(T^-) = 0` and a free jump.
+    Stick,
+}
+
+/// The costate jump from `prev` into `next` (at `next.start`, state `next.x0`).
+pub(crate) fn jump(plant: &Plant, prev: &Segment, next: &Segment) -> Jump {
+    let sys = plant.system();
+    let fc = sys.friction();
+    match (prev.mode, next.mode) {
+        (Mode::Sliding(s0), Mode::Sliding(s1)) if s0 != s1 => {
+            let (w0, w1) = (prev.u - fc * s0, next.u - fc * s1);
+            let accel = sys.coupling_force(&next.x0) + w1; // m_s a^+
+            if accel == 0.0 {
+                Jump::None
+            } else {
+                Jump::Reversal { factor: 1.0 + (w0 - w1) / accel }
+            }
+        }
+        (Mode::Sliding(_), Mode::Stuck) => Jump::Stick,
+        _ => Jump::None,
+    }
+}
+
+/// True when the boundary between `prev` and `next` is a control switch whose time the
+/// optimality conditions fix (`B^T lambda = 0` there): the input changes and the mass is not
+/// stuck on both sides.
+pub(crate) fn is_switch_condition(prev: &Segment, next: &Segment) -> bool {
+    prev.u != next.u && !(prev.mode == Mode::Stuck && next.mode == Mode::Stuck)
+}
+
+/// The costate matrix of a mode: `-A^T` sliding, `-(A^c)^T` stuck.
+pub(crate) fn costate_matrix(plant: &Plant, mode: Mode) -> DMatrix<f64> {
+    let sys = plant.system();
+    match mode {
+        Mode::Sliding(_) => -sys.a().transpose(),
+        Mode::Stuck => -sys.a_stuck().transpose(),
+    }
+}
+
+/// Number of stuck starts (free costate jumps) in a trajectory.
+pub(crate) fn stick_count(plant: &Plant, traj: &Trajectory) -> usize {
+    traj.segments.windows(2).filter(|w| jump(plant, &w[0], &w[1]) == Jump::Stick).count()
+}
+
+/// The homogeneous conditions on `z = [lambda(0); nu]`, one row each.
+fn conditions(plant: &Plant, traj: &Trajectory) -> DMatrix<f64> {
+    let sys = plant.system();
+    let n = sys.dim();
+    let q = sys.velocity_index();
+    let m = stick_count(plant, traj);
+    let zero = DVector::zeros(n);
+    let mut l = DMatrix::zeros(n, n + m);
+    l.view_mut((0, 0), (n, n)).fill_with_identity();
+    let mut rows: Vec<DVector<f64>> = Vec::new();
+    let mut stick = 0;
+    for (k, seg) in traj.segments.iter().enumerate() {
+        if k > 0 {
+            let prev = &traj.segments[k - 1];
+            match jump(plant, prev, seg) {
+                Jump::Reversal { factor } => {
+                    let row = l.row(q) * factor;
+                    l.set_row(q, &row);
+                }
+                Jump::Stick => {
+                    rows.push(l.row(q).transpose());
+                    l[(q, n + stick)] += 1.0;
+                    stick += 1;
+                }
+                Jump::None => {}
+            }
+            if is_switch_condition(prev, seg) {
+                rows.push((sys.b().transpose() * &l).transpose());
+            }
+        }
+        if seg.end > seg.start {
+            let (phi, _) = augmented_exp(&costate_matrix(plant, seg.mode), &zero, seg.end - seg.start);
+            l = phi * l;
+        }
+    }
+    let mut c = DMatrix::zeros(rows.len(), n + m);
+    for (i, r) in rows.iter().enumerate() {
+        c.set_row(i, &r.transpose());
+    }
+    c
+}
+
+/// Result of the null-space step: `z` scaled so that `H(0) = 0`, or why it failed.
+pub(crate) fn initial_costate(plant: &Plant, traj: &Trajectory) -> Result<DVector<f64>, String> {
+    let sys = plant.system();
+    let n = sys.dim();
+    let c = conditions(plant, traj);
+    let cols = c.ncols();
+    // Pad to square so the SVD returns the full right singular basis.
+    let mut sq = DMatrix::zeros(cols.max(c.nrows()), cols);
+    sq.view_mut((0, 0), (c.nrows(), cols)).copy_from(&c);
+    let svd = sq.svd(false, true);
+    let v_t = svd.v_t.as_ref().ok_or("SVD failed")?;
+    let sv = &svd.singular_values;
+    let mut order: Vec<usize> = (0..sv.len()).collect();
+    order.sort_by(|&a, &b| sv[a].total_cmp(&sv[b]));
+    let smax = sv.max().max(1e-300);
+    if sv.len() > 1 && sv[order[1]] < 1e-9 * smax {
+        return Err("the costate conditions leave more than one direction free".into());
+    }
+    let v = v_t.row(order[0]).transpose();
+    // H(0) = 1 + lambda(0)^T f_0: from rest, the first segment's forcing (B (u - f_c sigma)
+    // sliding, none stuck).
+    let first = traj.segments.first().ok_or("empty trajectory")?;
+    let denom = v.rows(0, n).dot(&plant.dynamics(first.mode, first.u).1);
+    if denom.abs() < 1e-300 || !denom.is_finite() {
+        return Err("H(0) = 0 cannot be met (the null vector has B^T lambda(0) = 0)".into());
+    }
+    Ok(-v / denom)
+}
+

@@ -1,0 +1,266 @@
+//! The time-optimal solver: Newton's method on the exact simulation, from several starts, the
+//! fastest certified extremal wins.
+//!
+//! Unknowns are the actual bang-bang switch times and the final time, `theta = [T_1 .. T_n,
+//! t_f]` (a [`crate::profile::Profile`] starting at `+U`); equations are "final state of the
+//! exact simulation (which finds velocity reversals and stuck intervals by itself) = every
+//! mass at `d`, at rest". The friction structure is therefore an outcome, not an assumption.
+//!
+//! Several extremals coexist, and which one is fastest changes with the parameters, so a solve
+//! collects candidates ([`candidates`]): the friction-biased profile (no reversal), Newton from
+//! the frictionless optimum, continuation in `f_c` from it, and, for a warm start, every
+//! extremal the previous solution knew, tracked by Newton. Each converged candidate is
+//! re-simulated exactly; they are certified in order of final time (Pontryagin's conditions,
+//! [`crate::certificate`]) and the first certified one is the answer. When none is certified
+//! the fastest exact one is returned with its failed certificate, which says why.
+
+mod candidates;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::certificate::certify;
+use crate::error::SolveError;
+use crate::filter::net_input;
+use crate::frictionless::{frictionless_optimum, polish};
+use crate::model::{validate_displacement, System};
+use crate::newton::{forward_jacobian, newton, NewtonOutcome};
+use crate::profile::admissible;
+use crate::series::{check_samples, sample_trajectory};
+use crate::simulation::{Input, Plant, Trajectory};
+use crate::solution::{Candidate, Certificate, Origin, Sampled, Solution};
+use crate::structure::{structure, Structure};
+use candidates::Found;
+
+/// Newton iterations allowed per start or continuation step.
+pub const MAX_NEWTON_ITERATIONS: usize = 40;
+
+/// Most continuation steps in friction before that start gives up.
+pub const MAX_CONTINUATION_STEPS: usize = 200;
+
+/// Largest final-state error accepted for a solution (per unit displacement above 1).
+pub const RESIDUAL_TOLERANCE: f64 = 1e-11;
+
+/// Samples of the friction-ignored run from which its position error and residual vibration
+/// are measured (fixed, so that the numbers do not depend on a caller's plot resolution).
+const IGNORED_SAMPLES: usize = 256;
+
+/// Runs the exact simulation for `theta = [switches, t_f]` (input starting at `+U`).
+pub(crate) fn simulate_theta(plant: &Plant, theta: &[f64]) -> Result<Trajectory, SolveError> {
+    let n = theta.len() - 1;
+    plant.simulate(&Input::bang_bang(plant.system().u_max(), &theta[..n]), theta[n])
+}
+
+/// Newton on the final-state residual of the plant with friction.
+pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome {
+    let target = plant.system().target(d);
+    let tol = RESIDUAL_TOLERANCE * d.max(1.0);
+    let residual = |th: &[f64]| -> Option<DVector<f64>> {
+        if !admissible(th) {
+            return None;
+        }
+        let n = th.len() - 1;
+        let input = Input::bang_bang(plant.system().u_max(), &th[..n]);
+        let slide_after = if n > 0 { th[n - 1] } else { 0.0 };
+        plant.simulate_sliding_after(&input, th[n], slide_after).ok().map(|tr| tr.final_state - &target)
+    };
+    newton(
+        |th, jac| {
+            let r = residual(th)?;
+            let j = if jac { forward_jacobian(residual, th, &r, 1e-7) } else { None };
+            Some((r, j))
+        },
+        theta0,
+        tol,
+        MAX_NEWTON_ITERATIONS,
+        true,
+        jacobian0,
+    )
+}
+
+/// Time-optimal rest-to-rest solution for displacement `d`, optionally warm-started.
+///
+/// Returns `Err(Parameter)` for an invalid displacement, `Err(NotConverged)` when no start
+/// brings the final-state error below [`RESIDUAL_TOLERANCE`], and `Err(Infeasible)` when the
+/// manoeuvre cannot be simulated (too many exact steps) or no frictionless starting point
+/// exists. Every `Ok` solution has been re-simulated exactly (its `residual` is that
+/// final-state error) and carries its optimality [`crate::Certificate`]: the fastest certified
+/// extremal found, or, when none is certified, the fastest exact one with the reason.
+pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
+    let plant = Plant::new(system);
+    solve_core(&plant, d, warm).map(|c| c.solution)
+}
+
+/// [`solve`], also returning the time series of the solution and of the friction-ignored run
+/// on `samples` uniform instants (plus events), from the simulations the solve already ran:
+/// what [`crate::sample`] and [`crate::sample_ignored`] would give, without simulating again.
+///
+/// Returns `Err` as [`solve`] does, and for `samples` outside [`crate::series::SAMPLE_RANGE`].
+pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: usize) -> Result<Sampled, SolveError> {
+    check_samples(samples)?;
+    let plant = Plant::new(system);
+    let core = solve_core(&plant, d, warm)?;
+    let c = &core.solution.certificate;
+    let costate = (c.initial_costate.len() == system.dim()).then_some((&c.initial_costate[..], &c.stuck_jumps[..]));
+    let series = sample_trajectory(&plant, &core.trajectory, costate, samples);
+    let ignored = crate::ignored::compare(&plant, d, &core.ignored, core.solution.frictionless.final_time, samples)?.1;
+    Ok(Sampled { solution: core.solution, series, ignored })
+}
+
+/// A solution with the trajectories it was built from.
+struct Core {
+    solution: Solution,
+    trajectory: Trajectory,
+    /// The friction-ignored run's switch times.
+    ignored: Vec<f64>,
+}
+
+fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>) -> Result<Core, SolveError> {
+    validate_displacement(d)?;
+    let system = plant.system();
+    let mut iterations = 0;
+    let frictionless = frictionless_start(system, d, warm, &mut iterations)?;
+    let mut found = Vec::new();
+    // A warm start tracks every extremal the previous solution knew; when all of them are
+    // still there and the fastest is still certified, no branch can have been lost on the way,
+    // and the cold starts are skipped. Otherwise (a branch ended, or the answer lost its
+    // certificate) the cold starts run as well.
+    let all_tracked = warm.is_some_and(|w| track(plant, d, w, &mut iterations, &mut found));
+    let chosen = match all_tracked.then(|| choose(plant, d, found.clone(), iterations)) {
+        Some(Ok(c)) if c.certificate.certified => c,
+        _ => {
+            candidates::cold(system, plant, d, &frictionless, &mut iterations, &mut found)?;
+            choose(plant, d, found, iterations)?
+        }
+    };
+    let Chosen { theta, origin, jacobian, trajectory, certificate, residual, candidates } = chosen;
+    let n = theta.len() - 1;
+    let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
+    let nf = frictionless.len() - 1;
+    let (frictionless_summary, _) = crate::ignored::compare(plant, d, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES)?;
+    let solution = Solution {
+        displacement: d,
+        final_time: theta[n],
+        control_switches: theta[..n].to_vec(),
+        velocity_zeros,
+        stuck_intervals,
+        region,
+        net_input: net_input(plant, &trajectory, 1e-9 * theta[n]),
+        residual,
+        certificate,
+        frictionless: frictionless_summary,
+        iterations,
+        origin,
+        candidates,
+        jacobian: jacobian.map(|j| j.as_slice().to_vec()),
+    };
+    Ok(Core { solution, trajectory, ignored: frictionless[..nf].to_vec() })
+}
+
+/// The frictionless optimum: in closed form for two undamped masses, else polished from the
+/// warm start's when it has the right shape.
+fn frictionless_start(system: &System, d: f64, warm: Option<&Solution>, iterations: &mut usize) -> Result<Vec<f64>, SolveError> {
+    let n = 2 * system.masses() - 1;
+    let closed_form = system.masses() == 2 && system.is_undamped();
+    if let Some(w) = warm.filter(|w| !closed_form && w.frictionless.control_switches.len() == n && w.frictionless.final_time > 0.0) {
+        let mut g = w.frictionless.control_switches.clone();
+        g.push(w.frictionless.final_time);
+        if let Ok((t, k)) = polish(&system.with_friction(0.0)?, d, g, 20) {
+            *iterations += k;
+            return Ok(t);
+        }
+    }
+    Ok(frictionless_optimum(system, d)?.0)
+}
+
+/// Tracks every extremal of the warm start (its answer first, with its Jacobian) by Newton.
+/// Returns true when every one of them converged to a distinct extremal.
+fn track(plant: &Plant, d: f64, warm: &Solution, iterations: &mut usize, found: &mut Vec<Found>) -> bool {
+    let dim = plant.system().dim();
+    let mut theta = warm.control_switches.clone();
+    theta.push(warm.final_time);
+    let j0 = warm.jacobian.as_ref().filter(|j| j.len() == dim * theta.len()).map(|j| DMatrix::from_column_slice(dim, theta.len(), j));
+    let mut all = match candidates::newton_from(plant, d, theta, j0, warm.origin, iterations) {
+        Some(f) => {
+            found.push(f);
+            true
+        }
+        None => false,
+    };
+    for c in warm.candidates.iter().filter(|c| c.control_switches != warm.control_switches || c.final_time != warm.final_time) {
+        let mut t = c.control_switches.clone();
+        t.push(c.final_time);
+        match candidates::newton_from(plant, d, t, None, c.origin, iterations) {
+            Some(f) if !found.iter().any(|g| same(&g.theta, &f.theta)) => found.push(f),
+            _ => all = false,
+        }
+    }
+    all
+}
+
+/// The chosen extremal with its exact trajectory and certificate.
+struct Chosen {
+    theta: Vec<f64>,
+    origin: Origin,
+    jacobian: Option<DMatrix<f64>>,
+    trajectory: Trajectory,
+    certificate: Certificate,
+    residual: f64,
+    candidates: Vec<Candidate>,
+}
+
+/// Two candidates are the same extremal when their times agree to `1e-7 t_f`.
+fn same(a: &[f64], b: &[f64]) -> bool {
+    let tf = a.last().copied().unwrap_or(0.0).abs().max(1e-300);
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-7 * tf)
+}
+
+/// Re-simulates every distinct candidate, certifies them in order of final time and keeps the
+/// first certified one (else the fastest exact one).
+fn choose(plant: &Plant, d: f64, mut found: Vec<Found>, iterations: usize) -> Result<Chosen, SolveError> {
+    found.sort_by(|a, b| a.theta.last().copied().unwrap_or(f64::INFINITY).total_cmp(&b.theta.last().copied().unwrap_or(f64::INFINITY)));
+    let mut distinct: Vec<Found> = Vec::with_capacity(found.len());
+    for f in found {
+        if !distinct.iter().any(|g| same(&g.theta, &f.theta)) {
+            distinct.push(f);
+        }
+    }
+    let target = plant.system().target(d);
+    let tol = 10.0 * RESIDUAL_TOLERANCE * d.max(1.0);
+    let mut smallest = f64::INFINITY;
+    let mut exact: Vec<(Found, Trajectory, f64)> = Vec::with_capacity(distinct.len());
+    for f in distinct {
+        let Ok(traj) = simulate_theta(plant, &f.theta) else { continue };
+        let residual = (&traj.final_state - &target).amax();
+        smallest = smallest.min(residual);
+        if residual <= tol {
+            exact.push((f, traj, residual));
+        }
+    }
+    if exact.is_empty() {
+        return Err(SolveError::NotConverged { iterations, residual: smallest });
+    }
+    let mut verdicts: Vec<Option<bool>> = vec![None; exact.len()];
+    let mut pick: Option<(usize, Certificate)> = None;
+    for (i, (_, traj, _)) in exact.iter().enumerate() {
+        let c = certify(plant, traj);
+        verdicts[i] = Some(c.certified);
+        let certified = c.certified;
+        if pick.is_none() || certified {
+            pick = Some((i, c));
+        }
+        if certified {
+            break;
+        }
+    }
+    let (i, certificate) = pick.expect("at least one exact candidate");
+    let candidates = exact
+        .iter()
+        .zip(&verdicts)
+        .map(|((f, _, _), v)| {
+            let n = f.theta.len() - 1;
+            Candidate { origin: f.origin, final_time: f.theta[n], control_switches: f.theta[..n].to_vec(), certified: *v }
+        })
+        .collect();
+    let (f, trajectory, residual) = exact.swap_remove(i);
+    Ok(Chosen { theta: f.theta, origin: f.origin, jacobian: f.jacobian, trajectory, certificate, residual, candidates })
+}

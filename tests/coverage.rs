@@ -1,0 +1,185 @@
+//! Coverage over the page's slider box: a seeded random sample of all six sliders (masses
+//! `m1`, `m2`, stiffness `k`, input bound `U`, friction `f_c`, displacement `d`), solved cold
+//! and warm along a slider path, as a user dragging the page would see it.
+//!
+//! `coverage_of_the_slider_box` runs in the suite (200 points); the long run is
+//! `cargo test --release --test coverage -- --ignored --nocapture` (5,000 points) and prints
+//! the certified fraction, how often each candidate won and the solve times.
+
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use frictopt::simulation::{Plant};
+use frictopt::{solve, Solution, System, SystemParams};
+
+/// SplitMix64: a tiny seeded generator (the sample must be the same on every machine).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// One point of the page's slider box (index.html): `m1, m2, k, U` in [0.1, 5], `f_c` in
+/// [0, 0.99] and below `U`, `d` in [0.1, 16].
+#[derive(Debug, Clone, Copy)]
+struct Point {
+    m1: f64,
+    m2: f64,
+    k: f64,
+    u: f64,
+    fc: f64,
+    d: f64,
+}
+
+impl Point {
+    fn random(rng: &mut Rng) -> Self {
+        let u = rng.range(0.1, 5.0);
+        Point { m1: rng.range(0.1, 5.0), m2: rng.range(0.1, 5.0), k: rng.range(0.1, 5.0), u, fc: rng.range(0.0, 0.99f64.min(0.99 * u)), d: rng.range(0.1, 16.0) }
+    }
+
+    /// A start for a slider path: every slider moved by up to 10% of its range.
+    fn nearby(&self, rng: &mut Rng) -> Self {
+        let mut nudge = |v: f64, lo: f64, hi: f64| (v + 0.1 * (hi - lo) * rng.range(-1.0, 1.0)).clamp(lo, hi);
+        let u = nudge(self.u, 0.1, 5.0);
+        Point {
+            m1: nudge(self.m1, 0.1, 5.0),
+            m2: nudge(self.m2, 0.1, 5.0),
+            k: nudge(self.k, 0.1, 5.0),
+            u,
+            fc: nudge(self.fc, 0.0, 0.99).min(0.99 * u),
+            d: nudge(self.d, 0.1, 16.0),
+        }
+    }
+
+    fn lerp(&self, to: &Point, s: f64) -> Point {
+        let l = |a: f64, b: f64| a + (b - a) * s;
+        Point { m1: l(self.m1, to.m1), m2: l(self.m2, to.m2), k: l(self.k, to.k), u: l(self.u, to.u), fc: l(self.fc, to.fc), d: l(self.d, to.d) }
+    }
+
+    fn system(&self) -> System {
+        System::new(SystemParams { masses: vec![self.m1, self.m2], stiffness: vec![self.k], friction: self.fc, u_max: self.u, ..Default::default() })
+            .unwrap_or_else(|e| panic!("{self:?}: {e}"))
+    }
+}
+
+#[derive(Default)]
+struct Tally {
+    points: usize,
+    certified: usize,
+    uncertified: Vec<String>,
+    failed: Vec<String>,
+    inexact: Vec<String>,
+    path_mismatch: Vec<String>,
+    winners: BTreeMap<String, usize>,
+    cold_ms: Vec<f64>,
+}
+
+fn exact(sys: &System, d: f64, sol: &Solution) -> f64 {
+    let plant = Plant::new(sys);
+    let traj = plant.simulate(&sol.profile().input(sys.u_max()), sol.final_time).expect("re-simulates");
+    (&traj.final_state - sys.target(d)).amax()
+}
+
+fn run(points: usize, seed: u64, path_steps: usize) -> Tally {
+    let mut rng = Rng(seed);
+    let mut t = Tally::default();
+    for _ in 0..points {
+        let p = Point::random(&mut rng);
+        let start = p.nearby(&mut rng);
+        t.points += 1;
+        let sys = p.system();
+        let clock = Instant::now();
+        let cold = solve(&sys, p.d, None);
+        t.cold_ms.push(clock.elapsed().as_secs_f64() * 1e3);
+        let cold = match cold {
+            Ok(s) => s,
+            Err(e) => {
+                t.failed.push(format!("{p:?}: {e}"));
+                continue;
+            }
+        };
+        let err = exact(&sys, p.d, &cold);
+        if !(err <= 1e-9 * p.d.max(1.0)) {
+            t.inexact.push(format!("{p:?}: re-simulated final-state error {err:.2e}"));
+        }
+        if cold.certificate.certified {
+            t.certified += 1;
+        } else {
+            t.uncertified.push(format!("{p:?}: t_f = {:.10}, {:?}", cold.final_time, cold.certificate.note));
+        }
+        *t.winners.entry(format!("{:?}", cold.origin)).or_default() += 1;
+        // A slider path from a nearby point, warm-started at every step.
+        let mut warm = solve(&start.system(), start.d, None).ok();
+        for k in 1..=path_steps {
+            let q = start.lerp(&p, k as f64 / path_steps as f64);
+            let q = if k == path_steps { p } else { q };
+            warm = solve(&q.system(), q.d, warm.as_ref()).ok().or(warm);
+        }
+        match warm {
+            Some(w) if (w.final_time - cold.final_time).abs() <= 1e-9 * cold.final_time && w.displacement == p.d => {}
+            Some(w) => t.path_mismatch.push(format!("{p:?}: cold t_f {:.10} ({:?}), warm {:.10} ({:?}, d = {})", cold.final_time, cold.origin, w.final_time, w.origin, w.displacement)),
+            None => t.path_mismatch.push(format!("{p:?}: no warm answer along the path")),
+        }
+    }
+    t
+}
+
+fn percentile(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+fn report(t: &mut Tally) -> String {
+    let frac = t.certified as f64 / t.points as f64;
+    let mut s = format!(
+        "{} points: {} certified ({:.2}%), {} not certified, {} failed, {} inexact, {} path mismatches\nwinners: {:?}\ncold solve ms: median {:.3}, p99 {:.3}, max {:.3}\n",
+        t.points,
+        t.certified,
+        100.0 * frac,
+        t.uncertified.len(),
+        t.failed.len(),
+        t.inexact.len(),
+        t.path_mismatch.len(),
+        t.winners,
+        percentile(&mut t.cold_ms, 0.5),
+        percentile(&mut t.cold_ms, 0.99),
+        percentile(&mut t.cold_ms, 1.0),
+    );
+    for line in t.uncertified.iter().chain(&t.failed).chain(&t.inexact).chain(&t.path_mismatch).take(40) {
+        s.push_str(&format!("  {line}\n"));
+    }
+    s
+}
+
+#[test]
+fn coverage_of_the_slider_box() {
+    let mut t = run(200, 7, 3);
+    let r = report(&mut t);
+    println!("{r}");
+    assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");
+    assert!(t.certified as f64 >= 0.995 * t.points as f64, "{r}");
+    assert!(t.path_mismatch.is_empty(), "{r}");
+}
+
+#[test]
+#[ignore = "long run (5,000 points): cargo test --release --test coverage -- --ignored --nocapture"]
+fn coverage_of_the_slider_box_long_run() {
+    let mut t = run(5000, 2026, 3);
+    let r = report(&mut t);
+    println!("{r}");
+    assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");
+    assert!(t.certified as f64 >= 0.995 * t.points as f64, "{r}");
+    assert!(t.path_mismatch.is_empty(), "{r}");
+}
