@@ -30,7 +30,27 @@ pub enum SolveError {
     /// Newton's method (with continuation) did not reach the required accuracy.
     #[error("did not converge after {iterations} iterations (final-state error {residual:.3e})")]
     NotConverged { iterations: usize, residual: f64 },
+    /// No start of the solver led to a manoeuvre that ends at rest at the target. `best` is the
+    /// candidate that came closest (its `residual` says by how much it misses), when there is
+    /// one, so that it can still be shown, marked as not converged.
+    #[error("no manoeuvre was found that ends at rest at the target: the closest candidate misses it by {}{}", fmt_residual(*.residual), hint(.best))]
+    NoSolution { iterations: usize, residual: f64, best: Option<Box<crate::solution::Solution>> },
     /// No admissible bang-bang profile of the expected structure was found.
     #[error("infeasible: {reason}")]
     Infeasible { reason: String },
+}
+
+fn fmt_residual(r: f64) -> String {
+    if r.is_finite() {
+        format!("{r:.1e}")
+    } else {
+        "an unknown distance".into()
+    }
+}
+
+fn hint(best: &Option<Box<crate::solution::Solution>>) -> &'static str {
+    match best {
+        Some(_) => " (it is kept as the best candidate, not certified)",
+        None => "",
+    }
 }

@@ -63,4 +63,11 @@ fn sweep_csv_has_a_header_and_one_row_per_displacement() {
     assert_eq!(lines.len(), 8);
     assert!(lines[0].starts_with("displacement,final_time,region,switch_1"));
     assert!(lines[1].starts_with("1,5.2297"));
+    // Every row has the header's number of columns, whatever its structure (d = 5 and 7 are
+    // region II with a stuck interval, d = 1 region I without).
+    let columns = lines[0].split(',').count();
+    assert!(lines[0].contains("stuck_start_1"), "{}", lines[0]);
+    for line in &lines[1..] {
+        assert_eq!(line.split(',').count(), columns, "{line}");
+    }
 }

@@ -51,6 +51,13 @@ proptest! {
                 }
                 Err(SolveError::Parameter(e)) => prop_assert_eq!(e.parameter, "displacement"),
                 Err(SolveError::NotConverged { iterations, .. }) => prop_assert!(iterations > 0),
+                Err(SolveError::NoSolution { iterations, best, .. }) => {
+                    prop_assert!(iterations > 0);
+                    if let Some(b) = best {
+                        prop_assert!(!b.certificate.certified);
+                        prop_assert!(sample(&sys, &b, 50).is_ok());
+                    }
+                }
                 Err(SolveError::Infeasible { reason }) => prop_assert!(!reason.is_empty()),
             },
         }

@@ -174,14 +174,20 @@ mod cli {
                     Ok(s) => s,
                     Err(e) => return fail(e),
                 };
-                let n = 2 * system.masses() - 1;
+                // As many columns as the longest row needs: the number of switches, velocity
+                // zeros and stuck intervals changes along a sweep.
+                let ns = sw.points.iter().map(|p| p.control_switches.len()).max().unwrap_or(0);
                 let nz = sw.points.iter().map(|p| p.velocity_zeros.len()).max().unwrap_or(0);
+                let nst = sw.points.iter().map(|p| p.stuck_intervals.len()).max().unwrap_or(0);
+                let padded = |v: &[f64], n: usize| (0..n).map(|i| v.get(i).map(|t| t.to_string()).unwrap_or_default()).collect::<Vec<_>>();
                 if csv {
                     let mut header = vec!["displacement".to_string(), "final_time".into(), "region".into()];
-                    header.extend((1..=n).map(|i| format!("switch_{i}")));
+                    header.extend((1..=ns).map(|i| format!("switch_{i}")));
                     header.extend((1..=nz).map(|i| format!("velocity_zero_{i}")));
-                    header.push("stuck_start".into());
-                    header.push("stuck_end".into());
+                    for i in 1..=nst {
+                        header.push(format!("stuck_start_{i}"));
+                        header.push(format!("stuck_end_{i}"));
+                    }
                     println!("{}", header.join(","));
                 } else {
                     println!("{:>12} {:>12} {:>6}  control switches | velocity zeros | stuck", "d", "t_f", "region");
@@ -189,11 +195,10 @@ mod cli {
                 for p in &sw.points {
                     if csv {
                         let mut row = vec![format!("{}", p.displacement), format!("{}", p.final_time), p.region.to_string()];
-                        row.extend(p.control_switches.iter().map(|t| t.to_string()));
-                        row.extend((0..nz).map(|i| p.velocity_zeros.get(i).map(|t| t.to_string()).unwrap_or_default()));
-                        let st = p.stuck_intervals.first();
-                        row.push(st.map(|s| s[0].to_string()).unwrap_or_default());
-                        row.push(st.map(|s| s[1].to_string()).unwrap_or_default());
+                        row.extend(padded(&p.control_switches, ns));
+                        row.extend(padded(&p.velocity_zeros, nz));
+                        let stuck: Vec<f64> = p.stuck_intervals.iter().flatten().copied().collect();
+                        row.extend(padded(&stuck, 2 * nst));
                         println!("{}", row.join(","));
                     } else {
                         let st = p.stuck_intervals.iter().map(|s| format!("[{:.4}, {:.4}]", s[0], s[1])).collect::<Vec<_>>().join(" ");

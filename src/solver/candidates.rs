@@ -4,10 +4,9 @@
 
 use nalgebra::DMatrix;
 
-use super::{newton_friction, simulate_theta, MAX_CONTINUATION_STEPS};
+use super::{newton_friction, same, simulate_theta, MAX_CONTINUATION_STEPS};
 use crate::error::SolveError;
 use crate::frictionless::{biased_branches, biased_optimum};
-use crate::model::System;
 use crate::profile::admissible;
 use crate::simulation::Plant;
 use crate::solution::Origin;
@@ -21,96 +20,137 @@ pub(crate) struct Found {
     pub jacobian: Option<DMatrix<f64>>,
 }
 
-/// Newton from `start`, kept when it converges.
-pub(crate) fn newton_from(plant: &Plant, d: f64, start: Vec<f64>, jacobian: Option<DMatrix<f64>>, origin: Origin, iterations: &mut usize) -> Option<Found> {
-    if !admissible(&start) {
-        return None;
-    }
-    let out = newton_friction(plant, d, start, jacobian);
-    *iterations += out.iterations;
-    out.converged.then_some(Found { theta: out.theta, origin, jacobian: out.jacobian })
+/// What one solve has found so far: converged extremals, the closest iterate of the starts
+/// that did not converge, and the Newton iterations spent.
+pub(crate) struct Search<'a> {
+    pub plant: &'a Plant,
+    pub d: f64,
+    pub iterations: usize,
+    pub found: Vec<Found>,
+    /// `(final-state error, iterate)` of the failed start that came closest.
+    pub closest: Option<(f64, Found)>,
 }
 
-/// The friction-biased profiles (no reversal, no sticking): exact for the linear plant with
-/// net input `u - f_c`, by continuation in the bias from the frictionless optimum
-/// ([`biased_optimum`]) and from pulse placements on the rigid-body profile
-/// ([`biased_branches`]), then Newton on the plant with friction, which keeps each unchanged
-/// when the actuated mass does slide forwards throughout.
-pub(crate) fn friction_biased(plant: &Plant, d: f64, frictionless: &[f64], iterations: &mut usize, found: &mut Vec<Found>) {
-    let sys = plant.system();
-    let Ok(free) = sys.with_friction(0.0) else { return };
-    let mut starts = biased_branches(&free, d, sys.friction());
-    if let Ok((theta, k)) = biased_optimum(&free, d, sys.friction(), frictionless) {
-        *iterations += k;
-        starts.push(theta);
+impl<'a> Search<'a> {
+    pub fn new(plant: &'a Plant, d: f64) -> Self {
+        Self { plant, d, iterations: 0, found: Vec::new(), closest: None }
     }
-    for theta in starts {
-        if found.iter().any(|f| super::same(&f.theta, &theta)) {
-            continue;
-        }
-        found.extend(newton_from(plant, d, theta, None, Origin::FrictionBiased, iterations));
-    }
-}
 
-/// Continuation in friction from `f_c = 0`, where `frictionless` solves the problem, to the
-/// system's `f_c`, with a secant predictor and adaptive steps.
-pub(crate) fn friction_continuation(system: &System, d: f64, frictionless: &[f64], iterations: &mut usize) -> Result<Found, SolveError> {
-    let target_fc = system.friction();
-    let mut theta = frictionless.to_vec();
-    let mut fc = 0.0;
-    let mut step = target_fc;
-    let mut prev: Option<(f64, Vec<f64>)> = None;
-    let mut jacobian = None;
-    let mut steps = 0;
-    while fc < target_fc {
-        steps += 1;
-        if steps > MAX_CONTINUATION_STEPS {
-            return Err(SolveError::NotConverged { iterations: *iterations, residual: f64::NAN });
+    /// True when `theta` is already among the found extremals.
+    pub fn knows(&self, theta: &[f64]) -> bool {
+        self.found.iter().any(|f| same(&f.theta, theta))
+    }
+
+    /// Newton from `start` on the plant with friction. Returns true when it converged; a new
+    /// extremal is kept, a failure may become the closest iterate.
+    pub fn newton_from(&mut self, start: Vec<f64>, jacobian: Option<DMatrix<f64>>, origin: Origin) -> bool {
+        if !admissible(&start) {
+            return false;
         }
-        let next = (fc + step).min(target_fc);
-        let plant = Plant::new(&system.with_friction(next)?);
-        // Secant predictor from the last two continuation points.
-        let guess = match &prev {
-            Some((fp, tp)) if fc > *fp => {
-                let r = (next - fc) / (fc - fp);
-                theta.iter().zip(tp).map(|(t, o)| t + r * (t - o)).collect::<Vec<_>>()
+        let out = newton_friction(self.plant, self.d, start, jacobian);
+        self.iterations += out.iterations;
+        if !out.converged {
+            if out.residual.is_finite() && self.closest.as_ref().map_or(true, |(r, _)| out.residual < *r) {
+                self.closest = Some((out.residual, Found { theta: out.theta, origin, jacobian: None }));
             }
-            _ => theta.clone(),
-        };
-        let guess = if admissible(&guess) { guess } else { theta.clone() };
-        let out = newton_friction(&plant, d, guess, None);
-        *iterations += out.iterations;
-        if out.converged {
-            prev = Some((fc, theta));
-            theta = out.theta;
-            jacobian = out.jacobian;
-            fc = next;
-            step *= 2.0;
-        } else {
-            step *= 0.25;
+            return false;
+        }
+        if !self.knows(&out.theta) {
+            self.found.push(Found { theta: out.theta, origin, jacobian: out.jacobian });
+        }
+        true
+    }
+
+    /// The friction-biased profiles (no reversal, no sticking): exact for the linear plant with
+    /// net input `u - f_c`, by continuation in the bias from the frictionless optimum
+    /// ([`biased_optimum`]) and from pulse placements on the rigid-body profile
+    /// ([`biased_branches`]), then Newton on the plant with friction, which keeps each
+    /// unchanged when the actuated mass does slide forwards throughout.
+    fn friction_biased(&mut self, frictionless: &[f64]) {
+        let sys = self.plant.system();
+        let Ok(free) = sys.with_friction(0.0) else { return };
+        let mut starts = biased_branches(&free, self.d, sys.friction());
+        if let Ok((theta, k)) = biased_optimum(&free, self.d, sys.friction(), frictionless) {
+            self.iterations += k;
+            starts.push(theta);
+        }
+        for theta in starts {
+            if !self.knows(&theta) {
+                self.newton_from(theta, None, Origin::FrictionBiased);
+            }
+        }
+    }
+
+    /// Continuation in friction from `f_c = 0`, where `frictionless` solves the problem, to
+    /// the system's `f_c`, with a secant predictor and adaptive steps. Gives up (finding
+    /// nothing) when the step shrinks below `1e-6 f_c` or after [`MAX_CONTINUATION_STEPS`].
+    fn friction_continuation(&mut self, frictionless: &[f64]) -> Result<(), SolveError> {
+        let system = self.plant.system();
+        let target_fc = system.friction();
+        let mut theta = frictionless.to_vec();
+        let mut fc = 0.0;
+        let mut step = target_fc;
+        let mut prev: Option<(f64, Vec<f64>)> = None;
+        for _ in 0..MAX_CONTINUATION_STEPS {
+            if fc >= target_fc {
+                break;
+            }
+            let next = (fc + step).min(target_fc);
+            if next == target_fc {
+                // The last step is an ordinary start on this plant (it records a failure).
+                let guess = predict(&theta, &prev, fc, next);
+                if self.newton_from(guess, None, Origin::FrictionContinuation) {
+                    return Ok(());
+                }
+                step *= 0.25;
+            } else {
+                let plant = Plant::new(&system.with_friction(next)?);
+                let out = newton_friction(&plant, self.d, predict(&theta, &prev, fc, next), None);
+                self.iterations += out.iterations;
+                if out.converged {
+                    prev = Some((fc, std::mem::replace(&mut theta, out.theta)));
+                    fc = next;
+                    step *= 2.0;
+                    continue;
+                }
+                step *= 0.25;
+            }
             if step < 1e-6 * target_fc.max(1e-3) {
-                return Err(SolveError::NotConverged { iterations: *iterations, residual: out.residual });
+                break;
             }
         }
+        Ok(())
     }
-    Ok(Found { theta, origin: crate::solution::Origin::FrictionContinuation, jacobian })
+
+    /// Every cold start: the friction-biased profiles, Newton straight from the frictionless
+    /// optimum, and continuation in friction. A simulation that cannot run at all (too many
+    /// steps) is reported as an error rather than as a failure to converge.
+    pub fn cold(&mut self, frictionless: &[f64]) -> Result<(), SolveError> {
+        if self.plant.system().friction() == 0.0 {
+            if !self.knows(frictionless) {
+                self.found.push(Found { theta: frictionless.to_vec(), origin: Origin::FrictionlessStart, jacobian: None });
+            }
+            return Ok(());
+        }
+        simulate_theta(self.plant, frictionless)?;
+        self.friction_biased(frictionless);
+        self.newton_from(frictionless.to_vec(), None, Origin::FrictionlessStart);
+        self.friction_continuation(frictionless)
+    }
 }
 
-/// Every cold start: the friction-biased profile, Newton straight from the frictionless
-/// optimum, and continuation in friction. A simulation that cannot run at all (too many steps)
-/// is reported as an error rather than as a failure to converge.
-pub(crate) fn cold(system: &System, plant: &Plant, d: f64, frictionless: &[f64], iterations: &mut usize, found: &mut Vec<Found>) -> Result<(), SolveError> {
-    if system.friction() == 0.0 {
-        found.push(Found { theta: frictionless.to_vec(), origin: Origin::FrictionlessStart, jacobian: None });
-        return Ok(());
+/// Secant predictor from the last two continuation points (or the last point alone).
+fn predict(theta: &[f64], prev: &Option<(f64, Vec<f64>)>, fc: f64, next: f64) -> Vec<f64> {
+    let guess = match prev {
+        Some((fp, tp)) if fc > *fp => {
+            let r = (next - fc) / (fc - fp);
+            theta.iter().zip(tp).map(|(t, o)| t + r * (t - o)).collect::<Vec<_>>()
+        }
+        _ => theta.to_vec(),
+    };
+    if admissible(&guess) {
+        guess
+    } else {
+        theta.to_vec()
     }
-    simulate_theta(plant, frictionless)?;
-    friction_biased(plant, d, frictionless, iterations, found);
-    found.extend(newton_from(plant, d, frictionless.to_vec(), None, Origin::FrictionlessStart, iterations));
-    match friction_continuation(system, d, frictionless, iterations) {
-        Ok(f) => found.push(f),
-        Err(SolveError::NotConverged { .. }) => {}
-        Err(e) => return Err(e),
-    }
-    Ok(())
 }

@@ -29,7 +29,7 @@ use crate::series::{check_samples, sample_trajectory};
 use crate::simulation::{Input, Plant, Trajectory};
 use crate::solution::{Candidate, Certificate, Origin, Sampled, Solution};
 use crate::structure::{structure, Structure};
-use candidates::Found;
+use candidates::{Found, Search};
 
 /// Newton iterations allowed per start or continuation step.
 pub const MAX_NEWTON_ITERATIONS: usize = 40;
@@ -39,6 +39,10 @@ pub const MAX_CONTINUATION_STEPS: usize = 200;
 
 /// Largest final-state error accepted for a solution (per unit displacement above 1).
 pub const RESIDUAL_TOLERANCE: f64 = 1e-11;
+
+/// Fraction of `t_f` before the end in which the residual lets the actuated mass slide through
+/// its final stop (see [`Plant::simulate_sliding_after`]).
+const SLIDE_WINDOW: f64 = 1e-4;
 
 /// Samples of the friction-ignored run from which its position error and residual vibration
 /// are measured (fixed, so that the numbers do not depend on a caller's plot resolution).
@@ -60,7 +64,10 @@ pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0
         }
         let n = th.len() - 1;
         let input = Input::bang_bang(plant.system().u_max(), &th[..n]);
-        let slide_after = if n > 0 { th[n - 1] } else { 0.0 };
+        // Only a stop in the last 1e-4 t_f is slid through: an earlier one is a real event
+        // (the plain simulation takes it), and sliding through it would make Newton converge
+        // to a "solution" that reverses the friction force while the mass moves backwards.
+        let slide_after = th[n] * (1.0 - SLIDE_WINDOW);
         plant.simulate_sliding_after(&input, th[n], slide_after).ok().map(|tr| tr.final_state - &target)
     };
     newton(
@@ -117,21 +124,24 @@ struct Core {
 fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>) -> Result<Core, SolveError> {
     validate_displacement(d)?;
     let system = plant.system();
-    let mut iterations = 0;
-    let frictionless = frictionless_start(system, d, warm, &mut iterations)?;
-    let mut found = Vec::new();
+    let mut search = Search::new(plant, d);
+    let frictionless = frictionless_start(system, d, warm, &mut search.iterations)?;
     // A warm start tracks every extremal the previous solution knew; when all of them are
     // still there and the fastest is still certified, no branch can have been lost on the way,
     // and the cold starts are skipped. Otherwise (a branch ended, or the answer lost its
     // certificate) the cold starts run as well.
-    let all_tracked = warm.is_some_and(|w| track(plant, d, w, &mut iterations, &mut found));
-    let chosen = match all_tracked.then(|| choose(plant, d, found.clone(), iterations)) {
-        Some(Ok(c)) if c.certificate.certified => c,
+    let all_tracked = warm.is_some_and(|w| track(&mut search, w));
+    let chosen = match all_tracked.then(|| choose(plant, d, search.found.clone())) {
+        Some(Some(c)) if c.certificate.certified => c,
         _ => {
-            candidates::cold(system, plant, d, &frictionless, &mut iterations, &mut found)?;
-            choose(plant, d, found, iterations)?
+            search.cold(&frictionless)?;
+            match choose(plant, d, search.found.clone()) {
+                Some(c) => c,
+                None => return Err(no_solution(plant, d, &search)),
+            }
         }
     };
+    let iterations = search.iterations;
     let Chosen { theta, origin, jacobian, trajectory, certificate, residual, candidates } = chosen;
     let n = theta.len() - 1;
     let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
@@ -174,27 +184,59 @@ fn frictionless_start(system: &System, d: f64, warm: Option<&Solution>, iteratio
 
 /// Tracks every extremal of the warm start (its answer first, with its Jacobian) by Newton.
 /// Returns true when every one of them converged to a distinct extremal.
-fn track(plant: &Plant, d: f64, warm: &Solution, iterations: &mut usize, found: &mut Vec<Found>) -> bool {
-    let dim = plant.system().dim();
+fn track(search: &mut Search, warm: &Solution) -> bool {
+    let dim = search.plant.system().dim();
     let mut theta = warm.control_switches.clone();
     theta.push(warm.final_time);
     let j0 = warm.jacobian.as_ref().filter(|j| j.len() == dim * theta.len()).map(|j| DMatrix::from_column_slice(dim, theta.len(), j));
-    let mut all = match candidates::newton_from(plant, d, theta, j0, warm.origin, iterations) {
-        Some(f) => {
-            found.push(f);
-            true
-        }
-        None => false,
-    };
+    let mut all = search.newton_from(theta, j0, warm.origin);
     for c in warm.candidates.iter().filter(|c| c.control_switches != warm.control_switches || c.final_time != warm.final_time) {
         let mut t = c.control_switches.clone();
         t.push(c.final_time);
-        match candidates::newton_from(plant, d, t, None, c.origin, iterations) {
-            Some(f) if !found.iter().any(|g| same(&g.theta, &f.theta)) => found.push(f),
-            _ => all = false,
-        }
+        let before = search.found.len();
+        all &= search.newton_from(t, None, c.origin) && search.found.len() > before;
     }
     all
+}
+
+/// The error when no start converged, with the closest iterate as a (not certified) solution.
+fn no_solution(plant: &Plant, d: f64, search: &Search) -> SolveError {
+    let (residual, best) = match &search.closest {
+        Some((r, f)) => (*r, build_candidate(plant, d, f, search.iterations)),
+        None => (f64::NAN, None),
+    };
+    SolveError::NoSolution { iterations: search.iterations, residual, best: best.map(Box::new) }
+}
+
+/// A solution built from a candidate that did not converge: what it does, with a certificate
+/// that says it is not an answer.
+fn build_candidate(plant: &Plant, d: f64, f: &Found, iterations: usize) -> Option<Solution> {
+    let trajectory = simulate_theta(plant, &f.theta).ok()?;
+    let residual = (&trajectory.final_state - plant.system().target(d)).amax();
+    let n = f.theta.len() - 1;
+    let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
+    let frictionless = frictionless_optimum(plant.system(), d).ok()?.0;
+    let nf = frictionless.len() - 1;
+    let (summary, _) = crate::ignored::compare(plant, d, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES).ok()?;
+    let mut certificate = certify(plant, &trajectory);
+    certificate.certified = false;
+    certificate.note = Some(format!("not a solution: it ends {residual:.1e} away from the target at rest"));
+    Some(Solution {
+        displacement: d,
+        final_time: f.theta[n],
+        control_switches: f.theta[..n].to_vec(),
+        velocity_zeros,
+        stuck_intervals,
+        region,
+        net_input: net_input(plant, &trajectory, 1e-9 * f.theta[n]),
+        residual,
+        certificate,
+        frictionless: summary,
+        iterations,
+        origin: f.origin,
+        candidates: Vec::new(),
+        jacobian: None,
+    })
 }
 
 /// The chosen extremal with its exact trajectory and certificate.
@@ -209,14 +251,14 @@ struct Chosen {
 }
 
 /// Two candidates are the same extremal when their times agree to `1e-7 t_f`.
-fn same(a: &[f64], b: &[f64]) -> bool {
+pub(crate) fn same(a: &[f64], b: &[f64]) -> bool {
     let tf = a.last().copied().unwrap_or(0.0).abs().max(1e-300);
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-7 * tf)
 }
 
 /// Re-simulates every distinct candidate, certifies them in order of final time and keeps the
-/// first certified one (else the fastest exact one).
-fn choose(plant: &Plant, d: f64, mut found: Vec<Found>, iterations: usize) -> Result<Chosen, SolveError> {
+/// first certified one (else the fastest exact one); `None` when none is exact.
+fn choose(plant: &Plant, d: f64, mut found: Vec<Found>) -> Option<Chosen> {
     found.sort_by(|a, b| a.theta.last().copied().unwrap_or(f64::INFINITY).total_cmp(&b.theta.last().copied().unwrap_or(f64::INFINITY)));
     let mut distinct: Vec<Found> = Vec::with_capacity(found.len());
     for f in found {
@@ -226,18 +268,16 @@ fn choose(plant: &Plant, d: f64, mut found: Vec<Found>, iterations: usize) -> Re
     }
     let target = plant.system().target(d);
     let tol = 10.0 * RESIDUAL_TOLERANCE * d.max(1.0);
-    let mut smallest = f64::INFINITY;
     let mut exact: Vec<(Found, Trajectory, f64)> = Vec::with_capacity(distinct.len());
     for f in distinct {
         let Ok(traj) = simulate_theta(plant, &f.theta) else { continue };
         let residual = (&traj.final_state - &target).amax();
-        smallest = smallest.min(residual);
         if residual <= tol {
             exact.push((f, traj, residual));
         }
     }
     if exact.is_empty() {
-        return Err(SolveError::NotConverged { iterations, residual: smallest });
+        return None;
     }
     let mut verdicts: Vec<Option<bool>> = vec![None; exact.len()];
     let mut pick: Option<(usize, Certificate)> = None;
@@ -262,5 +302,5 @@ fn choose(plant: &Plant, d: f64, mut found: Vec<Found>, iterations: usize) -> Re
         })
         .collect();
     let (f, trajectory, residual) = exact.swap_remove(i);
-    Ok(Chosen { theta: f.theta, origin: f.origin, jacobian: f.jacobian, trajectory, certificate, residual, candidates })
+    Some(Chosen { theta: f.theta, origin: f.origin, jacobian: f.jacobian, trajectory, certificate, residual, candidates })
 }
