@@ -27,6 +27,7 @@ pub mod model;
 pub mod newton;
 pub mod plot;
 pub mod propagation;
+pub mod sensitivity;
 pub mod series;
 pub mod simulation;
 pub mod solution;

@@ -27,7 +27,8 @@ pub struct NewtonOutcome {
 /// formula after each full step; it is evaluated afresh whenever a full step is refused.
 /// That saves the `2p` extra simulations of a finite-difference Jacobian per iteration.
 /// `jacobian0`, when given (a nearby problem's last Jacobian), is used instead of the first
-/// evaluation.
+/// evaluation; like a Broyden update it is replaced by a fresh evaluation as soon as its full
+/// step is refused.
 pub fn newton<F>(mut eval: F, theta0: Vec<f64>, tol: f64, max_iter: usize, broyden: bool, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome
 where
     F: FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>,
@@ -79,8 +80,9 @@ where
                     break;
                 }
             }
-            if broyden && !fresh {
-                // A stale Jacobian: re-evaluate rather than creep along its direction.
+            if !fresh {
+                // A stale Jacobian (Broyden's update or `jacobian0`): re-evaluate rather than
+                // creep along its direction.
                 break;
             }
             alpha *= 0.5;

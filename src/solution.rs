@@ -126,7 +126,7 @@ pub struct Solution {
     /// Newton iterations this solve took (all continuation steps together).
     pub iterations: usize,
     /// The solver's last Jacobian of the final state with respect to `[switches, t_f]`
-    /// (column-major), kept in memory so that a warm start needs no finite differences.
+    /// (column-major), kept in memory so that a warm start can skip its first evaluation.
     /// Not serialised.
     #[serde(skip)]
     pub jacobian: Option<Vec<f64>>,

@@ -10,14 +10,15 @@
 //! filter satisfies eq. (10)-(13) (those are the same final-state conditions in the filter's
 //! form); both are checked in the tests.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use crate::certificate::certify;
 use crate::error::SolveError;
 use crate::filter::net_input;
 use crate::frictionless::{frictionless_optimum, polish};
 use crate::model::{validate_displacement, System};
-use crate::newton::{forward_jacobian, newton, NewtonOutcome};
+use crate::newton::{newton, NewtonOutcome};
+use crate::sensitivity::final_state_jacobian;
 use crate::series::ignored_run;
 use crate::simulation::{Input, Plant, Trajectory};
 use crate::solution::{FrictionIgnored, IgnoredSeries, Region, Sampled, Solution};
@@ -45,27 +46,42 @@ pub(crate) fn simulate_theta(plant: &Plant, theta: &[f64]) -> Result<Trajectory,
 }
 
 /// Newton on the final-state residual of the plant with friction.
+///
+/// The residual is the final state of `simulate_sliding_after(input, t_f, T_n)` minus the
+/// target; its Jacobian is the exact one of that same simulation
+/// ([`crate::sensitivity::final_state_jacobian`]: transition matrices and saltation matrices,
+/// no extra simulation), evaluated afresh at every iteration (no Broyden updates). The
+/// trajectory of the last residual evaluation is kept, so the Jacobian at the point the line
+/// search accepted costs no second simulation.
 pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome {
     let target = plant.system().target(d);
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
-    let residual = |th: &[f64]| -> Option<DVector<f64>> {
-        if !ordered(th) {
+    let u_max = plant.system().u_max();
+    let simulate = |th: &[f64]| -> Option<(Input, Trajectory)> {
+        if th.len() < 2 || !ordered(th) {
             return None;
         }
         let n = th.len() - 1;
-        let input = Input::bang_bang(plant.system().u_max(), &th[..n]);
-        plant.simulate_sliding_after(&input, th[n], th[n - 1]).ok().map(|tr| tr.final_state - &target)
+        let input = Input::bang_bang(u_max, &th[..n]);
+        let traj = plant.simulate_sliding_after(&input, th[n], th[n - 1]).ok()?;
+        Some((input, traj))
     };
+    let mut last: Option<(Vec<f64>, Input, Trajectory)> = None;
     newton(
         |th, jac| {
-            let r = residual(th)?;
-            let j = if jac { forward_jacobian(residual, th, &r, 1e-7) } else { None };
+            let (input, traj) = match last.take() {
+                Some((t, input, traj)) if t == th => (input, traj),
+                _ => simulate(th)?,
+            };
+            let r = &traj.final_state - &target;
+            let j = if jac { Some(final_state_jacobian(plant, &input, &traj)) } else { None };
+            last = Some((th.to_vec(), input, traj));
             Some((r, j))
         },
         theta0,
         tol,
         MAX_NEWTON_ITERATIONS,
-        true,
+        false,
         jacobian0,
     )
 }
