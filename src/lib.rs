@@ -30,6 +30,7 @@ pub mod newton;
 pub mod plot;
 pub mod profile;
 pub mod propagation;
+pub mod sensitivity;
 pub mod series;
 pub mod simulation;
 pub mod solution;

@@ -166,7 +166,7 @@ pub struct Solution {
     #[serde(default)]
     pub candidates: Vec<Candidate>,
     /// The solver's last Jacobian of the final state with respect to `[switches, t_f]`
-    /// (column-major), kept in memory so that a warm start needs no finite differences.
+    /// (column-major), kept in memory so that a warm start can skip its first evaluation.
     /// Not serialised.
     #[serde(skip)]
     pub jacobian: Option<Vec<f64>>,
