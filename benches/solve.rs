@@ -2,13 +2,20 @@
 //! f_c, k or d (a slider step), and a 200-point sweep over d in [0.5, 14] (Figure 10); also one
 //! residual simulation and one exact Jacobian at the paper's solution (the cost of a Newton
 //! iteration's parts).
-//! Targets (native, this machine): warm <= 100 us, cold <= 2 ms, sweep <= 50 ms.
+//! Then cold solves anywhere in the page's slider box (200 seeded points): criterion times the
+//! whole set, and the median and 99th percentile of single solves are printed.
+//! Targets (native, this machine, idle): warm re-solve <= 50 us, cold at the benchmark <= 1 ms,
+//! cold anywhere median <= 3 ms and p99 <= 30 ms, 200-point sweep <= 20 ms.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use frictopt::sensitivity::final_state_jacobian;
 use frictopt::simulation::{Input, Plant};
 use frictopt::{solve, sweep, System, SystemParams};
 use std::hint::black_box;
+use std::time::Instant;
+
+#[path = "../tests/common/slider_box.rs"]
+mod slider_box;
 
 fn benches(c: &mut Criterion) {
     let bench = System::benchmark();
@@ -28,6 +35,24 @@ fn benches(c: &mut Criterion) {
     let mut group = c.benchmark_group("sweep");
     group.sample_size(10);
     group.bench_function("200-point sweep d = 0.5..14", |b| b.iter(|| sweep(black_box(&bench), 0.5, 14.0, 200).unwrap()));
+    group.finish();
+
+    let mut rng = slider_box::Rng(11);
+    let points: Vec<(System, f64)> = (0..200).map(|_| slider_box::Point::random(&mut rng)).map(|p| (p.system(), p.d)).collect();
+    let mut ms: Vec<f64> = points
+        .iter()
+        .map(|(sys, d)| {
+            let t = Instant::now();
+            let _ = black_box(solve(sys, *d, None));
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    ms.sort_by(|a, b| a.total_cmp(b));
+    let q = |f: f64| ms[((ms.len() - 1) as f64 * f).round() as usize];
+    println!("cold solve anywhere in the slider box (200 points): median {:.3} ms, p99 {:.3} ms, max {:.3} ms", q(0.5), q(0.99), q(1.0));
+    let mut group = c.benchmark_group("slider box");
+    group.sample_size(10);
+    group.bench_function("200 cold solves anywhere in the slider box", |b| b.iter(|| points.iter().map(|(s, d)| solve(s, *d, None).is_ok() as usize).sum::<usize>()));
     group.finish();
 }
 

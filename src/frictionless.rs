@@ -275,7 +275,7 @@ pub fn biased_branches(system: &System, d: f64, bias: f64) -> Vec<Vec<f64>> {
     let t2 = acc * t1 / dec;
     let Some(&w) = system.flexible_frequencies().first() else { return Vec::new() };
     let period = 2.0 * std::f64::consts::PI / w;
-    let mut out: Vec<Vec<f64>> = Vec::new();
+    let mut seeds: Vec<Vec<f64>> = Vec::new();
     for &before in &[true, false] {
         for &s in &[0.2, 0.5, 0.8] {
             for &width in &[0.15, 0.35] {
@@ -291,14 +291,32 @@ pub fn biased_branches(system: &System, d: f64, bias: f64) -> Vec<Vec<f64>> {
                     theta.extend((0..pairs).map(|j| t1 + s * room + pulse * (j + 1) as f64));
                 }
                 theta.push(t1 + t2);
-                if !crate::profile::admissible(&theta) {
-                    continue;
-                }
-                if let Ok((t, _)) = polish_biased(system, d, bias, theta, 30) {
-                    if !out.iter().any(|o| o.iter().zip(&t).all(|(a, b)| (a - b).abs() <= 1e-7 * t[t.len() - 1])) {
-                        out.push(t);
-                    }
-                }
+                seeds.push(theta);
+            }
+        }
+    }
+    // A certified profile has every zero of its switching function (`c0 + c1 t` plus the
+    // modes' oscillations) within about a period of the rigid-body switch: clusters of switches
+    // there, at several centres and spacings.
+    for c in [-0.5, -0.25, 0.0, 0.25, 0.5] {
+        for (a, b) in [(0.1, 0.1), (0.1, 0.3), (0.3, 0.1), (0.3, 0.3)] {
+            let n = 2 * p - 1;
+            let span = (0..n - 1).map(|j| if j % 2 == 0 { a } else { b }).sum::<f64>() * period;
+            let mut t = t1 + c * period - 0.5 * span;
+            let mut theta = Vec::with_capacity(2 * p);
+            for j in 0..n {
+                theta.push(t);
+                t += if j % 2 == 0 { a } else { b } * period;
+            }
+            theta.push((t1 + t2).max(t + 0.1 * period));
+            seeds.push(theta);
+        }
+    }
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    for theta in seeds.into_iter().filter(|t| crate::profile::admissible(t)) {
+        if let Ok((t, _)) = polish_biased(system, d, bias, theta, 30) {
+            if !out.iter().any(|o| o.iter().zip(&t).all(|(a, b)| (a - b).abs() <= 1e-7 * t[t.len() - 1])) {
+                out.push(t);
             }
         }
     }

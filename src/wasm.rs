@@ -201,6 +201,8 @@ struct Solved {
     solution: Solution,
     series: TimeSeries,
     ignored: IgnoredSeries,
+    /// Why this is only the closest candidate, not a solution (`None` for a solution).
+    failure: Option<String>,
 }
 
 impl Solved {
@@ -211,22 +213,34 @@ impl Solved {
         set(&o, "series", &series_to_js(&self.series)?)?;
         set(&o, "ignored", &ignored_to_js(&self.ignored)?)?;
         set(&o, "transfer_function", &JsValue::from_str(&transfer_function(&self.solution.net_input)))?;
+        let failure = self.failure.as_deref().map_or(JsValue::NULL, JsValue::from_str);
+        set(&o, "failure", &failure)?;
         Ok(o.into())
     }
 }
 
-/// Solves `request`, from `warm` when given; a warm start that fails is retried cold.
+/// Solves `request`, from `warm` when given; a warm start that fails is retried cold. When no
+/// start converges but a closest candidate exists, that candidate is returned with `failure`
+/// saying so (the page draws it, marked), instead of an error and an empty page.
 fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, JsError> {
     let system = request.system()?;
     validate_displacement(request.displacement).map_err(to_js)?;
     let (d, n) = (request.displacement, request.samples);
-    // One pass: the series come from the simulations the certificate already ran.
-    let crate::Sampled { solution, series, ignored } = match crate::solve_sampled(&system, d, warm, n) {
-        Ok(s) => s,
-        Err(_) if warm.is_some() => crate::solve_sampled(&system, d, None, n).map_err(to_js)?,
-        Err(e) => return Err(to_js(e)),
+    // One pass: the series come from the simulations the solve already ran.
+    let result = match crate::solve_sampled(&system, d, warm, n) {
+        Err(_) if warm.is_some() => crate::solve_sampled(&system, d, None, n),
+        other => other,
     };
-    Ok(Solved { system, solution, series, ignored })
+    match result {
+        Ok(crate::Sampled { solution, series, ignored }) => Ok(Solved { system, solution, series, ignored, failure: None }),
+        Err(crate::SolveError::NoSolution { iterations, residual, best: Some(best) }) => {
+            let failure = crate::SolveError::NoSolution { iterations, residual, best: Some(best.clone()) }.to_string();
+            let series = crate::sample(&system, &best, n).map_err(to_js)?;
+            let ignored = crate::sample_ignored(&system, &best, n).map_err(to_js)?;
+            Ok(Solved { system, solution: *best, series, ignored, failure: Some(failure) })
+        }
+        Err(e) => Err(to_js(e)),
+    }
 }
 
 /// Solves the time-optimal rest-to-rest problem for `params` (see the module doc).
@@ -235,7 +249,9 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, J
 /// the solve. Returns `{solution, series, ignored, transfer_function}`: `solution` is the
 /// serialised `Solution`; `series` and `ignored` have the fields of `TimeSeries` and
 /// `IgnoredSeries`, with `Float64Array` columns (`positions` and `velocities`: an array of them,
-/// one per mass). `Err` names the rejected parameter, or says why the solve failed.
+/// one per mass); `failure` is `null`, or, when no manoeuvre reaching the target was found,
+/// says so, and the rest describes the closest candidate. `Err` names the rejected parameter,
+/// or says why the solve failed.
 #[wasm_bindgen]
 pub fn solve(params: JsValue, previous: JsValue) -> Result<JsValue, JsError> {
     let request = Request::from_js(&params)?;

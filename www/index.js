@@ -112,6 +112,7 @@ function update() {
   result = r;
   resultParams = p;
   clearError();
+  showVerdict(r);
   try {
     drawTimePlots();
     const key = JSON.stringify(MODEL_KEYS.map((k) => p[k]));
@@ -140,7 +141,7 @@ function showReadouts(r, solveMs, totalMs) {
   out.tf.textContent = s.final_time.toFixed(4);
   out.region.textContent = s.region;
   out.regionText.textContent = REGION_TEXT[s.region] || '';
-  out.certOk.textContent = s.certificate.switching_function_ok ? 'yes' : `no${s.certificate.note ? ` (${s.certificate.note})` : ''}`;
+  out.certOk.textContent = s.certificate.certified ? 'yes' : `no${s.certificate.note ? ` (${s.certificate.note})` : ''}`;
   out.certH.textContent = s.certificate.max_abs_hamiltonian.toExponential(1);
   out.residual.textContent = s.residual.toExponential(1);
   out.gs.textContent = r.transfer_function;
@@ -150,6 +151,19 @@ function showReadouts(r, solveMs, totalMs) {
 }
 
 // ---- errors ------------------------------------------------------------------------------------
+
+const LABELS = { fc: 'friction', k: 'stiffness', d: 'displacement', m1: 'mass 1', m2: 'mass 2', umax: 'input bound' };
+
+// A result that is not a certified answer is still drawn (the best candidate the solver has),
+// marked, with the reason and the slider to move.
+function showVerdict(r) {
+  const cert = r.solution.certificate;
+  if (!r.failure && cert.certified) return;
+  const why = r.failure || `the fastest manoeuvre found is not certified optimal: ${cert.note}`;
+  out.status.textContent = `${why}. The plots show this best candidate; try moving the ${LABELS[lastChanged]} slider a little.`;
+  out.status.className = 'warning';
+  document.body.classList.add('uncertified');
+}
 
 function controlFor(message) {
   const m = /invalid parameter `(\w+)`/.exec(message);
@@ -172,7 +186,7 @@ function clearError() {
   for (const id of Object.keys(CONTROLS)) $(`${id}-error`).textContent = '';
   out.status.textContent = 'ok';
   out.status.className = 'ok';
-  document.body.classList.remove('stale');
+  document.body.classList.remove('stale', 'uncertified');
 }
 
 // ---- the sweep (Figure 10), computed in a worker so dragging stays smooth ----------------------

@@ -1,0 +1,1 @@
+pub mod slider_box;
