@@ -29,6 +29,14 @@ pub fn linear_final_state(system: &System, theta: &[f64], with_jacobian: bool) -
 /// [`linear_final_state`] with the net input `u - bias` (the plant with friction while the
 /// actuated mass slides forwards throughout, `bias = f_c`).
 pub fn biased_final_state(system: &System, theta: &[f64], bias: f64, with_jacobian: bool) -> (DVector<f64>, Option<DMatrix<f64>>) {
+    match Modes::new(system) {
+        Some(modes) => modes.final_state(system, theta, bias, with_jacobian),
+        None => expm_final_state(system, theta, bias, with_jacobian),
+    }
+}
+
+/// [`biased_final_state`] by matrix exponentials (any chain, damped or not).
+fn expm_final_state(system: &System, theta: &[f64], bias: f64, with_jacobian: bool) -> (DVector<f64>, Option<DMatrix<f64>>) {
     let n = theta.len() - 1;
     let (a, b, umax) = (system.a(), system.b(), system.u_max());
     let level = |i: usize| if i % 2 == 0 { umax - bias } else { -umax - bias };
@@ -52,6 +60,105 @@ pub fn biased_final_state(system: &System, theta: &[f64], bias: f64, with_jacobi
         j.set_column(i - 1, &(&p * b * (level(i - 1) - level(i))));
     }
     (x, Some(j))
+}
+
+/// The modes of an undamped chain: `M^{-1/2} K M^{-1/2} = Q diag(omega^2) Q^T`, so that in the
+/// coordinates `eta = Q^T M^{1/2} q` every mode is `eta'' = -omega^2 eta + b u` with
+/// `b = Q^T M^{-1/2} e_s`, and the flow over `tau` is closed-form (`cos`, `sin(omega tau) /
+/// omega`, `2 sin^2(omega tau / 2) / omega^2`; the rigid mode `omega = 0` gives `1, tau,
+/// tau^2 / 2`): O(p) per segment instead of a matrix exponential.
+struct Modes {
+    omega: Vec<f64>,
+    /// `M^{-1/2} Q`: modal to physical coordinates (positions and velocities alike).
+    to_physical: DMatrix<f64>,
+    b: Vec<f64>,
+}
+
+impl Modes {
+    /// `None` for a damped chain (its modes are not real).
+    fn new(system: &System) -> Option<Self> {
+        if !system.is_undamped() {
+            return None;
+        }
+        let p = system.masses();
+        let m = &system.params().masses;
+        let mut w = DMatrix::<f64>::zeros(p, p);
+        for (i, &k) in system.params().stiffness.iter().enumerate() {
+            let (l, r) = (i, i + 1);
+            w[(l, l)] += k / m[l];
+            w[(r, r)] += k / m[r];
+            let off = k / (m[l] * m[r]).sqrt();
+            w[(l, r)] -= off;
+            w[(r, l)] -= off;
+        }
+        let eig = w.symmetric_eigen();
+        let omega: Vec<f64> = eig.eigenvalues.iter().map(|l| l.max(0.0).sqrt()).collect();
+        let mut to_physical = eig.eigenvectors.clone();
+        for (i, mut row) in to_physical.row_iter_mut().enumerate() {
+            row /= m[i].sqrt();
+        }
+        let s = system.actuated();
+        let b = (0..p).map(|k| eig.eigenvectors[(s, k)] / m[s].sqrt()).collect();
+        Some(Self { omega, to_physical, b })
+    }
+
+    /// `(cos, sin(w t) / w, 2 sin^2(w t / 2) / w^2)` of one mode.
+    fn functions(w: f64, t: f64) -> (f64, f64, f64) {
+        if w * t.abs() < 1e-300 {
+            (1.0, t, 0.5 * t * t)
+        } else {
+            let h = (0.5 * w * t).sin();
+            ((w * t).cos(), (w * t).sin() / w, 2.0 * h * h / (w * w))
+        }
+    }
+
+    fn final_state(&self, system: &System, theta: &[f64], bias: f64, with_jacobian: bool) -> (DVector<f64>, Option<DMatrix<f64>>) {
+        let p = self.omega.len();
+        let n = theta.len() - 1;
+        let umax = system.u_max();
+        let level = |i: usize| if i % 2 == 0 { umax - bias } else { -umax - bias };
+        // Modal state: (eta, eta') per mode, from rest.
+        let mut eta = vec![0.0; p];
+        let mut rate = vec![0.0; p];
+        let mut prev = 0.0;
+        for (i, &t) in theta.iter().enumerate() {
+            let tau = t - prev;
+            let u = level(i);
+            for k in 0..p {
+                let (c, sn, g) = Self::functions(self.omega[k], tau);
+                let w2 = self.omega[k] * self.omega[k];
+                let (e, r) = (eta[k], rate[k]);
+                eta[k] = c * e + sn * r + g * self.b[k] * u;
+                rate[k] = -w2 * sn * e + c * r + sn * self.b[k] * u;
+            }
+            prev = t;
+        }
+        let physical = |e: &[f64], r: &[f64]| {
+            let q = &self.to_physical * DVector::from_column_slice(e);
+            let v = &self.to_physical * DVector::from_column_slice(r);
+            DVector::from_iterator(2 * p, q.iter().chain(v.iter()).copied())
+        };
+        let x = physical(&eta, &rate);
+        if !with_jacobian {
+            return (x, None);
+        }
+        let mut j = DMatrix::zeros(2 * p, n + 1);
+        j.set_column(n, &(system.a() * &x + system.b() * level(n)));
+        let tf = theta[n];
+        for i in 1..=n {
+            // e^{A (t_f - T_i)} B in modal coordinates: (sin(w tau) / w, cos(w tau)) b.
+            let tau = tf - theta[i - 1];
+            let jump = level(i - 1) - level(i);
+            let (e, r): (Vec<f64>, Vec<f64>) = (0..p)
+                .map(|k| {
+                    let (c, sn, _) = Self::functions(self.omega[k], tau);
+                    (sn * self.b[k] * jump, c * self.b[k] * jump)
+                })
+                .unzip();
+            j.set_column(i - 1, &physical(&e, &r));
+        }
+        (x, Some(j))
+    }
 }
 
 fn ordered(theta: &[f64]) -> bool {
@@ -314,7 +421,7 @@ pub fn biased_branches(system: &System, d: f64, bias: f64) -> Vec<Vec<f64>> {
     }
     let mut out: Vec<Vec<f64>> = Vec::new();
     for theta in seeds.into_iter().filter(|t| crate::profile::admissible(t)) {
-        if let Ok((t, _)) = polish_biased(system, d, bias, theta, 30) {
+        if let Ok((t, _)) = polish_biased(system, d, bias, theta, 8) {
             if !out.iter().any(|o| o.iter().zip(&t).all(|(a, b)| (a - b).abs() <= 1e-7 * t[t.len() - 1])) {
                 out.push(t);
             }
@@ -340,6 +447,17 @@ mod tests {
         assert!((x - s.target(1.0)).amax() < 1e-12);
         // Lower bound: the rigid body alone needs 2 sqrt(M d / U) = 2 sqrt(3).
         assert!(tf > 2.0 * 3f64.sqrt());
+    }
+
+    #[test]
+    fn modal_flow_matches_the_matrix_exponential() {
+        // The closed-form modes of an undamped chain against expm, with a bias and its Jacobian.
+        let s = System::new(SystemParams { masses: vec![0.3, 2.0, 1.1], stiffness: vec![4.0, 0.7], actuated: 2, ..Default::default() }).unwrap();
+        let theta = vec![0.4, 1.3, 1.9, 2.2, 3.5, 4.1];
+        let (x0, j0) = Modes::new(&s).unwrap().final_state(&s, &theta, 0.3, true);
+        let (x1, j1) = expm_final_state(&s, &theta, 0.3, true);
+        assert!((&x0 - &x1).amax() < 1e-12, "{x0} {x1}");
+        assert!((j0.unwrap() - j1.unwrap()).amax() < 1e-12);
     }
 
     #[test]
