@@ -7,7 +7,8 @@
 //! - its Taylor series on short steps (`||A||_1 tau <= 1/2`, 18 terms: the remainder is below
 //!   `0.5^19 / 19! < 2e-23` relative), which gives the state as a polynomial in `tau` so that event instants
 //!   (a velocity reaching zero, a force reaching the friction level) are found as polynomial
-//!   roots to machine precision.
+//!   roots to machine precision, the first on each step and none skipped
+//!   ([`first_descent_root`]).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -196,85 +197,186 @@ pub fn poly_eval(c: &[f64], tau: f64) -> (f64, f64) {
     (v, dv)
 }
 
-/// First `tau` in `(0, tau_max]` where the polynomial `g` goes from positive to `<= 0`,
-/// assuming `g > 0` just after 0 (or `g(0) > 0`). Checks sub-intervals for sign changes and
-/// for interior minima that dip below zero, then refines by safeguarded Newton to machine
-/// precision.
+/// First `tau` in `(0, tau_max]` where the polynomial `g(tau) = sum c_k tau^k` goes from
+/// positive to `<= 0`; the start counts as positive when `g(0) = 0` (a stop or a breakaway just
+/// happened: only a later crossing is a root), and `Some(0)` is returned when `g(0) < 0` (the
+/// level is already crossed).
+///
+/// No crossing is skipped, however close to another or however shallow, down to rounding: on
+/// an interval the Bernstein coefficients of `g` bound it, and their sign changes bound the
+/// number of its roots there, with the same parity (Descartes' rule of signs in the Bernstein
+/// basis). An interval whose coefficients are all positive has no root; one whose coefficients
+/// change sign once and end `<= 0` has exactly one, which [`refine`] brackets to machine
+/// precision; any other is halved (de Casteljau) and its left half searched first, so the root
+/// found is the first. Halving stops at intervals a few ulps wide, where a dip that does not
+/// reach the interval's end is below rounding and does not count.
 pub fn first_descent_root(c: &[f64], tau_max: f64) -> Option<f64> {
-    const PIECES: usize = 4;
-    // Quick rejection: g(tau) >= c_0 - sum_{k>=1} |c_k| tau_max^k > 0 on the whole step.
-    if c[0] > 0.0 {
+    let (&c0, higher) = c.split_first()?;
+    if !(tau_max > 0.0) {
+        return None;
+    }
+    if c0 < 0.0 {
+        return Some(0.0);
+    }
+    // Quick rejection (most steps): g(tau) >= L(tau) = c_0 + c_1 tau - sum_{k>=2} |c_k| tau^k,
+    // which is concave with L(0) = c_0 >= 0, so L(tau_max) > 0 makes g > 0 on (0, tau_max].
+    if let Some((&c1, rest)) = higher.split_first() {
         let mut bound = 0.0;
-        for &ck in c[1..].iter().rev() {
+        for &ck in rest.iter().rev() {
             bound = (bound + ck.abs()) * tau_max;
         }
-        if c[0] > bound {
+        if c0 + c1 * tau_max > bound * tau_max {
             return None;
         }
+    } else {
+        return None; // a non-negative constant
     }
-    let h = tau_max / PIECES as f64;
-    // The start counts as positive even when g(0) = 0 (a stop or a breakaway just happened):
-    // only a later sign change is a root.
-    let mut a = 0.0;
-    let mut dga = poly_eval(c, 0.0).1;
-    for i in 1..=PIECES {
-        let b = if i == PIECES { tau_max } else { h * i as f64 };
-        let (gb, dgb) = poly_eval(c, b);
-        if gb <= 0.0 {
-            return Some(refine(c, a, b));
+    let len = c.len();
+    let mut stack = [0.0; BERNSTEIN_LEN];
+    let mut heap = Vec::new();
+    let b = scratch(&mut stack, &mut heap, len);
+    // Bernstein coefficients on [0, tau_max]: with e_k = c_k tau_max^k / C(n, k),
+    // b_j = sum_k C(j, k) e_k, the binomial transform (repeated running sums).
+    let n = len - 1;
+    let mut power = 1.0;
+    if len == BERNSTEIN_LEN {
+        for ((bk, &ck), &inverse) in b.iter_mut().zip(c).zip(&INVERSE_BINOMIALS) {
+            *bk = ck * power * inverse;
+            power *= tau_max;
         }
-        if dga < 0.0 && dgb > 0.0 {
-            // An interior minimum: locate it on g' and test its value.
-            let m = bisect_derivative(c, a, b);
-            if poly_eval(c, m).0 <= 0.0 {
-                return Some(refine(c, a, m));
-            }
+    } else {
+        let mut binomial = 1.0;
+        for (k, (bk, &ck)) in b.iter_mut().zip(c).enumerate() {
+            *bk = ck * power / binomial;
+            power *= tau_max;
+            binomial = binomial * (n - k) as f64 / (k + 1) as f64;
         }
-        a = b;
-        dga = dgb;
     }
-    None
+    for r in 1..=n {
+        for j in (r..=n).rev() {
+            b[j] += b[j - 1];
+        }
+    }
+    first_root_in(c, b, 0.0, tau_max, 0)
 }
 
-fn bisect_derivative(c: &[f64], mut a: f64, mut b: f64) -> f64 {
-    for _ in 0..60 {
-        let m = 0.5 * (a + b);
-        if poly_eval(c, m).1 < 0.0 {
-            a = m;
-        } else {
-            b = m;
-        }
-        if b - a <= f64::EPSILON * b.abs().max(1e-300) {
-            break;
-        }
+/// Coefficients kept on the stack by [`first_descent_root`] (longer polynomials use the heap).
+const BERNSTEIN_LEN: usize = TAYLOR_TERMS + 1;
+
+/// `1 / C(TAYLOR_TERMS, k)`, `k = 0 ..= TAYLOR_TERMS`, for the Bernstein conversion of the
+/// event polynomials (a chain of divisions per step otherwise).
+const INVERSE_BINOMIALS: [f64; BERNSTEIN_LEN] = {
+    let mut out = [0.0; BERNSTEIN_LEN];
+    let mut binomial: u64 = 1;
+    let mut k = 0;
+    while k < BERNSTEIN_LEN {
+        out[k] = 1.0 / binomial as f64;
+        binomial = binomial * (TAYLOR_TERMS - k) as u64 / (k + 1) as u64;
+        k += 1;
     }
-    0.5 * (a + b)
+    out
+};
+
+/// Deepest halving in [`first_root_in`]: `2^-60` of a step is far below an ulp of the time.
+const MAX_HALVINGS: usize = 60;
+
+/// `len` scratch values, on `stack` when they fit, else on `heap`.
+fn scratch<'a, const N: usize>(stack: &'a mut [f64; N], heap: &'a mut Vec<f64>, len: usize) -> &'a mut [f64] {
+    if len <= N {
+        &mut stack[..len]
+    } else {
+        heap.resize(len, 0.0);
+        heap
+    }
 }
 
-/// Root of `g` in `[a, b]` with `g(a) > 0 >= g(b)` (the left end may be the start at 0).
+/// First root of `g` (power coefficients `c`) in `(lo, hi]`, given its Bernstein coefficients
+/// `b` on `[lo, hi]` with `b_0 = g(lo) >= 0`; see [`first_descent_root`].
+fn first_root_in(c: &[f64], b: &[f64], lo: f64, hi: f64, halvings: usize) -> Option<f64> {
+    let n = b.len() - 1;
+    // Sign changes of b_1 .. b_n after b_0 (counted positive); a zero counts as non-positive,
+    // so "no change" certifies g > 0 on (lo, hi].
+    let mut changes = 0;
+    let mut positive = true;
+    for &bj in &b[1..] {
+        if (bj > 0.0) != positive {
+            changes += 1;
+            positive = !positive;
+        }
+    }
+    let end_crossed = !(b[n] > 0.0);
+    if changes == 0 {
+        return None;
+    }
+    if changes == 1 {
+        // (one change from positive: the end is crossed)
+        return Some(refine(c, lo, hi));
+    }
+    let mid = 0.5 * (lo + hi);
+    if halvings >= MAX_HALVINGS || !(mid > lo && mid < hi) || hi - lo <= 16.0 * f64::EPSILON * hi {
+        return if end_crossed { Some(refine(c, lo, hi)) } else { None };
+    }
+    // de Casteljau at the midpoint: the left half's coefficients are the first entries of the
+    // successive averages, the right half's the last (left in place in `right`).
+    let mut stack = [0.0; 2 * BERNSTEIN_LEN];
+    let mut heap = Vec::new();
+    let (left, right) = scratch(&mut stack, &mut heap, 2 * b.len()).split_at_mut(b.len());
+    right.copy_from_slice(b);
+    left[0] = b[0];
+    for r in 1..=n {
+        for j in 0..=n - r {
+            right[j] = 0.5 * (right[j] + right[j + 1]);
+        }
+        left[r] = right[0];
+    }
+    first_root_in(c, left, lo, mid, halvings + 1).or_else(|| first_root_in(c, right, mid, hi, halvings + 1))
+}
+
+/// Most Newton steps [`refine`] takes before it only bisects (Newton from inside the
+/// bracket converges in a handful of steps on these short, smooth pieces).
+const NEWTON_STEPS: usize = 12;
+
+/// Root of `g` in `(a, b]`, given `g(a) > 0 >= g(b)` (or `a` the start, where `g(0) = 0`):
+/// the right end of that bracket once it is narrowed to at most `8 eps b`.
+///
+/// The right end of a closed bracket is a point where `g` was evaluated `<= 0` (the event is
+/// never taken before its instant) and within rounding of the root. Safeguarded Newton alone
+/// does not close the bracket: on a convex descent it converges from the left, where `g > 0`,
+/// and its iterates never move `b` from the end of the interval the root was isolated in. So
+/// once a Newton step is below the tolerance the next iterate is placed that tolerance across
+/// the root; Newton steps that leave the bracket, and all after [`NEWTON_STEPS`], bisect (which
+/// also copes with rounding noise near the root).
 fn refine(c: &[f64], mut a: f64, mut b: f64) -> f64 {
     let mut t = b;
-    for _ in 0..100 {
+    // Bisection alone narrows any bracket in [0, b] to 8 eps b within 50 halvings.
+    for i in 0..NEWTON_STEPS + 64 {
         let (g, dg) = poly_eval(c, t);
         if g > 0.0 {
             a = t;
         } else {
             b = t;
         }
-        let newton = if dg != 0.0 { t - g / dg } else { f64::NAN };
-        let next = if newton > a && newton < b { newton } else { 0.5 * (a + b) };
-        if (next - t).abs() <= 4.0 * f64::EPSILON * next.abs().max(1e-300) || b - a <= 4.0 * f64::EPSILON * b.abs() {
-            t = next;
+        let tol = 4.0 * f64::EPSILON * b;
+        if b - a <= 2.0 * tol {
             break;
         }
-        t = next;
+        let bisection = 0.5 * (a + b);
+        let newton = if i < NEWTON_STEPS && dg != 0.0 { t - g / dg } else { f64::NAN };
+        t = if !(newton > a && newton < b) {
+            bisection
+        } else if (newton - t).abs() > tol {
+            newton
+        } else {
+            // Converged from one side: step across the root to close the bracket.
+            let across = if g > 0.0 { newton + tol } else { newton - tol };
+            if across > a && across < b {
+                across
+            } else {
+                bisection
+            }
+        };
     }
-    // Return the smallest point where g <= 0 so the event is never missed.
-    if poly_eval(c, t).0 > 0.0 {
-        b
-    } else {
-        t
-    }
+    b
 }
 
 #[cfg(test)]
@@ -335,6 +437,72 @@ mod tests {
         }
         let long = flow.advance(&x, 3.0);
         assert!((y - long).amax() < 1e-13);
+    }
+
+    #[test]
+    fn descent_root_of_a_convex_descent_is_exact_not_the_end_of_its_piece() {
+        // g(t) = e^{-lambda t} - level is convex and decreasing: Newton from the end of the
+        // piece overshoots to the left of the root and then converges from the side where
+        // g > 0, so a bracket that is not closed from the right would leave the piece end as
+        // the answer. Its root is ln(1 / level) / lambda.
+        let lambda = 3.0;
+        let mut base = [0.0; TAYLOR_TERMS + 1];
+        let mut term = 1.0;
+        for (k, ck) in base.iter_mut().enumerate() {
+            if k > 0 {
+                term *= -lambda / k as f64;
+            }
+            *ck = term;
+        }
+        for i in 1..400 {
+            let level = 0.5 + 0.3 * i as f64 / 400.0;
+            let mut c = base;
+            c[0] -= level;
+            let expect = (1.0 / level).ln() / lambda;
+            // tau_max 0.5: lambda tau_max = 1.5, the 18-term series is exact to 2e-14 (the 19th term)
+            let r = first_descent_root(&c, 0.5).unwrap();
+            assert!(poly_eval(&c, r).0 <= 0.0, "level {level}: g(root) > 0");
+            assert!((r - expect).abs() <= 1e-12 * expect, "level {level}: root {r}, expected {expect}");
+            // the bracket is closed: just before the returned point g is still positive
+            assert!(poly_eval(&c, r * (1.0 - 16.0 * f64::EPSILON)).0 > 0.0, "level {level}: root {r} not tight");
+        }
+    }
+
+    #[test]
+    fn descent_root_finds_a_dip_between_rising_ends() {
+        // g(t) = (t - 0.1)(t - 0.15)(t + 0.01) rises at 0 and at 0.25 and is positive at both,
+        // but dips below zero on (0.1, 0.15): a scan of values and slopes at the ends of
+        // quarter steps would step over it. Its first root is 0.1.
+        let mut c = [0.0; TAYLOR_TERMS + 1];
+        c[..4].copy_from_slice(&[0.00015, 0.0125, -0.24, 1.0]);
+        let r = first_descent_root(&c, 1.0).unwrap();
+        assert!((r - 0.1).abs() < 1e-15, "{r}");
+    }
+
+    #[test]
+    fn descent_root_resolves_grazing_down_to_rounding() {
+        // (t - 1/4)^2 + d touches zero for d = 0: no root for d > 0, roots at 1/4 -+ sqrt(-d)
+        // for d < 0, however small (d a power of two, so the coefficients are exact). Rounding
+        // of g near its minimum (eps / 16) limits the root to about eps / (32 sqrt(-d)).
+        for d in [2f64.powi(-20), 2f64.powi(-40), 2f64.powi(-50)] {
+            let c = [0.0625 + d, -0.5, 1.0];
+            assert_eq!(first_descent_root(&c, 0.5), None, "d = {d}");
+            let c = [0.0625 - d, -0.5, 1.0];
+            let r = first_descent_root(&c, 0.5).unwrap();
+            let expect = 0.25 - d.sqrt();
+            let tol = 1e-15 + f64::EPSILON / d.sqrt();
+            assert!((r - expect).abs() <= tol, "d = {d}: {r} vs {expect}");
+        }
+    }
+
+    #[test]
+    fn descent_root_at_the_start_and_before_it() {
+        // g(0) = 0 rising: the start is not a root; g(0) < 0: the level is already crossed.
+        let c = [0.0, 1.0, -2.0];
+        assert!((first_descent_root(&c, 1.0).unwrap() - 0.5).abs() < 1e-15);
+        assert_eq!(first_descent_root(&[-1e-18, 1.0], 1.0), Some(0.0));
+        assert_eq!(first_descent_root(&[], 1.0), None);
+        assert_eq!(first_descent_root(&[1.0, -2.0], f64::NAN), None);
     }
 
     #[test]

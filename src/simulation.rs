@@ -11,7 +11,9 @@
 //!   switch makes it exceed `f_c` (breakaway by the input).
 //!
 //! Event instants are roots of the Taylor polynomial of the exact flow on steps short enough
-//! for the series to be exact to rounding (see [`crate::propagation`]), refined to ~1e-15.
+//! for the series to be exact to rounding (see [`crate::propagation`]): the first crossing of
+//! each step, none skipped (the search certifies root-free intervals by Bernstein bounds), and
+//! refined to ~1e-15.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -340,7 +342,12 @@ impl Plant {
                 u = input.levels[next];
                 if u != seg.u {
                     let was_stuck = mode == Mode::Stuck;
-                    let new_mode = if was_stuck { self.mode_at_rest(self.applied_force(&x, u)) } else { mode };
+                    // A mass at rest (stuck, or sliding with `v_s` exactly zero: at the start,
+                    // or stopped right at this switch) takes the mode the new input gives it.
+                    // Keeping a sliding direction the new input opposes would only end in a
+                    // velocity zero a rounding error later, with `sigma v_s < 0` before it.
+                    let at_rest = was_stuck || x[q] == 0.0;
+                    let new_mode = if at_rest { self.mode_at_rest(self.applied_force(&x, u)) } else { mode };
                     event!(EventKind::ControlSwitch, new_mode);
                     if was_stuck && new_mode != Mode::Stuck {
                         events.push(Event { time: t, kind: EventKind::Breakaway { by_switch: true }, state: x.clone() });
@@ -434,6 +441,17 @@ mod tests {
         // sliding after t = 1 under -fc: v = 0.5 - 0.5 (t - 1) = 0 at t = 2 (to the spring's 1e-3)
         assert!((stuck[0][0] - 2.0).abs() < 1e-2, "{stuck:?}");
         assert!((traj.final_state[0] - traj.events.last().unwrap().state[0]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_switch_at_rest_sets_the_direction_from_the_new_input() {
+        // Switching to -U at t = 0, while the mass is still at rest: it slides backwards from
+        // the start, with no velocity zero (the +U level never acted).
+        let plant = Plant::new(&System::benchmark());
+        let traj = plant.simulate(&Input::bang_bang(1.0, &[0.0]), 1.0).unwrap();
+        assert!(traj.events.iter().all(|e| e.kind == EventKind::ControlSwitch), "{:?}", traj.events);
+        assert!(traj.segments.iter().filter(|s| s.end > s.start).all(|s| s.mode == Mode::Sliding(-1.0)));
+        assert!(traj.final_state[2] < 0.0);
     }
 
     #[test]
