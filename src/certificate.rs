@@ -113,8 +113,12 @@ fn switching_check(plant: &Plant, traj: &Trajectory, arcs: &[Arc], scale: f64) -
             let root = if c[0] <= 0.0 { Some(0.0) } else { first_descent_root(&c, step) };
             if let Some(r) = root {
                 let t = seg.start + tau + r;
-                let s = sys.b().dot(&taylor(&sliding, &zero, &lambda, r));
-                return Some(format!("B^T lambda = {s:.3e} has the wrong sign for u = {} at t = {t:.6}, away from any control switch", seg.u));
+                let _ = sys.b().dot(&taylor(&sliding, &zero, &lambda, r));
+                return Some(format!(
+                    "B^T lambda has the wrong sign at t = {t:.4}, away from any control switch: Pontryagin's principle calls for u = {} there, the input is {}, so a faster manoeuvre exists",
+                    crate::error::human(-seg.u),
+                    crate::error::human(seg.u)
+                ));
             }
             lambda = taylor(&sliding, &zero, &lambda, step);
             tau += step;

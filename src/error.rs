@@ -54,3 +54,39 @@ fn hint(best: &Option<Box<crate::solution::Solution>>) -> &'static str {
         None => "",
     }
 }
+
+/// A number for people: four significant digits, exponent notation outside `[1e-3, 1e5)`
+/// (`1e308`, not 309 digits).
+pub fn human(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e5).contains(&a) {
+        let s = format!("{v:.3e}");
+        // 1.000e308 -> 1e308
+        match s.split_once('e') {
+            Some((m, e)) => format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.')),
+            None => s,
+        }
+    } else {
+        let s = format!("{v:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
+        if s == "-0" { "0".into() } else { s }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::human;
+
+    #[test]
+    fn numbers_for_people_are_short() {
+        assert_eq!(human(1e308), "1e308");
+        assert_eq!(human(-0.8227707682216371), "-0.8228");
+        assert_eq!(human(2.0), "2");
+        assert_eq!(human(1.5e-7), "1.5e-7");
+        assert_eq!(human(12345.678), "12345.678");
+        assert_eq!(human(-1e-5), "-1e-5");
+    }
+}

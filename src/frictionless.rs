@@ -174,12 +174,16 @@ pub fn polish(system: &System, d: f64, guess: Vec<f64>, max_iter: usize) -> Resu
 fn polish_biased(system: &System, d: f64, bias: f64, guess: Vec<f64>, max_iter: usize) -> Result<(Vec<f64>, usize), SolveError> {
     let target = system.target(d);
     let tol = 1e-13 * d.max(1.0);
+    let modes = Modes::new(system);
     let out = newton(
         |th, jac| {
             if !ordered(th) {
                 return None;
             }
-            let (x, j) = biased_final_state(system, th, bias, jac);
+            let (x, j) = match &modes {
+                Some(m) => m.final_state(system, th, bias, jac),
+                None => expm_final_state(system, th, bias, jac),
+            };
             Some((x - &target, j))
         },
         guess,

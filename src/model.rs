@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::error::ParameterError;
+use crate::error::{human, ParameterError};
 
 /// Largest number of masses the solver accepts. The solver's cost grows with `p`, and the
 /// time-optimal structure it assumes (`2p - 1` control switches) is only checked up to here.
@@ -67,14 +67,14 @@ pub struct System {
 
 fn check_magnitude(parameter: &'static str, what: &str, v: f64) -> Result<(), ParameterError> {
     if !v.is_finite() {
-        return Err(ParameterError::new(parameter, format!("{what} must be a finite number, got {v}")));
+        return Err(ParameterError::new(parameter, format!("{what} must be a finite number, got {}", human(v))));
     }
     if v <= 0.0 {
-        return Err(ParameterError::new(parameter, format!("{what} must be positive, got {v}")));
+        return Err(ParameterError::new(parameter, format!("{what} must be positive, got {}", human(v))));
     }
     let (lo, hi) = MAGNITUDE_RANGE;
     if !(lo..=hi).contains(&v) {
-        return Err(ParameterError::new(parameter, format!("{what} must lie in [{lo:e}, {hi:e}], got {v}")));
+        return Err(ParameterError::new(parameter, format!("{what} must lie in [{lo:e}, {hi:e}], got {}", human(v))));
     }
     Ok(())
 }
@@ -133,12 +133,12 @@ impl System {
         check_magnitude("u_max", "the input bound", params.u_max)?;
         let fc = params.friction;
         if !fc.is_finite() || fc < 0.0 {
-            return Err(ParameterError::new("friction", format!("must be a finite non-negative force, got {fc}")));
+            return Err(ParameterError::new("friction", format!("must be a finite non-negative force, got {}", human(fc))));
         }
         if fc >= params.u_max {
             return Err(ParameterError::new(
                 "friction",
-                format!("must be below the input bound U = {} (at f_c >= U the mass can never break away), got {fc}", params.u_max),
+                format!("must be below the input bound U = {} (at f_c >= U the mass can never break away), got {}", human(params.u_max), human(fc)),
             ));
         }
 
@@ -276,13 +276,13 @@ impl System {
 /// Checks a displacement: finite, in `[MIN_DISPLACEMENT, MAX_DISPLACEMENT]`.
 pub fn validate_displacement(d: f64) -> Result<(), ParameterError> {
     if !d.is_finite() || d <= 0.0 {
-        return Err(ParameterError::new("displacement", format!("must be a finite positive distance, got {d}")));
+        return Err(ParameterError::new("displacement", format!("must be a finite positive distance, got {}", human(d))));
     }
     if d < MIN_DISPLACEMENT {
-        return Err(ParameterError::new("displacement", format!("must be at least {MIN_DISPLACEMENT:e}, got {d}")));
+        return Err(ParameterError::new("displacement", format!("must be at least {MIN_DISPLACEMENT:e}, got {}", human(d))));
     }
     if d > MAX_DISPLACEMENT {
-        return Err(ParameterError::new("displacement", format!("must be at most {MAX_DISPLACEMENT:e}, got {d}")));
+        return Err(ParameterError::new("displacement", format!("must be at most {MAX_DISPLACEMENT:e}, got {}", human(d))));
     }
     Ok(())
 }

@@ -100,8 +100,10 @@ fn report(t: &mut Tally) -> String {
         percentile(&mut t.cold_ms, 0.99),
         percentile(&mut t.cold_ms, 1.0),
     );
-    for line in t.uncertified.iter().chain(&t.failed).chain(&t.inexact).chain(&t.path_mismatch).take(40) {
-        s.push_str(&format!("  {line}\n"));
+    for (what, lines) in [("not certified", &t.uncertified), ("failed", &t.failed), ("inexact", &t.inexact), ("path mismatch", &t.path_mismatch)] {
+        for line in lines.iter().take(12) {
+            s.push_str(&format!("  {what}: {line}\n"));
+        }
     }
     s
 }

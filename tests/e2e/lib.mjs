@@ -90,6 +90,15 @@ export async function canvasImages(page) {
   ), CANVASES);
 }
 
+/** The data URL of an empty canvas, to compare drawn canvases with. */
+export async function blankCanvas(page) {
+  return page.evaluate(() => {
+    const c = document.createElement('canvas');
+    c.width = 10; c.height = 10;
+    return c.toDataURL();
+  });
+}
+
 /** Geometry of a range input: where the thumb is for a value. */
 async function sliderGeometry(page, id) {
   const box = await page.locator(`#${id}`).boundingBox();

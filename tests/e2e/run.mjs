@@ -9,7 +9,7 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import {
-  ARTIFACTS, ROOT, SLIDERS, CANVASES, start, open, closePage, frames, sweepSettled, text, canvasImages, drag,
+  ARTIFACTS, ROOT, SLIDERS, CANVASES, start, open, closePage, frames, sweepSettled, text, canvasImages, blankCanvas, drag,
   type, check,
 } from './lib.mjs';
 
@@ -48,11 +48,7 @@ test('loads with the paper benchmark: t_f = 5.2298, region I, status ok', async 
   const gs = await text(page, '#gs');
   check(gs.startsWith('G(s) = 0.6 - 2e^{-1.8164s}'), `G(s) is "${gs}"`);
   check((await text(page, '#cert-ok')) === 'yes', 'certificate: switching function not consistent');
-  const blank = await page.evaluate(() => {
-    const c = document.createElement('canvas');
-    c.width = 10; c.height = 10;
-    return c.toDataURL();
-  });
+  const blank = await blankCanvas(page);
   for (const [name, url] of Object.entries(await canvasImages(page))) {
     check(url.length > 5000 && url !== blank, `#plot-${name} looks empty`);
   }
@@ -179,6 +175,31 @@ test('animation plays and the time cursor moves', async (env) => {
   const cursor = await page.$eval('#fig-input .cursor', (el) => [el.style.display, parseFloat(el.style.left)]);
   check(cursor[0] === 'block' && cursor[1] > 0, `cursor not shown: ${cursor}`);
   await page.click('#play');
+  noProblems(page);
+  await closePage(page);
+});
+
+// A point of the slider box where no candidate passes Pontryagin's conditions (found by the
+// long coverage run, tests/coverage.rs): light pushed mass, heavy load, strong friction.
+const UNCERTIFIED = 'm1=0.1842538814970801&m2=4.5037742000710095&k=1.1139484015983292&U=0.8227707682216371&fc=0.3995608691941383&d=8.060966843058775';
+
+test('a point without a certified answer draws its best candidate, marked, and says what to do', async (env) => {
+  const page = await open(env, `index.html?${UNCERTIFIED}`);
+  const status = await text(page, '#status');
+  check(/not certified|no manoeuvre/.test(status), `status "${status}" does not say the answer is not certified`);
+  check(status.includes('slider'), `status "${status}" does not say which slider to move`);
+  check(await page.evaluate(() => document.body.classList.contains('uncertified')), 'plots not marked "not certified"');
+  check((await text(page, '#cert-ok')).startsWith('no'), `#cert-ok is ${await text(page, '#cert-ok')}`);
+  check(Number(await text(page, '#tf')) > 0, `no final time shown: ${await text(page, '#tf')}`);
+  const blank = await blankCanvas(page);
+  for (const [name, url] of Object.entries(await canvasImages(page))) {
+    if (name !== 'sweep') check(url.length > 5000 && url !== blank, `#plot-${name} is empty`);
+  }
+  await screenshot(page, 'uncertified');
+  await page.click('#reset');
+  await frames(page);
+  await benchmarkDefaults(page);
+  check(!(await page.evaluate(() => document.body.classList.contains('uncertified'))), 'still marked after reset');
   noProblems(page);
   await closePage(page);
 });
