@@ -25,6 +25,8 @@ struct Tally {
     failed: Vec<String>,
     inexact: Vec<String>,
     path_mismatch: Vec<String>,
+    /// Paths ending on a different uncertified candidate than the cold solve.
+    uncertified_paths: usize,
     winners: BTreeMap<String, usize>,
     cold_ms: Vec<f64>,
 }
@@ -70,8 +72,11 @@ fn run(points: usize, seed: u64, path_steps: usize) -> Tally {
             let q = if k == path_steps { p } else { q };
             warm = solve(&q.system(), q.d, warm.as_ref()).ok().or(warm);
         }
+        // The criterion: the same answer wherever a certified one was found (two
+        // uncertified candidates that differ are not a path dependence of an answer).
         match warm {
             Some(w) if (w.final_time - cold.final_time).abs() <= 1e-9 * cold.final_time && w.displacement == p.d => {}
+            Some(w) if !cold.certificate.certified && !w.certificate.certified => t.uncertified_paths += 1,
             Some(w) => t.path_mismatch.push(format!("{p:?}: cold t_f {:.10} ({:?}), warm {:.10} ({:?}, d = {})", cold.final_time, cold.origin, w.final_time, w.origin, w.displacement)),
             None => t.path_mismatch.push(format!("{p:?}: no warm answer along the path")),
         }
@@ -87,7 +92,7 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
 fn report(t: &mut Tally) -> String {
     let frac = t.certified as f64 / t.points as f64;
     let mut s = format!(
-        "{} points: {} certified ({:.2}%), {} not certified, {} failed, {} inexact, {} path mismatches\nwinners: {:?}\ncold solve ms: median {:.3}, p99 {:.3}, max {:.3}\n",
+        "{} points: {} certified ({:.2}%), {} not certified, {} failed, {} inexact, {} path mismatches ({} more between uncertified candidates)\nwinners: {:?}\ncold solve ms: median {:.3}, p99 {:.3}, max {:.3}\n",
         t.points,
         t.certified,
         100.0 * frac,
@@ -95,6 +100,7 @@ fn report(t: &mut Tally) -> String {
         t.failed.len(),
         t.inexact.len(),
         t.path_mismatch.len(),
+        t.uncertified_paths,
         t.winners,
         percentile(&mut t.cold_ms, 0.5),
         percentile(&mut t.cold_ms, 0.99),
