@@ -9,7 +9,7 @@
 // 150 px wide sliders, which is what a slow hand drag produces; a fast drag skips pixels, so
 // e.g. --steps 40 makes each step a larger parameter change and the solves a bit slower).
 //
-// Targets: solve median <= 1 ms, solve + redraw p95 <= 16 ms (one frame at 60 Hz). Prints
+// Targets: solve median <= 0.5 ms, solve + redraw p95 <= 10 ms (well inside a 60 Hz frame). Prints
 // both; with --strict exits 1 when a target is missed. `--soak S` then drags every slider end to
 // end repeatedly for S seconds and reports JS heap and wasm memory before and after (after a
 // forced GC), and whether the page still answers. Needs www/pkg (bash scripts/wasm-env.sh build).
@@ -19,7 +19,7 @@ const args = process.argv.slice(2);
 const STEPS = args.includes('--steps') ? Number(args[args.indexOf('--steps') + 1]) : 150;
 const STRICT = args.includes('--strict');
 const SOAK = args.includes('--soak') ? Number(args[args.indexOf('--soak') + 1]) : 0;
-const TARGETS = { solveMedian: 1, totalP95: 16 };
+const TARGETS = { solveMedian: 0.5, totalP95: 10 };
 const SWEEPS = [ // slider, from, to: end to end and back
   ['fc', 0.05, 0.9], ['fc', 0.9, 0.4],
   ['k', 0.3, 4], ['k', 4, 1],

@@ -308,3 +308,23 @@ fn finds_the_faster_certified_branch_cold_and_from_a_slower_warm_start() {
         assert!(warm.certificate.certified);
     }
 }
+
+#[test]
+fn the_sweep_and_the_point_solve_give_the_same_answer() {
+    // Figure 10's sweep is a chain of warm solves; each of its points must be what a cold solve
+    // at that displacement returns (same final time to 1e-9, same region), so the region
+    // colours drawn beside a point solve agree with it. The benchmark and an off-benchmark
+    // plant of the page's slider box (m = 0.7, 3.1, k = 3.6, U = 1.4, f_c = 0.45).
+    for sys in [
+        System::benchmark(),
+        System::new(SystemParams { masses: vec![0.7, 3.1], stiffness: vec![3.6], u_max: 1.4, friction: 0.45, ..Default::default() }).unwrap(),
+    ] {
+        let sw = sweep(&sys, 0.5, 14.0, 12).unwrap();
+        assert!(sw.failures.is_empty(), "{:?}", sw.failures);
+        for p in &sw.points {
+            let cold = solve(&sys, p.displacement, None).unwrap();
+            assert!(close(p.final_time, cold.final_time, 1e-9 * cold.final_time), "d = {}: sweep {} vs cold {}", p.displacement, p.final_time, cold.final_time);
+            assert_eq!(p.region, cold.region, "d = {}", p.displacement);
+        }
+    }
+}
