@@ -28,6 +28,7 @@ pub mod ignored;
 pub mod model;
 pub mod newton;
 pub mod plot;
+pub mod problem;
 pub mod profile;
 pub mod propagation;
 pub mod sensitivity;
@@ -44,6 +45,7 @@ pub use error::{ParameterError, SolveError};
 pub use filter::transfer_function;
 pub use model::{validate_displacement, System, SystemParams, MAX_DISPLACEMENT, MAX_MASSES, MIN_DISPLACEMENT};
 pub use series::{sample, sample_ignored};
+pub use problem::Problem;
 pub use profile::Profile;
 pub use solution::{
     Candidate, Certificate, Origin, FrictionIgnored, IgnoredSeries, NetInput, NetSegment, NetSegmentKind, Region, RegionBoundary,

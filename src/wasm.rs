@@ -16,10 +16,7 @@ use wasm_bindgen::JsCast;
 use web_sys::HtmlCanvasElement;
 
 use crate::plot::{self, PlotFrame, PlotOptions};
-use crate::{
-    transfer_function, validate_displacement, IgnoredSeries, Solution, Sweep, System,
-    SystemParams, TimeSeries,
-};
+use crate::{transfer_function, IgnoredSeries, Problem, Solution, Sweep, System, TimeSeries};
 
 /// Default number of samples of the time series.
 const DEFAULT_SAMPLES: usize = 400;
@@ -42,10 +39,9 @@ pub fn version() -> String {
 // ---------------------------------------------------------------------------------------------
 // Parameters in, results out.
 
-/// What the page asks for: the model and the manoeuvre.
+/// What the page asks for: the problem and how finely to sample it.
 struct Request {
-    system: SystemParams,
-    displacement: f64,
+    problem: Problem,
     samples: usize,
 }
 
@@ -99,14 +95,14 @@ impl Request {
     /// Reads `params` field by field (no serde pass: this runs on every slider step); a
     /// malformed field is reported by its name.
     fn from_js(params: &JsValue) -> Result<Self, JsError> {
-        let mut request = Request { system: SystemParams::default(), displacement: 1.0, samples: DEFAULT_SAMPLES };
+        let mut request = Request { problem: Problem::default(), samples: DEFAULT_SAMPLES };
         if params.is_null() || params.is_undefined() {
             return Ok(request);
         }
         if !params.is_object() {
             return Err(invalid("params", "must be an object"));
         }
-        let s = &mut request.system;
+        let s = &mut request.problem.system;
         if let Some(v) = numbers(params, "masses")? {
             s.masses = v;
         }
@@ -129,7 +125,7 @@ impl Request {
             s.u_max = v;
         }
         if let Some(v) = number(params, "displacement")? {
-            request.displacement = v;
+            request.problem.displacement = v;
         }
         if let Some(v) = number(params, "samples")? {
             let (lo, hi) = SAMPLES_RANGE;
@@ -142,7 +138,7 @@ impl Request {
     }
 
     fn system(&self) -> Result<System, JsError> {
-        System::new(self.system.clone()).map_err(to_js)
+        System::new(self.problem.system.clone()).map_err(to_js)
     }
 }
 
@@ -223,9 +219,8 @@ impl Solved {
 /// start converges but a closest candidate exists, that candidate is returned with `failure`
 /// saying so (the page draws it, marked), instead of an error and an empty page.
 fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, JsError> {
-    let system = request.system()?;
-    validate_displacement(request.displacement).map_err(to_js)?;
-    let (d, n) = (request.displacement, request.samples);
+    let system = request.problem.system().map_err(to_js)?;
+    let (d, n) = (request.problem.displacement, request.samples);
     // One pass: the series come from the simulations the solve already ran.
     let result = match crate::solve_sampled(&system, d, warm, n) {
         Err(_) if warm.is_some() => crate::solve_sampled(&system, d, None, n),
@@ -319,7 +314,7 @@ impl Explorer {
         let warm = self
             .solved
             .as_ref()
-            .filter(|s| s.system.masses() == request.system.masses.len())
+            .filter(|s| s.system.masses() == request.problem.system.masses.len())
             .map(|s| &s.solution);
         let solved = solve_request(&request, warm)?;
         let out = solved.to_js();

@@ -402,3 +402,21 @@ fn explorer_draws_a_sweep() {
     ex.draw_sweep(c.clone(), sweep).unwrap_or_else(|e| panic!("draw_sweep failed: {}", error_message(e)));
     assert_ne!(data_url(&c), blank, "draw_sweep left the canvas blank");
 }
+
+#[wasm_bindgen_test]
+fn a_result_says_whether_it_is_a_certified_answer() {
+    // The benchmark is a certified answer with no failure; a point of the slider box without a
+    // certified answer (found by the long coverage run) still returns its best candidate, with
+    // the certificate's reason, instead of an error.
+    let r = solve(&params(BENCHMARK));
+    assert!(get(&r, "failure").is_null(), "{}", show(&get(&r, "failure")));
+    let cert = get(&get(&r, "solution"), "certificate");
+    assert_eq!(get(&cert, "certified").as_bool(), Some(true));
+    let r = solve(&with(
+        r#""masses":[0.1842538814970801,4.5037742000710095],"stiffness":[1.1139484015983292],"u_max":0.8227707682216371,"friction":0.3995608691941383,"displacement":8.060966843058775"#,
+    ));
+    let cert = get(&get(&r, "solution"), "certificate");
+    assert_eq!(get(&cert, "certified").as_bool(), Some(false));
+    assert!(string(&cert, "note").contains("wrong sign"), "{}", show(&cert));
+    assert!(nums(&get(&r, "series"), "time").len() >= 400);
+}

@@ -18,7 +18,7 @@ mod cli {
     use std::process::ExitCode;
 
     use clap::{Args, Parser, Subcommand};
-    use frictopt::{solve, sweep, transfer_function, ParameterError, Solution, SolveError, System, SystemParams};
+    use frictopt::{sweep, transfer_function, ParameterError, Problem, Solution, SolveError, System, SystemParams};
 
     #[derive(Parser)]
     #[command(name = "frictopt", version, about = "Time-optimal rest-to-rest control of mass-spring systems with Coulomb friction (Kim, Kased & Singh 2008)")]
@@ -80,15 +80,19 @@ mod cli {
     }
 
     impl ModelArgs {
-        fn system(&self) -> Result<System, ParameterError> {
-            System::new(SystemParams {
+        fn params(&self) -> SystemParams {
+            SystemParams {
                 masses: self.masses.clone(),
                 stiffness: self.stiffness.clone(),
                 damping: self.damping.clone(),
                 actuated: self.actuated,
                 friction: self.friction,
                 u_max: self.u_max,
-            })
+            }
+        }
+
+        fn system(&self) -> Result<System, ParameterError> {
+            System::new(self.params())
         }
     }
 
@@ -117,7 +121,7 @@ mod cli {
              stuck intervals   {stuck}\n\
              net input         {g}\n\
              residual          {res:.2e} (largest final-state error of the exact simulation)\n\
-             certificate       switching function consistent: {ok}; max |H| = {h:.2e}{note}\n\
+             certificate       certified optimal (Pontryagin): {ok}; max |H| = {h:.2e}{note}\n\
              friction ignored  frictionless optimum t_f = {ftf:.6}, switches {fsw}: final position error {pe:.4e}, residual vibration {rv:.4e}\n",
             d = sol.displacement,
             tf = sol.final_time,
@@ -127,7 +131,7 @@ mod cli {
             stuck = if stuck.is_empty() { "none".into() } else { stuck },
             g = transfer_function(&sol.net_input),
             res = sol.residual,
-            ok = if c.switching_function_ok { "yes" } else { "no" },
+            ok = if c.certified { "yes" } else { "no" },
             h = c.max_abs_hamiltonian,
             note = c.note.as_ref().map(|n| format!(" ({n})")).unwrap_or_default(),
             ftf = f.final_time,
@@ -149,11 +153,8 @@ mod cli {
         };
         match cli.command {
             Command::Solve { model, displacement, json } => {
-                let system = match model.system() {
-                    Ok(s) => s,
-                    Err(e) => return fail(e.into()),
-                };
-                match solve(&system, displacement, None) {
+                let problem = Problem { system: model.params(), displacement };
+                match problem.solve(None) {
                     Ok(sol) if json => {
                         println!("{}", serde_json::to_string_pretty(&sol).expect("a solution serialises"));
                         ExitCode::SUCCESS
