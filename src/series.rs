@@ -98,15 +98,19 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
                 state_flows.len() - 1
             }
         };
-        let ci = match costate_flows.iter().position(|(s, _)| *s == stuck) {
-            Some(i) => i,
-            None => {
-                costate_flows.push((stuck, Flow::new(costate_matrix(plant, seg.mode), zero.clone(), dt)));
-                costate_flows.len() - 1
-            }
-        };
+        // The costate's flow only when there is a costate to propagate.
+        let cflow = match &lambda {
+            None => None,
+            Some(_) => Some(match costate_flows.iter().position(|(s, _)| *s == stuck) {
+                Some(i) => i,
+                None => {
+                    costate_flows.push((stuck, Flow::new(costate_matrix(plant, seg.mode), zero.clone(), dt)));
+                    costate_flows.len() - 1
+                }
+            }),
+        }
+        .map(|i| &costate_flows[i].1);
         let flow = &state_flows[fi].2;
-        let cflow = &costate_flows[ci].1;
         // Sample instants: the segment's start, the grid points strictly inside, its end.
         let first = (seg.start / dt).floor() as usize + 1;
         let mut times = vec![seg.start];
@@ -126,8 +130,8 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
                 if stuck {
                     x[q] = 0.0;
                 }
-                if let Some(lv) = l.as_mut() {
-                    cflow.advance_mut(lv, tau, &mut tmp);
+                if let (Some(lv), Some(cf)) = (l.as_mut(), cflow) {
+                    cf.advance_mut(lv, tau, &mut tmp);
                 }
             }
             t_prev = t;

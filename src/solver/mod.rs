@@ -42,8 +42,12 @@ pub const MAX_CONTINUATION_STEPS: usize = 200;
 pub const RESIDUAL_TOLERANCE: f64 = 1e-11;
 
 /// Fraction of `t_f` before the end in which the residual lets the actuated mass slide through
-/// its final stop (see [`Plant::simulate_sliding_after`]).
+/// its final stop (see [`Plant::simulate_sliding_after`] and [`newton_friction`]).
 const SLIDE_WINDOW: f64 = 1e-4;
+
+/// ... or the last 10% of the last arc, if that is longer (a short braking arc reaches its
+/// stop within a few Newton steps' error of `t_f`).
+const LAST_ARC_WINDOW: f64 = 0.1;
 
 /// Samples of the friction-ignored run from which its position error and residual vibration
 /// are measured (fixed, so that the numbers do not depend on a caller's plot resolution).
@@ -57,13 +61,41 @@ pub(crate) fn simulate_theta(plant: &Plant, theta: &[f64]) -> Result<Trajectory,
 
 /// Newton on the final-state residual of the plant with friction.
 ///
-/// The residual is the final state of `simulate_sliding_after(input, t_f, t_f (1 -
-/// SLIDE_WINDOW))` minus the target; its Jacobian is the exact one of that same simulation
+/// The residual is the final state of `simulate_sliding_after(input, t_f, t_f - window)` minus
+/// the target: a stop of the actuated mass in the last `window` is slid through, because at the
+/// optimum it stops exactly at `t_f` and whether an iterate's stop falls just before or just
+/// after `t_f` would otherwise put a kink in the residual right at the solution. An earlier stop
+/// is a real event: sliding through it would let Newton converge to a "solution" whose
+/// friction pushes the mass while it moves backwards. The first pass uses a generous window
+/// (the larger of [`SLIDE_WINDOW`] `t_f` and [`LAST_ARC_WINDOW`] of the last arc, so that a
+/// short braking arc converges); when the point it converges to is not exact for the plain
+/// simulation (its stop lies inside the window but before `t_f`), a second pass from there
+/// with the narrow window alone finishes.
+///
+/// The Jacobian is the exact one of the same simulation
 /// ([`crate::sensitivity::final_state_jacobian`]: transition matrices and saltation matrices,
 /// no extra simulation), evaluated afresh at every iteration (no Broyden updates). The
 /// trajectory of the last residual evaluation is kept, so the Jacobian at the point the line
 /// search accepted costs no second simulation.
 pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome {
+    let wide = |th: &[f64]| (SLIDE_WINDOW * th[th.len() - 1]).max(LAST_ARC_WINDOW * (th[th.len() - 1] - th[th.len() - 2]));
+    let out = newton_windowed(plant, d, theta0, jacobian0, wide);
+    if !out.converged {
+        return out;
+    }
+    let target = plant.system().target(d);
+    let plain = simulate_theta(plant, &out.theta).map(|tr| (&tr.final_state - &target).amax());
+    if plain.is_ok_and(|r| r <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0)) {
+        return out;
+    }
+    let first = out.iterations;
+    let mut second = newton_windowed(plant, d, out.theta, out.jacobian, |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1]);
+    second.iterations += first;
+    second
+}
+
+/// [`newton_friction`] with the slide-through window `window(theta)`.
+fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>, window: impl Fn(&[f64]) -> f64) -> NewtonOutcome {
     let target = plant.system().target(d);
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
     let u_max = plant.system().u_max();
@@ -73,10 +105,7 @@ pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0
         }
         let n = th.len() - 1;
         let input = Input::bang_bang(u_max, &th[..n]);
-        // Only a stop in the last SLIDE_WINDOW t_f is slid through: an earlier one is a real
-        // event (the plain simulation takes it), and sliding through it would let Newton
-        // converge to a "solution" whose friction pushes the mass while it moves backwards.
-        let traj = plant.simulate_sliding_after(&input, th[n], th[n] * (1.0 - SLIDE_WINDOW)).ok()?;
+        let traj = plant.simulate_sliding_after(&input, th[n], th[n] - window(th)).ok()?;
         Some((input, traj))
     };
     let mut last: Option<(Vec<f64>, Input, Trajectory)> = None;
