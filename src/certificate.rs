@@ -11,7 +11,7 @@
 use nalgebra::DVector;
 
 use crate::costate::{costate_matrix, initial_costate, jump, Jump};
-use crate::propagation::{augmented_exp, coefficients, first_descent_root, max_step, power_rows, taylor};
+use crate::propagation::{coefficients, expm, first_descent_root, max_step, power_rows, taylor};
 use crate::simulation::{Mode, Plant, Trajectory};
 use crate::solution::Certificate;
 
@@ -55,7 +55,6 @@ struct Arc {
 /// Walks the segments with the costate: jumps, exact propagation, `H` at both ends.
 fn arcs(plant: &Plant, traj: &Trajectory, lambda0: &[f64], nu: &[f64]) -> Vec<Arc> {
     let q = plant.system().velocity_index();
-    let zero = DVector::zeros(lambda0.len());
     let mut lambda = DVector::from_column_slice(lambda0);
     let mut stick = 0;
     let mut out = Vec::with_capacity(traj.segments.len());
@@ -75,7 +74,7 @@ fn arcs(plant: &Plant, traj: &Trajectory, lambda0: &[f64], nu: &[f64]) -> Vec<Ar
         let start = lambda.clone();
         let mut hamiltonian = h(&lambda, &seg.x0);
         if seg.end > seg.start {
-            let (phi, _) = augmented_exp(&costate_matrix(plant, seg.mode), &zero, seg.end - seg.start);
+            let phi = expm(&(costate_matrix(plant, seg.mode) * (seg.end - seg.start)));
             lambda = phi * lambda;
             let x1 = traj.segments.get(k + 1).map_or(&traj.final_state, |next| &next.x0);
             let h1 = h(&lambda, x1);
@@ -96,6 +95,9 @@ fn switching_check(plant: &Plant, traj: &Trajectory, arcs: &[Arc], scale: f64) -
     let rows = power_rows(sys.b(), &sliding);
     let zero = DVector::zeros(sys.dim());
     let h = max_step(&sliding);
+    // The exact costate step of length h, once (full steps are most of an arc).
+    let phi_h = expm(&(&sliding * h));
+    let mut next = zero.clone();
     let margin = SIGN_MARGIN * scale.max(1e-300);
     for (seg, arc) in traj.segments.iter().zip(arcs) {
         if seg.mode == Mode::Stuck || seg.end <= seg.start || seg.u == 0.0 {
@@ -113,14 +115,18 @@ fn switching_check(plant: &Plant, traj: &Trajectory, arcs: &[Arc], scale: f64) -
             let root = if c[0] <= 0.0 { Some(0.0) } else { first_descent_root(&c, step) };
             if let Some(r) = root {
                 let t = seg.start + tau + r;
-                let _ = sys.b().dot(&taylor(&sliding, &zero, &lambda, r));
                 return Some(format!(
                     "B^T lambda has the wrong sign at t = {t:.4}, away from any control switch: Pontryagin's principle calls for u = {} there, the input is {}, so a faster manoeuvre exists",
                     crate::error::human(-seg.u),
                     crate::error::human(seg.u)
                 ));
             }
-            lambda = taylor(&sliding, &zero, &lambda, step);
+            if step == h {
+                next.gemv(1.0, &phi_h, &lambda, 0.0);
+                std::mem::swap(&mut lambda, &mut next);
+            } else {
+                lambda = taylor(&sliding, &zero, &lambda, step);
+            }
             tau += step;
         }
     }

@@ -18,7 +18,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::propagation::augmented_exp;
+use crate::propagation::expm;
 use crate::simulation::{Mode, Plant, Segment, Trajectory};
 
 /// How the costate changes between two consecutive segments.
@@ -78,7 +78,6 @@ fn conditions(plant: &Plant, traj: &Trajectory) -> DMatrix<f64> {
     let n = sys.dim();
     let q = sys.velocity_index();
     let m = stick_count(plant, traj);
-    let zero = DVector::zeros(n);
     let mut l = DMatrix::zeros(n, n + m);
     l.view_mut((0, 0), (n, n)).fill_with_identity();
     let mut rows: Vec<DVector<f64>> = Vec::new();
@@ -103,7 +102,7 @@ fn conditions(plant: &Plant, traj: &Trajectory) -> DMatrix<f64> {
             }
         }
         if seg.end > seg.start {
-            let (phi, _) = augmented_exp(&costate_matrix(plant, seg.mode), &zero, seg.end - seg.start);
+            let phi = expm(&(costate_matrix(plant, seg.mode) * (seg.end - seg.start)));
             l = phi * l;
         }
     }

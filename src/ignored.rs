@@ -19,12 +19,11 @@ pub(crate) fn run(plant: &Plant, switches: &[f64], tf: f64) -> Result<Trajectory
     plant.simulate(&input, tf + tail)
 }
 
-/// The friction-ignored comparison for displacement `d` and its series on `samples` instants:
-/// the largest `|x_i(t_f) - d|` and the largest half peak-to-peak motion of any mass after
-/// `t_f` (sampled, plus every event instant).
-pub(crate) fn compare(plant: &Plant, d: f64, switches: &[f64], tf: f64, samples: usize) -> Result<(FrictionIgnored, IgnoredSeries), SolveError> {
-    let traj = run(plant, switches, tf)?;
-    let tail = sample_trajectory(plant, &traj, None, samples);
+/// The friction-ignored comparison for displacement `d` from its run `traj` (the input ends at
+/// `tf`): the largest `|x_i(t_f) - d|` and the largest half peak-to-peak motion of any mass
+/// after `t_f`, measured on `samples` uniform instants plus every event instant.
+pub(crate) fn compare(plant: &Plant, d: f64, traj: &Trajectory, switches: &[f64], tf: f64, samples: usize) -> FrictionIgnored {
+    let tail = sample_trajectory(plant, traj, None, samples);
     // tf is a segment boundary (the input switches off there), so it is sampled exactly.
     let k0 = tail.time.partition_point(|&t| t < tf).min(tail.time.len() - 1);
     let position_error = tail.positions.iter().map(|x| (x[k0] - d).abs()).fold(0.0, f64::max);
@@ -35,7 +34,11 @@ pub(crate) fn compare(plant: &Plant, d: f64, switches: &[f64], tf: f64, samples:
             residual_vibration = residual_vibration.max(0.5 * (hi - lo));
         }
     }
-    let summary = FrictionIgnored { final_time: tf, control_switches: switches.to_vec(), position_error, residual_vibration };
-    let series = IgnoredSeries { time: tail.time, input: tail.input, positions: tail.positions, velocities: tail.velocities, final_time: tf };
-    Ok((summary, series))
+    FrictionIgnored { final_time: tf, control_switches: switches.to_vec(), position_error, residual_vibration }
+}
+
+/// The friction-ignored run sampled for plots on `samples` uniform instants plus its events.
+pub(crate) fn series(plant: &Plant, traj: &Trajectory, tf: f64, samples: usize) -> IgnoredSeries {
+    let s = sample_trajectory(plant, traj, None, samples);
+    IgnoredSeries { time: s.time, input: s.input, positions: s.positions, velocities: s.velocities, final_time: tf }
 }

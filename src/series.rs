@@ -47,8 +47,7 @@ pub fn sample_ignored(system: &System, solution: &Solution, n: usize) -> Result<
     let plant = Plant::new(system);
     let tf = solution.frictionless.final_time;
     let traj = crate::ignored::run(&plant, &solution.frictionless.control_switches, tf)?;
-    let ts = sample_trajectory(&plant, &traj, None, n);
-    Ok(IgnoredSeries { time: ts.time, input: ts.input, positions: ts.positions, velocities: ts.velocities, final_time: tf })
+    Ok(crate::ignored::series(&plant, &traj, tf, n))
 }
 
 /// Samples a simulated trajectory. With `costate = Some((lambda0, nu))` the switching function

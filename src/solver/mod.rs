@@ -153,7 +153,7 @@ pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: 
     let c = &core.solution.certificate;
     let costate = (c.initial_costate.len() == system.dim()).then_some((&c.initial_costate[..], &c.stuck_jumps[..]));
     let series = sample_trajectory(&plant, &core.trajectory, costate, samples);
-    let ignored = crate::ignored::compare(&plant, d, &core.ignored, core.solution.frictionless.final_time, samples)?.1;
+    let ignored = crate::ignored::series(&plant, &core.ignored, core.solution.frictionless.final_time, samples);
     Ok(Sampled { solution: core.solution, series, ignored })
 }
 
@@ -161,8 +161,8 @@ pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: 
 struct Core {
     solution: Solution,
     trajectory: Trajectory,
-    /// The friction-ignored run's switch times.
-    ignored: Vec<f64>,
+    /// The friction-ignored run.
+    ignored: Trajectory,
 }
 
 fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>) -> Result<Core, SolveError> {
@@ -190,7 +190,8 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>) -> Result<Core, So
     let n = theta.len() - 1;
     let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
     let nf = frictionless.len() - 1;
-    let (frictionless_summary, _) = crate::ignored::compare(plant, d, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES)?;
+    let ignored = crate::ignored::run(plant, &frictionless[..nf], frictionless[nf])?;
+    let frictionless_summary = crate::ignored::compare(plant, d, &ignored, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES);
     let solution = Solution {
         displacement: d,
         final_time: theta[n],
@@ -207,7 +208,7 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>) -> Result<Core, So
         candidates,
         jacobian: jacobian.map(|j| j.as_slice().to_vec()),
     };
-    Ok(Core { solution, trajectory, ignored: frictionless[..nf].to_vec() })
+    Ok(Core { solution, trajectory, ignored })
 }
 
 /// The frictionless optimum: in closed form for two undamped masses, else polished from the
@@ -261,7 +262,8 @@ fn build_candidate(plant: &Plant, d: f64, f: &Found, iterations: usize) -> Optio
     let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
     let frictionless = frictionless_optimum(plant.system(), d).ok()?.0;
     let nf = frictionless.len() - 1;
-    let (summary, _) = crate::ignored::compare(plant, d, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES).ok()?;
+    let ignored = crate::ignored::run(plant, &frictionless[..nf], frictionless[nf]).ok()?;
+    let summary = crate::ignored::compare(plant, d, &ignored, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES);
     let mut certificate = certify(plant, &trajectory);
     certificate.certified = false;
     certificate.note = Some(format!("not a solution: it ends {residual:.1e} away from the target at rest"));
