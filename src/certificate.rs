@@ -11,7 +11,7 @@
 use nalgebra::DVector;
 
 use crate::costate::{costate_matrix, initial_costate, jump, Jump};
-use crate::propagation::{augmented_exp, coefficients, first_descent_root, max_step, power_rows, taylor};
+use crate::propagation::{augmented_exp, coefficients, first_descent_root, max_step, poly_eval, power_rows, taylor};
 use crate::simulation::{Mode, Plant, Trajectory};
 use crate::solution::Certificate;
 
@@ -121,4 +121,134 @@ fn switching_check(plant: &Plant, traj: &Trajectory, arcs: &[Arc], scale: f64) -
         }
     }
     None
+}
+
+/// Where the sign condition `u = -U sign(B^T lambda)` fails most on a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct WrongSign {
+    /// The instant of the most negative `g = -sign(u) B^T lambda` on a sliding arc.
+    pub time: f64,
+    /// `g` there (negative; costates scaled by `H(0) = 0`).
+    pub value: f64,
+    /// The interval around `time` on which `g < 0`, within its arc (ends located to rounding
+    /// on the exact steps, or the arc's ends).
+    pub interval: [f64; 2],
+}
+
+/// Samples per exact step at which [`worst_wrong_sign`] evaluates the switching function
+/// before refining the minimum (the polynomial is smooth on a step of a twelfth of the
+/// fastest period, so it has at most a few extrema there).
+const WRONG_SIGN_SAMPLES: usize = 8;
+
+/// The instant where `g = -sign(u) B^T lambda` is most negative over the sliding arcs of `traj`,
+/// with the costates of `certificate` (`None` when they are missing or `g` nowhere falls below
+/// the certificate's margin). The minimum is found on the exact polynomial steps: sampled, then
+/// refined by golden-section search on the step's polynomial, so an interior dip is located,
+/// not only the first root.
+pub(crate) fn worst_wrong_sign(plant: &Plant, traj: &Trajectory, certificate: &Certificate) -> Option<WrongSign> {
+    let sys = plant.system();
+    let n = sys.dim();
+    if certificate.initial_costate.len() != n || certificate.initial_costate.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let arcs = arcs(plant, traj, &certificate.initial_costate, &certificate.stuck_jumps);
+    let scale = arcs.iter().fold(0.0_f64, |m, a| m.max(a.costate.amax())) * sys.b().amax();
+    let margin = SIGN_MARGIN * scale.max(1e-300);
+    let sliding = costate_matrix(plant, Mode::Sliding(1.0));
+    let rows = power_rows(sys.b(), &sliding);
+    let zero = DVector::zeros(n);
+    let h = max_step(&sliding);
+    // (value, time, arc index, step polynomial, step start, step length)
+    let mut worst: Option<(f64, f64, usize, [f64; crate::propagation::TAYLOR_TERMS + 1], f64, f64)> = None;
+    for (k, (seg, arc)) in traj.segments.iter().zip(&arcs).enumerate() {
+        if seg.mode == Mode::Stuck || seg.end <= seg.start || seg.u == 0.0 {
+            continue;
+        }
+        let sign = -seg.u.signum();
+        let mut lambda = arc.costate.clone();
+        let mut tau = 0.0;
+        let length = seg.end - seg.start;
+        while tau < length {
+            let step = h.min(length - tau);
+            let mut c = coefficients(&sliding, &zero, &rows, &lambda);
+            c.iter_mut().for_each(|ci| *ci *= sign);
+            for j in 0..=WRONG_SIGN_SAMPLES {
+                let r = step * j as f64 / WRONG_SIGN_SAMPLES as f64;
+                let g = poly_eval(&c, r).0;
+                if g < -margin && worst.as_ref().map_or(true, |w| g < w.0) {
+                    worst = Some((g, seg.start + tau + r, k, c, seg.start + tau, step));
+                }
+            }
+            lambda = taylor(&sliding, &zero, &lambda, step);
+            tau += step;
+        }
+    }
+    let (_, t_sample, k, c, step_start, step) = worst?;
+    // Golden-section search for the minimum around the best sample.
+    let spacing = step / WRONG_SIGN_SAMPLES as f64;
+    let (mut a, mut b) = (((t_sample - step_start) - spacing).max(0.0), ((t_sample - step_start) + spacing).min(step));
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..80 {
+        if b - a <= 4.0 * f64::EPSILON * (step_start + b).abs() {
+            break;
+        }
+        let x1 = b - ratio * (b - a);
+        let x2 = a + ratio * (b - a);
+        if poly_eval(&c, x1).0 <= poly_eval(&c, x2).0 {
+            b = x2;
+        } else {
+            a = x1;
+        }
+    }
+    let r = 0.5 * (a + b);
+    let (value, time) = (poly_eval(&c, r).0, step_start + r);
+    let seg = &traj.segments[k];
+    let interval = [negative_end(plant, seg, &arcs[k].costate, time, -1.0), negative_end(plant, seg, &arcs[k].costate, time, 1.0)];
+    Some(WrongSign { time, value, interval })
+}
+
+/// From an instant `t` of a sliding segment where `g = -sign(u) B^T lambda < 0`, the first instant
+/// in `direction` (+1 later, -1 earlier) where `g` is back to 0, or the segment's end: scanned
+/// on exact steps of the costate flow (an eighth of the Taylor step), then bisected.
+/// `lambda0` is the costate at the segment's start.
+fn negative_end(plant: &Plant, seg: &crate::simulation::Segment, lambda0: &DVector<f64>, t: f64, direction: f64) -> f64 {
+    let sys = plant.system();
+    let sliding = costate_matrix(plant, Mode::Sliding(1.0));
+    let zero = DVector::zeros(sys.dim());
+    let sign = -seg.u.signum();
+    let g = |l: &DVector<f64>| sign * sys.b().dot(l);
+    let limit = if direction > 0.0 { seg.end } else { seg.start };
+    let h = max_step(&sliding) / WRONG_SIGN_SAMPLES as f64;
+    let (phi_h, _) = augmented_exp(&sliding, &zero, direction * h);
+    let mut inside = t;
+    let mut lambda = augmented_exp(&sliding, &zero, t - seg.start).0 * lambda0;
+    // Bounded by the simulation's step budget (an arc is at most MAX_STEPS Taylor steps).
+    let steps = ((limit - t).abs() / h).ceil().min(crate::simulation::MAX_STEPS * WRONG_SIGN_SAMPLES as f64) as usize;
+    for _ in 0..steps {
+        let full = (limit - inside).abs() > h;
+        let (next, l_next) = if full {
+            (inside + direction * h, &phi_h * &lambda)
+        } else {
+            (limit, augmented_exp(&sliding, &zero, limit - inside).0 * &lambda)
+        };
+        if g(&l_next) >= 0.0 {
+            // Bisect between `inside` (g < 0, costate `lambda`) and `next`.
+            let (mut lo, mut hi) = (0.0, (next - inside).abs());
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if g(&(augmented_exp(&sliding, &zero, direction * mid).0 * &lambda)) < 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            return inside + direction * 0.5 * (lo + hi);
+        }
+        inside = next;
+        lambda = l_next;
+        if !full {
+            break;
+        }
+    }
+    limit
 }

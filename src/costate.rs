@@ -72,8 +72,24 @@ pub(crate) fn stick_count(plant: &Plant, traj: &Trajectory) -> usize {
     traj.segments.windows(2).filter(|w| jump(plant, &w[0], &w[1]) == Jump::Stick).count()
 }
 
+/// What one row of the costate conditions says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Condition {
+    /// `B^T lambda(T_i) = 0` at control switch `i` (its index among the input's switch times).
+    Switch(usize),
+    /// `lambda_{p+s}(T^-) = 0` at the start of stuck interval `j`.
+    Stick(usize),
+}
+
 /// The homogeneous conditions on `z = [lambda(0); nu]`, one row each.
 fn conditions(plant: &Plant, traj: &Trajectory) -> DMatrix<f64> {
+    tagged_conditions(plant, traj).0
+}
+
+/// [`conditions`] with what each row says, in the order of time. Switches are numbered by
+/// counting the input's level changes along the trajectory (a switch while the mass stays
+/// stuck counts but fixes nothing, so it has no row).
+pub(crate) fn tagged_conditions(plant: &Plant, traj: &Trajectory) -> (DMatrix<f64>, Vec<Condition>) {
     let sys = plant.system();
     let n = sys.dim();
     let q = sys.velocity_index();
@@ -82,7 +98,9 @@ fn conditions(plant: &Plant, traj: &Trajectory) -> DMatrix<f64> {
     let mut l = DMatrix::zeros(n, n + m);
     l.view_mut((0, 0), (n, n)).fill_with_identity();
     let mut rows: Vec<DVector<f64>> = Vec::new();
+    let mut tags: Vec<Condition> = Vec::new();
     let mut stick = 0;
+    let mut switch = 0;
     for (k, seg) in traj.segments.iter().enumerate() {
         if k > 0 {
             let prev = &traj.segments[k - 1];
@@ -93,6 +111,7 @@ fn conditions(plant: &Plant, traj: &Trajectory) -> DMatrix<f64> {
                 }
                 Jump::Stick => {
                     rows.push(l.row(q).transpose());
+                    tags.push(Condition::Stick(stick));
                     l[(q, n + stick)] += 1.0;
                     stick += 1;
                 }
@@ -100,6 +119,10 @@ fn conditions(plant: &Plant, traj: &Trajectory) -> DMatrix<f64> {
             }
             if is_switch_condition(prev, seg) {
                 rows.push((sys.b().transpose() * &l).transpose());
+                tags.push(Condition::Switch(switch));
+            }
+            if prev.u != seg.u {
+                switch += 1;
             }
         }
         if seg.end > seg.start {
@@ -111,18 +134,23 @@ fn conditions(plant: &Plant, traj: &Trajectory) -> DMatrix<f64> {
     for (i, r) in rows.iter().enumerate() {
         c.set_row(i, &r.transpose());
     }
-    c
+    (c, tags)
 }
 
 /// Result of the null-space step: `z` scaled so that `H(0) = 0`, or why it failed.
 pub(crate) fn initial_costate(plant: &Plant, traj: &Trajectory) -> Result<DVector<f64>, String> {
-    let sys = plant.system();
-    let n = sys.dim();
-    let c = conditions(plant, traj);
+    let v = null_vector(&conditions(plant, traj))?;
+    normalise(plant, traj, v)
+}
+
+/// The right singular vector of `c` of the smallest singular value (unit length, sign
+/// arbitrary), or an error when a second singular value is also below `1e-9` of the largest
+/// (the null space has more than one direction).
+pub(crate) fn null_vector(c: &DMatrix<f64>) -> Result<DVector<f64>, String> {
     let cols = c.ncols();
     // Pad to square so the SVD returns the full right singular basis.
     let mut sq = DMatrix::zeros(cols.max(c.nrows()), cols);
-    sq.view_mut((0, 0), (c.nrows(), cols)).copy_from(&c);
+    sq.view_mut((0, 0), (c.nrows(), cols)).copy_from(c);
     let svd = sq.svd(false, true);
     let v_t = svd.v_t.as_ref().ok_or("SVD failed")?;
     let sv = &svd.singular_values;
@@ -132,9 +160,14 @@ pub(crate) fn initial_costate(plant: &Plant, traj: &Trajectory) -> Result<DVecto
     if sv.len() > 1 && sv[order[1]] < 1e-9 * smax {
         return Err("the costate conditions leave more than one direction free".into());
     }
-    let v = v_t.row(order[0]).transpose();
-    // H(0) = 1 + lambda(0)^T f_0: from rest, the first segment's forcing (B (u - f_c sigma)
-    // sliding, none stuck).
+    Ok(v_t.row(*order.first().ok_or("no unknowns")?).transpose())
+}
+
+/// Scales a null vector `v = [lambda(0); nu]` so that `H(0) = 1 + lambda(0)^T f_0 = 0`, which
+/// also fixes its sign (`f_0`: from rest, the first segment's forcing, `B (u - f_c sigma)`
+/// sliding, none stuck).
+pub(crate) fn normalise(plant: &Plant, traj: &Trajectory, v: DVector<f64>) -> Result<DVector<f64>, String> {
+    let n = plant.system().dim();
     let first = traj.segments.first().ok_or("empty trajectory")?;
     let denom = v.rows(0, n).dot(&plant.dynamics(first.mode, first.u).1);
     if denom.abs() < 1e-300 || !denom.is_finite() {

@@ -73,9 +73,11 @@ pub struct NetInput {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
     /// The verdict: the switching function is consistent with the input and `|H|` stays
-    /// below [`crate::certificate::HAMILTONIAN_TOLERANCE`]. Pontryagin's conditions are
-    /// necessary, not sufficient: the solver compares every certified extremal it finds and
-    /// returns the fastest.
+    /// below [`crate::certificate::HAMILTONIAN_TOLERANCE`]; with more than `2p - 1` switches
+    /// the solver also requires a local minimum of `t_f` among the profiles with as many
+    /// switches that reach the target (a saddle passes Pontryagin's conditions; the note then
+    /// says so). Pontryagin's conditions are necessary, not sufficient: the solver compares
+    /// every certified extremal it finds and returns the fastest.
     pub certified: bool,
     /// True when the switching function `B^T lambda` changes sign at, and only at, the control
     /// switches, with `u = -U sign(B^T lambda)` elsewhere (stuck intervals excepted), checked
@@ -120,6 +122,10 @@ pub enum Origin {
     /// Continuation in `f_c` from the frictionless optimum (`f_c = 0`).
     #[default]
     FrictionContinuation,
+    /// A pair of switches inserted into an extremal whose certificate failed, where its
+    /// switching function had the wrong sign, then Newton on the final state and the extra
+    /// Pontryagin conditions (more than `2p - 1` switches).
+    SwitchPairInserted,
 }
 
 /// Another extremal the solver found for the same problem (kept so that a warm start can track

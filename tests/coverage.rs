@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use frictopt::simulation::Plant;
-use frictopt::{solve, Solution, System};
+use frictopt::{solve, Origin, Solution, System};
 
 mod common;
 use common::slider_box::{Point, Rng};
@@ -26,6 +26,8 @@ struct Tally {
     inexact: Vec<String>,
     path_mismatch: Vec<String>,
     winners: BTreeMap<String, usize>,
+    /// Cold solves where an inserted switch pair converged to an exact candidate.
+    inserted: usize,
     cold_ms: Vec<f64>,
 }
 
@@ -63,6 +65,9 @@ fn run(points: usize, seed: u64, path_steps: usize) -> Tally {
             t.uncertified.push(format!("{p:?}: t_f = {:.10}, {:?}", cold.final_time, cold.certificate.note));
         }
         *t.winners.entry(format!("{:?}", cold.origin)).or_default() += 1;
+        if cold.candidates.iter().any(|c| c.origin == Origin::SwitchPairInserted) {
+            t.inserted += 1;
+        }
         // A slider path from a nearby point, warm-started at every step.
         let mut warm = solve(&start.system(), start.d, None).ok();
         for k in 1..=path_steps {
@@ -87,7 +92,7 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
 fn report(t: &mut Tally) -> String {
     let frac = t.certified as f64 / t.points as f64;
     let mut s = format!(
-        "{} points: {} certified ({:.2}%), {} not certified, {} failed, {} inexact, {} path mismatches\nwinners: {:?}\ncold solve ms: median {:.3}, p99 {:.3}, max {:.3}\n",
+        "{} points: {} certified ({:.2}%), {} not certified, {} failed, {} inexact, {} path mismatches\nwinners: {:?}\nswitch pairs inserted and converged in {} cold solves\ncold solve ms: median {:.3}, p99 {:.3}, max {:.3}\n",
         t.points,
         t.certified,
         100.0 * frac,
@@ -96,6 +101,7 @@ fn report(t: &mut Tally) -> String {
         t.inexact.len(),
         t.path_mismatch.len(),
         t.winners,
+        t.inserted,
         percentile(&mut t.cold_ms, 0.5),
         percentile(&mut t.cold_ms, 0.99),
         percentile(&mut t.cold_ms, 1.0),

@@ -308,3 +308,146 @@ fn finds_the_faster_certified_branch_cold_and_from_a_slower_warm_start() {
         assert!(warm.certificate.certified);
     }
 }
+
+/// The final state of the solver's residual run (the actuated mass may slide through its last
+/// stop in the final 1e-4 t_f) and its exact Jacobian, for `theta = [switches, t_f]`.
+fn residual_and_jacobian(plant: &Plant, u: f64, theta: &[f64]) -> (nalgebra::DVector<f64>, nalgebra::DMatrix<f64>) {
+    let n = theta.len() - 1;
+    let input = Input::bang_bang(u, &theta[..n]);
+    let traj = plant.simulate_sliding_after(&input, theta[n], theta[n] * (1.0 - 1e-4)).unwrap();
+    let j = frictopt::sensitivity::final_state_jacobian(plant, &input, &traj);
+    (traj.final_state, j)
+}
+
+#[test]
+fn a_switch_pair_inserted_where_the_switching_function_has_the_wrong_sign_gives_a_faster_certified_answer() {
+    // A slider-box point (light pushed mass, heavy second mass) where no extremal with three
+    // switches is certified: the fastest, 4.8229490509, has B^T lambda of the wrong sign by
+    // 0.40 on [1.723, 2.480]. A pulse of -U inserted there, and Newton on the final state plus
+    // the two extra Pontryagin conditions, give five switches, certified and faster.
+    let (m1, m2, k, u, fc, d) = (0.1283377226800529, 4.232169155270042, 4.2768026817868305, 3.155856296843995, 0.7796074380011032, 3.823335551595268);
+    let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
+    let sol = solve(&sys, d, None).unwrap();
+    assert_eq!(sol.origin, frictopt::Origin::SwitchPairInserted);
+    assert_eq!(sol.control_switches.len(), 5, "{:?}", sol.control_switches);
+    assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+    let three = sol.candidates.iter().filter(|c| c.control_switches.len() == 3).map(|c| c.final_time).fold(f64::INFINITY, f64::min);
+    assert!(close(three, 4.8229490509, 1e-9), "{:?}", sol.candidates);
+    assert!(close(sol.final_time, 4.7661293194, 1e-9), "{:.10}", sol.final_time);
+
+    // Independently of the solver: the plain simulation ends at the target at rest, and the
+    // certificate of that trajectory passes.
+    let plant = Plant::new(&sys);
+    let input = Input::bang_bang(u, &sol.control_switches);
+    let traj = plant.simulate(&input, sol.final_time).unwrap();
+    assert!((&traj.final_state - sys.target(d)).amax() <= 1e-10 * d, "{}", traj.final_state);
+    assert!(frictopt::certificate::certify(&plant, &traj).certified);
+
+    // And without the costate: the final-time direction lies in the row space of the exact
+    // final-state Jacobian (the KKT condition of "minimise t_f over the six times subject to
+    // the final state"), i.e. its projection on the Jacobian's null space vanishes.
+    let theta: Vec<f64> = sol.control_switches.iter().copied().chain([sol.final_time]).collect();
+    let (_, j) = residual_and_jacobian(&plant, u, &theta);
+    let mut e = nalgebra::DVector::zeros(6);
+    e[5] = 1.0;
+    let svd = j.clone().svd(true, true);
+    let along = svd.solve(&(&j * &e), 1e-13 * svd.singular_values.max()).unwrap();
+    let projected = &e - along;
+    assert!(projected.amax() <= 1e-10, "projected gradient {projected}");
+
+    // Second order: moving along the Jacobian's null space (two directions of six times) and
+    // back to the target by minimum-norm Gauss-Newton steps only lengthens t_f, by
+    // (1/2) eps^2 v^T H v, in every direction tried: a local minimum, not just a stationary
+    // point (Pontryagin's conditions cannot tell; see the saddle test below).
+    let v_t = svd.v_t.as_ref().unwrap();
+    let rows = v_t.rows(0, 4).transpose();
+    let mut null: Vec<nalgebra::DVector<f64>> = Vec::new();
+    for k in 0..6 {
+        let mut v = nalgebra::DVector::zeros(6);
+        v[k] = 1.0;
+        v -= &rows * (rows.transpose() * &v);
+        for b in &null {
+            v -= b * b.dot(&v);
+        }
+        if v.norm() > 1e-6 {
+            null.push(v.normalize());
+        }
+    }
+    assert_eq!(null.len(), 2);
+    for a in 0..8 {
+        let angle = std::f64::consts::PI * a as f64 / 4.0;
+        let step = (&null[0] * angle.cos() + &null[1] * angle.sin()) * 1e-3;
+        let mut th: Vec<f64> = theta.iter().zip(step.iter()).map(|(t, s)| t + s).collect();
+        for _ in 0..20 {
+            let (x, jt) = residual_and_jacobian(&plant, u, &th);
+            let r = x - sys.target(d);
+            if r.amax() <= 1e-12 * d {
+                break;
+            }
+            let dt = jt.svd(true, true).solve(&(-r), 1e-14).unwrap();
+            th.iter_mut().zip(dt.iter()).for_each(|(t, s)| *t += s);
+        }
+        let tr = plant.simulate(&Input::bang_bang(u, &th[..5]), th[5]).unwrap();
+        assert!((&tr.final_state - sys.target(d)).amax() <= 1e-10 * d, "direction {a}: not restored");
+        assert!(th[5] > sol.final_time + 1e-8, "direction {a}: t_f {:.12} vs {:.12}", th[5], sol.final_time);
+    }
+
+    // A warm start from it finds it again (a profile with five switches is tracked by the
+    // augmented Newton).
+    let warm = solve(&sys, d, Some(&sol)).unwrap();
+    assert!(close(warm.final_time, sol.final_time, 1e-10) && warm.certificate.certified, "{:.10}", warm.final_time);
+    assert_eq!(warm.origin, frictopt::Origin::SwitchPairInserted);
+}
+
+#[test]
+fn a_saddle_among_five_switch_profiles_is_not_certified_and_is_left_for_a_faster_answer() {
+    // Here the pulse inserted into the uncertified 11.9145000912 extremal converges to a
+    // five-switch profile, 11.8199004590, that passes Pontryagin's conditions but is a saddle
+    // of t_f among the profiles that reach the target (checked here as above, independently
+    // of the solver: t_f shrinks to second order along one direction). The solver reports
+    // that, leaves the saddle downhill and finds a three-switch extremal that no cold start
+    // reached, 11.7858503, which is certified.
+    let (m1, m2, k, u, fc, d) = (0.5268307709194487, 4.477807070711133, 4.063033969981269, 2.281031239079532, 0.9829820758244056, 12.15713257488775);
+    let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
+    let plant = Plant::new(&sys);
+    let saddle = [7.525884054011194, 8.75202787497411, 9.002711556971748, 11.292877597274165, 11.386713699460989, 11.819900459012313];
+    let traj = plant.simulate(&Input::bang_bang(u, &saddle[..5]), saddle[5]).unwrap();
+    assert!((&traj.final_state - sys.target(d)).amax() <= 1e-10 * d);
+    assert!(frictopt::certificate::certify(&plant, &traj).certified);
+    let (_, j) = residual_and_jacobian(&plant, u, &saddle);
+    let svd = j.svd(true, true);
+    let rows = svd.v_t.as_ref().unwrap().rows(0, 4).transpose();
+    let mut lowest = f64::INFINITY;
+    for k in 0..6 {
+        let mut v = nalgebra::DVector::zeros(6);
+        v[k] = 1.0;
+        v -= &rows * (rows.transpose() * &v);
+        if v.norm() < 1e-6 {
+            continue;
+        }
+        let v = v.normalize();
+        for sign in [1.0, -1.0] {
+            let mut th: Vec<f64> = saddle.iter().zip(v.iter()).map(|(t, s)| t + sign * 1e-3 * s).collect();
+            for _ in 0..20 {
+                let (x, jt) = residual_and_jacobian(&plant, u, &th);
+                let r = x - sys.target(d);
+                if r.amax() <= 1e-12 * d {
+                    break;
+                }
+                let dt = jt.svd(true, true).solve(&(-r), 1e-14).unwrap();
+                th.iter_mut().zip(dt.iter()).for_each(|(t, s)| *t += s);
+            }
+            lowest = lowest.min(th[5]);
+        }
+    }
+    assert!(lowest < saddle[5] - 1e-7, "no direction shortens t_f: {lowest:.12}");
+
+    let sol = solve(&sys, d, None).unwrap();
+    assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+    assert_eq!(sol.origin, frictopt::Origin::SwitchPairInserted);
+    assert_eq!(sol.control_switches.len(), 3);
+    assert!(close(sol.final_time, 11.7858503, 1e-6), "{:.10}", sol.final_time);
+    let traj = plant.simulate(&Input::bang_bang(u, &sol.control_switches), sol.final_time).unwrap();
+    assert!((&traj.final_state - sys.target(d)).amax() <= 1e-10 * d);
+    assert!(frictopt::certificate::certify(&plant, &traj).certified);
+}

@@ -4,6 +4,7 @@
 
 use nalgebra::DMatrix;
 
+use super::insertion::newton_augmented;
 use super::{newton_friction, same, simulate_theta, MAX_CONTINUATION_STEPS};
 use crate::error::SolveError;
 use crate::frictionless::{biased_branches, biased_optimum};
@@ -47,7 +48,13 @@ impl<'a> Search<'a> {
         if !admissible(&start) {
             return false;
         }
-        let out = newton_friction(self.plant, self.d, start, jacobian);
+        // A profile with more switches than 2p - 1 (a warm start from an inserted pair) needs
+        // the extra Pontryagin conditions to make its equations square.
+        let out = if start.len() > self.plant.system().dim() {
+            newton_augmented(self.plant, self.d, start, None)
+        } else {
+            newton_friction(self.plant, self.d, start, jacobian)
+        };
         self.iterations += out.iterations;
         if !out.converged {
             if out.residual.is_finite() && self.closest.as_ref().map_or(true, |(r, _)| out.residual < *r) {

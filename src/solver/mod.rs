@@ -11,10 +11,20 @@
 //! the frictionless optimum, continuation in `f_c` from it, and, for a warm start, every
 //! extremal the previous solution knew, tracked by Newton. Each converged candidate is
 //! re-simulated exactly; they are certified in order of final time (Pontryagin's conditions,
-//! [`crate::certificate`]) and the first certified one is the answer. When none is certified
-//! the fastest exact one is returned with its failed certificate, which says why.
+//! [`crate::certificate`]) and the first certified one is the answer.
+//!
+//! The number of switches is an unknown too: when no candidate with `2p - 1` switches is
+//! certified, [`insertion`] inserts a pair of switches where the fastest candidates'
+//! switching functions have the wrong sign and solves for the final state and the extra
+//! Pontryagin conditions (Newton, after a descent on `t_f` for the thinnest pulse); what
+//! converges joins the candidates (origin [`Origin::SwitchPairInserted`]) and the choice is
+//! made again. A profile with more than `2p - 1` switches is certified only if it is also a
+//! local minimum among the profiles with as many switches (a second-order check: Pontryagin's
+//! conditions alone let saddles through). When none is certified the fastest exact one is
+//! returned with its failed certificate, which says why.
 
 mod candidates;
+mod insertion;
 
 use nalgebra::DMatrix;
 
@@ -55,6 +65,22 @@ pub(crate) fn simulate_theta(plant: &Plant, theta: &[f64]) -> Result<Trajectory,
     plant.simulate(&Input::bang_bang(plant.system().u_max(), &theta[..n]), theta[n])
 }
 
+/// The simulation behind the solver's residual: `theta = [switches, t_f]` (input starting at
+/// `+U`) run by `simulate_sliding_after(input, t_f, t_f (1 - SLIDE_WINDOW))`; `None` when
+/// `theta` is not admissible or cannot be simulated.
+pub(crate) fn residual_run(plant: &Plant, th: &[f64]) -> Option<(Input, Trajectory)> {
+    if th.len() < 2 || !admissible(th) {
+        return None;
+    }
+    let n = th.len() - 1;
+    let input = Input::bang_bang(plant.system().u_max(), &th[..n]);
+    // Only a stop in the last SLIDE_WINDOW t_f is slid through: an earlier one is a real
+    // event (the plain simulation takes it), and sliding through it would let Newton
+    // converge to a "solution" whose friction pushes the mass while it moves backwards.
+    let traj = plant.simulate_sliding_after(&input, th[n], th[n] * (1.0 - SLIDE_WINDOW)).ok()?;
+    Some((input, traj))
+}
+
 /// Newton on the final-state residual of the plant with friction.
 ///
 /// The residual is the final state of `simulate_sliding_after(input, t_f, t_f (1 -
@@ -66,25 +92,12 @@ pub(crate) fn simulate_theta(plant: &Plant, theta: &[f64]) -> Result<Trajectory,
 pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome {
     let target = plant.system().target(d);
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
-    let u_max = plant.system().u_max();
-    let simulate = |th: &[f64]| -> Option<(Input, Trajectory)> {
-        if th.len() < 2 || !admissible(th) {
-            return None;
-        }
-        let n = th.len() - 1;
-        let input = Input::bang_bang(u_max, &th[..n]);
-        // Only a stop in the last SLIDE_WINDOW t_f is slid through: an earlier one is a real
-        // event (the plain simulation takes it), and sliding through it would let Newton
-        // converge to a "solution" whose friction pushes the mass while it moves backwards.
-        let traj = plant.simulate_sliding_after(&input, th[n], th[n] * (1.0 - SLIDE_WINDOW)).ok()?;
-        Some((input, traj))
-    };
     let mut last: Option<(Vec<f64>, Input, Trajectory)> = None;
     newton(
         |th, jac| {
             let (input, traj) = match last.take() {
                 Some((t, input, traj)) if t == th => (input, traj),
-                _ => simulate(th)?,
+                _ => residual_run(plant, th)?,
             };
             let r = &traj.final_state - &target;
             let j = if jac { Some(final_state_jacobian(plant, &input, &traj)) } else { None };
@@ -156,6 +169,13 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>) -> Result<Core, So
             }
         }
     };
+    // No candidate with 2p - 1 switches is certified: insert switch pairs where the switching
+    // functions have the wrong sign, and choose again among everything found.
+    let chosen = if !chosen.certificate.certified && insert_switch_pairs(&mut search, &chosen) {
+        choose(plant, d, search.found.clone()).unwrap_or(chosen)
+    } else {
+        chosen
+    };
     let iterations = search.iterations;
     let Chosen { theta, origin, jacobian, trajectory, certificate, residual, candidates } = chosen;
     let n = theta.len() - 1;
@@ -195,6 +215,58 @@ fn frictionless_start(system: &System, d: f64, warm: Option<&Solution>, iteratio
         }
     }
     Ok(frictionless_optimum(system, d)?.0)
+}
+
+/// Uncertified candidates (fastest first) into which [`insert_switch_pairs`] inserts pairs.
+const INSERTION_CANDIDATES: usize = 2;
+
+/// Pairs inserted one after the other into one candidate (each round starts from the fastest
+/// uncertified profile of the round before).
+const INSERTION_ROUNDS: usize = 2;
+
+/// Inserts switch pairs ([`insertion::insert_pair`]) into the fastest uncertified exact
+/// candidates of `chosen` (at most [`INSERTION_CANDIDATES`] of them, at most
+/// [`INSERTION_ROUNDS`] pairs each) and adds what converges to the search. Stops at the first
+/// certified profile at least as fast as every candidate (any exact candidate is a feasible
+/// profile, so the optimum is no slower than the fastest one). Returns true when something
+/// was added.
+fn insert_switch_pairs(search: &mut Search, chosen: &Chosen) -> bool {
+    let plant = search.plant;
+    let d = search.d;
+    let Some(fastest) = chosen.candidates.first().map(|c| c.final_time) else { return false };
+    let tf = |t: &Vec<f64>| t.last().copied().unwrap_or(f64::INFINITY);
+    let mut added = false;
+    for c in chosen.candidates.iter().filter(|c| c.certified == Some(false)).take(INSERTION_CANDIDATES) {
+        let mut theta = c.control_switches.clone();
+        theta.push(c.final_time);
+        let mut done = false;
+        for _ in 0..INSERTION_ROUNDS {
+            let Ok(traj) = simulate_theta(plant, &theta) else { break };
+            let certificate = certify(plant, &traj);
+            if certificate.certified {
+                break;
+            }
+            let results = insertion::insert_pair(plant, d, &theta, &traj, &certificate, &mut search.iterations);
+            for r in &results {
+                if !search.knows(&r.theta) {
+                    search.found.push(Found { theta: r.theta.clone(), origin: Origin::SwitchPairInserted, jacobian: None });
+                    added = true;
+                }
+            }
+            if results.iter().any(|r| r.certified) {
+                done = results.iter().any(|r| r.certified && tf(&r.theta) <= fastest * (1.0 + 1e-12));
+                break;
+            }
+            match results.iter().min_by(|a, b| tf(&a.theta).total_cmp(&tf(&b.theta))) {
+                Some(r) => theta = r.theta.clone(),
+                None => break,
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    added
 }
 
 /// Tracks every extremal of the warm start (its answer first, with its Jacobian) by Newton.
@@ -271,8 +343,9 @@ pub(crate) fn same(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-7 * tf)
 }
 
-/// Re-simulates every distinct candidate, certifies them in order of final time and keeps the
-/// first certified one (else the fastest exact one); `None` when none is exact.
+/// Re-simulates every distinct candidate, certifies them in order of final time
+/// ([`insertion::certify_profile`]: with the second-order check beyond `2p - 1` switches) and
+/// keeps the first certified one (else the fastest exact one); `None` when none is exact.
 fn choose(plant: &Plant, d: f64, mut found: Vec<Found>) -> Option<Chosen> {
     found.sort_by(|a, b| a.theta.last().copied().unwrap_or(f64::INFINITY).total_cmp(&b.theta.last().copied().unwrap_or(f64::INFINITY)));
     let mut distinct: Vec<Found> = Vec::with_capacity(found.len());
@@ -296,8 +369,8 @@ fn choose(plant: &Plant, d: f64, mut found: Vec<Found>) -> Option<Chosen> {
     }
     let mut verdicts: Vec<Option<bool>> = vec![None; exact.len()];
     let mut pick: Option<(usize, Certificate)> = None;
-    for (i, (_, traj, _)) in exact.iter().enumerate() {
-        let c = certify(plant, traj);
+    for (i, (f, traj, _)) in exact.iter().enumerate() {
+        let c = insertion::certify_profile(plant, d, &f.theta, traj).0;
         verdicts[i] = Some(c.certified);
         let certified = c.certified;
         if pick.is_none() || certified {

@@ -1,0 +1,711 @@
+//! More switches than the state dimension minus one: when no candidate with `2p - 1` switches
+//! is certified, a pair of switches is inserted where the switching function has the wrong
+//! sign, and Newton solves the larger problem with the extra Pontryagin conditions.
+//!
+//! With `n` switches the unknowns `theta = [T_1 .. T_n, t_f]` are `n + 1`; the final state
+//! gives `2p` equations, so `e = n + 1 - 2p` more are needed. They come from the costate: the
+//! conditions on `z = [lambda(0); nu]` ([`crate::costate`]: `B^T lambda(T_i) = 0` at each
+//! switch, `lambda_{p+s}(T^-) = 0` at each of the `m` stick starts) are `n + m` homogeneous
+//! rows in `2p + m` unknowns, and an extremal needs a non-zero solution. Smoothly:
+//! - `e` of the switch rows are set aside (the *residual switches*, fixed for one Newton run);
+//!   the other `2p - 1 + m` rows have a one-dimensional null space, spanned by `v`;
+//! - `z = -v / (lambda_v(0)^T f_0)`, so that `H(0) = 1 + lambda(0)^T f_0 = 0` (which also
+//!   fixes the sign of the SVD's vector);
+//! - the residuals are `U max(d, 1) B^T lambda(T_i)` at the residual switches, `lambda` from
+//!   that `z` (dimensionless, scaled like the final-state residual, so that Newton's one
+//!   tolerance [`super::RESIDUAL_TOLERANCE`] serves both).
+//!
+//! Where they and the final-state residual vanish, the whole conditions matrix has the null
+//! vector `z`: the profile is an extremal with `n` switches, which [`crate::certificate`]
+//! then checks like any other. The Jacobian's final-state rows are the exact ones
+//! ([`crate::sensitivity`]); the costate rows are forward differences (this path is rare).
+//! The residual is evaluated on whatever friction structure the simulation finds (the stick
+//! count `m` may change between iterations); a finite-difference step that changes it is
+//! retried on the other side, and fails the Jacobian if both sides change it.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::{newton_friction, residual_run, simulate_theta, MAX_NEWTON_ITERATIONS, RESIDUAL_TOLERANCE};
+use crate::certificate::{certify, worst_wrong_sign};
+use crate::costate::{normalise, null_vector, tagged_conditions, Condition};
+use crate::newton::{forward_jacobian, newton, NewtonOutcome};
+use crate::profile::admissible;
+use crate::sensitivity::final_state_jacobian;
+use crate::simulation::{Input, Plant, Trajectory};
+use crate::solution::Certificate;
+
+/// Relative step of the forward differences of the costate rows.
+const FD_STEP: f64 = 1e-7;
+
+/// Most combinations of residual switches compared when they are chosen by conditioning.
+const MAX_COMBINATIONS: usize = 256;
+
+/// Most switches a profile may have (`2p - 1` plus two inserted pairs).
+pub(crate) fn max_switches(plant: &Plant) -> usize {
+    plant.system().dim() + 3
+}
+
+/// The extra conditions of a profile with more than `2p - 1` switches, on its residual run
+/// `traj`: `U max(d, 1) B^T lambda(T_i)` for each switch `i` of `residual_switches`, with
+/// `z = [lambda(0); nu]` the null vector of the other condition rows scaled by `H(0) = 0`.
+/// Also returns the rows' tags (the friction structure the conditions saw). `None` when a
+/// residual switch has no row (it falls in a stuck interval), the other rows do not leave
+/// exactly one free direction, or `H(0) = 0` cannot be met.
+pub(crate) fn extra_conditions(plant: &Plant, d: f64, traj: &Trajectory, residual_switches: &[usize]) -> Option<(DVector<f64>, Vec<Condition>)> {
+    let (c, tags) = tagged_conditions(plant, traj);
+    let cols = c.ncols();
+    let mut basis: Vec<usize> = Vec::with_capacity(tags.len());
+    let mut residual: Vec<Option<usize>> = vec![None; residual_switches.len()];
+    for (row, tag) in tags.iter().enumerate() {
+        let slot = match tag {
+            Condition::Switch(s) => residual_switches.iter().position(|r| r == s),
+            Condition::Stick(_) => None,
+        };
+        match slot {
+            Some(j) => residual[j] = Some(row),
+            None => basis.push(row),
+        }
+    }
+    if basis.len() + 1 != cols {
+        return None;
+    }
+    let residual: Vec<usize> = residual.into_iter().collect::<Option<_>>()?;
+    let v = null_vector(&c.select_rows(&basis)).ok()?;
+    let z = normalise(plant, traj, v).ok()?;
+    let scale = plant.system().u_max() * d.max(1.0);
+    let r = DVector::from_iterator(residual.len(), residual.iter().map(|&i| scale * (c.row(i) * &z)[0]));
+    r.iter().all(|v| v.is_finite()).then_some((r, tags))
+}
+
+/// The residual switches whose set-aside leaves the best-conditioned null space (largest
+/// second-smallest over largest singular value of the other rows) on `traj`; `None` when
+/// no choice leaves a single free direction.
+fn residual_switches_by_conditioning(plant: &Plant, traj: &Trajectory, switches: usize, extra: usize) -> Option<Vec<usize>> {
+    let (c, tags) = tagged_conditions(plant, traj);
+    let cols = c.ncols();
+    let mut best: Option<(f64, Vec<usize>)> = None;
+    let mut pick: Vec<usize> = (0..extra).collect();
+    for _ in 0..MAX_COMBINATIONS {
+        if pick.len() > switches {
+            break;
+        }
+        let basis: Vec<usize> = (0..tags.len()).filter(|&r| !matches!(tags[r], Condition::Switch(s) if pick.contains(&s))).collect();
+        let excluded = tags.len() - basis.len();
+        if excluded == extra && basis.len() + 1 == cols {
+            let mut sq = DMatrix::zeros(cols, cols);
+            sq.view_mut((0, 0), (basis.len(), cols)).copy_from(&c.select_rows(&basis));
+            let mut sv: Vec<f64> = sq.singular_values().iter().copied().collect();
+            sv.sort_by(|a, b| a.total_cmp(b));
+            let quality = sv.get(1).copied().unwrap_or(0.0) / sv.last().copied().unwrap_or(1.0).max(1e-300);
+            if quality.is_finite() && best.as_ref().map_or(true, |(q, _)| quality > *q) {
+                best = Some((quality, pick.clone()));
+            }
+        }
+        // Next combination in lexicographic order.
+        let Some(i) = (0..extra).rev().find(|&i| pick[i] < switches - extra + i) else { break };
+        pick[i] += 1;
+        for j in i + 1..extra {
+            pick[j] = pick[j - 1] + 1;
+        }
+    }
+    best.filter(|(q, _)| *q >= 1e-9).map(|(_, p)| p)
+}
+
+/// Newton on the final state and the extra conditions, for a profile with more than `2p - 1`
+/// switches (with exactly `2p - 1` it is [`newton_friction`]). `residual_switches`: which
+/// switch rows are residuals (chosen by conditioning at `theta0` when `None` or of the wrong
+/// size).
+pub(crate) fn newton_augmented(plant: &Plant, d: f64, theta0: Vec<f64>, residual_switches: Option<Vec<usize>>) -> NewtonOutcome {
+    let dim = plant.system().dim();
+    let fail = |theta: Vec<f64>| NewtonOutcome { theta, residual: f64::INFINITY, iterations: 0, converged: false, jacobian: None };
+    if theta0.len() < 2 {
+        return fail(theta0);
+    }
+    let n = theta0.len() - 1;
+    if n < dim {
+        return newton_friction(plant, d, theta0, None);
+    }
+    if n > max_switches(plant) {
+        return fail(theta0);
+    }
+    let extra = n + 1 - dim;
+    let residual = match residual_switches.filter(|r| r.len() == extra && r.iter().all(|&s| s < n)) {
+        Some(r) => r,
+        None => match residual_run(plant, &theta0).and_then(|(_, traj)| residual_switches_by_conditioning(plant, &traj, n, extra)) {
+            Some(r) => r,
+            None => return fail(theta0),
+        },
+    };
+    let target = plant.system().target(d);
+    let tol = RESIDUAL_TOLERANCE * d.max(1.0);
+    let mut last: Option<(Vec<f64>, Input, Trajectory)> = None;
+    newton(
+        |th, jac| {
+            let (input, traj) = match last.take() {
+                Some((t, input, traj)) if t == th => (input, traj),
+                _ => residual_run(plant, th)?,
+            };
+            let (costate_rows, tags) = extra_conditions(plant, d, &traj, &residual)?;
+            let mut r = DVector::zeros(n + 1);
+            r.rows_mut(0, dim).copy_from(&(&traj.final_state - &target));
+            r.rows_mut(dim, extra).copy_from(&costate_rows);
+            let j = if jac {
+                let fd = forward_jacobian(
+                    |p| {
+                        let (_, t) = residual_run(plant, p)?;
+                        let (e, g) = extra_conditions(plant, d, &t, &residual)?;
+                        (g == tags).then_some(e)
+                    },
+                    th,
+                    &costate_rows,
+                    FD_STEP,
+                );
+                fd.map(|fd| {
+                    let mut j = DMatrix::zeros(n + 1, n + 1);
+                    j.view_mut((0, 0), (dim, n + 1)).copy_from(&final_state_jacobian(plant, &input, &traj));
+                    j.view_mut((dim, 0), (extra, n + 1)).copy_from(&fd);
+                    j
+                })
+            } else {
+                None
+            };
+            last = Some((th.to_vec(), input, traj));
+            Some((r, j))
+        },
+        theta0,
+        tol,
+        MAX_NEWTON_ITERATIONS,
+        false,
+        None,
+    )
+}
+
+/// Most projected-gradient steps of [`descend`].
+const DESCENT_STEPS: usize = 60;
+
+/// Most simulations one [`descend`] may run (its restorations included).
+const DESCENT_SIMULATIONS: usize = 400;
+
+/// Most Gauss-Newton iterations of one [`restore`].
+const RESTORE_ITERATIONS: usize = 8;
+
+/// Brings `theta` back to the target (final state within `tol`) by minimum-norm Gauss-Newton
+/// steps with the exact final-state Jacobian; returns the point and its Jacobian. Each
+/// simulation spends one of `budget`.
+fn restore(plant: &Plant, d: f64, mut theta: Vec<f64>, tol: f64, budget: &mut usize) -> Option<(Vec<f64>, DMatrix<f64>)> {
+    let target = plant.system().target(d);
+    let mut run = |th: &[f64]| -> Option<(Input, Trajectory)> {
+        *budget = budget.checked_sub(1)?;
+        residual_run(plant, th)
+    };
+    let (mut input, mut traj) = run(&theta)?;
+    let mut r = &traj.final_state - &target;
+    for _ in 0..RESTORE_ITERATIONS {
+        let j = final_state_jacobian(plant, &input, &traj);
+        if r.amax() <= tol {
+            return Some((theta, j));
+        }
+        let svd = j.svd(true, true);
+        let smax = svd.singular_values.max();
+        let delta = svd.solve(&(-&r), 1e-13 * smax).ok()?;
+        let mut accepted = false;
+        let mut alpha = 1.0;
+        for _ in 0..6 {
+            let trial: Vec<f64> = theta.iter().zip(delta.iter()).map(|(t, s)| t + alpha * s).collect();
+            if let Some((i, t)) = run(&trial) {
+                let rt = &t.final_state - &target;
+                if rt.amax() < r.amax() {
+                    (theta, input, traj, r) = (trial, i, t, rt);
+                    accepted = true;
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        if !accepted {
+            return None;
+        }
+    }
+    (r.amax() <= tol).then(|| (theta, final_state_jacobian(plant, &input, &traj)))
+}
+
+/// Descends on `t_f` along the manifold of profiles that reach the target (projected gradient:
+/// the step is minus the final-time direction projected on the null space of the final-state
+/// Jacobian, then [`restore`] brings the point back to the target). A wrong-sign switching
+/// function means that a needle variation there shortens `t_f` to first order, so from a thin
+/// inserted pulse this widens it and moves the other switches accordingly, towards an
+/// extremal with these switches (where the projected gradient vanishes); Newton then
+/// polishes. Bounded by [`DESCENT_STEPS`] and [`DESCENT_SIMULATIONS`]; it stops early where
+/// `t_f` is not smooth (a grazing event), returning the last point. `None` when the start
+/// cannot be brought to the target.
+fn descend(plant: &Plant, d: f64, theta0: Vec<f64>, iterations: &mut usize) -> Option<Vec<f64>> {
+    let mut budget = DESCENT_SIMULATIONS;
+    // Loose: Newton polishes the end point.
+    let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
+    let (mut theta, mut j) = restore(plant, d, theta0, tol, &mut budget)?;
+    let n = theta.len() - 1;
+    let mut alpha = f64::NAN;
+    for _ in 0..DESCENT_STEPS {
+        *iterations += 1;
+        let mut e = DVector::zeros(n + 1);
+        e[n] = 1.0;
+        let svd = j.clone().svd(true, true);
+        let smax = svd.singular_values.max();
+        let Ok(along) = svd.solve(&(&j * &e), 1e-13 * smax) else { break };
+        let g = -(e - along);
+        let gmax = g.amax();
+        if !(gmax > 1e-10) {
+            break;
+        }
+        if !alpha.is_finite() {
+            // First step: move the times by at most a fiftieth of the smallest gap.
+            let gap = theta.windows(2).map(|w| w[1] - w[0]).fold(theta[0], f64::min);
+            alpha = 0.02 * gap.max(1e-6 * theta[n]) / gmax;
+        }
+        let mut accepted = false;
+        for _ in 0..8 {
+            let trial: Vec<f64> = theta.iter().zip(g.iter()).map(|(t, s)| t + alpha * s).collect();
+            if admissible(&trial) {
+                if let Some((t, jt)) = restore(plant, d, trial, tol, &mut budget) {
+                    if t[n] < theta[n] - 1e-4 * alpha * g.norm_squared() {
+                        (theta, j) = (t, jt);
+                        accepted = true;
+                        break;
+                    }
+                }
+            }
+            if budget == 0 {
+                break;
+            }
+            alpha *= 0.5;
+        }
+        if !accepted {
+            break;
+        }
+        alpha *= 2.0;
+    }
+    Some(theta)
+}
+
+/// Relative step of the second differences in [`reduced_hessian`].
+const HESSIAN_STEP: f64 = 1e-4;
+
+/// An orthonormal basis (columns) of the null space of the final-state Jacobian `j`
+/// (`2p x (n + 1)`, assumed of full rank): the directions in which the times can move, to first
+/// order, without leaving the target.
+fn null_basis(j: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let (rows, cols) = j.shape();
+    if cols <= rows {
+        return None;
+    }
+    let mut sq = DMatrix::zeros(cols, cols);
+    sq.view_mut((0, 0), (rows, cols)).copy_from(j);
+    let svd = sq.svd(false, true);
+    let v_t = svd.v_t.as_ref()?;
+    let sv = &svd.singular_values;
+    let mut order: Vec<usize> = (0..cols).collect();
+    order.sort_by(|&a, &b| sv[a].total_cmp(&sv[b]));
+    let basis: Vec<DVector<f64>> = order[..cols - rows].iter().map(|&k| v_t.row(k).transpose()).collect();
+    // Full rank: the smallest of the kept singular values must be clearly non-zero.
+    (sv[order[cols - rows]] > 1e-10 * sv.max()).then(|| DMatrix::from_columns(&basis))
+}
+
+/// Second-order check of an extremal with more than `2p - 1` switches: the Hessian of
+/// `t_f` restricted to the profiles that reach the target, in the coordinates of
+/// [`null_basis`]: `phi(s) = t_f(restore(theta + N s))`, by central second differences of
+/// step [`HESSIAN_STEP`]` t_f`. At an extremal `phi` is stationary; it is a local minimum
+/// only if this matrix is positive semi-definite. (Pontryagin's conditions are first-order:
+/// an extremal that passes them can still be a saddle, with a faster profile next to it.)
+/// Returns the Hessian and the basis, or `None` when a restoration fails.
+pub(crate) fn reduced_hessian(plant: &Plant, d: f64, theta: &[f64]) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    let (input, traj) = residual_run(plant, theta)?;
+    let basis = null_basis(&final_state_jacobian(plant, &input, &traj))?;
+    let e = basis.ncols();
+    let n = theta.len() - 1;
+    // (smaller than a quarter of the shortest interval, so that a thin pulse keeps its order)
+    let gap = theta.windows(2).map(|w| w[1] - w[0]).fold(theta[0], f64::min);
+    let eps = (HESSIAN_STEP * theta[n]).min(0.25 * gap);
+    if !(eps >= 1e-7 * theta[n]) {
+        return None;
+    }
+    let tol = RESIDUAL_TOLERANCE * d.max(1.0);
+    let mut budget = 4 * (e * e + e) * RESTORE_ITERATIONS;
+    let mut phi = |v: &DVector<f64>| -> Option<f64> {
+        let trial: Vec<f64> = theta.iter().zip(v.iter()).map(|(t, s)| t + eps * s).collect();
+        if !admissible(&trial) {
+            return None;
+        }
+        restore(plant, d, trial, tol, &mut budget).map(|(t, _)| t[n])
+    };
+    let phi0 = theta[n];
+    // second(v) = v^T H v from phi(+v) + phi(-v) - 2 phi(0).
+    let mut second = |v: DVector<f64>| -> Option<f64> { Some((phi(&v)? + phi(&(-&v))? - 2.0 * phi0) / (eps * eps)) };
+    let mut h = DMatrix::zeros(e, e);
+    for i in 0..e {
+        h[(i, i)] = second(basis.column(i).into_owned())?;
+    }
+    for i in 0..e {
+        for k in i + 1..e {
+            let both = second(basis.column(i) + basis.column(k))?;
+            h[(i, k)] = 0.5 * (both - h[(i, i)] - h[(k, k)]);
+            h[(k, i)] = h[(i, k)];
+        }
+    }
+    Some((h, basis))
+}
+
+/// What the second-order check ([`reduced_hessian`]) says about an extremal with more than
+/// `2p - 1` switches.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum SecondOrder {
+    /// The reduced Hessian is positive semi-definite (to [`SADDLE_MARGIN`]): a local minimum
+    /// among the profiles with these switches.
+    Minimum,
+    /// It has the negative `eigenvalue` along `direction` (in `theta`, unit length): a saddle,
+    /// with faster profiles on both sides of it along that direction.
+    Saddle { eigenvalue: f64, direction: DVector<f64> },
+    /// The check could not be made (a restoration failed).
+    Unknown,
+}
+
+/// A negative eigenvalue of the reduced Hessian counts when it is below `-SADDLE_MARGIN`
+/// times the largest of its eigenvalues' sizes and `1 / t_f` (second differences of `t_f`
+/// restored to the solver's tolerance are accurate to a few `1e-5` of that scale).
+const SADDLE_MARGIN: f64 = 1e-3;
+
+/// The second-order check of `theta` (more than `2p - 1` switches; [`SecondOrder::Minimum`]
+/// for fewer, where the profiles reaching the target are isolated points).
+pub(crate) fn second_order(plant: &Plant, d: f64, theta: &[f64]) -> SecondOrder {
+    if theta.len() <= plant.system().dim() {
+        return SecondOrder::Minimum;
+    }
+    let Some((h, basis)) = reduced_hessian(plant, d, theta) else { return SecondOrder::Unknown };
+    // (all zero: the steps were below the resolution of the restored t_f)
+    if h.iter().any(|v| !v.is_finite()) || h.iter().all(|v| *v == 0.0) {
+        return SecondOrder::Unknown;
+    }
+    let eig = h.symmetric_eigen();
+    let tf = theta[theta.len() - 1];
+    let scale = eig.eigenvalues.amax().max(1.0 / tf);
+    let (k, lowest) = eig.eigenvalues.iter().copied().enumerate().fold((0, f64::INFINITY), |m, (k, v)| if v < m.1 { (k, v) } else { m });
+    if lowest < -SADDLE_MARGIN * scale {
+        let direction = (&basis * eig.eigenvectors.column(k)).normalize();
+        SecondOrder::Saddle { eigenvalue: lowest, direction }
+    } else {
+        SecondOrder::Minimum
+    }
+}
+
+/// The certificate of an exact profile with any number of switches: Pontryagin's conditions
+/// ([`certify`]) and, with more than `2p - 1` switches, the [`second_order`] check (a saddle,
+/// or a check that cannot be made, is not certified; the note says which).
+pub(crate) fn certify_profile(plant: &Plant, d: f64, theta: &[f64], traj: &Trajectory) -> (Certificate, SecondOrder) {
+    let mut c = certify(plant, traj);
+    if !c.certified || theta.len() <= plant.system().dim() {
+        return (c, SecondOrder::Minimum);
+    }
+    let order = second_order(plant, d, theta);
+    match &order {
+        SecondOrder::Minimum => {}
+        SecondOrder::Saddle { eigenvalue, .. } => {
+            c.certified = false;
+            c.note = Some(format!(
+                "Pontryagin's conditions hold, but t_f has a saddle here among the profiles with these {} switches (reduced Hessian eigenvalue {eigenvalue:.3e}): a faster profile lies next to it",
+                theta.len() - 1
+            ));
+        }
+        SecondOrder::Unknown => {
+            c.certified = false;
+            c.note = Some("Pontryagin's conditions hold, but the second-order check (needed with more than 2p - 1 switches) could not be made".into());
+        }
+    }
+    (c, order)
+}
+
+/// A profile that the augmented Newton brought to the target exactly.
+#[derive(Debug, Clone)]
+pub(crate) struct Inserted {
+    pub theta: Vec<f64>,
+    pub certified: bool,
+}
+
+/// The starts tried from an inserted pulse, in order: its width as a fraction of the interval
+/// on which the switching function has the wrong sign (centred on its most negative value),
+/// and whether [`descend`] goes first.
+const STARTS: [(f64, bool); 3] = [(0.05, true), (0.5, false), (1.0, false)];
+
+/// Shortest interval between consecutive times of an accepted profile, relative to `t_f`.
+const MIN_PULSE: f64 = 1e-6;
+
+/// A pulse that [`descend`] left shorter than this (relative to `t_f`) is taken out before
+/// Newton: the descent says the profile is better without it.
+const COLLAPSED_PULSE: f64 = 1e-4;
+
+/// Step off a saddle along its negative direction, relative to `t_f`, before descending.
+const SADDLE_STEP: f64 = 1e-3;
+
+/// Removes pulses (pairs of consecutive switches) shorter than `COLLAPSED_PULSE t_f`.
+fn without_collapsed_pulses(theta: &[f64]) -> Vec<f64> {
+    let n = theta.len() - 1;
+    let tf = theta[n];
+    let mut out: Vec<f64> = Vec::with_capacity(theta.len());
+    let mut k = 0;
+    while k < n {
+        if k + 1 < n && theta[k + 1] - theta[k] < COLLAPSED_PULSE * tf {
+            k += 2;
+        } else {
+            out.push(theta[k]);
+            k += 1;
+        }
+    }
+    out.push(tf);
+    out
+}
+
+/// What [`insert_pair`] does with one start: Newton (after a descent for some), then, if it
+/// converged to a new exact profile, its certificate; a saddle is left along its negative
+/// direction both ways ([`SADDLE_STEP`], descent, Newton; not recursively). Every new exact
+/// profile goes into `out`; returns true when one of them is certified.
+fn solve_from(plant: &Plant, d: f64, start: Vec<f64>, residual: Option<Vec<usize>>, descent: bool, escape: bool, out: &mut Vec<Inserted>, iterations: &mut usize) -> bool {
+    let start = if descent {
+        let Some(t) = descend(plant, d, start, iterations) else { return false };
+        let short = without_collapsed_pulses(&t);
+        if short.len() == t.len() {
+            t
+        } else {
+            return solve_from(plant, d, short, None, false, escape, out, iterations);
+        }
+    } else {
+        start
+    };
+    let outcome = newton_augmented(plant, d, start, residual);
+    *iterations += outcome.iterations;
+    let theta = outcome.theta;
+    if !outcome.converged || out.iter().any(|o| super::same(&o.theta, &theta)) {
+        return false;
+    }
+    // A pulse that collapsed onto a zero of the switching function is the old profile
+    // again, not a new extremal.
+    let tf = theta[theta.len() - 1];
+    if theta.windows(2).any(|w| w[1] - w[0] < MIN_PULSE * tf) {
+        return false;
+    }
+    let Ok(exact) = simulate_theta(plant, &theta) else { return false };
+    if !((&exact.final_state - plant.system().target(d)).amax() <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0)) {
+        return false;
+    }
+    let (certificate, order) = certify_profile(plant, d, &theta, &exact);
+    out.push(Inserted { theta: theta.clone(), certified: certificate.certified });
+    if certificate.certified {
+        return true;
+    }
+    if let (true, SecondOrder::Saddle { direction, .. }) = (escape, order) {
+        for sign in [1.0, -1.0] {
+            let off: Vec<f64> = theta.iter().zip(direction.iter()).map(|(t, v)| t + sign * SADDLE_STEP * tf * v).collect();
+            if admissible(&off) && solve_from(plant, d, off, None, true, false, out, iterations) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Inserts a pulse of the opposite input where the switching function of the exact extremal
+/// `theta` (plain simulation `traj`, certificate `certificate`) is most on the wrong side, and
+/// solves the augmented problem from a few starts ([`STARTS`]). Returns every distinct
+/// profile that converged and is exact on re-simulation (final-state error at most
+/// `10 RESIDUAL_TOLERANCE max(d, 1)`), with its verdict ([`certify_profile`]: Pontryagin's
+/// conditions and the second-order check); it stops at the first certified one.
+/// `iterations` counts the Newton iterations and descent steps.
+pub(crate) fn insert_pair(plant: &Plant, d: f64, theta: &[f64], traj: &Trajectory, certificate: &Certificate, iterations: &mut usize) -> Vec<Inserted> {
+    let mut out: Vec<Inserted> = Vec::new();
+    if theta.len() < 2 || theta.len() + 1 > max_switches(plant) || !admissible(theta) {
+        return out;
+    }
+    let n = theta.len() - 1;
+    let dim = plant.system().dim();
+    let Some(wrong) = worst_wrong_sign(plant, traj, certificate) else { return out };
+    let t_star = wrong.time;
+    // The pulse goes between the switches (or 0, t_f) around t*.
+    let i = theta[..n].partition_point(|&s| s < t_star);
+    let lo = if i > 0 { theta[i - 1] } else { 0.0 };
+    let hi = theta[i];
+    if !(lo < t_star && t_star < hi) {
+        return out;
+    }
+    // The residual switches of the profile it starts from, renumbered after the insertion.
+    let mut residual: Vec<usize> = Vec::new();
+    if n + 1 > dim {
+        let Some((_, run)) = residual_run(plant, theta) else { return out };
+        let Some(old) = residual_switches_by_conditioning(plant, &run, n, n + 1 - dim) else { return out };
+        residual = old.into_iter().map(|s| if s >= i { s + 2 } else { s }).collect();
+    }
+    residual.extend([i, i + 1]);
+    let [a, b] = wrong.interval;
+    let room = 1e-6 * theta[n];
+    for (fraction, descent) in STARTS {
+        let half = 0.5 * fraction * (b - a);
+        let (p0, p1) = ((t_star - half).max(lo + room), (t_star + half).min(hi - room));
+        if !(p0 < p1) {
+            continue;
+        }
+        let mut start = theta[..i].to_vec();
+        start.extend([p0, p1]);
+        start.extend_from_slice(&theta[i..]);
+        if solve_from(plant, d, start, Some(residual.clone()), descent, true, &mut out, iterations) {
+            break;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::certificate::WrongSign;
+    use crate::model::{System, SystemParams};
+    use crate::solution::Origin;
+
+    fn two_masses(m1: f64, m2: f64, k: f64, u: f64, fc: f64) -> System {
+        System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap()
+    }
+
+    /// A slider-box point (light pushed mass, heavy second mass) where no extremal with three
+    /// switches is certified, and inserting a pair gives a certified one with five switches,
+    /// 4.7661293194 instead of 4.8229490509 (a local minimum: see the second-order test).
+    fn five_switch_point() -> (System, f64) {
+        (two_masses(0.1283377226800529, 4.232169155270042, 4.2768026817868305, 3.155856296843995, 0.7796074380011032), 3.823335551595268)
+    }
+
+    /// Another one, where the friction-biased extremal, 11.9145, has a switching function of
+    /// the wrong sign by 0.24 on [8.395, 9.247], and the five-switch extremal that Newton
+    /// reaches from a pulse there, 11.8199, passes Pontryagin's conditions but is a saddle.
+    fn saddle_point() -> (System, f64) {
+        (two_masses(0.5268307709194487, 4.477807070711133, 4.063033969981269, 2.281031239079532, 0.9829820758244056), 12.15713257488775)
+    }
+
+    fn theta_of(switches: &[f64], tf: f64) -> Vec<f64> {
+        let mut t = switches.to_vec();
+        t.push(tf);
+        t
+    }
+
+    #[test]
+    fn augmented_equations_vanish_at_a_certified_five_switch_solution() {
+        let (sys, d) = five_switch_point();
+        let plant = Plant::new(&sys);
+        let sol = crate::solver::solve(&sys, d, None).unwrap();
+        assert_eq!(sol.origin, Origin::SwitchPairInserted);
+        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+        assert_eq!(sol.control_switches.len(), 5);
+        let theta = theta_of(&sol.control_switches, sol.final_time);
+        let (_, run) = residual_run(&plant, &theta).unwrap();
+        assert!((&run.final_state - sys.target(d)).amax() <= RESIDUAL_TOLERANCE * d.max(1.0));
+        // Whichever two switch rows are set aside, the others give the same costate and the
+        // two residuals vanish (to the solver's tolerance, a little more for the worse
+        // conditioned choices).
+        let mut evaluated = 0;
+        for i in 0..5 {
+            for j in i + 1..5 {
+                if let Some((r, _)) = extra_conditions(&plant, d, &run, &[i, j]) {
+                    evaluated += 1;
+                    assert!(r.amax() <= 1e-8, "rows {i}, {j}: {r}");
+                }
+            }
+        }
+        assert!(evaluated >= 5, "{evaluated}");
+        let chosen = residual_switches_by_conditioning(&plant, &run, 5, 2).unwrap();
+        assert!(extra_conditions(&plant, d, &run, &chosen).unwrap().0.amax() <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0));
+        // Newton from a perturbed profile comes back to it.
+        let start: Vec<f64> = theta.iter().enumerate().map(|(k, t)| t + 1e-4 * (k as f64 - 2.0)).collect();
+        let out = newton_augmented(&plant, d, start, None);
+        assert!(out.converged, "{out:?}");
+        assert!(crate::solver::same(&out.theta, &theta), "{:?} vs {theta:?}", out.theta);
+        // And it is a local minimum among five-switch profiles.
+        assert_eq!(second_order(&plant, d, &theta), SecondOrder::Minimum);
+    }
+
+    #[test]
+    fn a_thin_pulse_has_the_switching_function_there_as_its_residuals() {
+        // At an uncertified three-switch extremal, a pulse of width 1e-7 at the worst instant
+        // t* barely changes the trajectory, so the costate from the other rows is the old one
+        // and the two residuals are U max(d, 1) B^T lambda(t*), the value worst_wrong_sign
+        // found (with the sign of the input there undone).
+        let (sys, d) = saddle_point();
+        let plant = Plant::new(&sys);
+        let theta = vec![7.743699055918359, 11.186769802772343, 11.446855196260438, 11.914500091184072];
+        let traj = simulate_theta(&plant, &theta).unwrap();
+        assert!((&traj.final_state - sys.target(d)).amax() <= 10.0 * RESIDUAL_TOLERANCE * d);
+        let cert = certify(&plant, &traj);
+        assert!(!cert.certified);
+        let WrongSign { time, value, interval } = worst_wrong_sign(&plant, &traj, &cert).unwrap();
+        assert!((value + 0.23997).abs() < 1e-4 && (time - 8.6544).abs() < 1e-3, "{value} at {time}");
+        assert!((interval[0] - 8.395045).abs() < 1e-5 && (interval[1] - 9.246896).abs() < 1e-5, "{interval:?}");
+        let i = theta[..3].partition_point(|&s| s < time);
+        let mut pulsed = theta[..i].to_vec();
+        pulsed.extend([time - 5e-8, time + 5e-8]);
+        pulsed.extend_from_slice(&theta[i..]);
+        let (_, run) = residual_run(&plant, &pulsed).unwrap();
+        let (r, _) = extra_conditions(&plant, d, &run, &[i, i + 1]).unwrap();
+        let u = crate::simulation::Input::bang_bang(sys.u_max(), &theta[..3]).level_at(time);
+        let expect = sys.u_max() * d * (-u.signum() * value);
+        for k in 0..2 {
+            assert!((r[k] - expect).abs() <= 1e-5 * expect.abs(), "{r} vs {expect}");
+        }
+    }
+
+    #[test]
+    fn a_five_switch_extremal_that_passes_pontryagin_can_be_a_saddle() {
+        // Newton from a pulse at the worst instant of the 11.9145 extremal converges to this
+        // five-switch profile: exact, Pontryagin's conditions hold, but t_f decreases to
+        // second order along one direction of the profiles that reach the target. Leaving it
+        // along that direction and descending leads to a faster three-switch extremal that the
+        // cold starts missed, 11.7858503, which is certified.
+        let (sys, d) = saddle_point();
+        let plant = Plant::new(&sys);
+        let theta = vec![7.525884054011194, 8.75202787497411, 9.002711556971748, 11.292877597274165, 11.386713699460989, 11.819900459012313];
+        let traj = simulate_theta(&plant, &theta).unwrap();
+        assert!((&traj.final_state - sys.target(d)).amax() <= 10.0 * RESIDUAL_TOLERANCE * d);
+        assert!(certify(&plant, &traj).certified);
+        let (c, order) = certify_profile(&plant, d, &theta, &traj);
+        assert!(!c.certified && c.switching_function_ok, "{c:?}");
+        assert!(c.note.as_ref().unwrap().contains("saddle"), "{:?}", c.note);
+        let SecondOrder::Saddle { eigenvalue, .. } = order else { panic!("{order:?}") };
+        assert!((eigenvalue + 1.03).abs() < 0.02, "{eigenvalue}");
+        let sol = crate::solver::solve(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+        assert_eq!(sol.origin, Origin::SwitchPairInserted);
+        assert_eq!(sol.control_switches.len(), 3);
+        assert!((sol.final_time - 11.7858503).abs() < 1e-6, "{:.10}", sol.final_time);
+    }
+
+    #[test]
+    fn worst_wrong_sign_finds_nothing_on_a_certified_extremal() {
+        let sys = System::benchmark();
+        let plant = Plant::new(&sys);
+        let sol = crate::solver::solve(&sys, 1.0, None).unwrap();
+        let traj = simulate_theta(&plant, &theta_of(&sol.control_switches, sol.final_time)).unwrap();
+        let cert = certify(&plant, &traj);
+        assert!(cert.certified);
+        assert_eq!(worst_wrong_sign(&plant, &traj, &cert), None);
+    }
+
+    #[test]
+    fn malformed_profiles_are_refused_without_panicking() {
+        let (sys, d) = saddle_point();
+        let plant = Plant::new(&sys);
+        let traj = simulate_theta(&plant, &[1.0, 2.0, 3.0, 4.0]).unwrap();
+        for theta in [vec![], vec![1.0], vec![3.0, 2.0, 4.0, 5.0, 6.0, 7.0], vec![1.0, 2.0, 3.0, 4.0, 5.0, f64::NAN], (1..=12).map(f64::from).collect()] {
+            let out = newton_augmented(&plant, d, theta.clone(), None);
+            assert!(!out.converged, "{theta:?}");
+            let mut it = 0;
+            assert!(insert_pair(&plant, d, &theta, &traj, &Certificate::default(), &mut it).is_empty());
+            if theta.len() > 4 {
+                assert_eq!(second_order(&plant, d, &theta), SecondOrder::Unknown, "{theta:?}");
+            }
+        }
+        // Residual switches that do not exist are replaced by a choice by conditioning.
+        let out = newton_augmented(&plant, d, vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0], Some(vec![7, 9]));
+        assert!(!out.converged);
+    }
+}
