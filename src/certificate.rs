@@ -8,6 +8,8 @@
 //! each arc of an autonomous system, so it is evaluated at both ends of every arc, after each
 //! costate jump.
 
+use std::ops::ControlFlow;
+
 use nalgebra::DVector;
 
 use crate::costate::{costate_matrix, initial_costate, jump, Jump};
@@ -90,6 +92,34 @@ fn arcs(plant: &Plant, traj: &Trajectory, lambda0: &[f64], nu: &[f64]) -> Vec<Ar
 /// `None` when `-sign(u) B^T lambda > -SIGN_MARGIN scale` on every sliding arc, checked on
 /// exact Taylor steps of the costate flow; otherwise where it fails.
 fn switching_check(plant: &Plant, traj: &Trajectory, arcs: &[Arc], scale: f64) -> Option<String> {
+    let margin = SIGN_MARGIN * scale.max(1e-300);
+    sign_steps(plant, traj, arcs, |k, start, step, g| {
+        let mut c = *g;
+        c[0] += margin;
+        let root = if c[0] <= 0.0 { Some(0.0) } else { first_descent_root(&c, step) };
+        match root {
+            Some(r) => {
+                let u = traj.segments[k].u;
+                ControlFlow::Break(format!(
+                    "B^T lambda has the wrong sign at t = {:.4}, away from any control switch: Pontryagin's principle calls for u = {} there, the input is {}, so a faster manoeuvre exists",
+                    start + r,
+                    crate::error::human(-u),
+                    crate::error::human(u)
+                ))
+            }
+            None => ControlFlow::Continue(()),
+        }
+    })
+}
+
+/// Coefficients of the Taylor polynomial of a step.
+type StepPolynomial = [f64; crate::propagation::TAYLOR_TERMS + 1];
+
+/// Walks the exact polynomial steps of `g = -sign(u) B^T lambda` over the sliding arcs of
+/// `traj` (steps of at most `max_step` of the costate flow): `visit(arc index, step start time,
+/// step length, coefficients of g)` for each, until it breaks. Full steps advance the costate
+/// by one exact step matrix, the last partial step of an arc by its Taylor series.
+fn sign_steps<B>(plant: &Plant, traj: &Trajectory, arcs: &[Arc], mut visit: impl FnMut(usize, f64, f64, &StepPolynomial) -> ControlFlow<B>) -> Option<B> {
     let sys = plant.system();
     let sliding = costate_matrix(plant, Mode::Sliding(1.0));
     let rows = power_rows(sys.b(), &sliding);
@@ -98,8 +128,7 @@ fn switching_check(plant: &Plant, traj: &Trajectory, arcs: &[Arc], scale: f64) -
     // The exact costate step of length h, once (full steps are most of an arc).
     let phi_h = expm(&(&sliding * h));
     let mut next = zero.clone();
-    let margin = SIGN_MARGIN * scale.max(1e-300);
-    for (seg, arc) in traj.segments.iter().zip(arcs) {
+    for (k, (seg, arc)) in traj.segments.iter().zip(arcs).enumerate() {
         if seg.mode == Mode::Stuck || seg.end <= seg.start || seg.u == 0.0 {
             continue;
         }
@@ -111,15 +140,8 @@ fn switching_check(plant: &Plant, traj: &Trajectory, arcs: &[Arc], scale: f64) -
             let step = h.min(length - tau);
             let mut c = coefficients(&sliding, &zero, &rows, &lambda);
             c.iter_mut().for_each(|ci| *ci *= sign);
-            c[0] += margin;
-            let root = if c[0] <= 0.0 { Some(0.0) } else { first_descent_root(&c, step) };
-            if let Some(r) = root {
-                let t = seg.start + tau + r;
-                return Some(format!(
-                    "B^T lambda has the wrong sign at t = {t:.4}, away from any control switch: Pontryagin's principle calls for u = {} there, the input is {}, so a faster manoeuvre exists",
-                    crate::error::human(-seg.u),
-                    crate::error::human(seg.u)
-                ));
+            if let ControlFlow::Break(b) = visit(k, seg.start + tau, step, &c) {
+                return Some(b);
             }
             if step == h {
                 next.gemv(1.0, &phi_h, &lambda, 0.0);
@@ -164,35 +186,18 @@ pub(crate) fn worst_wrong_sign(plant: &Plant, traj: &Trajectory, certificate: &C
     let arcs = arcs(plant, traj, &certificate.initial_costate, &certificate.stuck_jumps);
     let scale = arcs.iter().fold(0.0_f64, |m, a| m.max(a.costate.amax())) * sys.b().amax();
     let margin = SIGN_MARGIN * scale.max(1e-300);
-    let sliding = costate_matrix(plant, Mode::Sliding(1.0));
-    let rows = power_rows(sys.b(), &sliding);
-    let zero = DVector::zeros(n);
-    let h = max_step(&sliding);
     // (value, time, arc index, step polynomial, step start, step length)
-    let mut worst: Option<(f64, f64, usize, [f64; crate::propagation::TAYLOR_TERMS + 1], f64, f64)> = None;
-    for (k, (seg, arc)) in traj.segments.iter().zip(&arcs).enumerate() {
-        if seg.mode == Mode::Stuck || seg.end <= seg.start || seg.u == 0.0 {
-            continue;
-        }
-        let sign = -seg.u.signum();
-        let mut lambda = arc.costate.clone();
-        let mut tau = 0.0;
-        let length = seg.end - seg.start;
-        while tau < length {
-            let step = h.min(length - tau);
-            let mut c = coefficients(&sliding, &zero, &rows, &lambda);
-            c.iter_mut().for_each(|ci| *ci *= sign);
-            for j in 0..=WRONG_SIGN_SAMPLES {
-                let r = step * j as f64 / WRONG_SIGN_SAMPLES as f64;
-                let g = poly_eval(&c, r).0;
-                if g < -margin && worst.as_ref().map_or(true, |w| g < w.0) {
-                    worst = Some((g, seg.start + tau + r, k, c, seg.start + tau, step));
-                }
+    let mut worst: Option<(f64, f64, usize, StepPolynomial, f64, f64)> = None;
+    sign_steps(plant, traj, &arcs, |k, start, step, c| {
+        for j in 0..=WRONG_SIGN_SAMPLES {
+            let r = step * j as f64 / WRONG_SIGN_SAMPLES as f64;
+            let g = poly_eval(c, r).0;
+            if g < -margin && worst.as_ref().map_or(true, |w| g < w.0) {
+                worst = Some((g, start + r, k, *c, start, step));
             }
-            lambda = taylor(&sliding, &zero, &lambda, step);
-            tau += step;
         }
-    }
+        ControlFlow::<()>::Continue(())
+    });
     let (_, t_sample, k, c, step_start, step) = worst?;
     // Golden-section search for the minimum around the best sample.
     let spacing = step / WRONG_SIGN_SAMPLES as f64;

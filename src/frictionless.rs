@@ -82,16 +82,7 @@ impl Modes {
         }
         let p = system.masses();
         let m = &system.params().masses;
-        let mut w = DMatrix::<f64>::zeros(p, p);
-        for (i, &k) in system.params().stiffness.iter().enumerate() {
-            let (l, r) = (i, i + 1);
-            w[(l, l)] += k / m[l];
-            w[(r, r)] += k / m[r];
-            let off = k / (m[l] * m[r]).sqrt();
-            w[(l, r)] -= off;
-            w[(r, l)] -= off;
-        }
-        let eig = w.symmetric_eigen();
+        let eig = system.symmetric_stiffness().symmetric_eigen();
         let omega: Vec<f64> = eig.eigenvalues.iter().map(|l| l.max(0.0).sqrt()).collect();
         let mut to_physical = eig.eigenvectors.clone();
         for (i, mut row) in to_physical.row_iter_mut().enumerate() {

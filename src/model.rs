@@ -246,11 +246,10 @@ impl System {
         Self::new(SystemParams { damping, ..self.params.clone() }).expect("scaling keeps the model valid")
     }
 
-    /// Undamped natural frequencies `omega_mu > 0` of the flexible modes (eigenvalues of
-    /// `M^{-1} K`, excluding the rigid mode), ascending.
-    pub fn flexible_frequencies(&self) -> Vec<f64> {
+    /// The symmetric form `M^{-1/2} K M^{-1/2}` of the stiffness (its eigenvalues are the
+    /// squared natural frequencies, its eigenvectors the mass-normalised mode shapes).
+    pub fn symmetric_stiffness(&self) -> DMatrix<f64> {
         let p = self.masses();
-        // Symmetric form M^{-1/2} K M^{-1/2}.
         let m = &self.params.masses;
         let mut ks = DMatrix::<f64>::zeros(p, p);
         for (i, &k) in self.params.stiffness.iter().enumerate() {
@@ -261,7 +260,13 @@ impl System {
             ks[(l, r)] -= off;
             ks[(r, l)] -= off;
         }
-        let mut w: Vec<f64> = ks.symmetric_eigenvalues().iter().map(|l: &f64| l.max(0.0).sqrt()).collect();
+        ks
+    }
+
+    /// Undamped natural frequencies `omega_mu > 0` of the flexible modes (eigenvalues of
+    /// `M^{-1} K`, excluding the rigid mode), ascending.
+    pub fn flexible_frequencies(&self) -> Vec<f64> {
+        let mut w: Vec<f64> = self.symmetric_stiffness().symmetric_eigenvalues().iter().map(|l: &f64| l.max(0.0).sqrt()).collect();
         w.sort_by(|a, b| a.total_cmp(b));
         w.into_iter().skip(1).collect()
     }
