@@ -329,6 +329,20 @@ fn the_sweep_and_the_point_solve_give_the_same_answer() {
     }
 }
 
+/// Brings a perturbed profile `th` back to the target at rest by Gauss-Newton on the residual
+/// run (at most 20 steps), moving along the profiles that reach the target.
+fn restore(plant: &Plant, sys: &System, u: f64, d: f64, th: &mut [f64]) {
+    for _ in 0..20 {
+        let (x, jt) = residual_and_jacobian(plant, u, th);
+        let r = x - sys.target(d);
+        if r.amax() <= 1e-12 * d {
+            break;
+        }
+        let dt = jt.svd(true, true).solve(&(-r), 1e-14).unwrap();
+        th.iter_mut().zip(dt.iter()).for_each(|(t, s)| *t += s);
+    }
+}
+
 /// The final state of the solver's residual run (the actuated mass may slide through its last
 /// stop in the final 1e-4 t_f) and its exact Jacobian, for `theta = [switches, t_f]`.
 fn residual_and_jacobian(plant: &Plant, u: f64, theta: &[f64]) -> (nalgebra::DVector<f64>, nalgebra::DMatrix<f64>) {
@@ -398,15 +412,7 @@ fn a_switch_pair_inserted_where_the_switching_function_has_the_wrong_sign_gives_
         let angle = std::f64::consts::PI * a as f64 / 4.0;
         let step = (&null[0] * angle.cos() + &null[1] * angle.sin()) * 1e-3;
         let mut th: Vec<f64> = theta.iter().zip(step.iter()).map(|(t, s)| t + s).collect();
-        for _ in 0..20 {
-            let (x, jt) = residual_and_jacobian(&plant, u, &th);
-            let r = x - sys.target(d);
-            if r.amax() <= 1e-12 * d {
-                break;
-            }
-            let dt = jt.svd(true, true).solve(&(-r), 1e-14).unwrap();
-            th.iter_mut().zip(dt.iter()).for_each(|(t, s)| *t += s);
-        }
+        restore(&plant, &sys, u, d, &mut th);
         let tr = plant.simulate(&Input::bang_bang(u, &th[..5]), th[5]).unwrap();
         assert!((&tr.final_state - sys.target(d)).amax() <= 1e-10 * d, "direction {a}: not restored");
         assert!(th[5] > sol.final_time + 1e-8, "direction {a}: t_f {:.12} vs {:.12}", th[5], sol.final_time);
@@ -448,15 +454,7 @@ fn a_saddle_among_five_switch_profiles_is_not_certified_and_is_left_for_a_faster
         let v = v.normalize();
         for sign in [1.0, -1.0] {
             let mut th: Vec<f64> = saddle.iter().zip(v.iter()).map(|(t, s)| t + sign * 1e-3 * s).collect();
-            for _ in 0..20 {
-                let (x, jt) = residual_and_jacobian(&plant, u, &th);
-                let r = x - sys.target(d);
-                if r.amax() <= 1e-12 * d {
-                    break;
-                }
-                let dt = jt.svd(true, true).solve(&(-r), 1e-14).unwrap();
-                th.iter_mut().zip(dt.iter()).for_each(|(t, s)| *t += s);
-            }
+            restore(&plant, &sys, u, d, &mut th);
             lowest = lowest.min(th[5]);
         }
     }
