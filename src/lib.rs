@@ -31,6 +31,7 @@ pub mod plot;
 pub mod problem;
 pub mod profile;
 pub mod propagation;
+pub mod robustness;
 pub mod sensitivity;
 pub mod series;
 pub mod simulation;
@@ -47,6 +48,7 @@ pub use model::{validate_displacement, System, SystemParams, MAX_DISPLACEMENT, M
 pub use series::{sample, sample_ignored};
 pub use problem::Problem;
 pub use profile::Profile;
+pub use robustness::{robustness, Robustness, RobustnessCurve, RobustnessPoint, Uncertain};
 pub use solution::{
     Candidate, Certificate, Origin, FrictionIgnored, IgnoredSeries, NetInput, NetSegment, NetSegmentKind, Region, RegionBoundary,
     Sampled, Solution, Sweep, SweepPoint, TimeSeries,

@@ -71,3 +71,18 @@ fn sweep_csv_has_a_header_and_one_row_per_displacement() {
         assert_eq!(line.split(',').count(), columns, "{line}");
     }
 }
+
+#[test]
+fn sensitivity_csv_has_one_row_per_ratio_and_nothing_left_at_the_model() {
+    let (code, out, _) = frictopt(&["sensitivity", "--points", "5", "--csv"]);
+    assert_eq!(code, 0);
+    let rows: Vec<Vec<f64>> = out.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(out.lines().next().unwrap(), "ratio,stiffness_residual_vibration,stiffness_position_error,friction_residual_vibration,friction_position_error");
+    assert_eq!(rows.len(), 5);
+    assert_eq!(rows[2][0], 1.0);
+    assert!(rows[2][1..].iter().all(|v| *v < 1e-8), "{:?}", rows[2]);
+    assert!(rows[0][1] > 0.1 && rows[4][1] > 0.1, "a 50% stiffness error leaves vibration: {rows:?}");
+    let (code, _, err) = frictopt(&["sensitivity", "--from", "2", "--to", "1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("`ratios`"), "{err}");
+}

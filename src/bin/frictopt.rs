@@ -18,7 +18,8 @@ mod cli {
     use std::process::ExitCode;
 
     use clap::{Args, Parser, Subcommand};
-    use frictopt::{sweep, transfer_function, ParameterError, Problem, Solution, SolveError, System, SystemParams};
+    use frictopt::robustness::{curve, ratios};
+    use frictopt::{sweep, transfer_function, Robustness, Uncertain, ParameterError, Problem, Solution, SolveError, System, SystemParams};
 
     #[derive(Parser)]
     #[command(name = "frictopt", version, about = "Time-optimal rest-to-rest control of mass-spring systems with Coulomb friction (Kim, Kased & Singh 2008)")]
@@ -53,6 +54,31 @@ mod cli {
             /// Print CSV (header row, one row per displacement).
             #[arg(long)]
             csv: bool,
+        },
+        /// Robustness curves of the optimal input: the residual vibration and final position
+        /// error it leaves when the real springs or the real friction are `ratio` times the
+        /// model's (exact simulations, input held fixed).
+        Sensitivity {
+            #[command(flatten)]
+            model: ModelArgs,
+            /// Displacement d of every mass.
+            #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+            displacement: f64,
+            /// Smallest ratio real / model.
+            #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+            from: f64,
+            /// Largest ratio real / model.
+            #[arg(long, default_value_t = 1.5, allow_negative_numbers = true)]
+            to: f64,
+            /// Number of ratios, evenly spaced.
+            #[arg(long, default_value_t = 21)]
+            points: usize,
+            /// Print CSV (header row, one row per ratio).
+            #[arg(long, conflicts_with = "json")]
+            csv: bool,
+            /// Print one JSON object (`stiffness` and `friction` curves).
+            #[arg(long)]
+            json: bool,
         },
     }
 
@@ -165,6 +191,36 @@ mod cli {
                     }
                     Err(e) => fail(e),
                 }
+            }
+            Command::Sensitivity { model, displacement, from, to, points, csv, json } => {
+                let problem = Problem { system: model.params(), displacement };
+                let run = || -> Result<Robustness, SolveError> {
+                    let system = problem.system()?;
+                    let r = ratios(from, to, points)?;
+                    let sol = problem.solve(None)?;
+                    Ok(Robustness {
+                        stiffness: curve(&system, &sol, Uncertain::Stiffness, &r)?,
+                        friction: curve(&system, &sol, Uncertain::Friction, &r)?,
+                    })
+                };
+                let rb = match run() {
+                    Ok(rb) => rb,
+                    Err(e) => return fail(e),
+                };
+                if json {
+                    println!("{}", serde_json::to_string_pretty(&rb).expect("curves serialise"));
+                } else if csv {
+                    print!("{}", rb.to_csv());
+                } else {
+                    println!("{:>8}  {:>20} {:>20}  {:>20} {:>20}", "ratio", "stiffness: vibration", "position error", "friction: vibration", "position error");
+                    for (s, f) in rb.stiffness.points.iter().zip(&rb.friction.points) {
+                        println!(
+                            "{:>8.4}  {:>20.4e} {:>20.4e}  {:>20.4e} {:>20.4e}",
+                            s.ratio, s.residual_vibration, s.position_error, f.residual_vibration, f.position_error
+                        );
+                    }
+                }
+                ExitCode::SUCCESS
             }
             Command::Sweep { model, from, to, steps, csv } => {
                 let system = match model.system() {
