@@ -44,8 +44,8 @@ export async function start() {
  * A new page on `url` (relative to the server) that records console errors and page errors
  * in `page.problems`; waits until the first solve has been shown.
  */
-export async function open(env, url = 'index.html', { deviceScaleFactor = 1, width = 1280, height = 900 } = {}) {
-  const context = await env.browser.newContext({ viewport: { width, height }, deviceScaleFactor });
+export async function open(env, url = 'index.html', { deviceScaleFactor = 1, width = 1280, height = 900, touch = false } = {}) {
+  const context = await env.browser.newContext({ viewport: { width, height }, deviceScaleFactor, hasTouch: touch, isMobile: touch });
   const page = await context.newPage();
   page.setDefaultTimeout(15000);
   page.problems = [];
@@ -103,7 +103,8 @@ export async function blankCanvas(page) {
 async function sliderGeometry(page, id) {
   const box = await page.locator(`#${id}`).boundingBox();
   const range = await page.$eval(`#${id}`, (el) => ({ min: +el.min, max: +el.max, value: +el.value }));
-  const thumb = 16; // Chromium's default thumb width in CSS pixels
+  // Chromium's default thumb is 16 CSS px wide; on touch screens the page draws a 28 px one.
+  const thumb = (await page.evaluate(() => matchMedia('(pointer: coarse)').matches)) ? 28 : 16;
   const xOf = (v) => box.x + thumb / 2 + ((v - range.min) / (range.max - range.min)) * (box.width - thumb);
   return { box, range, xOf, y: box.y + box.height / 2 };
 }
@@ -123,6 +124,26 @@ export async function drag(page, id, to, { steps = 12, onStep } = {}) {
     if (onStep) await onStep(i);
   }
   await page.mouse.up();
+  await frames(page);
+  return Number(await page.$eval(`#${id}`, (el) => el.value));
+}
+
+/**
+ * Drags slider `id` with one finger (touch events through the DevTools protocol, as a phone
+ * sends them) from its thumb to `to` in `steps` moves. Returns the slider's value afterwards.
+ */
+export async function touchDrag(page, id, to, { steps = 12 } = {}) {
+  const g = await sliderGeometry(page, id);
+  const cdp = await page.context().newCDPSession(page);
+  const x0 = g.xOf(g.range.value);
+  const x1 = g.xOf(Math.min(Math.max(to, g.range.min), g.range.max));
+  await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: [{ x: x0, y: g.y }] });
+  for (let i = 1; i <= steps; i += 1) {
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: [{ x: x0 + ((x1 - x0) * i) / steps, y: g.y }] });
+    await frames(page, 1);
+  }
+  await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+  await cdp.detach();
   await frames(page);
   return Number(await page.$eval(`#${id}`, (el) => el.value));
 }

@@ -10,7 +10,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import {
   ARTIFACTS, ROOT, SLIDERS, CANVASES, start, open, closePage, frames, sweepSettled, text, canvasImages, blankCanvas, drag,
-  type, check,
+  touchDrag, type, check,
 } from './lib.mjs';
 
 const args = process.argv.slice(2);
@@ -21,10 +21,10 @@ const SCREENSHOTS = path.join(ROOT, 'www/screenshots');
 const tests = [];
 const test = (name, fn) => tests.push({ name, fn });
 
-async function screenshot(page, name) {
+async function screenshot(page, name, { fullPage = true } = {}) {
   fs.mkdirSync(ARTIFACTS, { recursive: true });
   const file = path.join(ARTIFACTS, `${name}.png`);
-  await page.screenshot({ path: file, fullPage: true });
+  await page.screenshot({ path: file, fullPage });
   if (UPDATE) {
     fs.mkdirSync(SCREENSHOTS, { recursive: true });
     fs.copyFileSync(file, path.join(SCREENSHOTS, `${name}.png`));
@@ -203,6 +203,47 @@ test('a point without a certified answer draws its best candidate, marked, and s
   noProblems(page);
   await closePage(page);
 });
+
+/** Page width, the widest element, and every plot canvas's CSS width and backing-store size. */
+async function layout(page) {
+  return page.evaluate(() => {
+    const vw = document.documentElement.clientWidth;
+    const over = [...document.querySelectorAll('body *')].filter((el) => el.getBoundingClientRect().right > vw + 0.5)
+      .map((el) => `${el.tagName.toLowerCase()}${el.id ? `#${el.id}` : ''}`);
+    const canvases = [...document.querySelectorAll('#plots canvas')].map((c) => ({
+      id: c.id, css: c.getBoundingClientRect().width, width: c.width,
+    }));
+    const slider = document.getElementById('d').getBoundingClientRect();
+    return { vw, scrollWidth: document.documentElement.scrollWidth, over, canvases, dpr: devicePixelRatio, sliderHeight: slider.height };
+  });
+}
+
+for (const [device, width, height, dpr] of [['phone', 390, 844, 3], ['tablet', 768, 1024, 2]]) {
+  test(`${device} at ${width} x ${height} with touch: no sideways scrolling, crisp full-width plots, touch drag re-solves`, async (env) => {
+    const page = await open(env, 'index.html', { width, height, deviceScaleFactor: dpr, touch: true });
+    await benchmarkDefaults(page);
+    await sweepSettled(page);
+    const l = await layout(page);
+    check(l.scrollWidth === width && l.vw === width, `scrollWidth ${l.scrollWidth}, viewport ${l.vw}: wider than the screen (${l.over.slice(0, 5)})`);
+    for (const c of l.canvases) {
+      check(c.css > 0.9 * width - 40, `#${c.id} is ${c.css} CSS px wide on a ${width} px screen`);
+      check(Math.abs(c.width - Math.round(c.css * l.dpr)) <= 2, `#${c.id} has ${c.width} device px for ${c.css} CSS px at ratio ${l.dpr}: blurred`);
+    }
+    check(l.sliderHeight >= 32, `sliders are ${l.sliderHeight} px tall: too small for a thumb`);
+    const tf0 = await text(page, '#tf');
+    const d = await touchDrag(page, 'd', 4);
+    check(Math.abs(d - 4) < 0.1, `touch drag left #d at ${d}, expected about 4`);
+    const tf1 = await text(page, '#tf');
+    check(tf1 !== tf0 && (await text(page, '#status')) === 'ok', `touch drag of #d: #tf ${tf0} -> ${tf1}, status ${await text(page, '#status')}`);
+    check((await page.$eval('#d-num', (el) => Number(el.value))) === d, 'the number box did not follow the touch drag');
+    // One screen's worth, scrolled to the first plot: what a student sees after dragging.
+    await page.locator('#fig-input').evaluate((el) => el.scrollIntoView({ block: 'end' }));
+    await frames(page);
+    await screenshot(page, device, { fullPage: false });
+    noProblems(page);
+    await closePage(page);
+  });
+}
 
 test('each region of Figure 10 is reached (screenshots)', async (env) => {
   const page = await open(env);
