@@ -1,10 +1,11 @@
-// The two masses and the spring at time t, drawn from the sampled series (linear interpolation
+// The chain of masses, springs and dampers at time t, drawn from the sampled series (linear interpolation
 // between samples only; the physics is the library's).
 
 const INK = '#1e1e1e';
 const BLUE = '#0072b2';
 const RED = '#d55e00';
-const MASS = ['#56b4e9', '#e69f00'];
+const PUSHED = '#56b4e9';
+const MASS = ['#e69f00', '#f0c05a', '#cc79a7', '#d9a35e', '#b8b8b8'];
 
 /** Index k with time[k] <= t < time[k + 1] (clamped), by bisection. */
 function bracket(time, t) {
@@ -68,9 +69,31 @@ function spring(g, x0, x1, y, px) {
   g.stroke();
 }
 
+function dashpot(g, x0, x1, y, px) {
+  const len = x1 - x0;
+  if (len < 12 * px) return;
+  const cyl = Math.min(18 * px, len / 3);
+  const mid = x0 + len / 2;
+  g.strokeStyle = INK;
+  g.lineWidth = 1.5 * px;
+  g.beginPath();
+  g.moveTo(x0, y);
+  g.lineTo(mid - 2 * px, y); // piston rod and plate
+  g.moveTo(mid - 2 * px, y - 5 * px);
+  g.lineTo(mid - 2 * px, y + 5 * px);
+  g.moveTo(mid - cyl / 2, y - 7 * px); // cylinder, open towards the rod
+  g.lineTo(mid + cyl / 2, y - 7 * px);
+  g.lineTo(mid + cyl / 2, y + 7 * px);
+  g.lineTo(mid - cyl / 2, y + 7 * px);
+  g.moveTo(mid + cyl / 2, y);
+  g.lineTo(x1, y);
+  g.stroke();
+}
+
 /**
- * Draws the masses at time `t`; `px` is canvas pixels per CSS pixel.
- * data: {time, positions: [x1[], x2[]], velocities, input, target, stuck: [[a, b]], uMax, friction}
+ * Draws the chain at time `t`; `px` is canvas pixels per CSS pixel.
+ * data: {time, positions: [x_1[], .., x_p[]], velocities, input, target, stuck: [[a, b]], uMax,
+ *        friction, pushed (0-based index of the mass with the input and friction), damping: [c_i]}
  */
 export function drawMasses(canvas, data, t, px) {
   const g = canvas.getContext('2d');
@@ -78,31 +101,40 @@ export function drawMasses(canvas, data, t, px) {
   const h = canvas.height;
   g.clearRect(0, 0, w, h);
   const { time, positions } = data;
-  if (!time || time.length === 0 || positions.length < 2) return;
+  const p = positions ? positions.length : 0;
+  if (!time || time.length === 0 || p < 2) return;
+  const s = Math.min(Math.max(data.pushed || 0, 0), p - 1);
+  const damping = data.damping || [];
 
-  const box = 46 * px;
   const margin = 14 * px;
+  const box = Math.min(46 * px, (w - 2 * margin) / (2.4 * p));
   let lo = 0;
   let hi = data.target;
-  let squeeze = 0; // largest compression x1 - x2 of the spring
   for (const x of positions) for (const v of x) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
-  for (let k = 0; k < time.length; k += 1) squeeze = Math.max(squeeze, positions[0][k] - positions[1][k]);
-  // Both masses on one length scale; the spring's drawn rest length leaves room for its
+  // largest compression x_i - x_{i+1} of each spring
+  const squeeze = Array.from({ length: p - 1 }, (_, i) => {
+    let m = 0;
+    for (let k = 0; k < time.length; k += 1) m = Math.max(m, positions[i][k] - positions[i + 1][k]);
+    return m;
+  });
+  // All masses on one length scale; each spring's drawn rest length leaves room for its
   // largest compression, so the boxes never overlap.
-  const free = w - 2 * margin - box * 2;
+  const free = w - 2 * margin - box * p;
   const span = hi > lo ? hi - lo : 1;
-  let gap = 120 * px;
-  let scale = (free - gap) / span;
-  if (squeeze * scale + 30 * px > gap) {
-    scale = (free - 30 * px) / (span + squeeze);
-    gap = 30 * px + squeeze * scale;
+  const least = Math.min(30 * px, box);
+  let gaps = squeeze.map(() => Math.min(120 * px, (free * 0.6) / (p - 1)));
+  let scale = (free - gaps.reduce((a, b) => a + b, 0)) / span;
+  if (squeeze.some((q, i) => q * scale + least > gaps[i]) || scale <= 0) {
+    scale = (free - (p - 1) * least) / (span + squeeze.reduce((a, b) => a + b, 0));
+    gaps = squeeze.map((q) => least + q * scale);
   }
-  const left1 = (x) => margin + (x - lo) * scale; // left edge of mass 1
-  const left2 = (x) => left1(x) + box + gap; // left edge of mass 2
+  const offset = [0];
+  for (let i = 0; i < p - 1; i += 1) offset.push(offset[i] + box + gaps[i]);
+  const leftOf = (i, x) => margin + (x - lo) * scale + offset[i]; // left edge of mass i
   const floor = h - 26 * px;
   const top = floor - box;
 
-  // floor, start and target marks
+  // floor, start and target marks (labelled on the pushed mass, and on the others when few)
   g.fillStyle = '#eeeeee';
   g.fillRect(0, floor, w, h - floor);
   g.strokeStyle = INK;
@@ -114,40 +146,46 @@ export function drawMasses(canvas, data, t, px) {
   g.font = `${11 * px}px sans-serif`;
   g.textAlign = 'center';
   g.setLineDash([5 * px, 4 * px]);
-  for (const [x, label, colour] of [
-    [left1(0) + box / 2, 'start', '#888'], [left2(0) + box / 2, 'start', '#888'],
-    [left1(data.target) + box / 2, 'target', INK], [left2(data.target) + box / 2, 'target', INK],
-  ]) {
-    g.strokeStyle = colour;
-    g.beginPath();
-    g.moveTo(x, top - 20 * px);
-    g.lineTo(x, floor + 6 * px);
-    g.stroke();
-    g.fillStyle = colour;
-    g.fillText(label, x, floor + 18 * px);
+  for (let i = 0; i < p; i += 1) {
+    for (const [x, label, colour] of [[leftOf(i, 0) + box / 2, 'start', '#888'], [leftOf(i, data.target) + box / 2, 'target', INK]]) {
+      g.strokeStyle = colour;
+      g.beginPath();
+      g.moveTo(x, top - 20 * px);
+      g.lineTo(x, floor + 6 * px);
+      g.stroke();
+      if (p <= 2 || i === s) {
+        g.fillStyle = colour;
+        g.fillText(label, x, floor + 18 * px);
+      }
+    }
   }
   g.setLineDash([]);
 
-  const x1 = valueAt(time, positions[0], t);
-  const x2 = valueAt(time, positions[1], t);
-  const v1 = valueAt(time, data.velocities[0], t);
+  const xs = positions.map((x) => valueAt(time, x, t));
+  const vs = valueAt(time, data.velocities[s], t);
   const u = data.input[bracket(time, t)];
   const stuck = data.stuck.some(([a, b]) => t >= a && t <= b);
-  const a = left1(x1);
-  const b = left2(x2);
+  const lefts = xs.map((x, i) => leftOf(i, x));
 
-  spring(g, a + box, b, top + box / 2, px);
-  for (const [x, colour, name] of [[a, stuck ? '#aaaaaa' : MASS[0], 'm1'], [b, MASS[1], 'm2']]) {
+  for (let i = 0; i < p - 1; i += 1) {
+    const damped = damping[i] > 0;
+    spring(g, lefts[i] + box, lefts[i + 1], top + box * (damped ? 0.32 : 0.5), px);
+    if (damped) dashpot(g, lefts[i] + box, lefts[i + 1], top + box * 0.74, px);
+  }
+  let other = 0;
+  for (let i = 0; i < p; i += 1) {
+    const colour = i === s ? (stuck ? '#aaaaaa' : PUSHED) : MASS[other++ % MASS.length];
     g.fillStyle = colour;
-    g.fillRect(x, top, box, box);
+    g.fillRect(lefts[i], top, box, box);
     g.strokeStyle = INK;
     g.lineWidth = 1.5 * px;
-    g.strokeRect(x, top, box, box);
+    g.strokeRect(lefts[i], top, box, box);
     g.fillStyle = INK;
-    g.font = `${13 * px}px sans-serif`;
+    g.font = `${Math.min(13 * px, box / 3)}px sans-serif`;
     g.textAlign = 'center';
-    g.fillText(name, x + box / 2, top + box / 2 + 5 * px);
+    g.fillText(`m${i + 1}`, lefts[i] + box / 2, top + box / 2 + 5 * px);
   }
+  const a = lefts[s];
   const reach = 50 * px;
   const uMax = data.uMax > 0 ? data.uMax : 1;
   arrow(g, a + box / 2, top - 44 * px, (u / uMax) * reach, BLUE, 'u', px);
@@ -155,8 +193,8 @@ export function drawMasses(canvas, data, t, px) {
     g.fillStyle = '#555';
     g.font = `${12 * px}px sans-serif`;
     g.fillText('stuck', a + box / 2, top - 10 * px);
-  } else if (Math.abs(v1) > 1e-9) {
-    arrow(g, a + box / 2, top - 14 * px, -Math.sign(v1) * (data.friction / uMax) * reach, RED, 'friction', px);
+  } else if (Math.abs(vs) > 1e-9) {
+    arrow(g, a + box / 2, top - 14 * px, -Math.sign(vs) * (data.friction / uMax) * reach, RED, 'friction', px);
   }
   g.textAlign = 'left';
   g.fillStyle = INK;

@@ -3,14 +3,22 @@
 // the sampled series).
 import init, { Explorer, version } from './pkg/frictopt.js';
 import { drawMasses } from './animation.js';
+import {
+  readChain, setChain, setAllSprings, benchmarkChain, chainFromUrl, chainToUrl, chainControl, chainLabel, wireChain,
+} from './chain.js';
 
 const $ = (id) => document.getElementById(id);
 
-// Controls: slider id -> URL key. Each slider has a number box `${id}-num` and an error slot `${id}-error`.
-const CONTROLS = { fc: 'fc', k: 'k', d: 'd', m1: 'm1', m2: 'm2', umax: 'U' };
-const BENCHMARK = { fc: 0.4, k: 1, d: 1, m1: 1, m2: 2, umax: 1 }; // eq. (26)
-const MODEL_KEYS = ['fc', 'k', 'm1', 'm2', 'umax']; // a change of these recomputes the sweep
-const PARAM_CONTROL = { friction: 'fc', stiffness: 'k', displacement: 'd', u_max: 'umax', masses: 'm1' };
+// Controls: slider id -> URL key. Each slider has a number box `${id}-num` and an error slot
+// `${id}-error`. The chain (masses, springs, dampers, pushed mass) is chain.js's; the stiffness
+// slider `k` sets all its springs.
+const CONTROLS = { fc: 'fc', k: 'k', d: 'd', umax: 'U' };
+const BENCHMARK = { fc: 0.4, k: 1, d: 1, umax: 1, chain: benchmarkChain() }; // eq. (26)
+const PRESETS = { // beyond the paper's situations (those only set d)
+  chain3: { ...BENCHMARK, d: 2, chain: { masses: [1, 1, 1], stiffness: 1, damping: 0, actuated: 1 } },
+  damped: { ...BENCHMARK, d: 2, chain: { ...benchmarkChain(), damping: 0.2 } },
+};
+const PARAM_CONTROL = { friction: 'fc', stiffness: 'k', displacement: 'd', u_max: 'umax' };
 const SWEEP = { from: 0.1, to: 16, steps: 120 };
 const SAMPLES = 400;
 const TIME_PLOTS = ['input', 'switching', 'hamiltonian', 'states', 'ignored'];
@@ -46,14 +54,18 @@ const player = { playing: false, t: 0, last: 0 };
 // ---- parameters ------------------------------------------------------------------------------
 
 function readParams() {
-  return Object.fromEntries(Object.keys(CONTROLS).map((id) => [id, parseFloat($(`${id}-num`).value)]));
+  const p = Object.fromEntries(Object.keys(CONTROLS).map((id) => [id, parseFloat($(`${id}-num`).value)]));
+  p.chain = readChain();
+  return p;
 }
 
 function request(p) {
-  return {
-    masses: [p.m1, p.m2], stiffness: [p.k], friction: p.fc, u_max: p.umax,
-    displacement: p.d, samples: SAMPLES,
-  };
+  return { ...p.chain, friction: p.fc, u_max: p.umax, displacement: p.d, samples: SAMPLES };
+}
+
+/** The model the kept sweep belongs to: everything but the displacement. */
+function modelKey(p) {
+  return JSON.stringify([p.fc, p.umax, p.chain]);
 }
 
 function setControls(p) {
@@ -62,6 +74,8 @@ function setControls(p) {
     $(`${id}-num`).value = p[id];
     $(id).value = p[id];
   }
+  if (p.k !== undefined) setAllSprings(p.k);
+  if (p.chain) setChain(p.chain);
   syncFrictionRange();
 }
 
@@ -73,7 +87,8 @@ function syncFrictionRange() {
 function paramsFromUrl() {
   const q = new URLSearchParams(location.search);
   const p = {};
-  for (const [id, key] of Object.entries(CONTROLS)) if (q.has(key)) p[id] = q.get(key);
+  for (const [id, key] of Object.entries(CONTROLS)) if (q.has(key) && id !== 'k') p[id] = q.get(key);
+  p.chain = chainFromUrl(q); // `k` may be a list, one value per spring
   return p;
 }
 
@@ -81,7 +96,8 @@ function writeUrl(p) {
   clearTimeout(urlTimer); // replaceState on every drag step would be throttled by the browser
   urlTimer = setTimeout(() => {
     const q = new URLSearchParams();
-    for (const [id, key] of Object.entries(CONTROLS)) q.set(key, String(p[id]));
+    for (const [id, key] of Object.entries(CONTROLS)) if (id !== 'k') q.set(key, String(p[id]));
+    chainToUrl(q, p.chain);
     history.replaceState(null, '', `${location.pathname}?${q}`);
   }, 200);
 }
@@ -115,7 +131,7 @@ function update() {
   showVerdict(r);
   try {
     drawTimePlots();
-    const key = JSON.stringify(MODEL_KEYS.map((k) => p[k]));
+    const key = modelKey(p);
     if (key !== sweepKey) requestSweep(p, key);
     else drawSweep();
   } catch (e) {
@@ -152,7 +168,8 @@ function showReadouts(r, solveMs, totalMs) {
 
 // ---- errors ------------------------------------------------------------------------------------
 
-const LABELS = { fc: 'friction', k: 'stiffness', d: 'displacement', m1: 'mass 1', m2: 'mass 2', umax: 'input bound' };
+const LABELS = { fc: 'friction', k: 'stiffness', d: 'displacement', umax: 'input bound', count: 'stiffness', pushed: 'stiffness' };
+const label = (id) => LABELS[id] || chainLabel(id) || 'displacement';
 
 // A result that is not a certified answer is still drawn (the best candidate the solver has),
 // marked, with the reason and the slider to move.
@@ -160,30 +177,36 @@ function showVerdict(r) {
   const cert = r.solution.certificate;
   if (!r.failure && cert.certified) return;
   const why = r.failure || `the fastest manoeuvre found is not certified optimal: ${cert.note}`;
-  out.status.textContent = `${why}. The plots show this best candidate; try moving the ${LABELS[lastChanged]} slider a little.`;
+  out.status.textContent = `${why}. The plots show this best candidate; try moving the ${label(lastChanged)} slider a little.`;
   out.status.className = 'warning';
   document.body.classList.add('uncertified');
 }
 
+/** The error slot and the input to mark for an error message: `{slot, field}`. */
 function controlFor(message) {
   const m = /invalid parameter `(\w+)`/.exec(message);
-  if (!m) return lastChanged;
-  if (m[1] === 'masses') return /mass 2/.test(message) ? 'm2' : 'm1';
-  return PARAM_CONTROL[m[1]] || lastChanged;
+  const which = /(?:mass|stiffness|damper) (\d+)/.exec(message);
+  // the stiffness slider sets every spring: its own errors are shown beside it
+  const place = m && !(m[1] === 'stiffness' && lastChanged === 'k') && chainControl(m[1], which ? Number(which[1]) - 1 : undefined);
+  if (place) return place;
+  const id = (m && PARAM_CONTROL[m[1]]) || (CONTROLS[lastChanged] ? lastChanged : 'd');
+  return { slot: `${id}-error`, field: id };
 }
 
 function showError(message) {
   clearError();
-  const id = controlFor(message);
-  $(`${id}-error`).textContent = message;
-  if ($(id).closest('details')) $(id).closest('details').open = true;
+  const { slot, field } = controlFor(message);
+  $(slot).textContent = message;
+  $(field).setAttribute('aria-invalid', 'true');
+  if ($(field).closest('details')) $(field).closest('details').open = true;
   out.status.textContent = message;
   out.status.className = 'error';
   document.body.classList.add('stale');
 }
 
 function clearError() {
-  for (const id of Object.keys(CONTROLS)) $(`${id}-error`).textContent = '';
+  for (const el of document.querySelectorAll('#controls .error')) el.textContent = '';
+  for (const el of document.querySelectorAll('#controls [aria-invalid]')) el.removeAttribute('aria-invalid');
   out.status.textContent = 'ok';
   out.status.className = 'ok';
   document.body.classList.remove('stale', 'uncertified');
@@ -260,6 +283,7 @@ function setTime(t) {
       time: s.time, positions: s.positions, velocities: s.velocities, input: s.input,
       target: result.solution.displacement, stuck: result.solution.stuck_intervals,
       uMax: resultParams.umax, friction: resultParams.fc,
+      pushed: resultParams.chain.actuated - 1, damping: resultParams.chain.damping,
     }, t, pixelRatio.get(anim) || 1);
   }
 }
@@ -343,11 +367,13 @@ function wire() {
       num.value = slider.value;
       lastChanged = id;
       if (id === 'umax') syncFrictionRange();
+      if (id === 'k') setAllSprings(slider.value);
       schedule();
     });
     num.addEventListener('input', () => {
       if (num.value !== '') slider.value = num.value;
       lastChanged = id;
+      if (id === 'k') setAllSprings(num.value);
       if (id === 'umax') syncFrictionRange();
       schedule();
     });
@@ -355,13 +381,14 @@ function wire() {
   $('reset').addEventListener('click', () => { setControls(BENCHMARK); schedule(); });
   $('preset').addEventListener('change', (e) => {
     if (e.target.value) {
-      setControls({ ...BENCHMARK, d: parseFloat(e.target.value) });
+      setControls(PRESETS[e.target.value] || { ...BENCHMARK, d: parseFloat(e.target.value) });
       schedule();
     }
     e.target.value = '';
   });
   $('export-json').addEventListener('click', exportJson);
   $('export-csv').addEventListener('click', exportCsv);
+  wireChain((id) => { lastChanged = id; schedule(); });
   out.play.addEventListener('click', togglePlay);
   out.time.addEventListener('input', () => {
     if (player.playing) togglePlay();

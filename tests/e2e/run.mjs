@@ -157,6 +157,67 @@ test('presets reproduce the paper situations; exports carry the solution', async
   await closePage(page);
 });
 
+test('chains: three masses from the controls and from a URL, dampers, the pushed mass; old links still work', async (env) => {
+  // Reference t_f from the native CLI (the same library, compiled natively):
+  // `frictopt solve --masses 1,1,1 --stiffness 1,1 --displacement 2` -> 7.531276;
+  // `frictopt solve --damping 0.2 --displacement 2` -> 6.560675.
+  const page = await open(env);
+  await sweepSettled(page);
+  const before = await canvasImages(page);
+  await page.$eval('#more', (el) => { el.open = true; });
+  await page.selectOption('#count', '3');
+  await type(page, 'd', 2);
+  await type(page, 'm2', 1);
+  check((await text(page, '#status')) === 'ok', `three masses: status ${await text(page, '#status')}`);
+  check((await text(page, '#tf')) === '7.5313', `three masses 1, 1, 1, d = 2: t_f ${await text(page, '#tf')}, native 7.531276`);
+  check(await page.isVisible('#m3') && !(await page.isVisible('#m4')), 'mass rows shown do not follow the count');
+  check(await page.isVisible('#k2-num') && !(await page.isVisible('#k3-num')), 'spring boxes shown do not follow the count');
+  const after = await canvasImages(page);
+  check(after.states !== before.states && after.input !== before.input, 'plots did not follow the chain');
+  await page.waitForFunction(() => /m=1%2C1%2C1/.test(location.search));
+  // the pushed mass and one spring of its own
+  await page.selectOption('#pushed', '3');
+  await frames(page);
+  const pushedLabel = await text(page, '.mass-row[data-index="2"] .pushed-mark');
+  check(pushedLabel.includes('pushed'), `mass 3 not labelled as pushed ("${pushedLabel}")`);
+  check((await text(page, '#status')) === 'ok', `mass 3 pushed: status ${await text(page, '#status')}`);
+  await type(page, 'k2', -1);
+  const springError = await text(page, '#springs-error');
+  check(springError.includes('stiffness 2'), `k_2 = -1: springs error "${springError}"`);
+  check((await page.getAttribute('#k2-num', 'aria-invalid')) === 'true', 'k_2 = -1: its box is not marked');
+  await type(page, 'k2', 2);
+  check((await text(page, '#springs-error')) === '' && (await text(page, '#status')) === 'ok', 'k_2 error left after recovery');
+  await page.waitForFunction(() => /[?&]k=1%2C2/.test(location.search) && /[?&]s=3/.test(location.search));
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#export-csv')]);
+  const header = fs.readFileSync(await csv.path(), 'utf8').split('\n')[0];
+  check(header.includes('x_3') && header.includes('v_3'), `CSV header "${header}" has no third mass`);
+  // the stiffness slider sets every spring
+  await drag(page, 'k', 1.5, { steps: 3 });
+  const springs = await page.$$eval('#springs input', (els) => els.filter((e) => !e.closest('[hidden]')).map((e) => Number(e.value)));
+  check(springs.length === 2 && springs.every((v) => v === springs[0] && Math.abs(v - 1.5) < 0.05), `springs after the slider: ${springs}`);
+  noProblems(page);
+  await closePage(page);
+
+  const linked = await open(env, 'index.html?m=1,1,1&k=1&d=2');
+  check((await linked.inputValue('#count')) === '3', 'a URL with three masses does not set the count');
+  check((await text(linked, '#tf')) === '7.5313', `URL m=1,1,1: t_f ${await text(linked, '#tf')}`);
+  noProblems(linked);
+  await closePage(linked);
+
+  const old = await open(env, 'index.html?m1=1&m2=2&k=1&fc=0.4&d=1&U=1');
+  await benchmarkDefaults(old);
+  await old.selectOption('#preset', 'damped');
+  await frames(old);
+  check(Number(await old.inputValue('#c1-num')) === 0.2, 'the damped preset does not show c_1 = 0.2');
+  check((await text(old, '#tf')) === '6.5607', `damped preset: t_f ${await text(old, '#tf')}, native 6.560675`);
+  await old.selectOption('#preset', 'chain3');
+  await frames(old);
+  check((await text(old, '#tf')) === '7.5313' && (await old.inputValue('#count')) === '3', 'the three-mass preset');
+  await screenshot(old, 'chain');
+  noProblems(old);
+  await closePage(old);
+});
+
 test('high-DPI canvases are drawn at device resolution', async (env) => {
   const page = await open(env, 'index.html', { deviceScaleFactor: 2 });
   await benchmarkDefaults(page);
