@@ -1,11 +1,16 @@
 #!/usr/bin/env node
-// Tiny dependency-free static file server for the repository root.
+// Tiny dependency-free development server for the page.
 //
 //   node scripts/serve.mjs [--port N] [--root DIR] [--exit-after SECONDS]
 //
-// Binds 127.0.0.1 only. `--port 0` picks a free port. Prints
-// `Serving http://127.0.0.1:PORT/` once listening. `--exit-after` makes a
-// server started by a test stop by itself.
+// Serves only the files of the page (scripts/site.mjs: index.html and what it loads, the same
+// files scripts/dist.mjs copies into dist/); everything else answers 404, so `.git/`, dotfiles,
+// `src/`, `tests/`, `Cargo.toml`, `target/` and `node_modules/` are never served. Encoded
+// slashes, backslashes and `..` segments are refused before the file system is touched.
+// `--root` defaults to the repository root (the development layout); `--root dist` serves a
+// built dist/ (same layout). Binds 127.0.0.1 only. `--port 0` picks a free port. Prints
+// `Serving http://127.0.0.1:PORT/` once listening. `--exit-after` makes a server started by a
+// test stop by itself.
 //
 // Importable: `import { startServer } from './scripts/serve.mjs'`
 //   const { url, port, close } = await startServer({ port: 0, root });
@@ -15,6 +20,7 @@ import http from 'node:http';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
+import { ENTRY, siteFiles } from './site.mjs';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 export const DEFAULT_ROOT = path.resolve(HERE, '..');
@@ -58,56 +64,81 @@ function send(res, status, body, headers = {}) {
   res.end(body);
 }
 
-function handler(root) {
+/**
+ * The request's path as a site file (relative, '/'-separated), or an HTTP error. Refuses, before
+ * any file system access, encoded slashes or backslashes, NUL, and `.`/`..` segments (the URL
+ * parser already folds literal ones, so any left were smuggled in encoded).
+ */
+export function requestedFile(url) {
+  let raw;
+  try {
+    raw = new URL(url, 'http://localhost').pathname;
+  } catch {
+    return { status: 400 };
+  }
+  if (/%2f|%5c|%00/i.test(raw)) return { status: 400 };
+  let pathname;
+  try {
+    pathname = decodeURIComponent(raw);
+  } catch {
+    return { status: 400 };
+  }
+  if (pathname.includes('\\') || pathname.includes('\0')) return { status: 400 };
+  const segments = pathname.split('/').slice(1);
+  if (segments.some((seg) => seg === '.' || seg === '..')) return { status: 403 };
+  const rel = segments.join('/');
+  return { pathname, rel: rel === '' || rel.endsWith('/') ? `${rel}${ENTRY}` : rel };
+}
+
+function handler(root, log) {
+  const logged = new Set();
   return (req, res) => {
     if (req.method !== 'GET' && req.method !== 'HEAD') {
       send(res, 405, 'method not allowed\n', { Allow: 'GET, HEAD' });
       return;
     }
-    let pathname;
-    try {
-      pathname = decodeURIComponent(new URL(req.url, 'http://localhost').pathname);
-    } catch {
-      send(res, 400, 'bad request\n');
+    const asked = requestedFile(req.url);
+    if (asked.status) {
+      send(res, asked.status, asked.status === 403 ? 'forbidden\n' : 'bad request\n');
       return;
     }
-    if (pathname.includes('\0')) {
-      send(res, 400, 'bad request\n');
-      return;
+    // Only the files the page loads (scripts/site.mjs), recomputed per request so that a module
+    // added to the page is served without a restart. Dotfiles, sources, target/ and
+    // node_modules/ are never among them.
+    const { files, problems } = siteFiles(root);
+    for (const p of problems) {
+      if (!logged.has(p)) log(`serve.mjs: ${p}`);
+      logged.add(p);
     }
-    let file = path.join(root, path.normalize(pathname));
-    // Never serve anything outside the root.
-    if (file !== root && !file.startsWith(root + path.sep)) {
-      send(res, 403, 'forbidden\n');
-      return;
-    }
-    fs.stat(file, (err, st) => {
-      if (!err && st.isDirectory()) {
-        if (!pathname.endsWith('/')) {
-          res.writeHead(301, { Location: pathname + '/' });
-          res.end();
-          return;
-        }
-        file = path.join(file, 'index.html');
+    const site = new Set(files);
+    if (!site.has(asked.rel)) {
+      if (site.has(`${asked.rel}/${ENTRY}`)) {
+        res.writeHead(301, { Location: `${asked.pathname}/` });
+        res.end();
+        return;
       }
-      fs.stat(file, (err2, st2) => {
-        if (err2 || !st2.isFile()) {
-          send(res, 404, `not found: ${pathname}\n`);
-          return;
-        }
-        res.writeHead(200, {
-          'Content-Type': mimeType(file),
-          'Content-Length': st2.size,
-          'Cache-Control': 'no-store',
-        });
-        if (req.method === 'HEAD') {
-          res.end();
-          return;
-        }
-        const stream = fs.createReadStream(file);
-        stream.on('error', () => res.destroy());
-        stream.pipe(res);
+      send(res, 404, `not found: ${asked.pathname}\n`);
+      return;
+    }
+    const file = path.join(root, asked.rel);
+    fs.stat(file, (err, st) => {
+      if (err || !st.isFile()) {
+        send(res, 404, `not found: ${asked.pathname}\n`);
+        return;
+      }
+      res.writeHead(200, {
+        'Content-Type': mimeType(file),
+        'Content-Length': st.size,
+        'Cache-Control': 'no-store',
+        'X-Content-Type-Options': 'nosniff',
       });
+      if (req.method === 'HEAD') {
+        res.end();
+        return;
+      }
+      const stream = fs.createReadStream(file);
+      stream.on('error', () => res.destroy());
+      stream.pipe(res);
     });
   };
 }
@@ -117,9 +148,9 @@ function handler(root) {
  * @param {{port?: number, root?: string}} [options]
  * @returns {Promise<{url: string, port: number, server: import('node:http').Server, close: () => Promise<void>}>}
  */
-export function startServer({ port = 0, root = DEFAULT_ROOT } = {}) {
+export function startServer({ port = 0, root = DEFAULT_ROOT, log = () => {} } = {}) {
   const absRoot = path.resolve(root);
-  const server = http.createServer(handler(absRoot));
+  const server = http.createServer(handler(absRoot, log));
   const sockets = new Set();
   server.on('connection', (s) => {
     sockets.add(s);
@@ -187,7 +218,10 @@ async function main() {
     console.error(`serve.mjs: ${e.message}`);
     process.exit(2);
   }
-  const { url, close } = await startServer({ port: opts.port, root: opts.root });
+  const { files, problems } = siteFiles(opts.root);
+  for (const p of problems) console.error(`serve.mjs: ${p}`);
+  if (files.length === 0) process.exit(1);
+  const { url, close } = await startServer({ port: opts.port, root: opts.root, log: (m) => console.error(m) });
   console.log(`Serving ${url}`);
   const stop = async () => {
     await close();

@@ -2,7 +2,8 @@
 # Run wasm commands with the toolchain chosen by scripts/setup.sh (target/toolchain.env).
 #
 #   bash scripts/wasm-env.sh build          release build of the page package into www/pkg,
-#                                           then binaryen's wasm-opt, prints the .wasm size
+#                                           then binaryen's wasm-opt, prints the .wasm size,
+#                                           then writes the publishable page into dist/
 #   bash scripts/wasm-env.sh test-browser   wasm-bindgen-test suite tests/web.rs in headless Chromium
 #                                           (via `wasm-pack test --headless --chrome`; FRICTOPT_WASM_TEST_VIA=cargo: the runner directly)
 #   bash scripts/wasm-env.sh e2e            node tests/e2e/run.mjs (skipped if it does not exist)
@@ -58,6 +59,8 @@ case "$cmd" in
       if [ "${WASM_SIZE_STRICT:-0}" = 1 ]; then die "$msg"; else say "WARNING: $msg"; fi
     fi
     echo "wasm size: $(kb "$after") KB ($wasm)"
+    # The publishable page: index.html and everything it loads, into dist/ (scripts/dist.mjs).
+    node scripts/dist.mjs
     ;;
   test-browser)
     say "toolchain: ${RUSTUP_TOOLCHAIN:-default} ($(rustc --version))"

@@ -42,14 +42,19 @@ export async function start() {
 
 /**
  * A new page on `url` (relative to the server) that records console errors and page errors
- * in `page.problems`; waits until the first solve has been shown.
+ * in `page.problems` and console warnings in `page.warnings`; waits until the first solve has
+ * been shown.
  */
 export async function open(env, url = 'index.html', { deviceScaleFactor = 1, width = 1280, height = 900 } = {}) {
   const context = await env.browser.newContext({ viewport: { width, height }, deviceScaleFactor });
   const page = await context.newPage();
   page.setDefaultTimeout(15000);
   page.problems = [];
-  page.on('console', (m) => { if (m.type() === 'error') page.problems.push(`console error: ${m.text()}`); });
+  page.warnings = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error') page.problems.push(`console error: ${m.text()}`);
+    if (m.type() === 'warning') page.warnings.push(m.text());
+  });
   page.on('pageerror', (e) => page.problems.push(`page error: ${e.message}`));
   page.on('requestfailed', (r) => page.problems.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
   await page.goto(new URL(url, env.url).href);

@@ -4,10 +4,17 @@
 //
 //   node tests/e2e/run.mjs [--update-screenshots] [--only NAME]
 //
-// Needs www/pkg (bash scripts/wasm-env.sh build). Screenshots go to artifacts/ (gitignored);
+// Needs www/pkg and dist/ (bash scripts/wasm-env.sh build). Screenshots go to artifacts/ (gitignored);
 // with --update-screenshots also to www/screenshots/ for the README. Exits non-zero on failure.
 import fs from 'node:fs';
+import http from 'node:http';
+import os from 'node:os';
 import path from 'node:path';
+import { spawn } from 'node:child_process';
+import { pathToFileURL } from 'node:url';
+import { siteFiles } from '../../scripts/site.mjs';
+import { startServer } from '../../scripts/serve.mjs';
+import { startStaticHost } from './static-host.mjs';
 import {
   ARTIFACTS, ROOT, SLIDERS, CANVASES, start, open, closePage, frames, sweepSettled, text, canvasImages, blankCanvas, drag,
   type, check,
@@ -226,6 +233,189 @@ test('each region of Figure 10 is reached (screenshots)', async (env) => {
   }
   noProblems(page);
   await closePage(page);
+});
+
+// ---- publishing: dist/ on a plain static host, and what the development server serves ------------
+
+const DIST = path.join(ROOT, 'dist');
+
+/** All files under `dir`, relative, '/'-separated, sorted. */
+function listFiles(dir, base = dir) {
+  return fs.readdirSync(dir, { withFileTypes: true }).flatMap((e) => {
+    const full = path.join(dir, e.name);
+    return e.isDirectory() ? listFiles(full, base) : [path.relative(base, full).split(path.sep).join('/')];
+  }).sort();
+}
+
+/** GET (or HEAD) `pathAsIs` exactly as written (no client-side normalisation of `..`). */
+function rawRequest(base, pathAsIs, method = 'GET') {
+  const { hostname, port } = new URL(base);
+  return new Promise((resolve, reject) => {
+    const req = http.request({ host: hostname, port, path: pathAsIs, method }, (res) => {
+      const chunks = [];
+      res.on('data', (c) => chunks.push(c));
+      res.on('end', () => resolve({ status: res.statusCode, headers: res.headers, body: Buffer.concat(chunks) }));
+    });
+    req.on('error', reject);
+    req.end();
+  });
+}
+
+test('dist/ on a plain static host under a sub-path works like the development page', async (env) => {
+  check(fs.existsSync(path.join(DIST, 'index.html')), 'dist/ is missing: run npm run build (or node scripts/dist.mjs)');
+  // dist/ is exactly the page as the sources describe it now: the same files, the same bytes.
+  const { files, problems } = siteFiles(ROOT);
+  check(problems.length === 0, `the page's references: ${problems.join('; ')}`);
+  const published = listFiles(DIST);
+  check(JSON.stringify(published) === JSON.stringify(files),
+    `dist/ holds [${published}] but the page is [${files}]: rebuild it (node scripts/dist.mjs)`);
+  for (const f of files) {
+    check(fs.readFileSync(path.join(DIST, f)).equals(fs.readFileSync(path.join(ROOT, f))),
+      `dist/${f} differs from ${f}: rebuild it (node scripts/dist.mjs)`);
+  }
+  const host = await startStaticHost(DIST, '/course/frictopt/');
+  try {
+    // Without the trailing slash the host redirects, as static hosts do for a folder.
+    const page = await open(env, `${host.base}/course/frictopt?d=1`);
+    check(page.url().startsWith(host.url), `page at ${page.url()}, not under ${host.url}`);
+    await benchmarkDefaults(page);
+    await sweepSettled(page);
+    check((await text(page, '#cert-ok')) === 'yes', 'certificate: switching function not consistent');
+    const blank = await blankCanvas(page);
+    for (const [name, url] of Object.entries(await canvasImages(page))) {
+      check(url.length > 5000 && url !== blank, `#plot-${name} looks empty`);
+    }
+    // The sweep worker was loaded from dist/ and answers with the wasm sweep (I -> II near d = 3.4).
+    const worker = page.workers().find((w) => w.url() === `${host.url}www/sweep-worker.js`);
+    check(worker, `no sweep worker from ${host.url}www/sweep-worker.js (workers: ${page.workers().map((w) => w.url())})`);
+    const probe = await worker.evaluate(() => new Promise((resolve) => {
+      const post = self.postMessage.bind(self);
+      self.postMessage = (m) => { self.postMessage = post; resolve(m); };
+      self.onmessage({ data: { id: -1, key: 'probe', params: {}, from: 0.1, to: 16, steps: 120 } });
+    }));
+    check(!probe.error, `the worker's sweep failed: ${probe.error}`);
+    const b12 = probe.sweep.boundaries.find((b) => b.from === 'I' && b.to === 'II')?.displacement;
+    check(Math.abs(b12 - 3.4) < 0.05, `worker sweep: I -> II at d = ${b12}, the paper says d ~ 3.4`);
+    // Still live: a new displacement re-solves.
+    await type(page, 'd', '8');
+    check((await text(page, '#status')) === 'ok', `d = 8: ${await text(page, '#status')}`);
+    check((await text(page, '#region')) === 'II', `d = 8: region ${await text(page, '#region')}, expected II (Figure 10)`);
+    noProblems(page);
+    check(!page.warnings.some((w) => /instantiateStreaming|MIME/i.test(w)), `wasm MIME warning: ${page.warnings.join('; ')}`);
+    await closePage(page);
+    // Every file of dist/ was loaded from under the sub-path, and nothing else was asked for.
+    const bad = host.log.filter((r) => r.status >= 400);
+    check(bad.length === 0, `the host answered ${bad.map((r) => `${r.status} ${r.path}`).join(', ')}`);
+    const asked = new Set(host.log.filter((r) => r.status === 200).map((r) => new URL(r.path, host.base).pathname));
+    const unused = files.filter((f) => !asked.has(`/course/frictopt/${f}`) && !(f === 'index.html' && asked.has('/course/frictopt/')));
+    check(unused.length === 0, `dist/ files the page never loaded: ${unused}`);
+    const wasm = host.log.filter((r) => r.path.endsWith('/frictopt_bg.wasm'));
+    check(wasm.length >= 2, `frictopt_bg.wasm requested ${wasm.length} time(s): expected page and worker`);
+  } finally {
+    await host.close();
+  }
+});
+
+const NOT_SERVED = ['/.git/config', '/.git', '/.git/HEAD', '/.gitignore', '/.env', '/src/', '/src/lib.rs', '/tests/',
+  '/tests/e2e/run.mjs', '/Cargo.toml', '/Cargo.lock', '/package.json', '/README.md', '/target/toolchain.env',
+  '/node_modules/playwright-core/package.json', '/scripts/serve.mjs', '/www/', '/www/pkg/package.json',
+  '/www/pkg/.gitignore', '/www/screenshots/defaults.png', '/dist/index.html'];
+const TRAVERSAL = ['/www/../Cargo.toml', '/www/%2e%2e/Cargo.toml', '/www/..%2fCargo.toml', '/..%2f..%2fsecret.txt',
+  '/www/..%5c..%5csecret.txt', '/..\\secret.txt', '/%2e%2e/%2e%2e/secret.txt', '/www%00/index.js'];
+const SERVED = { '/': 'text/html', '/index.html': 'text/html', '/www/index.js': 'text/javascript',
+  '/www/sweep-worker.js': 'text/javascript', '/www/style.css': 'text/css', '/www/pkg/frictopt.js': 'text/javascript',
+  '/www/pkg/frictopt_bg.wasm': 'application/wasm' };
+
+/** Checks a development server at `base`: only the page's files, with their MIME types. */
+async function onlyThePage(base, where, secret) {
+  for (const [p, type] of Object.entries(SERVED)) {
+    const r = await rawRequest(base, p, 'HEAD');
+    check(r.status === 200, `${where}: HEAD ${p} answered ${r.status}`);
+    check(r.headers['content-type'].split(';')[0] === type, `${where}: ${p} is ${r.headers['content-type']}, expected ${type}`);
+  }
+  for (const p of NOT_SERVED) {
+    const r = await rawRequest(base, p);
+    check(r.status === 404, `${where}: ${p} answered ${r.status}, expected 404`);
+  }
+  for (const p of TRAVERSAL) {
+    const r = await rawRequest(base, p);
+    check(r.status >= 400 && !r.body.includes(secret), `${where}: ${p} answered ${r.status} ${r.body.toString().slice(0, 60)}`);
+  }
+}
+
+test('the development server serves only the page: /.git/config, /src/, sources 404, traversal refused', async (env) => {
+  // 1. The server the tests and `npm start` use, on the repository itself (in a git worktree
+  // .git is a file, so the fixture below plants a real .git/config too).
+  for (const p of ['Cargo.toml', 'src/lib.rs', 'tests/e2e/run.mjs', '.gitignore', 'www/pkg/package.json']) {
+    check(fs.existsSync(path.join(ROOT, p)), `${p} should exist in the repository for this test`);
+  }
+  check(env.url.startsWith('http://127.0.0.1:'), `the test server is on ${env.url}`);
+  await onlyThePage(env.url, 'repository', Buffer.from('[package]'));
+  // 2. A root holding the page next to planted secrets, one level below a planted secret file.
+  const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'frictopt-serve-'));
+  const root = path.join(tmp, 'site');
+  const secret = 'SECRET-do-not-serve';
+  try {
+    for (const f of siteFiles(ROOT).files) {
+      fs.mkdirSync(path.dirname(path.join(root, f)), { recursive: true });
+      fs.copyFileSync(path.join(ROOT, f), path.join(root, f));
+    }
+    const plant = (rel) => {
+      fs.mkdirSync(path.dirname(path.join(root, rel)), { recursive: true });
+      fs.writeFileSync(path.join(root, rel), `${secret}\n`);
+    };
+    ['.git/config', '.git/HEAD', '.gitignore', '.env', 'src/lib.rs', 'tests/e2e/run.mjs', 'Cargo.toml', 'Cargo.lock',
+      'package.json', 'README.md', 'target/toolchain.env', 'node_modules/playwright-core/package.json',
+      'scripts/serve.mjs', 'www/pkg/package.json', 'www/pkg/.gitignore', 'www/screenshots/defaults.png',
+      'dist/index.html', 'www/index.html'].forEach(plant);
+    fs.writeFileSync(path.join(tmp, 'secret.txt'), `${secret}\n`);
+    const server = await startServer({ port: 0, root });
+    try {
+      await onlyThePage(server.url, 'fixture', Buffer.from(secret));
+      const r = await rawRequest(server.url, '/www/index.js');
+      check(r.body.equals(fs.readFileSync(path.join(ROOT, 'www/index.js'))), 'fixture: /www/index.js is not the page\'s');
+    } finally {
+      await server.close();
+    }
+  } finally {
+    fs.rmSync(tmp, { recursive: true, force: true });
+  }
+  // 3. The command line (`npm start`, `npm run serve`) binds 127.0.0.1 by default.
+  const child = spawn(process.execPath, [path.join(ROOT, 'scripts/serve.mjs'), '--port', '0', '--exit-after', '30'],
+    { stdio: ['ignore', 'pipe', 'inherit'] });
+  try {
+    const url = await new Promise((resolve, reject) => {
+      let out = '';
+      child.stdout.on('data', (c) => {
+        out += c;
+        const m = out.match(/Serving (http:\/\/\S+)/);
+        if (m) resolve(m[1]);
+      });
+      child.on('exit', (code) => reject(new Error(`serve.mjs exited with ${code}: ${out}`)));
+      setTimeout(() => reject(new Error(`serve.mjs printed no URL: ${out}`)), 10000);
+    });
+    check(url.startsWith('http://127.0.0.1:'), `serve.mjs listens on ${url}`);
+    check((await rawRequest(url, '/.git/config')).status === 404, 'serve.mjs: /.git/config is served');
+    check((await rawRequest(url, '/src/lib.rs')).status === 404, 'serve.mjs: /src/lib.rs is served');
+    check((await rawRequest(url, '/index.html')).status === 200, 'serve.mjs: /index.html is not served');
+  } finally {
+    child.kill('SIGTERM');
+  }
+});
+
+test('file:// cannot load the page (ES modules and wasm need http), as the README says', async (env) => {
+  const context = await env.browser.newContext();
+  const page = await context.newPage();
+  const problems = [];
+  page.on('console', (m) => { if (m.type() === 'error') problems.push(m.text()); });
+  page.on('requestfailed', (r) => problems.push(`${r.url()} ${r.failure()?.errorText}`));
+  await page.goto(pathToFileURL(path.join(DIST, 'index.html')).href);
+  await page.waitForTimeout(1500);
+  const status = await text(page, '#status');
+  check(status === 'loading…', `over file:// the page got to "${status}"`);
+  check(problems.some((p) => /index\.js/.test(p) && /CORS|blocked|origin/i.test(p)),
+    `no CORS refusal of the module reported: ${problems.join('; ')}`);
+  await context.close();
 });
 
 async function main() {
