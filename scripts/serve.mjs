@@ -59,6 +59,7 @@ function send(res, status, body, headers = {}) {
   res.writeHead(status, {
     'Content-Type': 'text/plain; charset=utf-8',
     'Cache-Control': 'no-store',
+    'X-Content-Type-Options': 'nosniff',
     ...headers,
   });
   res.end(body);
@@ -112,11 +113,6 @@ function handler(root, log) {
     }
     const site = new Set(files);
     if (!site.has(asked.rel)) {
-      if (site.has(`${asked.rel}/${ENTRY}`)) {
-        res.writeHead(301, { Location: `${asked.pathname}/` });
-        res.end();
-        return;
-      }
       send(res, 404, `not found: ${asked.pathname}\n`);
       return;
     }

@@ -147,7 +147,13 @@ export function siteFiles(root) {
     files.add(rel);
     const ext = path.posix.extname(rel).toLowerCase();
     if (!['.html', '.htm', '.js', '.mjs', '.css'].includes(ext)) continue;
-    const text = fs.readFileSync(path.join(absRoot, rel), 'utf8');
+    let text;
+    try {
+      text = fs.readFileSync(path.join(absRoot, rel), 'utf8');
+    } catch (e) { // e.g. removed by a rebuild between the check and the read
+      problems.push(`${rel}: cannot be read (${e.code || e.message})`);
+      continue;
+    }
     for (const { ref, specifier } of references(rel, text)) {
       const r = resolveReference(rel, ref, { specifier });
       if (r.skip) continue;
