@@ -37,6 +37,7 @@ const out = {
   status: $('status'), tf: $('tf'), region: $('region'), certOk: $('cert-ok'), certH: $('cert-h'),
   residual: $('residual'), solveMs: $('solve-ms'), totalMs: $('total-ms'), gs: $('gs'),
   regionText: $('region-text'), time: $('time'), timeValue: $('time-value'), play: $('play'),
+  speed: $('speed'), eventName: $('event-name'),
 };
 const anim = $('anim');
 
@@ -276,6 +277,7 @@ function setTime(t) {
   player.t = t;
   out.time.value = String(t);
   out.timeValue.textContent = t.toFixed(2);
+  showEventName(t);
   for (const name of TIME_PLOTS) placeCursor(cursors[name], canvases[name], frames[name], t);
   if (result) {
     const s = result.series;
@@ -300,6 +302,44 @@ function placeCursor(el, canvas, f, t) {
   });
 }
 
+/**
+ * The events of the shown manoeuvre, in time order: `{t, name}` for every control switch,
+ * velocity zero of the pushed mass, stick and breakaway (from the solution, no numerics here).
+ */
+function events() {
+  if (!result) return [];
+  const s = result.solution;
+  const v = `v_${resultParams.chain.actuated}`;
+  const near = (a, b) => Math.abs(a - b) <= 1e-9 * Math.max(1, s.final_time);
+  const list = [
+    ...s.control_switches.map((t, i) => ({ t, name: `control switch ${i + 1}` })),
+    ...s.velocity_zeros.map((t) => ({
+      t, name: s.stuck_intervals.some(([a]) => near(a, t)) ? `${v} = 0: the pushed mass sticks` : `${v} = 0: the pushed mass reverses`,
+    })),
+    ...s.stuck_intervals.filter(([a]) => !s.velocity_zeros.some((t) => near(a, t))).map(([t]) => ({ t, name: 'the pushed mass sticks' })),
+    ...s.stuck_intervals.filter(([, b]) => b < s.final_time && !near(b, s.final_time)).map(([, t]) => ({ t, name: 'the pushed mass breaks away' })),
+    { t: s.final_time, name: 'final time: at rest at the target' },
+  ];
+  return list.sort((a, b) => a.t - b.t);
+}
+
+/** Jumps the time cursor to the next (`dir` = 1) or previous (-1) event. */
+function stepEvent(dir) {
+  if (!result) return;
+  if (player.playing) togglePlay();
+  const list = events();
+  const eps = 1e-9 * Math.max(1, result.solution.final_time);
+  const e = dir > 0 ? list.find((x) => x.t > player.t + eps) : [...list].reverse().find((x) => x.t < player.t - eps);
+  if (e) setTime(e.t);
+  else if (dir < 0) setTime(0);
+}
+
+function showEventName(t) {
+  const eps = 1e-9 * Math.max(1, result ? result.solution.final_time : 1);
+  const here = events().filter((e) => Math.abs(e.t - t) <= eps);
+  out.eventName.textContent = here.length ? `t = ${t.toFixed(4)}: ${here.map((e) => e.name).join('; ')}` : '';
+}
+
 function togglePlay() {
   if (!result) return;
   player.playing = !player.playing;
@@ -314,7 +354,8 @@ function togglePlay() {
 function tick(now) {
   if (!player.playing || !result) return;
   const tf = result.solution.final_time;
-  const speed = tf / Math.min(Math.max(tf * 0.7, 3), 8); // model time per second: 3 to 8 s per manoeuvre
+  // model time per second: 3 to 8 s per manoeuvre at 1x, times the chosen speed (0.1x to 2x)
+  const speed = (tf / Math.min(Math.max(tf * 0.7, 3), 8)) * (parseFloat(out.speed.value) || 1);
   const t = Math.min(player.t + ((now - player.last) / 1000) * speed, tf);
   player.last = now;
   setTime(t);
@@ -390,6 +431,15 @@ function wire() {
   $('export-csv').addEventListener('click', exportCsv);
   wireChain((id) => { lastChanged = id; schedule(); });
   out.play.addEventListener('click', togglePlay);
+  $('next-event').addEventListener('click', () => stepEvent(1));
+  $('prev-event').addEventListener('click', () => stepEvent(-1));
+  document.addEventListener('keydown', (e) => {
+    // arrows step through events unless a control that uses them has the focus
+    if (e.altKey || e.ctrlKey || e.metaKey || !['ArrowRight', 'ArrowLeft'].includes(e.key)) return;
+    if (e.target.closest && e.target.closest('input, select, textarea')) return;
+    e.preventDefault();
+    stepEvent(e.key === 'ArrowRight' ? 1 : -1);
+  });
   out.time.addEventListener('input', () => {
     if (player.playing) togglePlay();
     setTime(parseFloat(out.time.value));

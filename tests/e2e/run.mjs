@@ -251,6 +251,55 @@ test('animation plays and the time cursor moves', async (env) => {
 // long coverage run, tests/coverage.rs): light pushed mass, heavy load, strong friction.
 const UNCERTIFIED = 'm1=0.1842538814970801&m2=4.5037742000710095&k=1.1139484015983292&U=0.8227707682216371&fc=0.3995608691941383&d=8.060966843058775';
 
+test('playback speed 0.1x to 2x; events stepped with the buttons and the arrow keys', async (env) => {
+  const page = await open(env);
+  // model time per wall-clock second while playing at `speed`
+  const rate = async (speed) => {
+    await page.selectOption('#speed', speed);
+    await page.evaluate(() => { document.getElementById('time').value = '0'; document.getElementById('time').dispatchEvent(new Event('input')); });
+    const w0 = await page.evaluate(() => performance.now());
+    await page.click('#play');
+    await page.waitForTimeout(700);
+    await page.click('#play');
+    const w1 = await page.evaluate(() => performance.now());
+    return Number(await page.inputValue('#time')) / ((w1 - w0) / 1000);
+  };
+  const slow = await rate('0.1');
+  const fast = await rate('2');
+  check(slow > 0 && fast / slow > 8, `0.1x plays at ${slow.toFixed(3)}/s, 2x at ${fast.toFixed(3)}/s: not about 20 times faster`);
+  // Events of the benchmark, eq. (35): switches at 1.8164, 3.1498, 4.4047; v_1 = 0 at 2.1177, 3.5918.
+  await page.evaluate(() => { document.getElementById('time').value = '0'; document.getElementById('time').dispatchEvent(new Event('input')); });
+  await page.focus('#play');
+  await page.keyboard.press('ArrowRight');
+  const expected = [[1.8164, 'control switch 1'], [2.1177, 'v_1 = 0: the pushed mass reverses'], [3.1498, 'control switch 2']];
+  const at = async () => [Number(await page.inputValue('#time')), await text(page, '#event-name')];
+  let [t, name] = await at();
+  check(Math.abs(t - expected[0][0]) < 5e-5 && name.includes(expected[0][1]), `ArrowRight from 0: t = ${t} "${name}"`);
+  await page.keyboard.press('ArrowRight');
+  [t, name] = await at();
+  check(Math.abs(t - expected[1][0]) < 5e-5 && name.includes(expected[1][1]), `second ArrowRight: t = ${t} "${name}"`);
+  await page.click('#next-event');
+  [t, name] = await at();
+  check(Math.abs(t - expected[2][0]) < 5e-5 && name.includes(expected[2][1]), `next-event button: t = ${t} "${name}"`);
+  const cursor = await page.$eval('#fig-input .cursor', (el) => parseFloat(el.style.left));
+  await page.click('#prev-event');
+  [t] = await at();
+  check(Math.abs(t - expected[1][0]) < 5e-5, `prev-event button: t = ${t}`);
+  check((await page.$eval('#fig-input .cursor', (el) => parseFloat(el.style.left))) < cursor, 'the plot cursor did not follow the event step');
+  // region II (Figures 8, 9): the stick and the breakaway are events too
+  await type(page, 'd', 3.6);
+  await page.focus('#play');
+  const names = [];
+  for (let i = 0; i < 8; i += 1) {
+    await page.keyboard.press('ArrowRight');
+    names.push(await text(page, '#event-name'));
+  }
+  check(names.some((n) => n.includes('sticks')) && names.some((n) => n.includes('breaks away')) && names.some((n) => n.includes('final time')),
+    `region II events: ${names.join(' | ')}`);
+  noProblems(page);
+  await closePage(page);
+});
+
 test('a point without a certified answer draws its best candidate, marked, and says what to do', async (env) => {
   const page = await open(env, `index.html?${UNCERTIFIED}`);
   const status = await text(page, '#status');
