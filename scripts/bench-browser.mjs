@@ -4,12 +4,20 @@
 // measured in JS around the solve call) and solve + redraw of all plots (`#total-ms`).
 //
 //   node scripts/bench-browser.mjs [--steps N] [--strict] [--soak SECONDS]
+//                                  [--chain P] [--throttle R] [--matrix]
 //
 // --steps N: mouse positions per end-to-end drag (default 150, about one per pixel of the
 // 150 px wide sliders, which is what a slow hand drag produces; a fast drag skips pixels, so
 // e.g. --steps 40 makes each step a larger parameter change and the solves a bit slower).
 //
-// Targets: solve median <= 0.5 ms, solve + redraw p95 <= 10 ms (well inside a 60 Hz frame). Prints
+// --chain P: a chain of P equal masses and springs (URL `m`, `k`) instead of the paper's two.
+// --throttle R: Chromium's CPU slowed R times (DevTools Emulation.setCPUThrottlingRate; 4 is a
+// mid-range phone). --matrix: the two-mass and the four-mass chain, each at 1x and 4x, with
+// fewer steps per drag (default 40), one table row per configuration.
+//
+// Targets: solve median <= 0.5 ms, solve + redraw p95 <= 10 ms (well inside a 60 Hz frame) for
+// the two-mass page; solve + redraw p95 <= 16 ms (one 60 Hz frame) for the four-mass chain, at
+// 1x and at 4x throttling. Prints
 // both; with --strict exits 1 when a target is missed. `--soak S` then drags every slider end to
 // end repeatedly for S seconds and reports JS heap and wasm memory before and after (after a
 // forced GC), and whether the page still answers. Needs www/pkg (bash scripts/wasm-env.sh build).
@@ -19,7 +27,10 @@ const args = process.argv.slice(2);
 const STEPS = args.includes('--steps') ? Number(args[args.indexOf('--steps') + 1]) : 150;
 const STRICT = args.includes('--strict');
 const SOAK = args.includes('--soak') ? Number(args[args.indexOf('--soak') + 1]) : 0;
-const TARGETS = { solveMedian: 0.5, totalP95: 10 };
+const CHAIN = args.includes('--chain') ? Number(args[args.indexOf('--chain') + 1]) : 2;
+const THROTTLE = args.includes('--throttle') ? Number(args[args.indexOf('--throttle') + 1]) : 1;
+const MATRIX = args.includes('--matrix');
+const TARGETS = { solveMedian: 0.5, totalP95: 10, chainP95: 16 };
 const SWEEPS = [ // slider, from, to: end to end and back
   ['fc', 0.05, 0.9], ['fc', 0.9, 0.4],
   ['k', 0.3, 4], ['k', 4, 1],
@@ -73,21 +84,27 @@ async function soak(page, seconds) {
   console.log(`soak: JS heap ${before.heap.toFixed(1)} -> ${after.heap.toFixed(1)} MB, wasm memory ${before.wasm.toFixed(1)} -> ${after.wasm.toFixed(1)} MB`);
 }
 
-async function main() {
-  const env = await start();
+/** The page's URL for a chain of `p` equal masses (the paper's benchmark for p = 2). */
+const pageUrl = (p) => (p === 2 ? 'index.html' : `index.html?m=${Array(p).fill(1).join(',')}&k=1`);
+
+/** Drags every slider of SWEEPS with `steps` moves and returns the per-step timings. */
+async function measure(env, { chain, throttle, steps, soakSeconds = 0 }) {
   const solve = [];
   const total = [];
   const perSlider = {};
-  let page;
+  const page = await open(env, pageUrl(chain));
   try {
-    page = await open(env);
+    if (throttle > 1) {
+      const cdp = await page.context().newCDPSession(page);
+      await cdp.send('Emulation.setCPUThrottlingRate', { rate: throttle });
+    }
     await sweepSettled(page);
     for (const [id, from, to] of SWEEPS) {
       await drag(page, id, from, { steps: 4 });
       await sweepSettled(page);
       let last = await text(page, '#tf');
       await drag(page, id, to, {
-        steps: STEPS,
+        steps,
         onStep: async () => {
           await frames(page, 1);
           const tf = await text(page, '#tf');
@@ -101,28 +118,56 @@ async function main() {
         },
       });
       const status = await text(page, '#status');
-      if (status !== 'ok') console.log(`note: #${id} at ${to}: ${status}`);
+      if (status !== 'ok') console.log(`note: ${chain} masses, #${id} at ${to}: ${status}`);
     }
-    if (SOAK > 0) await soak(page, SOAK);
+    if (soakSeconds > 0) await soak(page, soakSeconds);
     if (page.problems.length) console.log(`console/page errors:\n  ${page.problems.join('\n  ')}`);
   } finally {
-    if (page) await closePage(page);
+    await closePage(page);
+  }
+  return { solve: summary('solve', solve), total: summary('solve+redraw', total), perSlider };
+}
+
+const row = (r) => `${r.name.padEnd(22)} ${String(r.n).padStart(4)} ${r.median.toFixed(2).padStart(8)} ${r.p95.toFixed(2).padStart(8)} ${r.max.toFixed(2).padStart(8)}`;
+
+async function main() {
+  const env = await start();
+  let ok = true;
+  try {
+    if (MATRIX) {
+      const steps = args.includes('--steps') ? STEPS : 40;
+      console.log(`per slider step [ms], ${steps} moves per drag`);
+      console.log('configuration              solve median  solve p95  solve+redraw median  p95   target');
+      for (const chain of [2, 4]) {
+        for (const throttle of [1, 4]) {
+          const m = await measure(env, { chain, throttle, steps });
+          const target = chain === 2 ? (throttle === 1 ? TARGETS.totalP95 : null) : TARGETS.chainP95;
+          const met = target === null ? '' : m.total.p95 <= target ? `<= ${target}: met` : `<= ${target}: MISSED`;
+          if (target !== null && m.total.p95 > target) ok = false;
+          console.log(`${`${chain} masses, CPU ${throttle}x`.padEnd(26)} ${m.solve.median.toFixed(2).padStart(12)} ${m.solve.p95.toFixed(2).padStart(10)}`
+            + ` ${m.total.median.toFixed(2).padStart(20)} ${m.total.p95.toFixed(2).padStart(5)}   ${met}`);
+        }
+      }
+    } else {
+      const m = await measure(env, { chain: CHAIN, throttle: THROTTLE, steps: STEPS, soakSeconds: SOAK });
+      console.log(`${CHAIN} masses, CPU throttled ${THROTTLE}x`);
+      console.log('per slider step [ms]      n   median      p95      max');
+      for (const r of [m.solve, m.total, ...Object.entries(m.perSlider).map(([id, v]) => summary(`  solve+redraw #${id}`, v))]) console.log(row(r));
+      if (CHAIN === 2 && THROTTLE === 1) {
+        const okSolve = m.solve.median <= TARGETS.solveMedian;
+        const okTotal = m.total.p95 <= TARGETS.totalP95;
+        console.log(`target solve median <= ${TARGETS.solveMedian} ms: ${okSolve ? 'met' : 'MISSED'} (${m.solve.median.toFixed(2)} ms)`);
+        console.log(`target solve+redraw p95 <= ${TARGETS.totalP95} ms: ${okTotal ? 'met' : 'MISSED'} (${m.total.p95.toFixed(2)} ms)`);
+        ok = okSolve && okTotal;
+      } else if (CHAIN === 4) {
+        ok = m.total.p95 <= TARGETS.chainP95;
+        console.log(`target solve+redraw p95 <= ${TARGETS.chainP95} ms: ${ok ? 'met' : 'MISSED'} (${m.total.p95.toFixed(2)} ms)`);
+      }
+    }
+  } finally {
     await env.close();
   }
-
-  const rows = [summary('solve', solve), summary('solve+redraw', total),
-    ...Object.entries(perSlider).map(([id, v]) => summary(`  solve+redraw #${id}`, v))];
-  console.log('per slider step [ms]      n   median      p95      max');
-  for (const r of rows) {
-    console.log(`${r.name.padEnd(22)} ${String(r.n).padStart(4)} ${r.median.toFixed(2).padStart(8)} ${r.p95.toFixed(2).padStart(8)} ${r.max.toFixed(2).padStart(8)}`);
-  }
-  const s = rows[0];
-  const t = rows[1];
-  const okSolve = s.median <= TARGETS.solveMedian;
-  const okTotal = t.p95 <= TARGETS.totalP95;
-  console.log(`target solve median <= ${TARGETS.solveMedian} ms: ${okSolve ? 'met' : 'MISSED'} (${s.median.toFixed(2)} ms)`);
-  console.log(`target solve+redraw p95 <= ${TARGETS.totalP95} ms: ${okTotal ? 'met' : 'MISSED'} (${t.p95.toFixed(2)} ms)`);
-  if (STRICT && !(okSolve && okTotal)) process.exit(1);
+  if (STRICT && !ok) process.exit(1);
 }
 
 main().catch((e) => {
