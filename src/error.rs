@@ -4,20 +4,31 @@ use thiserror::Error;
 
 /// A parameter of the model or the manoeuvre was rejected at construction.
 ///
-/// `parameter` is the user-facing name (`masses`, `stiffness`, `friction`, ...) and `reason`
-/// says why, in words a user can act on.
+/// `parameter` is the user-facing name (`masses`, `stiffness`, `friction`, ...), `index` the
+/// rejected element of a list parameter, and `reason` says why, in words a user can act on,
+/// with numbers formatted by [`human`].
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("invalid parameter `{parameter}`: {reason}")]
 pub struct ParameterError {
-    /// The parameter's name as the CLI and the page call it.
+    /// The parameter's name as the CLI, the JSON request and the page call it.
     pub parameter: &'static str,
+    /// For a list parameter (`masses`, `stiffness`, `damping`), the 0-based index of the
+    /// rejected element (`Some(1)` for mass 2); `None` when the parameter as a whole is rejected
+    /// (a scalar, or a list of the wrong length).
+    pub index: Option<usize>,
     /// Why it was rejected.
     pub reason: String,
 }
 
 impl ParameterError {
-    pub(crate) fn new(parameter: &'static str, reason: impl Into<String>) -> Self {
-        Self { parameter, reason: reason.into() }
+    /// `parameter` rejected as a whole.
+    pub fn new(parameter: &'static str, reason: impl Into<String>) -> Self {
+        Self { parameter, index: None, reason: reason.into() }
+    }
+
+    /// Element `index` (0-based) of the list parameter `parameter` rejected.
+    pub fn at(parameter: &'static str, index: usize, reason: impl Into<String>) -> Self {
+        Self { parameter, index: Some(index), reason: reason.into() }
     }
 }
 

@@ -21,6 +21,7 @@
 
 pub mod certificate;
 pub mod costate;
+pub mod csv;
 pub mod error;
 pub mod filter;
 pub mod frictionless;
@@ -43,7 +44,7 @@ pub mod wasm;
 
 pub use error::{ParameterError, SolveError};
 pub use filter::transfer_function;
-pub use model::{validate_displacement, System, SystemParams, MAX_DISPLACEMENT, MAX_MASSES, MIN_DISPLACEMENT};
+pub use model::{validate_displacement, Bound, Limits, System, SystemParams, MAX_DISPLACEMENT, MAX_MASSES, MIN_DISPLACEMENT};
 pub use series::{sample, sample_ignored};
 pub use problem::Problem;
 pub use profile::Profile;

@@ -65,16 +65,80 @@ pub struct System {
     a_stuck: DMatrix<f64>,
 }
 
-fn check_magnitude(parameter: &'static str, what: &str, v: f64) -> Result<(), ParameterError> {
+/// An interval of accepted values of one parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Bound {
+    pub min: f64,
+    pub max: f64,
+    /// Whether `min` itself is accepted.
+    pub min_inclusive: bool,
+    /// Whether `max` itself is accepted (`false` for friction, which must stay below `U`).
+    pub max_inclusive: bool,
+}
+
+impl Bound {
+    const fn closed(min: f64, max: f64) -> Self {
+        Self { min, max, min_inclusive: true, max_inclusive: true }
+    }
+
+    /// True when `v` lies in the interval (never for `NaN`).
+    pub fn contains(&self, v: f64) -> bool {
+        let above = if self.min_inclusive { v >= self.min } else { v > self.min };
+        let below = if self.max_inclusive { v <= self.max } else { v < self.max };
+        above && below
+    }
+}
+
+/// What [`System::new`] and [`validate_displacement`] accept, parameter by parameter, for a
+/// model: the library states its own rules here, so that a user interface can bound its
+/// controls without copying them (the friction's bound depends on the input bound `U`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Limits {
+    /// Number of masses `p`.
+    pub mass_count: Bound,
+    /// Each mass `m_i`.
+    pub masses: Bound,
+    /// Each spring stiffness `k_i`.
+    pub stiffness: Bound,
+    /// Each damper coefficient `c_i`.
+    pub damping: Bound,
+    /// The input bound `U`.
+    pub u_max: Bound,
+    /// Coulomb friction `f_c`: `0 <= f_c < U` (at `f_c >= U` the mass could never break away).
+    pub friction: Bound,
+    /// The displacement `d`.
+    pub displacement: Bound,
+}
+
+impl Limits {
+    /// The limits for `params` (only `u_max` matters: it bounds the friction).
+    pub fn for_params(params: &SystemParams) -> Self {
+        let (lo, hi) = MAGNITUDE_RANGE;
+        Self {
+            mass_count: Bound::closed(2.0, MAX_MASSES as f64),
+            masses: Bound::closed(lo, hi),
+            stiffness: Bound::closed(lo, hi),
+            damping: Bound::closed(0.0, hi),
+            u_max: Bound::closed(lo, hi),
+            friction: Bound { min: 0.0, max: params.u_max, min_inclusive: true, max_inclusive: false },
+            displacement: Bound::closed(MIN_DISPLACEMENT, MAX_DISPLACEMENT),
+        }
+    }
+}
+
+/// Checks a mass, stiffness or the input bound (element `index` of a list parameter, or the
+/// parameter itself for `None`), named `what` in the message.
+fn check_magnitude(parameter: &'static str, index: Option<usize>, what: &str, v: f64) -> Result<(), ParameterError> {
+    let fail = |reason: String| Err(ParameterError { parameter, index, reason });
     if !v.is_finite() {
-        return Err(ParameterError::new(parameter, format!("{what} must be a finite number, got {}", human(v))));
+        return fail(format!("{what} must be a finite number, got {}", human(v)));
     }
     if v <= 0.0 {
-        return Err(ParameterError::new(parameter, format!("{what} must be positive, got {}", human(v))));
+        return fail(format!("{what} must be positive, got {}", human(v)));
     }
     let (lo, hi) = MAGNITUDE_RANGE;
-    if !(lo..=hi).contains(&v) {
-        return Err(ParameterError::new(parameter, format!("{what} must lie in [{lo:e}, {hi:e}], got {}", human(v))));
+    if !Bound::closed(lo, hi).contains(v) {
+        return fail(format!("{what} must lie in [{}, {}], got {}", human(lo), human(hi), human(v)));
     }
     Ok(())
 }
@@ -82,11 +146,13 @@ fn check_magnitude(parameter: &'static str, what: &str, v: f64) -> Result<(), Pa
 impl System {
     /// Validates `params` and builds `A`, `B` of eq. (2) and the stuck-mode matrix of eq. (50).
     ///
-    /// Returns `Err` naming the parameter when a mass, stiffness or the input bound is not a
-    /// finite positive number in range, a damper is negative, `f_c` is negative or not below
-    /// `U` (the mass could never break away), a vector has the wrong length, `p` is below 2
-    /// or above [`MAX_MASSES`], or the actuated mass does not exist.
+    /// Returns `Err` naming the parameter (and, for a list, the element) when a mass, stiffness
+    /// or the input bound is not a finite positive number in range, a damper is negative, `f_c`
+    /// is negative or not below `U` (the mass could never break away), a vector has the wrong
+    /// length, `p` is below 2 or above [`MAX_MASSES`], or the actuated mass does not exist. The
+    /// accepted ranges are [`Limits::for_params`].
     pub fn new(params: SystemParams) -> Result<Self, ParameterError> {
+        let limits = Limits::for_params(&params);
         let p = params.masses.len();
         if p < 2 {
             return Err(ParameterError::new("masses", format!("need at least 2 masses, got {p}")));
@@ -95,7 +161,7 @@ impl System {
             return Err(ParameterError::new("masses", format!("at most {MAX_MASSES} masses are supported, got {p}")));
         }
         for (i, &m) in params.masses.iter().enumerate() {
-            check_magnitude("masses", &format!("mass {}", i + 1), m)?;
+            check_magnitude("masses", Some(i), &format!("mass {}", i + 1), m)?;
         }
         if params.stiffness.len() != p - 1 {
             return Err(ParameterError::new(
@@ -104,7 +170,7 @@ impl System {
             ));
         }
         for (i, &k) in params.stiffness.iter().enumerate() {
-            check_magnitude("stiffness", &format!("stiffness {}", i + 1), k)?;
+            check_magnitude("stiffness", Some(i), &format!("stiffness {}", i + 1), k)?;
         }
         let damping = if params.damping.is_empty() { vec![0.0; p - 1] } else { params.damping.clone() };
         if damping.len() != p - 1 {
@@ -115,13 +181,14 @@ impl System {
         }
         for (i, &c) in damping.iter().enumerate() {
             if !c.is_finite() || c < 0.0 {
-                return Err(ParameterError::new(
-                    "damping",
-                    format!("damper {} must be a finite non-negative number, got {c}", i + 1),
-                ));
+                return Err(ParameterError::at("damping", i, format!("damper {} must be a finite non-negative number, got {}", i + 1, human(c))));
             }
-            if c > MAGNITUDE_RANGE.1 {
-                return Err(ParameterError::new("damping", format!("damper {} must be at most {:e}, got {c}", i + 1, MAGNITUDE_RANGE.1)));
+            if !limits.damping.contains(c) {
+                return Err(ParameterError::at(
+                    "damping",
+                    i,
+                    format!("damper {} must be at most {}, got {}", i + 1, human(limits.damping.max), human(c)),
+                ));
             }
         }
         if params.actuated < 1 || params.actuated > p {
@@ -130,12 +197,12 @@ impl System {
                 format!("the actuated mass must be between 1 and {p}, got {}", params.actuated),
             ));
         }
-        check_magnitude("u_max", "the input bound", params.u_max)?;
+        check_magnitude("u_max", None, "the input bound", params.u_max)?;
         let fc = params.friction;
-        if !fc.is_finite() || fc < 0.0 {
+        if !fc.is_finite() || fc < limits.friction.min {
             return Err(ParameterError::new("friction", format!("must be a finite non-negative force, got {}", human(fc))));
         }
-        if fc >= params.u_max {
+        if !limits.friction.contains(fc) {
             return Err(ParameterError::new(
                 "friction",
                 format!("must be below the input bound U = {} (at f_c >= U the mass can never break away), got {}", human(params.u_max), human(fc)),
@@ -284,10 +351,10 @@ pub fn validate_displacement(d: f64) -> Result<(), ParameterError> {
         return Err(ParameterError::new("displacement", format!("must be a finite positive distance, got {}", human(d))));
     }
     if d < MIN_DISPLACEMENT {
-        return Err(ParameterError::new("displacement", format!("must be at least {MIN_DISPLACEMENT:e}, got {}", human(d))));
+        return Err(ParameterError::new("displacement", format!("must be at least {}, got {}", human(MIN_DISPLACEMENT), human(d))));
     }
     if d > MAX_DISPLACEMENT {
-        return Err(ParameterError::new("displacement", format!("must be at most {MAX_DISPLACEMENT:e}, got {}", human(d))));
+        return Err(ParameterError::new("displacement", format!("must be at most {}, got {}", human(MAX_DISPLACEMENT), human(d))));
     }
     Ok(())
 }
@@ -376,6 +443,64 @@ mod tests {
         rejects(SystemParams { actuated: 0, ..Default::default() }, "actuated");
         rejects(SystemParams { actuated: 3, ..Default::default() }, "actuated");
     }
+    #[test]
+    fn names_the_rejected_element_of_a_list() {
+        let err = System::new(SystemParams { masses: vec![1.0, 0.0], ..Default::default() }).unwrap_err();
+        assert_eq!((err.parameter, err.index), ("masses", Some(1)));
+        assert!(err.reason.starts_with("mass 2 "), "{err}");
+        let err = System::new(SystemParams { masses: vec![1.0, 1.0, 1.0], stiffness: vec![1.0, 1e308], ..Default::default() }).unwrap_err();
+        assert_eq!((err.parameter, err.index), ("stiffness", Some(1)));
+        assert!(err.reason.ends_with("got 1e308"), "a huge number is written for people: {err}");
+        let err = System::new(SystemParams { damping: vec![-1e300], ..Default::default() }).unwrap_err();
+        assert_eq!((err.parameter, err.index), ("damping", Some(0)));
+        assert!(err.reason.ends_with("got -1e300"), "{err}");
+        // The parameter as a whole: a wrong length, a scalar.
+        let err = System::new(SystemParams { stiffness: vec![1.0, 1.0], ..Default::default() }).unwrap_err();
+        assert_eq!((err.parameter, err.index), ("stiffness", None));
+        let err = System::new(SystemParams { friction: 2.0, ..Default::default() }).unwrap_err();
+        assert_eq!((err.parameter, err.index), ("friction", None));
+    }
+
+    /// The neighbouring doubles of a positive `v` (`f64::next_up` needs Rust 1.86).
+    fn above(v: f64) -> f64 {
+        f64::from_bits(v.to_bits() + 1)
+    }
+    fn below(v: f64) -> f64 {
+        if v == 0.0 { -f64::from_bits(1) } else { f64::from_bits(v.to_bits() - 1) }
+    }
+
+    #[test]
+    fn limits_are_the_rules_the_model_applies() {
+        let base = SystemParams { u_max: 0.5, friction: 0.1, ..Default::default() };
+        let l = Limits::for_params(&base);
+        // Friction: 0 <= f_c < U, so the bound is U, exclusive.
+        assert_eq!((l.friction.min, l.friction.max, l.friction.min_inclusive, l.friction.max_inclusive), (0.0, 0.5, true, false));
+        let ok = |p: SystemParams| System::new(p).is_ok();
+        assert!(ok(SystemParams { friction: l.friction.min, ..base.clone() }));
+        assert!(ok(SystemParams { friction: below(0.5), ..base.clone() }));
+        assert!(!ok(SystemParams { friction: l.friction.max, ..base.clone() }));
+        // Masses, stiffness and U: closed intervals; both ends accepted, just outside rejected.
+        for (bound, set) in [
+            (l.masses, (|p: &mut SystemParams, v| p.masses[1] = v) as fn(&mut SystemParams, f64)),
+            (l.stiffness, |p, v| p.stiffness[0] = v),
+            (l.damping, |p, v| p.damping = vec![v]),
+            (l.u_max, |p, v| {
+                p.u_max = v;
+                p.friction = 0.0;
+            }),
+        ] {
+            for (v, accepted) in [(bound.min, true), (bound.max, true), (below(bound.min), false), (above(bound.max), false)] {
+                let mut p = base.clone();
+                set(&mut p, v);
+                assert_eq!(ok(p), accepted, "value {v} against {bound:?}");
+            }
+        }
+        for (v, accepted) in [(l.displacement.min, true), (l.displacement.max, true), (above(l.displacement.max), false)] {
+            assert_eq!(validate_displacement(v).is_ok(), accepted, "d = {v}");
+        }
+        assert_eq!((l.mass_count.min, l.mass_count.max), (2.0, MAX_MASSES as f64));
+    }
+
     #[test]
     fn rejects_bad_displacement() {
         for d in [0.0, -1.0, 1e-9, f64::NAN, f64::INFINITY, 2.0 * MAX_DISPLACEMENT] {

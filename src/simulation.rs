@@ -220,7 +220,7 @@ impl Plant {
     /// always re-checked with the plain simulation.
     pub fn simulate_sliding_after(&self, input: &Input, t_end: f64, slide_after: f64) -> Result<Trajectory, SolveError> {
         if !(t_end.is_finite() && t_end > 0.0) {
-            return Err(SolveError::Infeasible { reason: format!("final time must be positive, got {t_end}") });
+            return Err(SolveError::Infeasible { reason: format!("final time must be positive, got {}", crate::error::human(t_end)) });
         }
         if t_end / self.step > MAX_STEPS {
             return Err(SolveError::Infeasible {

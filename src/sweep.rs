@@ -1,7 +1,7 @@
 //! Sweep over displacement (Figure 10): switch times, velocity zeros, final time and region,
 //! by continuation with warm starts, with region boundaries located by bisection.
 
-use crate::error::{ParameterError, SolveError};
+use crate::error::{human, ParameterError, SolveError};
 use crate::model::{validate_displacement, System};
 use crate::solution::{RegionBoundary, Solution, Sweep, SweepPoint};
 use crate::solver::solve;
@@ -35,7 +35,7 @@ pub fn sweep(system: &System, from: f64, to: f64, steps: usize) -> Result<Sweep,
     validate_displacement(from).map_err(|e| ParameterError::new("from", e.reason))?;
     validate_displacement(to).map_err(|e| ParameterError::new("to", e.reason))?;
     if to <= from {
-        return Err(ParameterError::new("to", format!("must be greater than from = {from}, got {to}")).into());
+        return Err(ParameterError::new("to", format!("must be greater than from = {}, got {}", human(from), human(to))).into());
     }
     if !(2..=MAX_SWEEP_STEPS).contains(&steps) {
         return Err(ParameterError::new("steps", format!("must be between 2 and {MAX_SWEEP_STEPS}, got {steps}")).into());

@@ -71,3 +71,20 @@ fn sweep_csv_has_a_header_and_one_row_per_displacement() {
         assert_eq!(line.split(',').count(), columns, "{line}");
     }
 }
+
+#[test]
+fn solve_csv_prints_the_time_series() {
+    let (code, out, _) = frictopt(&["solve", "--csv", "--samples", "50"]);
+    assert_eq!(code, 0);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[0], "t,u,u_net,switching_function,hamiltonian,x_1,x_2,v_1,v_2");
+    // 50 uniform samples plus both sides of the 3 switches and 2 velocity zeros of eq. (35).
+    assert!(lines.len() > 51, "{} lines", lines.len());
+    assert!(lines[1..].iter().all(|l| l.split(',').count() == 9));
+    let last: Vec<f64> = lines.last().unwrap().split(',').map(|c| c.parse().unwrap()).collect();
+    assert!((last[0] - 5.2298).abs() < 5e-5, "t_f of eq. (35): {}", last[0]);
+    assert!((last[5] - 1.0).abs() < 1e-6 && (last[6] - 1.0).abs() < 1e-6, "both masses at d = 1: {last:?}");
+    let (code, _, err) = frictopt(&["solve", "--csv", "--samples", "1"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("samples"), "{err}");
+}

@@ -1,5 +1,7 @@
 //! `frictopt`: time-optimal rest-to-rest manoeuvres with Coulomb friction from the command line.
 //!
+//! `solve --csv` and `sweep --csv` print the library's CSV (`frictopt::csv`).
+//!
 //! Exit status: 0 on success, 2 for bad input (one line on stderr naming the parameter),
 //! 1 when a solve fails (the reason on stderr).
 
@@ -18,7 +20,7 @@ mod cli {
     use std::process::ExitCode;
 
     use clap::{Args, Parser, Subcommand};
-    use frictopt::{sweep, transfer_function, ParameterError, Problem, Solution, SolveError, System, SystemParams};
+    use frictopt::{solve_sampled, sweep, transfer_function, ParameterError, Problem, Solution, SolveError, System, SystemParams};
 
     #[derive(Parser)]
     #[command(name = "frictopt", version, about = "Time-optimal rest-to-rest control of mass-spring systems with Coulomb friction (Kim, Kased & Singh 2008)")]
@@ -37,8 +39,15 @@ mod cli {
             #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
             displacement: f64,
             /// Print one JSON object instead of a summary.
-            #[arg(long)]
+            #[arg(long, conflicts_with = "csv")]
             json: bool,
+            /// Print the sampled time series as CSV (t, u, u_net, switching_function,
+            /// hamiltonian, x_1 .., v_1 ..) instead of a summary.
+            #[arg(long)]
+            csv: bool,
+            /// Uniform samples of the time series for --csv (event instants are added).
+            #[arg(long, default_value_t = 400)]
+            samples: usize,
         },
         /// Solve for evenly spaced displacements (the paper's Figure 10).
         Sweep {
@@ -152,8 +161,18 @@ mod cli {
             }
         };
         match cli.command {
-            Command::Solve { model, displacement, json } => {
+            Command::Solve { model, displacement, json, csv, samples } => {
                 let problem = Problem { system: model.params(), displacement };
+                if csv {
+                    let sampled = problem.system().map_err(SolveError::from).and_then(|sys| solve_sampled(&sys, displacement, None, samples));
+                    return match sampled {
+                        Ok(s) => {
+                            print!("{}", s.series.to_csv());
+                            ExitCode::SUCCESS
+                        }
+                        Err(e) => fail(e),
+                    };
+                }
                 match problem.solve(None) {
                     Ok(sol) if json => {
                         println!("{}", serde_json::to_string_pretty(&sol).expect("a solution serialises"));
@@ -175,33 +194,11 @@ mod cli {
                     Ok(s) => s,
                     Err(e) => return fail(e),
                 };
-                // As many columns as the longest row needs: the number of switches, velocity
-                // zeros and stuck intervals changes along a sweep.
-                let ns = sw.points.iter().map(|p| p.control_switches.len()).max().unwrap_or(0);
-                let nz = sw.points.iter().map(|p| p.velocity_zeros.len()).max().unwrap_or(0);
-                let nst = sw.points.iter().map(|p| p.stuck_intervals.len()).max().unwrap_or(0);
-                let padded = |v: &[f64], n: usize| (0..n).map(|i| v.get(i).map(|t| t.to_string()).unwrap_or_default()).collect::<Vec<_>>();
                 if csv {
-                    let mut header = vec!["displacement".to_string(), "final_time".into(), "region".into()];
-                    header.extend((1..=ns).map(|i| format!("switch_{i}")));
-                    header.extend((1..=nz).map(|i| format!("velocity_zero_{i}")));
-                    for i in 1..=nst {
-                        header.push(format!("stuck_start_{i}"));
-                        header.push(format!("stuck_end_{i}"));
-                    }
-                    println!("{}", header.join(","));
+                    print!("{}", sw.to_csv());
                 } else {
                     println!("{:>12} {:>12} {:>6}  control switches | velocity zeros | stuck", "d", "t_f", "region");
-                }
-                for p in &sw.points {
-                    if csv {
-                        let mut row = vec![format!("{}", p.displacement), format!("{}", p.final_time), p.region.to_string()];
-                        row.extend(padded(&p.control_switches, ns));
-                        row.extend(padded(&p.velocity_zeros, nz));
-                        let stuck: Vec<f64> = p.stuck_intervals.iter().flatten().copied().collect();
-                        row.extend(padded(&stuck, 2 * nst));
-                        println!("{}", row.join(","));
-                    } else {
+                    for p in &sw.points {
                         let st = p.stuck_intervals.iter().map(|s| format!("[{:.4}, {:.4}]", s[0], s[1])).collect::<Vec<_>>().join(" ");
                         println!(
                             "{:>12.6} {:>12.6} {:>6}  {} | {} | {}",
@@ -213,8 +210,6 @@ mod cli {
                             st
                         );
                     }
-                }
-                if !csv {
                     for b in &sw.boundaries {
                         println!("region {} -> {} at d = {:.6}", b.from, b.to, b.displacement);
                     }
