@@ -5,9 +5,11 @@
 //! u_max, displacement, samples}` (missing fields take the paper's benchmark, `displacement`
 //! 1 and `samples` 400). Results leave as plain JS objects (serde structs via
 //! `Serializer::json_compatible()`, so maps become objects; sampled series as `Float64Array`
-//! columns, which cost one copy instead of one JS value per number). Every error becomes a
-//! `JsError` whose message names the parameter or says why the solve failed. Nothing here
-//! panics on user input.
+//! columns, which cost one copy instead of one JS value per number). Every error becomes a JS
+//! `Error` built from the library's typed error ([`PageError`]): its `parameter` and `index`
+//! say which request field (and element) to blame, so the page never parses messages. The
+//! charts are drawn by name from the library's registry ([`crate::plot::CHARTS`]), with a
+//! text summary each for screen readers. Nothing here panics on user input.
 
 use plotters_canvas::CanvasBackend;
 use serde::Serialize;
@@ -15,13 +17,13 @@ use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 use web_sys::HtmlCanvasElement;
 
-use crate::plot::{self, PlotFrame, PlotOptions};
-use crate::{transfer_function, IgnoredSeries, Problem, Solution, Sweep, System, TimeSeries};
+use crate::plot::{self, PlotData, PlotError, PlotFrame, PlotOptions};
+use crate::{transfer_function, Limits, ParameterError, Problem, Sampled, Solution, SolveError, Sweep, System};
 
 /// Default number of samples of the time series.
 const DEFAULT_SAMPLES: usize = 400;
 /// Accepted range of `samples`.
-const SAMPLES_RANGE: (usize, usize) = (2, 20_000);
+const SAMPLES_RANGE: (usize, usize) = crate::series::SAMPLE_RANGE;
 
 /// Installs the panic hook, so a bug shows as a readable console message instead of
 /// `unreachable executed`.
@@ -37,6 +39,107 @@ pub fn version() -> String {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Errors.
+
+/// What kind of error the page receives; the JS `Error`'s `name`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ErrorKind {
+    /// A request field was rejected ([`ParameterError`]).
+    Parameter,
+    /// The solve found no answer ([`SolveError`] other than a parameter).
+    Solve,
+    /// A chart could not be drawn or summarised ([`PlotError`]).
+    Plot,
+    /// Anything else (a result that cannot be built).
+    Other,
+}
+
+impl ErrorKind {
+    fn name(self) -> &'static str {
+        match self {
+            ErrorKind::Parameter => "ParameterError",
+            ErrorKind::Solve => "SolveError",
+            ErrorKind::Plot => "PlotError",
+            ErrorKind::Other => "Error",
+        }
+    }
+}
+
+/// An error on its way to the page, built from the library's typed errors. It becomes a JS
+/// `Error` with
+/// - `name`: `"ParameterError"`, `"SolveError"`, `"PlotError"` or `"Error"`;
+/// - `message`: the library's message (numbers formatted by [`crate::error::human`]);
+/// - `parameter`: the rejected request field (`friction`, `stiffness`, `masses`, `u_max`,
+///   `displacement`, `damping`, `actuated`, `samples`, ...), else `undefined`;
+/// - `index`: for a list parameter, the 0-based index of the rejected element (`1` for mass 2),
+///   else `undefined`;
+/// - `chart`: for a `PlotError`, the name of the chart, else `undefined`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PageError {
+    kind: ErrorKind,
+    message: String,
+    parameter: Option<&'static str>,
+    index: Option<usize>,
+    chart: Option<String>,
+}
+
+impl PageError {
+    fn other(message: impl Into<String>) -> Self {
+        Self { kind: ErrorKind::Other, message: message.into(), parameter: None, index: None, chart: None }
+    }
+
+    /// A chart error for the chart called `chart`.
+    fn plot(chart: &str, err: PlotError) -> Self {
+        Self { kind: ErrorKind::Plot, message: err.to_string(), parameter: None, index: None, chart: Some(chart.to_string()) }
+    }
+
+    /// The request field it blames, if any.
+    pub fn parameter(&self) -> Option<&'static str> {
+        self.parameter
+    }
+
+    /// The 0-based element of a list parameter it blames, if any.
+    pub fn index(&self) -> Option<usize> {
+        self.index
+    }
+
+    /// Its message.
+    pub fn message(&self) -> &str {
+        &self.message
+    }
+}
+
+impl From<ParameterError> for PageError {
+    fn from(e: ParameterError) -> Self {
+        Self { kind: ErrorKind::Parameter, message: e.to_string(), parameter: Some(e.parameter), index: e.index, chart: None }
+    }
+}
+
+impl From<SolveError> for PageError {
+    fn from(e: SolveError) -> Self {
+        match e {
+            SolveError::Parameter(p) => p.into(),
+            other => Self { kind: ErrorKind::Solve, message: other.to_string(), parameter: None, index: None, chart: None },
+        }
+    }
+}
+
+impl From<PageError> for JsValue {
+    fn from(e: PageError) -> JsValue {
+        let err = js_sys::Error::new(&e.message);
+        err.set_name(e.kind.name());
+        let put = |key: &str, value: JsValue| {
+            // Setting a property of a fresh Error object cannot fail.
+            let _ = js_sys::Reflect::set(&err, &JsValue::from_str(key), &value);
+        };
+        put("parameter", e.parameter.map_or(JsValue::UNDEFINED, JsValue::from_str));
+        put("index", e.index.map_or(JsValue::UNDEFINED, |i| JsValue::from_f64(i as f64)));
+        put("chart", e.chart.as_deref().map_or(JsValue::UNDEFINED, JsValue::from_str));
+        err.into()
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Parameters in, results out.
 
 /// What the page asks for: the problem and how finely to sample it.
@@ -45,25 +148,26 @@ struct Request {
     samples: usize,
 }
 
-fn invalid(name: &str, why: impl std::fmt::Display) -> JsError {
-    JsError::new(&format!("invalid parameter `{name}`: {why}"))
+fn invalid(name: &'static str, why: impl Into<String>) -> PageError {
+    ParameterError::new(name, why).into()
 }
 
 /// `params[name]`, or `None` when it is missing, `null` or `undefined`.
-fn get(params: &JsValue, name: &str) -> Result<Option<JsValue>, JsError> {
+fn get(params: &JsValue, name: &'static str) -> Result<Option<JsValue>, PageError> {
     let value = js_sys::Reflect::get(params, &JsValue::from_str(name)).map_err(|_| invalid(name, "cannot be read"))?;
     Ok(if value.is_null() || value.is_undefined() { None } else { Some(value) })
 }
 
 /// `params[name]` as a number (`NaN` passes, for the model to reject with its reason).
-fn number(params: &JsValue, name: &str) -> Result<Option<f64>, JsError> {
+fn number(params: &JsValue, name: &'static str) -> Result<Option<f64>, PageError> {
     get(params, name)?
         .map(|v| v.as_f64().ok_or_else(|| invalid(name, format!("must be a number, got {}", describe(&v)))))
         .transpose()
 }
 
-/// `params[name]` as a list of numbers (an array or a `Float64Array`).
-fn numbers(params: &JsValue, name: &str) -> Result<Option<Vec<f64>>, JsError> {
+/// `params[name]` as a list of numbers (an array or a `Float64Array`); a bad element is
+/// reported with its index.
+fn numbers(params: &JsValue, name: &'static str) -> Result<Option<Vec<f64>>, PageError> {
     let Some(v) = get(params, name)? else { return Ok(None) };
     if let Some(t) = v.dyn_ref::<js_sys::Float64Array>() {
         return Ok(Some(t.to_vec()));
@@ -73,8 +177,13 @@ fn numbers(params: &JsValue, name: &str) -> Result<Option<Vec<f64>>, JsError> {
         .ok_or_else(|| invalid(name, format!("must be a list of numbers, got {}", describe(&v))))?;
     array
         .iter()
-        .map(|x| x.as_f64().ok_or_else(|| invalid(name, format!("must be a list of numbers, got an element {}", describe(&x)))))
-        .collect::<Result<Vec<f64>, JsError>>()
+        .enumerate()
+        .map(|(i, x)| {
+            x.as_f64().ok_or_else(|| {
+                ParameterError::at(name, i, format!("must be a list of numbers, got element {} {}", i + 1, describe(&x))).into()
+            })
+        })
+        .collect::<Result<Vec<f64>, PageError>>()
         .map(Some)
 }
 
@@ -87,14 +196,22 @@ fn describe(v: &JsValue) -> String {
 }
 
 /// `previous.solution` deserialised, for a warm start.
-fn previous_solution(previous: &JsValue) -> Result<Option<Solution>, JsError> {
-    get(previous, "solution")?.map(|v| serde_wasm_bindgen::from_value(v).map_err(|e| invalid("previous", e))).transpose()
+fn previous_solution(previous: &JsValue) -> Result<Option<Solution>, PageError> {
+    get(previous, "solution")?.map(|v| serde_wasm_bindgen::from_value(v).map_err(|e| invalid("previous", e.to_string()))).transpose()
+}
+
+/// A whole number in `range`, or `Err` naming `name`.
+fn whole(name: &'static str, v: f64, (lo, hi): (f64, f64), what: &str) -> Result<usize, PageError> {
+    if v.fract() != 0.0 || !(lo..=hi).contains(&v) {
+        return Err(invalid(name, format!("{what}, got {}", crate::error::human(v))));
+    }
+    Ok(v as usize)
 }
 
 impl Request {
     /// Reads `params` field by field (no serde pass: this runs on every slider step); a
     /// malformed field is reported by its name.
-    fn from_js(params: &JsValue) -> Result<Self, JsError> {
+    fn from_js(params: &JsValue) -> Result<Self, PageError> {
         let mut request = Request { problem: Problem::default(), samples: DEFAULT_SAMPLES };
         if params.is_null() || params.is_undefined() {
             return Ok(request);
@@ -113,10 +230,7 @@ impl Request {
             s.damping = v;
         }
         if let Some(v) = number(params, "actuated")? {
-            if v.fract() != 0.0 || !(1.0..=1.0e6).contains(&v) {
-                return Err(invalid("actuated", format!("must be a mass number 1, 2, ..., got {v}")));
-            }
-            s.actuated = v as usize;
+            s.actuated = whole("actuated", v, (1.0, 1.0e6), "must be a mass number 1, 2, ...")?;
         }
         if let Some(v) = number(params, "friction")? {
             s.friction = v;
@@ -129,29 +243,22 @@ impl Request {
         }
         if let Some(v) = number(params, "samples")? {
             let (lo, hi) = SAMPLES_RANGE;
-            if v.fract() != 0.0 || !(lo as f64..=hi as f64).contains(&v) {
-                return Err(invalid("samples", format!("must be a whole number in [{lo}, {hi}], got {v}")));
-            }
-            request.samples = v as usize;
+            request.samples = whole("samples", v, (lo as f64, hi as f64), &format!("must be a whole number in [{lo}, {hi}]"))?;
         }
         Ok(request)
     }
 
-    fn system(&self) -> Result<System, JsError> {
-        System::new(self.problem.system.clone()).map_err(to_js)
+    fn system(&self) -> Result<System, PageError> {
+        Ok(System::new(self.problem.system.clone())?)
     }
 }
 
-fn to_js(err: impl std::fmt::Display) -> JsError {
-    JsError::new(&err.to_string())
+fn to_value<T: Serialize + ?Sized>(value: &T) -> Result<JsValue, PageError> {
+    value.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(|e| PageError::other(e.to_string()))
 }
 
-fn to_value<T: Serialize + ?Sized>(value: &T) -> Result<JsValue, JsError> {
-    value.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(to_js)
-}
-
-fn set(obj: &js_sys::Object, key: &str, value: &JsValue) -> Result<(), JsError> {
-    js_sys::Reflect::set(obj, &JsValue::from_str(key), value).map(|_| ()).map_err(|_| JsError::new("cannot build the result object"))
+fn set(obj: &js_sys::Object, key: &str, value: &JsValue) -> Result<(), PageError> {
+    js_sys::Reflect::set(obj, &JsValue::from_str(key), value).map(|_| ()).map_err(|_| PageError::other("cannot build the result object"))
 }
 
 /// A column of samples as a `Float64Array` (one copy out of wasm memory; serialising each
@@ -165,9 +272,9 @@ fn per_mass(rows: &[Vec<f64>]) -> JsValue {
     rows.iter().map(|r| column(r)).collect::<js_sys::Array>().into()
 }
 
-/// A [`TimeSeries`] as `{time, input, net_input, switching_function, hamiltonian, positions,
-/// velocities}` with `Float64Array` columns.
-fn series_to_js(s: &TimeSeries) -> Result<JsValue, JsError> {
+/// A [`crate::TimeSeries`] as `{time, input, net_input, switching_function, hamiltonian,
+/// positions, velocities}` with `Float64Array` columns.
+fn series_to_js(s: &crate::TimeSeries) -> Result<JsValue, PageError> {
     let o = js_sys::Object::new();
     set(&o, "time", &column(&s.time))?;
     set(&o, "input", &column(&s.input))?;
@@ -179,9 +286,9 @@ fn series_to_js(s: &TimeSeries) -> Result<JsValue, JsError> {
     Ok(o.into())
 }
 
-/// An [`IgnoredSeries`] as `{time, input, positions, velocities, final_time}` with
+/// A [`crate::IgnoredSeries`] as `{time, input, positions, velocities, final_time}` with
 /// `Float64Array` columns.
-fn ignored_to_js(s: &IgnoredSeries) -> Result<JsValue, JsError> {
+fn ignored_to_js(s: &crate::IgnoredSeries) -> Result<JsValue, PageError> {
     let o = js_sys::Object::new();
     set(&o, "time", &column(&s.time))?;
     set(&o, "input", &column(&s.input))?;
@@ -194,21 +301,21 @@ fn ignored_to_js(s: &IgnoredSeries) -> Result<JsValue, JsError> {
 /// A solve with everything the page shows.
 struct Solved {
     system: System,
-    solution: Solution,
-    series: TimeSeries,
-    ignored: IgnoredSeries,
+    sampled: Sampled,
     /// Why this is only the closest candidate, not a solution (`None` for a solution).
     failure: Option<String>,
 }
 
 impl Solved {
-    /// `{solution, series, ignored, transfer_function}`; the series' columns are `Float64Array`s.
-    fn to_js(&self) -> Result<JsValue, JsError> {
+    /// `{solution, series, ignored, transfer_function, failure}`; the series' columns are
+    /// `Float64Array`s.
+    fn to_js(&self) -> Result<JsValue, PageError> {
+        let s = &self.sampled;
         let o = js_sys::Object::new();
-        set(&o, "solution", &to_value(&self.solution)?)?;
-        set(&o, "series", &series_to_js(&self.series)?)?;
-        set(&o, "ignored", &ignored_to_js(&self.ignored)?)?;
-        set(&o, "transfer_function", &JsValue::from_str(&transfer_function(&self.solution.net_input)))?;
+        set(&o, "solution", &to_value(&s.solution)?)?;
+        set(&o, "series", &series_to_js(&s.series)?)?;
+        set(&o, "ignored", &ignored_to_js(&s.ignored)?)?;
+        set(&o, "transfer_function", &JsValue::from_str(&transfer_function(&s.solution.net_input)))?;
         let failure = self.failure.as_deref().map_or(JsValue::NULL, JsValue::from_str);
         set(&o, "failure", &failure)?;
         Ok(o.into())
@@ -218,8 +325,8 @@ impl Solved {
 /// Solves `request`, from `warm` when given; a warm start that fails is retried cold. When no
 /// start converges but a closest candidate exists, that candidate is returned with `failure`
 /// saying so (the page draws it, marked), instead of an error and an empty page.
-fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, JsError> {
-    let system = request.problem.system().map_err(to_js)?;
+fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, PageError> {
+    let system = request.problem.system()?;
     let (d, n) = (request.problem.displacement, request.samples);
     // One pass: the series come from the simulations the solve already ran.
     let result = match crate::solve_sampled(&system, d, warm, n) {
@@ -227,28 +334,28 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, J
         other => other,
     };
     match result {
-        Ok(crate::Sampled { solution, series, ignored }) => Ok(Solved { system, solution, series, ignored, failure: None }),
-        Err(crate::SolveError::NoSolution { iterations, residual, best: Some(best) }) => {
-            let failure = crate::SolveError::NoSolution { iterations, residual, best: Some(best.clone()) }.to_string();
-            let series = crate::sample(&system, &best, n).map_err(to_js)?;
-            let ignored = crate::sample_ignored(&system, &best, n).map_err(to_js)?;
-            Ok(Solved { system, solution: *best, series, ignored, failure: Some(failure) })
+        Ok(sampled) => Ok(Solved { system, sampled, failure: None }),
+        Err(SolveError::NoSolution { iterations, residual, best: Some(best) }) => {
+            let failure = SolveError::NoSolution { iterations, residual, best: Some(best.clone()) }.to_string();
+            let series = crate::sample(&system, &best, n)?;
+            let ignored = crate::sample_ignored(&system, &best, n)?;
+            Ok(Solved { system, sampled: Sampled { solution: *best, series, ignored }, failure: Some(failure) })
         }
-        Err(e) => Err(to_js(e)),
+        Err(e) => Err(e.into()),
     }
 }
 
 /// Solves the time-optimal rest-to-rest problem for `params` (see the module doc).
 ///
 /// `previous` is `undefined`/`null` or an earlier return value, whose `solution` warm-starts
-/// the solve. Returns `{solution, series, ignored, transfer_function}`: `solution` is the
-/// serialised `Solution`; `series` and `ignored` have the fields of `TimeSeries` and
-/// `IgnoredSeries`, with `Float64Array` columns (`positions` and `velocities`: an array of them,
-/// one per mass); `failure` is `null`, or, when no manoeuvre reaching the target was found,
-/// says so, and the rest describes the closest candidate. `Err` names the rejected parameter,
-/// or says why the solve failed.
+/// the solve. Returns `{solution, series, ignored, transfer_function, failure}`: `solution` is
+/// the serialised `Solution`; `series` and `ignored` have the fields of `TimeSeries` and
+/// `IgnoredSeries`, with `Float64Array` columns (`positions` and `velocities`: an array of
+/// them, one per mass); `failure` is `null`, or, when no manoeuvre reaching the target was
+/// found, says so, and the rest describes the closest candidate. `Err` is a [`PageError`]: its
+/// `parameter` and `index` name the rejected field, or its message says why the solve failed.
 #[wasm_bindgen]
-pub fn solve(params: JsValue, previous: JsValue) -> Result<JsValue, JsError> {
+pub fn solve(params: JsValue, previous: JsValue) -> Result<JsValue, PageError> {
     let request = Request::from_js(&params)?;
     let warm = if previous.is_null() || previous.is_undefined() { None } else { previous_solution(&previous)? };
     solve_request(&request, warm.as_ref())?.to_js()
@@ -256,20 +363,45 @@ pub fn solve(params: JsValue, previous: JsValue) -> Result<JsValue, JsError> {
 
 /// Switch times, velocity zeros, final time and region for `steps` displacements from `from`
 /// to `to` (the paper's Figure 10), for the model in `params` (its `displacement` is ignored).
-/// Returns the serialised `Sweep`; `Err` names the rejected parameter.
+/// Returns the serialised `Sweep`; `Err` is a [`PageError`] naming the rejected parameter.
 #[wasm_bindgen]
-pub fn sweep(params: JsValue, from: f64, to: f64, steps: usize) -> Result<JsValue, JsError> {
+pub fn sweep(params: JsValue, from: f64, to: f64, steps: usize) -> Result<JsValue, PageError> {
     let request = Request::from_js(&params)?;
-    let result = crate::sweep(&request.system()?, from, to, steps).map_err(to_js)?;
-    to_value(&result)
+    to_value(&crate::sweep(&request.system()?, from, to, steps)?)
+}
+
+/// What the library accepts for the model in `params` ([`Limits::for_params`]):
+/// `{mass_count, masses, stiffness, damping, u_max, friction, displacement}`, each
+/// `{min, max, min_inclusive, max_inclusive}` (the friction's `max` is `u_max`, exclusive), so
+/// that the page can bound its controls without copying the rules. `Err` for a malformed field.
+#[wasm_bindgen]
+pub fn limits(params: JsValue) -> Result<JsValue, PageError> {
+    let request = Request::from_js(&params)?;
+    to_value(&Limits::for_params(&request.problem.system))
+}
+
+/// The charts [`Explorer::draw`] knows, in page order: `[{name, source, time_axis}]`, where
+/// `source` is `"solve"` (redraw after every solve) or `"sweep"` (redraw when a sweep arrives,
+/// and after a solve when one is kept), and `time_axis` says whether the time cursor belongs
+/// on it.
+#[wasm_bindgen]
+pub fn charts() -> Result<JsValue, PageError> {
+    #[derive(Serialize)]
+    struct Entry {
+        name: &'static str,
+        source: plot::Source,
+        time_axis: bool,
+    }
+    let list: Vec<Entry> = plot::CHARTS.iter().map(|c| Entry { name: c.name, source: c.source, time_axis: c.time_axis }).collect();
+    to_value(&list)
 }
 
 // ---------------------------------------------------------------------------------------------
 // Drawing on a canvas.
 
 /// A plotters backend on `canvas`.
-fn backend(canvas: HtmlCanvasElement) -> Result<CanvasBackend, JsError> {
-    CanvasBackend::with_canvas_object(canvas).ok_or_else(|| JsError::new("the canvas has no 2d context"))
+fn backend(canvas: HtmlCanvasElement) -> Result<CanvasBackend, PageError> {
+    CanvasBackend::with_canvas_object(canvas).ok_or_else(|| PageError::other("the canvas has no 2d context"))
 }
 
 /// Backend pixels per CSS pixel: the window's device pixel ratio (the page sizes each canvas
@@ -279,10 +411,8 @@ fn pixel_ratio() -> f64 {
     web_sys::window().map(|w| w.device_pixel_ratio()).filter(|r| r.is_finite() && *r > 0.0).unwrap_or(1.0)
 }
 
-/// The chart names the page uses for [`Explorer::frame`].
-const PLOTS: [&str; 6] = ["input", "switching", "hamiltonian", "states", "sweep", "ignored"];
-
-/// Keeps the last good solve and sweep, warm-starts the next solve from them, and draws them.
+/// Keeps the last good solve and sweep, warm-starts the next solve from them, and draws the
+/// library's charts from them by name.
 ///
 /// A failed solve leaves the kept state as it was, so the last good plots can still be drawn
 /// (the page marks them stale).
@@ -290,7 +420,8 @@ const PLOTS: [&str; 6] = ["input", "switching", "hamiltonian", "states", "sweep"
 pub struct Explorer {
     solved: Option<Solved>,
     sweep: Option<Sweep>,
-    frames: [Option<PlotFrame>; 6],
+    /// Where each chart last drew its plotting area, by chart name.
+    frames: Vec<(&'static str, PlotFrame)>,
 }
 
 impl Default for Explorer {
@@ -304,143 +435,89 @@ impl Explorer {
     /// An explorer with nothing solved yet.
     #[wasm_bindgen(constructor)]
     pub fn new() -> Explorer {
-        Explorer { solved: None, sweep: None, frames: [None; 6] }
+        Explorer { solved: None, sweep: None, frames: Vec::new() }
     }
 
     /// Like the free [`solve`], warm-started from this explorer's last solution when the model
     /// has the same number of masses. Keeps the result for drawing.
-    pub fn solve(&mut self, params: JsValue) -> Result<JsValue, JsError> {
+    pub fn solve(&mut self, params: JsValue) -> Result<JsValue, PageError> {
         let request = Request::from_js(&params)?;
         let warm = self
             .solved
             .as_ref()
             .filter(|s| s.system.masses() == request.problem.system.masses.len())
-            .map(|s| &s.solution);
+            .map(|s| &s.sampled.solution);
         let solved = solve_request(&request, warm)?;
         let out = solved.to_js();
         self.solved = Some(solved);
         out
     }
 
-    /// Like the free [`sweep`]; keeps the result for [`Explorer::draw_sweep`].
-    pub fn sweep(&mut self, params: JsValue, from: f64, to: f64, steps: usize) -> Result<JsValue, JsError> {
+    /// Like the free [`sweep`]; keeps the result for the `sweep` chart.
+    pub fn sweep(&mut self, params: JsValue, from: f64, to: f64, steps: usize) -> Result<JsValue, PageError> {
         let request = Request::from_js(&params)?;
-        let result = crate::sweep(&request.system()?, from, to, steps).map_err(to_js)?;
+        let result = crate::sweep(&request.system()?, from, to, steps)?;
         let out = to_value(&result);
         self.sweep = Some(result);
         out
     }
 
-    /// Keeps `sweep` (a value returned by `sweep`, e.g. computed in a worker) for
-    /// [`Explorer::draw_sweep`]. `Err` when it is not a sweep.
-    pub fn set_sweep(&mut self, sweep: JsValue) -> Result<(), JsError> {
-        self.sweep = Some(serde_wasm_bindgen::from_value(sweep).map_err(|e| invalid("sweep", e))?);
+    /// Keeps `sweep` (a value returned by `sweep`, e.g. computed in a worker) for the `sweep`
+    /// chart. `Err` (`parameter` `"sweep"`) when it is not a sweep.
+    pub fn set_sweep(&mut self, sweep: JsValue) -> Result<(), PageError> {
+        self.sweep = Some(serde_wasm_bindgen::from_value(sweep).map_err(|e| invalid("sweep", e.to_string()))?);
         Ok(())
     }
 
-    /// The time series of the last good solve as CSV: `t, u, u_net, switching_function,
-    /// hamiltonian, x_1 .. x_p, v_1 .. v_p`, one row per sample.
-    pub fn series_csv(&self) -> Result<String, JsError> {
-        let solved = self.last()?;
-        let s = &solved.series;
-        let p = s.positions.len();
-        let mut out = String::from("t,u,u_net,switching_function,hamiltonian");
-        for i in 1..=p {
-            out.push_str(&format!(",x_{i}"));
+    /// The time series of the last good solve as CSV ([`crate::TimeSeries::to_csv`]): `t, u,
+    /// u_net, switching_function, hamiltonian, x_1 .. x_p, v_1 .. v_p`, one row per sample.
+    pub fn series_csv(&self) -> Result<String, PageError> {
+        Ok(self.last()?.sampled.series.to_csv())
+    }
+
+    /// Draws the chart called `name` (one of [`charts`]) on `canvas` from the last good solve
+    /// and the kept sweep, and keeps where its plotting area landed for [`Explorer::frame`].
+    /// `Err` is a `PlotError` for an unknown name, for a chart whose data is not there yet
+    /// (the sweep before one was kept, any chart before a solve) or that cannot be drawn.
+    pub fn draw(&mut self, name: &str, canvas: HtmlCanvasElement) -> Result<(), PageError> {
+        let info = plot::chart(name).map_err(|e| PageError::plot(name, e))?;
+        let drawn = plot::draw(info.name, backend(canvas)?, &self.data(), &self.options()).map_err(|e| PageError::plot(name, e))?;
+        match self.frames.iter_mut().find(|(n, _)| *n == info.name) {
+            Some(kept) => kept.1 = drawn,
+            None => self.frames.push((info.name, drawn)),
         }
-        for i in 1..=s.velocities.len() {
-            out.push_str(&format!(",v_{i}"));
-        }
-        out.push('\n');
-        let cell = |col: &[f64], k: usize| col.get(k).map(|v| format!("{v:e}")).unwrap_or_default();
-        for k in 0..s.time.len() {
-            let mut row = vec![cell(&s.time, k), cell(&s.input, k), cell(&s.net_input, k), cell(&s.switching_function, k), cell(&s.hamiltonian, k)];
-            row.extend(s.positions.iter().map(|x| cell(x, k)));
-            row.extend(s.velocities.iter().map(|v| cell(v, k)));
-            out.push_str(&row.join(","));
-            out.push('\n');
-        }
-        Ok(out)
+        Ok(())
     }
 
-    /// Chart 1 (net and actual input) of the last good solve.
-    pub fn draw_input(&mut self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
-        let s = self.last()?;
-        let drawn = with_canvas(canvas, s, |b, o| plot::draw_input(b, &s.solution, &s.series, o))?;
-        self.keep(0, drawn)
-    }
-
-    /// Chart 2 (switching function) of the last good solve.
-    pub fn draw_switching(&mut self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
-        let s = self.last()?;
-        let drawn = with_canvas(canvas, s, |b, o| plot::draw_switching(b, &s.solution, &s.series, o))?;
-        self.keep(1, drawn)
-    }
-
-    /// Chart 3 (Hamiltonian, honest scale) of the last good solve.
-    pub fn draw_hamiltonian(&mut self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
-        let s = self.last()?;
-        let drawn = with_canvas(canvas, s, |b, o| plot::draw_hamiltonian(b, &s.solution, &s.series, o))?;
-        self.keep(2, drawn)
-    }
-
-    /// Chart 4 (positions and the actuated mass's velocity) of the last good solve.
-    pub fn draw_states(&mut self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
-        let s = self.last()?;
-        let drawn = with_canvas(canvas, s, |b, o| plot::draw_states(b, &s.solution, &s.series, o))?;
-        self.keep(3, drawn)
-    }
-
-    /// Chart 5 (Figure 10): `sweep` if given (a value returned by `sweep`), else the kept
-    /// sweep, with the last good solve's displacement marked.
-    pub fn draw_sweep(&mut self, canvas: HtmlCanvasElement, sweep: JsValue) -> Result<(), JsError> {
-        let given: Option<Sweep> = if sweep.is_null() || sweep.is_undefined() {
-            None
-        } else {
-            Some(serde_wasm_bindgen::from_value(sweep).map_err(|e| invalid("sweep", e))?)
-        };
-        let data = given.as_ref().or(self.sweep.as_ref()).ok_or_else(|| JsError::new("no sweep computed yet"))?;
-        let d = self.solved.as_ref().map(|s| s.solution.displacement);
-        let opts = PlotOptions { scale: pixel_ratio(), actuated: self.solved.as_ref().map_or(1, |s| s.system.actuated() + 1) };
-        let drawn = plot::draw_sweep(backend(canvas)?, data, d, &opts).map_err(to_js)?;
-        self.keep(4, drawn)
-    }
-
-    /// Chart 6 (friction ignored, Figure 5 top) of the last good solve.
-    pub fn draw_ignored(&mut self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
-        let s = self.last()?;
-        let drawn = with_canvas(canvas, s, |b, o| plot::draw_ignored(b, &s.solution, &s.ignored, o))?;
-        self.keep(5, drawn)
-    }
-
-    /// Where the named chart (`input`, `switching`, `hamiltonian`, `states`, `sweep`,
-    /// `ignored`) last drew its plotting area: `{left, right, top, bottom, x_min, x_max}` in
-    /// canvas pixels, or `undefined` before it was drawn. The page places its time cursor with it.
-    pub fn frame(&self, plot: &str) -> Result<JsValue, JsError> {
-        let i = PLOTS.iter().position(|p| *p == plot).ok_or_else(|| invalid("plot", format!("unknown plot {plot:?}")))?;
-        match &self.frames[i] {
-            Some(f) => to_value(f),
+    /// Where the chart called `name` last drew its plotting area: `{left, right, top, bottom,
+    /// x_min, x_max}` in canvas pixels, or `undefined` before it was drawn. The page places its
+    /// time cursor with it. `Err` (a `PlotError`) for an unknown name.
+    pub fn frame(&self, name: &str) -> Result<JsValue, PageError> {
+        let info = plot::chart(name).map_err(|e| PageError::plot(name, e))?;
+        match self.frames.iter().find(|(n, _)| *n == info.name) {
+            Some((_, f)) => to_value(f),
             None => Ok(JsValue::UNDEFINED),
         }
+    }
+
+    /// What the chart called `name` shows, in a sentence or two for screen readers (switch
+    /// times, `t_f`, the largest `|H|`, region boundaries, ...; [`plot::summary`]). `Err` (a
+    /// `PlotError`) for an unknown name or a chart whose data is not there yet.
+    pub fn summary(&self, name: &str) -> Result<String, PageError> {
+        plot::summary(name, &self.data(), &self.options()).map_err(|e| PageError::plot(name, e))
     }
 }
 
 impl Explorer {
-    fn last(&self) -> Result<&Solved, JsError> {
-        self.solved.as_ref().ok_or_else(|| JsError::new("nothing solved yet"))
+    fn last(&self) -> Result<&Solved, PageError> {
+        self.solved.as_ref().ok_or_else(|| PageError::other("nothing solved yet"))
     }
 
-    fn keep(&mut self, i: usize, frame: PlotFrame) -> Result<(), JsError> {
-        self.frames[i] = Some(frame);
-        Ok(())
+    fn data(&self) -> PlotData<'_> {
+        PlotData { solved: self.solved.as_ref().map(|s| &s.sampled), sweep: self.sweep.as_ref() }
     }
-}
 
-fn with_canvas(
-    canvas: HtmlCanvasElement,
-    solved: &Solved,
-    draw: impl FnOnce(CanvasBackend, &PlotOptions) -> Result<PlotFrame, plot::PlotError>,
-) -> Result<PlotFrame, JsError> {
-    let opts = PlotOptions { scale: pixel_ratio(), actuated: solved.system.actuated() + 1 };
-    draw(backend(canvas)?, &opts).map_err(to_js)
+    fn options(&self) -> PlotOptions {
+        PlotOptions { scale: pixel_ratio(), actuated: self.solved.as_ref().map_or(1, |s| s.system.actuated() + 1) }
+    }
 }

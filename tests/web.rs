@@ -6,6 +6,7 @@
 //! a warm start gives the cold answer, and that the `Explorer` really draws into a canvas.
 #![cfg(target_arch = "wasm32")]
 
+use frictopt::plot;
 use frictopt::wasm::{self, Explorer};
 use js_sys::{Array, Reflect, JSON};
 use wasm_bindgen::{JsCast, JsValue};
@@ -81,7 +82,7 @@ fn show(v: &JsValue) -> String {
     JSON::stringify(v).ok().and_then(|s| s.as_string()).unwrap_or_else(|| format!("{v:?}"))
 }
 
-fn error_message(e: wasm_bindgen::JsError) -> String {
+fn error_message(e: wasm::PageError) -> String {
     let v: JsValue = e.into();
     match v.dyn_ref::<js_sys::Error>() {
         Some(err) => String::from(err.message()),
@@ -226,14 +227,24 @@ fn series_are_consistent() {
 
 // ------------------------------------------------------------------ errors name the parameter
 
-fn expect_error(p: JsValue, parameter: &str) {
+/// The JS error object `solve(p)` throws.
+fn solve_error(p: &JsValue) -> JsValue {
     match wasm::solve(p.clone(), JsValue::UNDEFINED) {
-        Ok(v) => panic!("{} was accepted: {}", show(&p), show(&get(&v, "solution"))),
-        Err(e) => {
-            let msg = error_message(e);
-            assert!(msg.contains(parameter), "error for {} does not name `{parameter}`: {msg:?}", show(&p));
-        }
+        Ok(v) => panic!("{} was accepted: {}", show(p), show(&get(&v, "solution"))),
+        Err(e) => e.into(),
     }
+}
+
+/// `err[key]`, which may be `undefined`.
+fn property(err: &JsValue, key: &str) -> JsValue {
+    Reflect::get(err, &JsValue::from_str(key)).unwrap_or_else(|e| panic!("cannot read `{key}`: {e:?}"))
+}
+
+fn expect_error(p: JsValue, parameter: &str) {
+    let err = solve_error(&p);
+    let msg = String::from(err.dyn_ref::<js_sys::Error>().expect("an Error").message());
+    assert!(msg.contains(parameter), "error for {} does not name `{parameter}`: {msg:?}", show(&p));
+    assert_eq!(property(&err, "parameter").as_string().as_deref(), Some(parameter), "{msg}");
 }
 
 #[wasm_bindgen_test]
@@ -261,6 +272,63 @@ fn bad_parameters_are_rejected_by_the_explorer_too() {
             assert!(msg.contains("friction"), "{msg:?}");
         }
     }
+}
+
+#[wasm_bindgen_test]
+fn errors_carry_the_parameter_and_index() {
+    // (request, parameter, index): index is the 0-based element of a list parameter.
+    let cases: [(&str, &str, Option<f64>); 10] = [
+        (r#""masses":[1,-2]"#, "masses", Some(1.0)),
+        (r#""masses":[0,2]"#, "masses", Some(0.0)),
+        (r#""masses":[1,"heavy"]"#, "masses", Some(1.0)),
+        (r#""masses":[1]"#, "masses", None),
+        (r#""stiffness":[1e308]"#, "stiffness", Some(0.0)),
+        (r#""damping":[-1]"#, "damping", Some(0.0)),
+        (r#""friction":1.5"#, "friction", None),
+        (r#""u_max":0"#, "u_max", None),
+        (r#""displacement":-1"#, "displacement", None),
+        (r#""actuated":2.5"#, "actuated", None),
+    ];
+    for (fields, parameter, index) in cases {
+        let err = solve_error(&with(fields));
+        assert!(err.is_instance_of::<js_sys::Error>(), "{fields}: not an Error: {err:?}");
+        assert_eq!(property(&err, "name").as_string().as_deref(), Some("ParameterError"), "{fields}");
+        assert_eq!(property(&err, "parameter").as_string().as_deref(), Some(parameter), "{fields}");
+        assert_eq!(property(&err, "index").as_f64(), index, "{fields}");
+        assert!(property(&err, "chart").is_undefined(), "{fields}");
+    }
+    // The same error from the explorer, and from the sweep.
+    let mut ex = Explorer::new();
+    let err: JsValue = ex.solve(with(r#""masses":[1,-2]"#)).expect_err("accepted").into();
+    assert_eq!((property(&err, "parameter").as_string().as_deref(), property(&err, "index").as_f64()), (Some("masses"), Some(1.0)));
+    let err: JsValue = wasm::sweep(with(r#""friction":2"#), 0.5, 3.0, 4).expect_err("accepted").into();
+    assert_eq!(property(&err, "parameter").as_string().as_deref(), Some("friction"));
+}
+
+#[wasm_bindgen_test]
+fn huge_numbers_are_written_for_people() {
+    // `?k=1e308` on the page: the message says 1e308, not 309 digits.
+    for (fields, shown) in [(r#""stiffness":[1e308]"#, "1e308"), (r#""displacement":1e300"#, "1e300"), (r#""actuated":1e300"#, "1e300")] {
+        let err = solve_error(&with(fields));
+        let msg = String::from(err.unchecked_ref::<js_sys::Error>().message());
+        assert!(msg.contains(shown) && !msg.contains("0000000000"), "{fields}: {msg}");
+    }
+}
+
+#[wasm_bindgen_test]
+fn limits_are_the_libraries_rules() {
+    let l = wasm::limits(with(r#""u_max":0.5"#)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let friction = get(&l, "friction");
+    assert_eq!((num(&friction, "min"), num(&friction, "max")), (0.0, 0.5), "0 <= f_c < U");
+    assert_eq!(get(&friction, "max_inclusive").as_bool(), Some(false));
+    let native = frictopt::Limits::for_params(&frictopt::SystemParams { u_max: 0.5, ..Default::default() });
+    for (key, bound) in [("masses", native.masses), ("stiffness", native.stiffness), ("u_max", native.u_max), ("displacement", native.displacement)] {
+        let b = get(&l, key);
+        assert_eq!((num(&b, "min"), num(&b, "max")), (bound.min, bound.max), "{key}");
+    }
+    // The friction a slider may reach is what solve accepts.
+    assert!(wasm::solve(with(r#""u_max":0.5,"friction":0.45"#), JsValue::UNDEFINED).is_ok());
+    assert_eq!(property(&solve_error(&with(r#""u_max":0.5,"friction":0.5"#)), "parameter").as_string().as_deref(), Some("friction"));
 }
 
 // ------------------------------------------------------------------ warm start
@@ -350,16 +418,9 @@ fn sweep_reports_points_and_regions() {
 
 // ------------------------------------------------------------------ drawing
 
-type Draw = fn(&mut Explorer, &HtmlCanvasElement) -> Result<(), wasm_bindgen::JsError>;
-
-fn draws() -> Vec<(&'static str, Draw)> {
-    vec![
-        ("draw_input", |e, c| e.draw_input(c.clone())),
-        ("draw_switching", |e, c| e.draw_switching(c.clone())),
-        ("draw_hamiltonian", |e, c| e.draw_hamiltonian(c.clone())),
-        ("draw_states", |e, c| e.draw_states(c.clone())),
-        ("draw_ignored", |e, c| e.draw_ignored(c.clone())),
-    ]
+/// The charts drawn from a solve (every chart but the sweep), from the library's registry.
+fn solve_charts() -> Vec<&'static str> {
+    plot::CHARTS.iter().filter(|c| c.source == plot::Source::Solve).map(|c| c.name).collect()
 }
 
 #[wasm_bindgen_test]
@@ -367,12 +428,18 @@ fn explorer_draws_into_a_real_canvas() {
     let blank = data_url(&canvas(480, 300));
     let mut ex = Explorer::new();
     ex.solve(params(BENCHMARK)).unwrap_or_else(|e| panic!("{}", error_message(e)));
-    for (name, draw) in draws() {
+    for name in solve_charts() {
         let c = canvas(480, 300);
-        draw(&mut ex, &c).unwrap_or_else(|e| panic!("{name} failed: {}", error_message(e)));
+        ex.draw(name, c.clone()).unwrap_or_else(|e| panic!("{name} failed: {}", error_message(e)));
         let url = data_url(&c);
         assert!(url.starts_with("data:image/png"), "{name}: {}", &url[..url.len().min(40)]);
         assert_ne!(url, blank, "{name} left the canvas blank");
+        // Its plotting area is kept for the time cursor: inside the canvas, x axis [0, t_f].
+        let f = ex.frame(name).unwrap_or_else(|e| panic!("{}", error_message(e)));
+        assert!(num(&f, "left") > 0.0 && num(&f, "right") <= 480.0 && num(&f, "bottom") <= 300.0, "{name}: {}", show(&f));
+        if name != "ignored" {
+            assert_close(&format!("{name} x_max"), num(&f, "x_max"), 5.2298, 5e-5);
+        }
     }
 }
 
@@ -382,13 +449,13 @@ fn drawing_follows_the_input() {
     let c = canvas(480, 300);
     ex.solve(with(r#""displacement":1"#)).unwrap_or_else(|e| panic!("{}", error_message(e)));
     let mut before = Vec::new();
-    for (name, draw) in draws() {
-        draw(&mut ex, &c).unwrap_or_else(|e| panic!("{name} failed: {}", error_message(e)));
+    for name in solve_charts() {
+        ex.draw(name, c.clone()).unwrap_or_else(|e| panic!("{name} failed: {}", error_message(e)));
         before.push(data_url(&c));
     }
     ex.solve(with(r#""displacement":6"#)).unwrap_or_else(|e| panic!("d = 6: {}", error_message(e)));
-    for ((name, draw), old) in draws().into_iter().zip(&before) {
-        draw(&mut ex, &c).unwrap_or_else(|e| panic!("{name} (d = 6) failed: {}", error_message(e)));
+    for (name, old) in solve_charts().into_iter().zip(&before) {
+        ex.draw(name, c.clone()).unwrap_or_else(|e| panic!("{name} (d = 6) failed: {}", error_message(e)));
         assert_ne!(&data_url(&c), old, "{name}: same picture for d = 1 and d = 6");
     }
 }
@@ -397,10 +464,73 @@ fn drawing_follows_the_input() {
 fn explorer_draws_a_sweep() {
     let blank = data_url(&canvas(480, 300));
     let mut ex = Explorer::new();
-    let sweep = wasm::sweep(params(BENCHMARK), 0.5, 3.0, 6).unwrap_or_else(|e| panic!("{}", error_message(e)));
     let c = canvas(480, 300);
-    ex.draw_sweep(c.clone(), sweep).unwrap_or_else(|e| panic!("draw_sweep failed: {}", error_message(e)));
-    assert_ne!(data_url(&c), blank, "draw_sweep left the canvas blank");
+    // Before a sweep is kept, the sweep chart has nothing to draw: a typed error, no panic.
+    let err: JsValue = ex.draw("sweep", c.clone()).expect_err("drawn without a sweep").into();
+    assert_eq!(property(&err, "name").as_string().as_deref(), Some("PlotError"));
+    assert_eq!(property(&err, "chart").as_string().as_deref(), Some("sweep"));
+    assert!(String::from(err.unchecked_ref::<js_sys::Error>().message()).contains("needs a sweep"));
+    let sweep = wasm::sweep(params(BENCHMARK), 0.5, 3.0, 6).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    ex.set_sweep(sweep).unwrap_or_else(|e| panic!("set_sweep failed: {}", error_message(e)));
+    ex.draw("sweep", c.clone()).unwrap_or_else(|e| panic!("sweep failed: {}", error_message(e)));
+    assert_ne!(data_url(&c), blank, "the sweep chart left the canvas blank");
+    assert!(ex.frame("sweep").unwrap_or_else(|e| panic!("{}", error_message(e))).is_object());
+    assert!(ex.summary("sweep").unwrap_or_else(|e| panic!("{}", error_message(e))).contains("from 0.5 to 3"));
+}
+
+#[wasm_bindgen_test]
+fn the_chart_registry_is_the_libraries() {
+    let list = wasm::charts().unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let list: Vec<JsValue> = list.dyn_ref::<Array>().expect("an array").iter().collect();
+    let names: Vec<String> = list.iter().map(|c| string(c, "name")).collect();
+    assert_eq!(names, plot::chart_names(), "charts() lists the library's registry");
+    for (c, info) in list.iter().zip(plot::CHARTS) {
+        assert_eq!(get(c, "time_axis").as_bool(), Some(info.time_axis), "{}", info.name);
+        assert_eq!(string(c, "source"), if info.source == plot::Source::Sweep { "sweep" } else { "solve" });
+    }
+}
+
+#[wasm_bindgen_test]
+fn an_unknown_chart_is_a_typed_error_not_a_panic() {
+    let mut ex = Explorer::new();
+    ex.solve(params(BENCHMARK)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let c = canvas(100, 100);
+    let blank = data_url(&c);
+    for err in [
+        JsValue::from(ex.draw("sensitivity", c.clone()).expect_err("an unknown chart was drawn")),
+        JsValue::from(ex.frame("sensitivity").expect_err("an unknown chart has a frame")),
+        JsValue::from(ex.summary("sensitivity").expect_err("an unknown chart has a summary")),
+    ] {
+        assert!(err.is_instance_of::<js_sys::Error>(), "{err:?}");
+        assert_eq!(property(&err, "name").as_string().as_deref(), Some("PlotError"));
+        assert_eq!(property(&err, "chart").as_string().as_deref(), Some("sensitivity"));
+        assert!(property(&err, "parameter").is_undefined());
+        let msg = String::from(err.unchecked_ref::<js_sys::Error>().message());
+        assert!(msg.contains("\"sensitivity\"") && msg.contains("input, switching"), "{msg}");
+    }
+    assert_eq!(data_url(&c), blank, "nothing drawn for an unknown chart");
+    // The explorer still works afterwards.
+    ex.draw("input", c).unwrap_or_else(|e| panic!("{}", error_message(e)));
+}
+
+#[wasm_bindgen_test]
+fn summaries_name_the_final_time_and_follow_the_solve() {
+    let mut ex = Explorer::new();
+    let r = ex.solve(params(BENCHMARK)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let sweep = wasm::sweep(params(BENCHMARK), 0.5, 3.0, 4).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    ex.set_sweep(sweep).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let tf = num(&get(&r, "solution"), "final_time");
+    for name in plot::chart_names() {
+        let text = ex.summary(name).unwrap_or_else(|e| panic!("{name}: {}", error_message(e)));
+        assert!(text.contains(&format!("t_f = {tf:.4}")), "{name}: {text}");
+    }
+    // Eq. (35)'s switch times in the input chart's summary.
+    let input = ex.summary("input").unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert!(input.contains("switches at t = 1.8164, 3.1498 and 4.4047"), "{input}");
+    let r = ex.solve(with(r#""displacement":6"#)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let tf6 = num(&get(&r, "solution"), "final_time");
+    let states = ex.summary("states").unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert!(states.contains(&format!("t_f = {tf6:.4}")) && states.contains("d = 6,"), "{states}");
 }
 
 #[wasm_bindgen_test]
