@@ -1,7 +1,7 @@
 // The page: reads the controls, asks the wasm Explorer to solve and draw, shows the readouts.
 // No numerics here: every number shown comes from the library (the animation only interpolates
 // the sampled series).
-import init, { Explorer, version } from './pkg/frictopt.js';
+import init, { Explorer, charts as chartList, limits, version } from './pkg/frictopt.js';
 import { drawMasses } from './animation.js';
 
 const $ = (id) => document.getElementById(id);
@@ -10,10 +10,8 @@ const $ = (id) => document.getElementById(id);
 const CONTROLS = { fc: 'fc', k: 'k', d: 'd', m1: 'm1', m2: 'm2', umax: 'U' };
 const BENCHMARK = { fc: 0.4, k: 1, d: 1, m1: 1, m2: 2, umax: 1 }; // eq. (26)
 const MODEL_KEYS = ['fc', 'k', 'm1', 'm2', 'umax']; // a change of these recomputes the sweep
-const PARAM_CONTROL = { friction: 'fc', stiffness: 'k', displacement: 'd', u_max: 'umax', masses: 'm1' };
 const SWEEP = { from: 0.1, to: 16, steps: 120 };
 const SAMPLES = 400;
-const TIME_PLOTS = ['input', 'switching', 'hamiltonian', 'states', 'ignored'];
 const REGION_TEXT = {
   I: 'Region I: the pushed mass moves backwards for a while (velocity reversal), no sticking.',
   II: 'Region II: the pushed mass reverses, then sticks until the input has turned.',
@@ -21,10 +19,12 @@ const REGION_TEXT = {
   IV: 'Region IV: the pushed mass always moves forward; friction only biases the bang-bang input.',
 };
 
-const canvases = Object.fromEntries(
-  ['input', 'switching', 'hamiltonian', 'states', 'sweep', 'ignored'].map((n) => [n, $(`plot-${n}`)]),
-);
-const cursors = Object.fromEntries(TIME_PLOTS.map((n) => [n, canvases[n].parentElement.querySelector('.cursor')]));
+// The charts: one `<canvas data-chart="name">` each, named as in the library's registry
+// (`charts()`), with its text summary in the element its `aria-describedby` names.
+const charts = [...document.querySelectorAll('canvas[data-chart]')].map((canvas) => ({
+  name: canvas.dataset.chart, canvas, summary: $(canvas.getAttribute('aria-describedby')),
+  info: null, cursor: null, frame: null,
+}));
 const out = {
   status: $('status'), tf: $('tf'), region: $('region'), certOk: $('cert-ok'), certH: $('cert-h'),
   residual: $('residual'), solveMs: $('solve-ms'), totalMs: $('total-ms'), gs: $('gs'),
@@ -39,7 +39,6 @@ let lastChanged = 'd';
 let scheduled = false;
 let sweepKey = null; // model the kept sweep belongs to
 let urlTimer = 0;
-const frames = {};
 const pixelRatio = new Map(); // canvas -> canvas pixels per CSS pixel
 const player = { playing: false, t: 0, last: 0 };
 
@@ -62,12 +61,31 @@ function setControls(p) {
     $(`${id}-num`).value = p[id];
     $(id).value = p[id];
   }
-  syncFrictionRange();
+  syncLimits();
 }
 
-function syncFrictionRange() {
-  const u = parseFloat($('umax-num').value);
-  if (Number.isFinite(u) && u > 0) $('fc').max = String(Math.round(u * 990) / 1000);
+// Keeps each slider inside what the library accepts for the current model (`limits()`: for
+// example the friction stays below the input bound), within the page's own slider range; an
+// exclusive bound keeps the slider one step inside.
+function syncLimits() {
+  let bounds;
+  try {
+    bounds = limits(request(readParams()));
+  } catch {
+    return; // a malformed value: the solve reports it
+  }
+  for (const control of document.querySelectorAll('.control[data-param]')) {
+    const b = bounds[control.dataset.param];
+    const slider = control.querySelector('input[type="range"]');
+    if (!b || !slider) continue;
+    slider.dataset.pageMin ??= slider.min;
+    slider.dataset.pageMax ??= slider.max;
+    const step = Number(slider.step) || 0;
+    const lo = b.min_inclusive ? b.min : b.min + step;
+    const hi = b.max_inclusive ? b.max : b.max - step;
+    if (Number.isFinite(lo)) slider.min = String(Math.max(Number(slider.dataset.pageMin), lo));
+    if (Number.isFinite(hi)) slider.max = String(Math.min(Number(slider.dataset.pageMax), hi));
+  }
 }
 
 function paramsFromUrl() {
@@ -105,7 +123,7 @@ function update() {
   try {
     r = explorer.solve(request(p));
   } catch (e) {
-    showError(e.message || String(e));
+    showError(e);
     return;
   }
   const t1 = performance.now();
@@ -114,26 +132,30 @@ function update() {
   clearError();
   showVerdict(r);
   try {
-    drawTimePlots();
+    drawCharts('solve');
     const key = JSON.stringify(MODEL_KEYS.map((k) => p[k]));
     if (key !== sweepKey) requestSweep(p, key);
     else drawSweep();
   } catch (e) {
-    showError(`drawing failed: ${e.message || e}`);
+    showError({ message: `drawing failed: ${e.message || e}` });
   }
   showReadouts(r, t1 - t0, performance.now() - t0);
 }
 
-function drawTimePlots() {
-  for (const name of TIME_PLOTS) {
-    explorer[`draw_${name}`](canvases[name]);
-    frames[name] = explorer.frame(name);
+// Draws every chart drawn from `source` ('solve' or 'sweep', from the registry), keeps the
+// frames of those with a time axis for the cursor, and writes each chart's text summary.
+function drawCharts(source) {
+  for (const c of charts) {
+    if (c.info.source !== source) continue;
+    explorer.draw(c.name, c.canvas);
+    if (c.info.time_axis) c.frame = explorer.frame(c.name);
+    if (c.summary) c.summary.textContent = explorer.summary(c.name);
   }
-  setTime(Math.min(player.t, result.solution.final_time));
+  if (source === 'solve') setTime(Math.min(player.t, result.solution.final_time));
 }
 
 function drawSweep() {
-  if (sweepKey !== null) explorer.draw_sweep(canvases.sweep, undefined);
+  if (sweepKey !== null) drawCharts('sweep');
 }
 
 function showReadouts(r, solveMs, totalMs) {
@@ -165,16 +187,18 @@ function showVerdict(r) {
   document.body.classList.add('uncertified');
 }
 
-function controlFor(message) {
-  const m = /invalid parameter `(\w+)`/.exec(message);
-  if (!m) return lastChanged;
-  if (m[1] === 'masses') return /mass 2/.test(message) ? 'm2' : 'm1';
-  return PARAM_CONTROL[m[1]] || lastChanged;
+// The slider an error blames: the control whose `data-param` is the error's `parameter` (and
+// whose `data-index` is its `index`, for a list such as the masses), else the last one moved.
+function controlFor(err) {
+  const controls = [...document.querySelectorAll('.control[data-param]')].filter((c) => c.dataset.param === err.parameter);
+  const control = controls.find((c) => Number(c.dataset.index ?? 0) === (err.index ?? 0)) || controls[0];
+  return control ? control.querySelector('input[type="range"]').id : lastChanged;
 }
 
-function showError(message) {
+function showError(err) {
   clearError();
-  const id = controlFor(message);
+  const message = err.message || String(err);
+  const id = controlFor(err);
   $(`${id}-error`).textContent = message;
   if ($(id).closest('details')) $(id).closest('details').open = true;
   out.status.textContent = message;
@@ -253,7 +277,7 @@ function setTime(t) {
   player.t = t;
   out.time.value = String(t);
   out.timeValue.textContent = t.toFixed(2);
-  for (const name of TIME_PLOTS) placeCursor(cursors[name], canvases[name], frames[name], t);
+  for (const c of charts) if (c.cursor) placeCursor(c.cursor, c.canvas, c.frame, t);
   if (result) {
     const s = result.series;
     drawMasses(anim, {
@@ -302,7 +326,7 @@ function tick(now) {
 
 function sizeCanvases() {
   const dpr = window.devicePixelRatio || 1;
-  for (const c of [...Object.values(canvases), anim]) {
+  for (const c of [...charts.map((chart) => chart.canvas), anim]) {
     c.width = Math.max(1, Math.round(c.clientWidth * dpr));
     c.height = Math.max(1, Math.round(c.clientHeight * dpr));
     // canvas pixels per CSS pixel, kept so that drawing never reads layout (a forced reflow)
@@ -313,7 +337,7 @@ function sizeCanvases() {
 function redrawAll() {
   sizeCanvases();
   if (!result) return;
-  drawTimePlots();
+  drawCharts('solve');
   drawSweep();
 }
 
@@ -342,13 +366,13 @@ function wire() {
     slider.addEventListener('input', () => {
       num.value = slider.value;
       lastChanged = id;
-      if (id === 'umax') syncFrictionRange();
+      syncLimits(); // the limits of one parameter may depend on another (friction < U)
       schedule();
     });
     num.addEventListener('input', () => {
       if (num.value !== '') slider.value = num.value;
       lastChanged = id;
-      if (id === 'umax') syncFrictionRange();
+      syncLimits(); // the limits of one parameter may depend on another (friction < U)
       schedule();
     });
   }
@@ -374,9 +398,24 @@ function wire() {
   });
 }
 
+// Joins each canvas to its registry entry and gives the charts with a time axis a cursor.
+function setUpCharts() {
+  const registry = new Map(chartList().map((c) => [c.name, c]));
+  for (const c of charts) {
+    c.info = registry.get(c.name);
+    if (!c.info) throw new Error(`the page has a chart "${c.name}" the library does not know`);
+    if (c.info.time_axis) {
+      c.cursor = document.createElement('div');
+      c.cursor.className = 'cursor';
+      c.canvas.parentElement.append(c.cursor);
+    }
+  }
+}
+
 async function main() {
   await init();
   explorer = new Explorer();
+  setUpCharts();
   $('version').textContent = version();
   setControls({ ...BENCHMARK, ...paramsFromUrl() });
   wire();

@@ -447,18 +447,19 @@ pub(super) fn at_times(times: &[f64]) -> String {
     }
 }
 
-/// The stuck intervals for a sentence: `from t = 2.5 to 2.9`, or `never`.
+/// What the pushed mass does about sticking, as a verb phrase: `is stuck from t = 2.5 to 2.9`,
+/// or `never sticks`.
 pub(super) fn stuck_words(intervals: &[[f64; 2]]) -> String {
     if intervals.is_empty() {
-        return "never".into();
+        return "never sticks".into();
     }
     let spans: Vec<String> =
         intervals.iter().map(|iv| format!("from t = {} to {}", crate::error::human(iv[0]), crate::error::human(iv[1]))).collect();
-    match spans.as_slice() {
-        [one] => one.clone(),
-        [init @ .., last] => format!("{} and {last}", init.join(", ")),
-        [] => unreachable!("checked above"),
-    }
+    let spans = match spans.as_slice() {
+        [init @ .., last] if !init.is_empty() => format!("{} and {last}", init.join(", ")),
+        _ => spans.join(""),
+    };
+    format!("is stuck {spans}")
 }
 
 #[cfg(test)]

@@ -22,11 +22,15 @@ fn summary(data: &PlotData<'_>, opts: &PlotOptions) -> Result<String, PlotError>
     let v = format!("v_{}", opts.actuated);
     Ok(format!(
         "The actual input u is bang-bang between -{u} and +{u} and switches {switches}; the manoeuvre ends at t_f = {tf}. \
-         The net input u - f_c sign({v}) also jumps where {v} = 0, {zeros}. The pushed mass is stuck {stuck}.",
+         The net input u - f_c sign({v}) {zeros}. The pushed mass {stuck}.",
         u = crate::error::human(u),
         switches = at_times(&sol.control_switches),
         tf = final_time(sol.final_time),
-        zeros = at_times(&sol.velocity_zeros),
+        zeros = if sol.velocity_zeros.is_empty() {
+            format!("jumps only with u: {v} never reaches zero")
+        } else {
+            format!("also jumps where {v} = 0, {}", at_times(&sol.velocity_zeros))
+        },
         stuck = stuck_words(&sol.stuck_intervals),
     ))
 }

@@ -26,15 +26,15 @@ fn summary(data: &PlotData<'_>, opts: &PlotOptions) -> Result<String, PlotError>
     };
     let mass = opts.actuated.clamp(1, p.max(1));
     let (lo, hi) = finite_range(s.series.velocities.get(mass - 1).into_iter().flatten()).unwrap_or((0.0, 0.0));
-    let backwards = if lo < 0.0 { "; below zero it moves backwards" } else { "" };
+    let backwards = if lo < 0.0 { " (below zero it moves backwards)" } else { "" };
     Ok(format!(
         "The positions {masses} go from 0 to d = {d}, where they end at rest at t_f = {tf}. \
-         The velocity v_{mass} of the pushed mass ranges from {lo} to {hi}{backwards}; it reaches zero {zeros}, and the mass is stuck {stuck}.",
+         The velocity v_{mass} of the pushed mass ranges from {lo} to {hi}{backwards}; {zeros}, and the mass {stuck}.",
         d = crate::error::human(sol.displacement),
         tf = final_time(sol.final_time),
         lo = crate::error::human(lo),
         hi = crate::error::human(hi),
-        zeros = at_times(&sol.velocity_zeros),
+        zeros = if sol.velocity_zeros.is_empty() { "it never reaches zero".to_string() } else { format!("it reaches zero {}", at_times(&sol.velocity_zeros)) },
         stuck = stuck_words(&sol.stuck_intervals),
     ))
 }

@@ -195,3 +195,22 @@ fn summaries_format_numbers_for_people() {
         assert!(!text.contains("0000000000"), "a number written out in full: {text}");
     }
 }
+
+#[test]
+fn summaries_read_well_without_reversal_or_sticking() {
+    // Region IV: the pushed mass always moves forward.
+    let mut sampled = synthetic_sampled(0.0);
+    sampled.solution.velocity_zeros.clear();
+    sampled.solution.stuck_intervals.clear();
+    let data = PlotData { solved: Some(&sampled), sweep: None };
+    let o = PlotOptions::default();
+    let input = summary("input", &data, &o).unwrap();
+    assert!(input.contains("jumps only with u: v_1 never reaches zero. The pushed mass never sticks."), "{input}");
+    let states = summary("states", &data, &o).unwrap();
+    assert!(states.contains("it never reaches zero, and the mass never sticks."), "{states}");
+    // Two stuck intervals.
+    sampled.solution.stuck_intervals = vec![[1.0, 1.25], [3.5, 4.0]];
+    let data = PlotData { solved: Some(&sampled), sweep: None };
+    let input = summary("input", &data, &o).unwrap();
+    assert!(input.contains("is stuck from t = 1 to 1.25 and from t = 3.5 to 4."), "{input}");
+}

@@ -9,7 +9,6 @@ import { startServer } from '../../scripts/serve.mjs';
 export const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 export const ARTIFACTS = path.join(ROOT, 'artifacts');
 export const SLIDERS = ['fc', 'k', 'd'];
-export const CANVASES = ['input', 'switching', 'hamiltonian', 'states', 'sweep', 'ignored'];
 
 const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
 const ARGS = ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
@@ -83,11 +82,35 @@ export async function text(page, selector) {
   return (await page.textContent(selector)).trim();
 }
 
-/** PNG data URLs of all plot canvases, by name. */
+/** PNG data URLs of all chart canvases (`canvas[data-chart]`), by chart name. */
 export async function canvasImages(page) {
-  return page.evaluate((names) => Object.fromEntries(
-    names.map((n) => [n, document.getElementById(`plot-${n}`).toDataURL()]),
-  ), CANVASES);
+  return page.evaluate(() => Object.fromEntries(
+    [...document.querySelectorAll('canvas[data-chart]')].map((c) => [c.dataset.chart, c.toDataURL()]),
+  ));
+}
+
+/**
+ * The accessible name and description Chromium computes for every chart canvas, by chart
+ * name (from the accessibility tree, as a screen reader gets them).
+ */
+export async function chartAccessibility(page) {
+  const cdp = await page.context().newCDPSession(page);
+  try {
+    const { root } = await cdp.send('DOM.getDocument', { depth: 0 });
+    const { nodeIds } = await cdp.send('DOM.querySelectorAll', { nodeId: root.nodeId, selector: 'canvas[data-chart]' });
+    const out = {};
+    for (const nodeId of nodeIds) {
+      const { node } = await cdp.send('DOM.describeNode', { nodeId });
+      const attrs = {}; // `attributes` is a flat [name, value, name, value, ...] list
+      for (let i = 0; i + 1 < node.attributes.length; i += 2) attrs[node.attributes[i]] = node.attributes[i + 1];
+      const { nodes } = await cdp.send('Accessibility.getPartialAXTree', { nodeId, fetchRelatives: false });
+      const ax = nodes[0] || {};
+      out[attrs['data-chart']] = { role: ax.role?.value, name: ax.name?.value ?? '', description: ax.description?.value ?? '' };
+    }
+    return out;
+  } finally {
+    await cdp.detach();
+  }
 }
 
 /** The data URL of an empty canvas, to compare drawn canvases with. */

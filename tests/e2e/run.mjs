@@ -9,8 +9,8 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import {
-  ARTIFACTS, ROOT, SLIDERS, CANVASES, start, open, closePage, frames, sweepSettled, text, canvasImages, blankCanvas, drag,
-  type, check,
+  ARTIFACTS, ROOT, SLIDERS, start, open, closePage, frames, sweepSettled, text, canvasImages, chartAccessibility, blankCanvas,
+  drag, type, check,
 } from './lib.mjs';
 
 const args = process.argv.slice(2);
@@ -72,7 +72,7 @@ test('dragging each slider re-solves and redraws', async (env) => {
     check((await text(page, '#tf')) !== tf, `dragging #${id} left #tf at ${tf}`);
     if (id !== 'd') await sweepSettled(page); // the sweep is recomputed for a new model
     const after = await canvasImages(page);
-    for (const name of CANVASES) {
+    for (const name of Object.keys(after)) {
       check(after[name] !== before[name], `dragging #${id} left #plot-${name} unchanged`);
     }
   }
@@ -100,6 +100,54 @@ test('an impossible input is reported at its control, plots marked stale, then r
     check((await text(page, `#${shownAt}-error`)) === '', `${id}: error message left after recovery`);
   }
   await sweepSettled(page);
+  noProblems(page);
+  await closePage(page);
+});
+
+test('a huge number in the URL is reported in plain words at its control', async (env) => {
+  const page = await open(env, 'index.html?k=1e308');
+  const status = await text(page, '#status');
+  const slot = await text(page, '#k-error');
+  check(status.includes('1e308') && status.includes('stiffness'), `?k=1e308: status "${status}"`);
+  check(slot.includes('1e308'), `?k=1e308: the stiffness control shows "${slot}"`);
+  check(!/\d{10}/.test(status), `?k=1e308: a number written out in full: "${status}"`);
+  for (const id of ['fc', 'd', 'm1', 'm2', 'umax']) {
+    check((await text(page, `#${id}-error`)) === '', `?k=1e308: the error is also shown at #${id}`);
+  }
+  // A list element is marked at its own control: mass 2 (index 1 of masses).
+  await type(page, 'm2', -1);
+  check((await text(page, '#m2-error')).includes('mass 2'), `m2 = -1: #m2-error is "${await text(page, '#m2-error')}"`);
+  check((await text(page, '#m1-error')) === '', 'm2 = -1: the error is also shown at #m1');
+  await type(page, 'm2', 2);
+  await type(page, 'k', 1);
+  await benchmarkDefaults(page);
+  noProblems(page);
+  await closePage(page);
+});
+
+test('every chart has an accessible name and a summary with the current t_f', async (env) => {
+  const page = await open(env);
+  await sweepSettled(page);
+  const checkCharts = async (when) => {
+    const tf = await text(page, '#tf');
+    const charts = await chartAccessibility(page);
+    const headings = await page.evaluate(() => Object.fromEntries([...document.querySelectorAll('canvas[data-chart]')]
+      .map((c) => [c.dataset.chart, document.getElementById(c.getAttribute('aria-labelledby')).textContent.trim()])));
+    check(Object.keys(charts).length === 6, `${when}: ${Object.keys(charts).length} charts in the accessibility tree`);
+    for (const [name, ax] of Object.entries(charts)) {
+      check(ax.role === 'image' || ax.role === 'img', `${when}: #plot-${name} has role ${ax.role}`);
+      check(ax.name.length > 0 && ax.name.startsWith(headings[name]), `${when}: #plot-${name} is named "${ax.name}", its heading is "${headings[name]}"`);
+      check(ax.description.includes(`t_f = ${tf}`), `${when}: #plot-${name} description does not contain t_f = ${tf}: "${ax.description}"`);
+    }
+    return charts;
+  };
+  const before = await checkCharts('benchmark');
+  check(before.input.description.includes('1.8164, 3.1498 and 4.4047'), `input summary: "${before.input.description}"`);
+  check(/I to II at d = 3\.4/.test(before.sweep.description), `sweep summary: "${before.sweep.description}"`);
+  await type(page, 'd', 2.5);
+  check((await text(page, '#tf')) !== '5.2298', 'd = 2.5 did not re-solve');
+  const after = await checkCharts('d = 2.5');
+  check(after.states.description !== before.states.description, 'the summaries were not updated by the solve');
   noProblems(page);
   await closePage(page);
 });
