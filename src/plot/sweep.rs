@@ -15,10 +15,11 @@ pub(super) fn draw<DB: DrawingBackend>(backend: DB, data: &PlotData<'_>, opts: &
 }
 
 /// The displacement range, the region boundaries, failures, and the current point's region and
-/// `t_f`.
+/// `t_f`. `Err` when the sweep has no solved displacement (as [`draw_sweep`]).
 fn summary(data: &PlotData<'_>, _opts: &PlotOptions) -> Result<String, PlotError> {
     let sweep = data.sweep("sweep")?;
-    let (d0, d1) = finite_range(sweep.points.iter().map(|p| &p.displacement)).unwrap_or((f64::NAN, f64::NAN));
+    let (d0, d1) = finite_range(sweep.points.iter().filter(|p| p.final_time.is_finite()).map(|p| &p.displacement))
+        .ok_or_else(|| data_error("sweep", "the sweep has no solved displacement"))?;
     let mut text = format!(
         "Final time, control switches, velocity zeros and stuck intervals against the displacement d from {} to {} ({} solved displacements).",
         crate::error::human(d0),

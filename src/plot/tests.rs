@@ -141,6 +141,9 @@ fn unknown_chart_and_missing_data_are_typed_errors() {
     assert_eq!(err, PlotError::UnknownChart { name: "sensitivity".into() });
     assert!(err.to_string().contains("input, switching, hamiltonian, states, sweep, ignored"), "{err}");
     assert!(matches!(summary("nope", &PlotData::default(), &PlotOptions::default()), Err(PlotError::UnknownChart { .. })));
+    let empty = Sweep::default();
+    let err = summary("sweep", &PlotData { solved: None, sweep: Some(&empty) }, &PlotOptions::default()).unwrap_err();
+    assert!(matches!(err, PlotError::Data { chart: "sweep", .. }), "{err}");
     let sampled = synthetic_sampled(0.0);
     let only_solve = PlotData { solved: Some(&sampled), sweep: None };
     let err = draw("sweep", SVGBackend::with_string(&mut out, (100, 100)), &only_solve, &PlotOptions::default()).unwrap_err();
