@@ -1,7 +1,7 @@
 // The page: reads the controls, asks the wasm Explorer to solve and draw, shows the readouts.
 // No numerics here: every number shown comes from the library (the animation only interpolates
 // the sampled series).
-import init, { Explorer, version } from './pkg/frictopt.js';
+import init, { Explorer, charts as chartList, limits, version } from './pkg/frictopt.js';
 import { drawMasses } from './animation.js';
 import {
   readChain, setChain, setAllSprings, benchmarkChain, chainFromUrl, chainToUrl, chainControl, chainLabel, wireChain,
@@ -18,10 +18,8 @@ const PRESETS = { // beyond the paper's situations (those only set d)
   chain3: { ...BENCHMARK, d: 2, chain: { masses: [1, 1, 1], stiffness: 1, damping: 0, actuated: 1 } },
   damped: { ...BENCHMARK, d: 2, chain: { ...benchmarkChain(), damping: 0.2 } },
 };
-const PARAM_CONTROL = { friction: 'fc', stiffness: 'k', displacement: 'd', u_max: 'umax' };
 const SWEEP = { from: 0.1, to: 16, steps: 120 };
 const SAMPLES = 400;
-const TIME_PLOTS = ['input', 'switching', 'hamiltonian', 'states', 'ignored'];
 const REGION_TEXT = {
   I: 'Region I: the pushed mass moves backwards for a while (velocity reversal), no sticking.',
   II: 'Region II: the pushed mass reverses, then sticks until the input has turned.',
@@ -29,10 +27,12 @@ const REGION_TEXT = {
   IV: 'Region IV: the pushed mass always moves forward; friction only biases the bang-bang input.',
 };
 
-const canvases = Object.fromEntries(
-  ['input', 'switching', 'hamiltonian', 'states', 'sweep', 'ignored'].map((n) => [n, $(`plot-${n}`)]),
-);
-const cursors = Object.fromEntries(TIME_PLOTS.map((n) => [n, canvases[n].parentElement.querySelector('.cursor')]));
+// The charts: one `<canvas data-chart="name">` each, named as in the library's registry
+// (`charts()`), with its text summary in the element its `aria-describedby` names.
+const charts = [...document.querySelectorAll('canvas[data-chart]')].map((canvas) => ({
+  name: canvas.dataset.chart, canvas, summary: $(canvas.getAttribute('aria-describedby')),
+  info: null, cursor: null, frame: null,
+}));
 const out = {
   status: $('status'), tf: $('tf'), region: $('region'), certOk: $('cert-ok'), certH: $('cert-h'),
   residual: $('residual'), solveMs: $('solve-ms'), totalMs: $('total-ms'), gs: $('gs'),
@@ -48,7 +48,6 @@ let lastChanged = 'd';
 let scheduled = false;
 let sweepKey = null; // model the kept sweep belongs to
 let urlTimer = 0;
-const frames = {};
 const pixelRatio = new Map(); // canvas -> canvas pixels per CSS pixel
 const player = { playing: false, t: 0, last: 0 };
 
@@ -77,12 +76,31 @@ function setControls(p) {
   }
   if (p.k !== undefined) setAllSprings(p.k);
   if (p.chain) setChain(p.chain);
-  syncFrictionRange();
+  syncLimits();
 }
 
-function syncFrictionRange() {
-  const u = parseFloat($('umax-num').value);
-  if (Number.isFinite(u) && u > 0) $('fc').max = String(Math.round(u * 990) / 1000);
+// Keeps each slider inside what the library accepts for the current model (`limits()`: for
+// example the friction stays below the input bound), within the page's own slider range; an
+// exclusive bound keeps the slider one step inside.
+function syncLimits() {
+  let bounds;
+  try {
+    bounds = limits(request(readParams()));
+  } catch {
+    return; // a malformed value: the solve reports it
+  }
+  for (const control of document.querySelectorAll('.control[data-param]')) {
+    const b = bounds[control.dataset.param];
+    const slider = control.querySelector('input[type="range"]');
+    if (!b || !slider) continue;
+    slider.dataset.pageMin ??= slider.min;
+    slider.dataset.pageMax ??= slider.max;
+    const step = Number(slider.step) || 0;
+    const lo = b.min_inclusive ? b.min : b.min + step;
+    const hi = b.max_inclusive ? b.max : b.max - step;
+    if (Number.isFinite(lo)) slider.min = String(Math.max(Number(slider.dataset.pageMin), lo));
+    if (Number.isFinite(hi)) slider.max = String(Math.min(Number(slider.dataset.pageMax), hi));
+  }
 }
 
 function paramsFromUrl() {
@@ -122,7 +140,7 @@ function update() {
   try {
     r = explorer.solve(request(p));
   } catch (e) {
-    showError(e.message || String(e));
+    showError(e);
     return;
   }
   const t1 = performance.now();
@@ -131,26 +149,30 @@ function update() {
   clearError();
   showVerdict(r);
   try {
-    drawTimePlots();
+    drawCharts('solve');
     const key = modelKey(p);
     if (key !== sweepKey) requestSweep(p, key);
     else drawSweep();
   } catch (e) {
-    showError(`drawing failed: ${e.message || e}`);
+    showError({ message: `drawing failed: ${e.message || e}` });
   }
   showReadouts(r, t1 - t0, performance.now() - t0);
 }
 
-function drawTimePlots() {
-  for (const name of TIME_PLOTS) {
-    explorer[`draw_${name}`](canvases[name]);
-    frames[name] = explorer.frame(name);
+// Draws every chart drawn from `source` ('solve' or 'sweep', from the registry), keeps the
+// frames of those with a time axis for the cursor, and writes each chart's text summary.
+function drawCharts(source) {
+  for (const c of charts) {
+    if (c.info.source !== source) continue;
+    explorer.draw(c.name, c.canvas);
+    if (c.info.time_axis) c.frame = explorer.frame(c.name);
+    if (c.summary) c.summary.textContent = explorer.summary(c.name);
   }
-  setTime(Math.min(player.t, result.solution.final_time));
+  if (source === 'solve') setTime(Math.min(player.t, result.solution.final_time));
 }
 
 function drawSweep() {
-  if (sweepKey !== null) explorer.draw_sweep(canvases.sweep, undefined);
+  if (sweepKey !== null) drawCharts('sweep');
 }
 
 function showReadouts(r, solveMs, totalMs) {
@@ -183,20 +205,29 @@ function showVerdict(r) {
   document.body.classList.add('uncertified');
 }
 
-/** The error slot and the input to mark for an error message: `{slot, field}`. */
-function controlFor(message) {
-  const m = /invalid parameter `(\w+)`/.exec(message);
-  const which = /(?:mass|stiffness|damper) (\d+)/.exec(message);
-  // the stiffness slider sets every spring: its own errors are shown beside it
-  const place = m && !(m[1] === 'stiffness' && lastChanged === 'k') && chainControl(m[1], which ? Number(which[1]) - 1 : undefined);
-  if (place) return place;
-  const id = (m && PARAM_CONTROL[m[1]]) || (CONTROLS[lastChanged] ? lastChanged : 'd');
+/**
+ * Where an error is shown: `{slot, field}`, the error text's slot and the input to mark. The
+ * chain's lists (masses, springs, dampers) by the error's `index`; the stiffness slider, which
+ * sets every spring, keeps the errors of equal springs and its own; otherwise the control whose `data-param` is the
+ * error's `parameter`, else the last one moved.
+ */
+function controlFor(err) {
+  const springs = readChain().stiffness;
+  const bySlider = lastChanged === 'k' || springs.every((k) => Object.is(k, springs[0]));
+  if (!(err.parameter === 'stiffness' && bySlider)) {
+    const place = chainControl(err.parameter, err.index);
+    if (place) return place;
+  }
+  const controls = [...document.querySelectorAll('.control[data-param]')].filter((c) => c.dataset.param === err.parameter);
+  const control = controls.find((c) => Number(c.dataset.index ?? 0) === (err.index ?? 0)) || controls[0];
+  const id = control ? control.querySelector('input[type="range"]').id : (CONTROLS[lastChanged] ? lastChanged : 'd');
   return { slot: `${id}-error`, field: id };
 }
 
-function showError(message) {
+function showError(err) {
   clearError();
-  const { slot, field } = controlFor(message);
+  const message = err.message || String(err);
+  const { slot, field } = controlFor(err);
   $(slot).textContent = message;
   $(field).setAttribute('aria-invalid', 'true');
   if ($(field).closest('details')) $(field).closest('details').open = true;
@@ -278,7 +309,7 @@ function setTime(t) {
   out.time.value = String(t);
   out.timeValue.textContent = t.toFixed(2);
   showEventName(t);
-  for (const name of TIME_PLOTS) placeCursor(cursors[name], canvases[name], frames[name], t);
+  for (const c of charts) if (c.cursor) placeCursor(c.cursor, c.canvas, c.frame, t);
   if (result) {
     const s = result.series;
     drawMasses(anim, {
@@ -367,7 +398,7 @@ function tick(now) {
 
 function sizeCanvases() {
   const dpr = window.devicePixelRatio || 1;
-  for (const c of [...Object.values(canvases), anim]) {
+  for (const c of [...charts.map((chart) => chart.canvas), anim]) {
     c.width = Math.max(1, Math.round(c.clientWidth * dpr));
     c.height = Math.max(1, Math.round(c.clientHeight * dpr));
     // canvas pixels per CSS pixel, kept so that drawing never reads layout (a forced reflow)
@@ -378,7 +409,7 @@ function sizeCanvases() {
 function redrawAll() {
   sizeCanvases();
   if (!result) return;
-  drawTimePlots();
+  drawCharts('solve');
   drawSweep();
 }
 
@@ -407,15 +438,15 @@ function wire() {
     slider.addEventListener('input', () => {
       num.value = slider.value;
       lastChanged = id;
-      if (id === 'umax') syncFrictionRange();
       if (id === 'k') setAllSprings(slider.value);
+      syncLimits(); // the limits of one parameter may depend on another (friction < U)
       schedule();
     });
     num.addEventListener('input', () => {
       if (num.value !== '') slider.value = num.value;
       lastChanged = id;
       if (id === 'k') setAllSprings(num.value);
-      if (id === 'umax') syncFrictionRange();
+      syncLimits(); // the limits of one parameter may depend on another (friction < U)
       schedule();
     });
   }
@@ -451,9 +482,24 @@ function wire() {
   });
 }
 
+// Joins each canvas to its registry entry and gives the charts with a time axis a cursor.
+function setUpCharts() {
+  const registry = new Map(chartList().map((c) => [c.name, c]));
+  for (const c of charts) {
+    c.info = registry.get(c.name);
+    if (!c.info) throw new Error(`the page has a chart "${c.name}" the library does not know`);
+    if (c.info.time_axis) {
+      c.cursor = document.createElement('div');
+      c.cursor.className = 'cursor';
+      c.canvas.parentElement.append(c.cursor);
+    }
+  }
+}
+
 async function main() {
   await init();
   explorer = new Explorer();
+  setUpCharts();
   $('version').textContent = version();
   setControls({ ...BENCHMARK, ...paramsFromUrl() });
   wire();
