@@ -1,11 +1,13 @@
 //! CSV export, written once for the command line and the page: a solution's time series
-//! ([`TimeSeries::to_csv`]) and a sweep over the displacement ([`Sweep::to_csv`]).
+//! ([`TimeSeries::to_csv`]), a sweep over the displacement ([`Sweep::to_csv`]) and the
+//! robustness curves of a solution ([`Robustness::to_csv`]).
 //!
 //! One header row, then one row per sample or displacement, comma-separated, `\n` line ends.
 //! Numbers are written so that they read back exactly (Rust's shortest round-trip digits), in
 //! exponent notation outside `[1e-4, 1e15)` (`1e308`, not 309 digits); a cell a row does not
 //! have (a missing sample, a switch that only other sweep points have) is empty.
 
+use crate::robustness::Robustness;
 use crate::solution::{Sweep, TimeSeries};
 
 /// One number as a CSV cell.
@@ -50,6 +52,29 @@ impl TimeSeries {
             row.extend(self.positions.iter().map(|x| cell_at(x, k)));
             row.extend(self.velocities.iter().map(|v| cell_at(v, k)));
             push_row(&mut out, &row);
+        }
+        out
+    }
+}
+
+impl Robustness {
+    /// The curves as CSV: `ratio, stiffness_residual_vibration, stiffness_position_error,
+    /// friction_residual_vibration, friction_position_error`, one row per ratio (the two curves
+    /// are computed on the same ratios; a row one curve lacks has empty cells).
+    pub fn to_csv(&self) -> String {
+        let mut out = String::new();
+        let header = ["ratio", "stiffness_residual_vibration", "stiffness_position_error", "friction_residual_vibration", "friction_position_error"];
+        push_row(&mut out, &header.map(String::from));
+        let (s, f) = (&self.stiffness.points, &self.friction.points);
+        for k in 0..s.len().max(f.len()) {
+            let ratio = s.get(k).or(f.get(k)).map(|p| cell(p.ratio)).unwrap_or_default();
+            let pair = |c: &[crate::robustness::RobustnessPoint]| match c.get(k) {
+                Some(p) => [cell(p.residual_vibration), cell(p.position_error)],
+                None => [String::new(), String::new()],
+            };
+            let [sv, se] = pair(s);
+            let [fv, fe] = pair(f);
+            push_row(&mut out, &[ratio, sv, se, fv, fe]);
         }
         out
     }

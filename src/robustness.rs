@@ -48,6 +48,10 @@ pub struct RobustnessCurve {
 /// Both robustness curves of a solution, on the same ratios.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Robustness {
+    /// Displacement `d` of the solution whose input is held fixed.
+    pub displacement: f64,
+    /// Its final time `t_f` (the input ends there).
+    pub final_time: f64,
     pub stiffness: RobustnessCurve,
     pub friction: RobustnessCurve,
 }
@@ -113,24 +117,9 @@ pub fn curve(system: &System, solution: &Solution, parameter: Uncertain, ratios:
 pub fn robustness(system: &System, solution: &Solution, n: usize) -> Result<Robustness, SolveError> {
     let r = ratios(DEFAULT_RATIOS.0, DEFAULT_RATIOS.1, n)?;
     Ok(Robustness {
+        displacement: solution.displacement,
+        final_time: solution.final_time,
         stiffness: curve(system, solution, Uncertain::Stiffness, &r)?,
         friction: curve(system, solution, Uncertain::Friction, &r)?,
     })
-}
-
-impl Robustness {
-    /// CSV with one row per ratio: `ratio, stiffness_residual_vibration,
-    /// stiffness_position_error, friction_residual_vibration, friction_position_error`.
-    pub fn to_csv(&self) -> String {
-        let mut out = String::from(
-            "ratio,stiffness_residual_vibration,stiffness_position_error,friction_residual_vibration,friction_position_error\n",
-        );
-        for (s, f) in self.stiffness.points.iter().zip(&self.friction.points) {
-            out.push_str(&format!(
-                "{},{},{},{},{}\n",
-                s.ratio, s.residual_vibration, s.position_error, f.residual_vibration, f.position_error
-            ));
-        }
-        out
-    }
 }

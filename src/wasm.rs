@@ -370,6 +370,19 @@ pub fn sweep(params: JsValue, from: f64, to: f64, steps: usize) -> Result<JsValu
     to_value(&crate::sweep(&request.system()?, from, to, steps)?)
 }
 
+/// The robustness curves ([`crate::robustness`]) of `solution` (a `solution` field of a
+/// `solve` result) for the model in `params`: the residual vibration and position error the
+/// input leaves when the real springs, or the real friction, are 0.5 to 1.5 times the model's,
+/// on `points` ratios. Returns the serialised `Robustness` (`{stiffness, friction}`, each
+/// `{parameter, points: [{ratio, residual_vibration, position_error}]}`); `Err` names a
+/// rejected parameter (`solution` when it is not a solution, `ratios` for a bad count).
+#[wasm_bindgen]
+pub fn robustness(params: JsValue, solution: JsValue, points: usize) -> Result<JsValue, PageError> {
+    let request = Request::from_js(&params)?;
+    let solution: Solution = serde_wasm_bindgen::from_value(solution).map_err(|e| invalid("solution", e.to_string()))?;
+    to_value(&crate::robustness(&request.system()?, &solution, points)?)
+}
+
 /// What the library accepts for the model in `params` ([`Limits::for_params`]):
 /// `{mass_count, masses, stiffness, damping, u_max, friction, displacement}`, each
 /// `{min, max, min_inclusive, max_inclusive}` (the friction's `max` is `u_max`, exclusive), so
@@ -420,6 +433,8 @@ fn pixel_ratio() -> f64 {
 pub struct Explorer {
     solved: Option<Solved>,
     sweep: Option<Sweep>,
+    /// Robustness curves of the kept solution, once computed (in a worker or here).
+    robustness: Option<crate::Robustness>,
     /// Where each chart last drew its plotting area, by chart name.
     frames: Vec<(&'static str, PlotFrame)>,
 }
@@ -435,7 +450,7 @@ impl Explorer {
     /// An explorer with nothing solved yet.
     #[wasm_bindgen(constructor)]
     pub fn new() -> Explorer {
-        Explorer { solved: None, sweep: None, frames: Vec::new() }
+        Explorer { solved: None, sweep: None, robustness: None, frames: Vec::new() }
     }
 
     /// Like the free [`solve`], warm-started from this explorer's last solution when the model
@@ -467,6 +482,28 @@ impl Explorer {
     pub fn set_sweep(&mut self, sweep: JsValue) -> Result<(), PageError> {
         self.sweep = Some(serde_wasm_bindgen::from_value(sweep).map_err(|e| invalid("sweep", e.to_string()))?);
         Ok(())
+    }
+
+    /// Computes the robustness curves of the last good solve on `points` ratios (like the free
+    /// [`robustness`]), keeps them for the `sensitivity` chart and returns them.
+    pub fn robustness(&mut self, points: usize) -> Result<JsValue, PageError> {
+        let solved = self.last()?;
+        let result = crate::robustness(&solved.system, &solved.sampled.solution, points)?;
+        let out = to_value(&result);
+        self.robustness = Some(result);
+        out
+    }
+
+    /// Keeps `robustness` (a value returned by `robustness`, e.g. computed in a worker) for the
+    /// `sensitivity` chart. `Err` (`parameter` `"robustness"`) when it is not one.
+    pub fn set_robustness(&mut self, robustness: JsValue) -> Result<(), PageError> {
+        self.robustness = Some(serde_wasm_bindgen::from_value(robustness).map_err(|e| invalid("robustness", e.to_string()))?);
+        Ok(())
+    }
+
+    /// The kept robustness curves as CSV ([`crate::Robustness::to_csv`]); `Err` before any.
+    pub fn robustness_csv(&self) -> Result<String, PageError> {
+        self.robustness.as_ref().map(|r| r.to_csv()).ok_or_else(|| PageError::other("no robustness curves yet"))
     }
 
     /// The time series of the last good solve as CSV ([`crate::TimeSeries::to_csv`]): `t, u,
@@ -514,7 +551,7 @@ impl Explorer {
     }
 
     fn data(&self) -> PlotData<'_> {
-        PlotData { solved: self.solved.as_ref().map(|s| &s.sampled), sweep: self.sweep.as_ref() }
+        PlotData { solved: self.solved.as_ref().map(|s| &s.sampled), sweep: self.sweep.as_ref(), robustness: self.robustness.as_ref() }
     }
 
     fn options(&self) -> PlotOptions {

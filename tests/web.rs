@@ -486,7 +486,12 @@ fn the_chart_registry_is_the_libraries() {
     assert_eq!(names, plot::chart_names(), "charts() lists the library's registry");
     for (c, info) in list.iter().zip(plot::CHARTS) {
         assert_eq!(get(c, "time_axis").as_bool(), Some(info.time_axis), "{}", info.name);
-        assert_eq!(string(c, "source"), if info.source == plot::Source::Sweep { "sweep" } else { "solve" });
+        let source = match info.source {
+            plot::Source::Solve => "solve",
+            plot::Source::Sweep => "sweep",
+            plot::Source::Robustness => "robustness",
+        };
+        assert_eq!(string(c, "source"), source, "{}", info.name);
     }
 }
 
@@ -497,16 +502,16 @@ fn an_unknown_chart_is_a_typed_error_not_a_panic() {
     let c = canvas(100, 100);
     let blank = data_url(&c);
     for err in [
-        JsValue::from(ex.draw("sensitivity", c.clone()).expect_err("an unknown chart was drawn")),
-        JsValue::from(ex.frame("sensitivity").expect_err("an unknown chart has a frame")),
-        JsValue::from(ex.summary("sensitivity").expect_err("an unknown chart has a summary")),
+        JsValue::from(ex.draw("nyquist", c.clone()).expect_err("an unknown chart was drawn")),
+        JsValue::from(ex.frame("nyquist").expect_err("an unknown chart has a frame")),
+        JsValue::from(ex.summary("nyquist").expect_err("an unknown chart has a summary")),
     ] {
         assert!(err.is_instance_of::<js_sys::Error>(), "{err:?}");
         assert_eq!(property(&err, "name").as_string().as_deref(), Some("PlotError"));
-        assert_eq!(property(&err, "chart").as_string().as_deref(), Some("sensitivity"));
+        assert_eq!(property(&err, "chart").as_string().as_deref(), Some("nyquist"));
         assert!(property(&err, "parameter").is_undefined());
         let msg = String::from(err.unchecked_ref::<js_sys::Error>().message());
-        assert!(msg.contains("\"sensitivity\"") && msg.contains("input, switching"), "{msg}");
+        assert!(msg.contains("\"nyquist\"") && msg.contains("input, switching"), "{msg}");
     }
     assert_eq!(data_url(&c), blank, "nothing drawn for an unknown chart");
     // The explorer still works afterwards.
@@ -519,6 +524,7 @@ fn summaries_name_the_final_time_and_follow_the_solve() {
     let r = ex.solve(params(BENCHMARK)).unwrap_or_else(|e| panic!("{}", error_message(e)));
     let sweep = wasm::sweep(params(BENCHMARK), 0.5, 3.0, 4).unwrap_or_else(|e| panic!("{}", error_message(e)));
     ex.set_sweep(sweep).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    ex.robustness(5).unwrap_or_else(|e| panic!("{}", error_message(e)));
     let tf = num(&get(&r, "solution"), "final_time");
     for name in plot::chart_names() {
         let text = ex.summary(name).unwrap_or_else(|e| panic!("{name}: {}", error_message(e)));
@@ -549,4 +555,81 @@ fn a_result_says_whether_it_is_a_certified_answer() {
     assert_eq!(get(&cert, "certified").as_bool(), Some(false));
     assert!(string(&cert, "note").contains("wrong sign"), "{}", show(&cert));
     assert!(nums(&get(&r, "series"), "time").len() >= 400);
+}
+
+// ------------------------------------------------------------------ chains and robustness
+
+#[wasm_bindgen_test]
+fn chains_match_the_native_library() {
+    // Native references (`frictopt solve ... --json`, the same library compiled natively):
+    // three equal masses, d = 2 -> t_f = 7.531275723074731, region I, five switches;
+    // masses 1, 2, 1, springs 1, 2, dampers 0.1, 0.05, the middle mass pushed, d = 3 -> 8.950954536054608.
+    let r = solve(&with(r#""masses":[1,1,1],"stiffness":[1,1],"displacement":2"#));
+    let s = get(&r, "solution");
+    assert_close("three masses t_f", num(&s, "final_time"), 7.531275723074731, 1e-9);
+    assert_eq!(string(&s, "region"), "I");
+    assert_all_close(
+        "three masses switches",
+        &nums(&s, "control_switches"),
+        &[2.067532110213615, 2.9767338541938786, 4.3073113208888705, 5.578823984776118, 6.653999782341956],
+        1e-9,
+    );
+    assert_eq!(len(&get(&r, "series"), "positions"), 3);
+    let r = solve(&with(r#""masses":[1,2,1],"stiffness":[1,2],"damping":[0.1,0.05],"actuated":2,"displacement":3"#));
+    let s = get(&r, "solution");
+    assert_close("damped chain t_f", num(&s, "final_time"), 8.950954536054608, 1e-9);
+    assert_eq!(get(&get(&s, "certificate"), "certified").as_bool(), Some(true));
+    // A list of the wrong length names the list.
+    expect_error(with(r#""masses":[1,1,1],"stiffness":[1]"#), "stiffness");
+}
+
+#[wasm_bindgen_test]
+fn robustness_matches_the_native_library() {
+    // Native reference: `frictopt sensitivity --points 5 --csv` at the benchmark, d = 1 (rows
+    // ratio, stiffness vibration, stiffness error, friction vibration, friction error).
+    let native = [
+        [0.5, 0.7052756520459307, 0.34713134627382036, 0.32097754987268445, 0.4460867163568776],
+        [0.75, 0.39348401936436017, 0.2514345910846133, 0.09493141924996451, 0.21546131063685614],
+        [1.25, 0.3216274813200608, 0.22840338780763325, 0.02141907353361311, 0.21307158068800336],
+        [1.5, 0.3103506096618147, 0.37010287496854466, 0.03831208731532609, 0.4096213899526533],
+    ];
+    let r = solve(&params(BENCHMARK));
+    let rb = wasm::robustness(params(BENCHMARK), get(&r, "solution"), 5).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert_close("robustness final_time", num(&rb, "final_time"), 5.2298, 5e-5);
+    let curve = |name: &str| -> Vec<JsValue> { get(&get(&rb, name), "points").dyn_into::<Array>().expect("points").iter().collect() };
+    let (stiff, fric) = (curve("stiffness"), curve("friction"));
+    assert_eq!((stiff.len(), fric.len()), (5, 5));
+    assert!(num(&stiff[2], "residual_vibration") < 1e-9 && num(&fric[2], "position_error") < 1e-9, "not exact at the model");
+    for (row, k) in native.iter().zip([0, 1, 3, 4]) {
+        assert_close("ratio", num(&stiff[k], "ratio"), row[0], 1e-15);
+        assert_close("stiffness vibration", num(&stiff[k], "residual_vibration"), row[1], 1e-9);
+        assert_close("stiffness error", num(&stiff[k], "position_error"), row[2], 1e-9);
+        assert_close("friction vibration", num(&fric[k], "residual_vibration"), row[3], 1e-9);
+        assert_close("friction error", num(&fric[k], "position_error"), row[4], 1e-9);
+    }
+    // The explorer keeps them (from a worker's answer) and draws the sensitivity chart.
+    let mut ex = Explorer::new();
+    ex.solve(params(BENCHMARK)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let c = canvas(480, 300);
+    let err: JsValue = ex.draw("sensitivity", c.clone()).expect_err("drawn without curves").into();
+    assert_eq!(property(&err, "name").as_string().as_deref(), Some("PlotError"));
+    let blank = data_url(&c);
+    ex.set_robustness(rb).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    ex.draw("sensitivity", c.clone()).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert_ne!(data_url(&c), blank, "the sensitivity chart left the canvas blank");
+    assert!(ex.summary("sensitivity").unwrap_or_else(|e| panic!("{}", error_message(e))).contains("t_f = 5.2298"));
+    let csv = ex.robustness_csv().unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert!(csv.starts_with("ratio,stiffness_residual_vibration") && csv.lines().count() == 6, "{csv}");
+    // Computed by the explorer itself (no worker): the same curves.
+    let own = ex.robustness(5).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert_close("own curve", num(&curve_point(&own, "stiffness", 0), "residual_vibration"), native[0][1], 1e-9);
+    // Not a solution, or a bad count: typed errors naming the parameter.
+    let err: JsValue = wasm::robustness(params(BENCHMARK), JsValue::from_str("no"), 5).expect_err("accepted").into();
+    assert_eq!(property(&err, "parameter").as_string().as_deref(), Some("solution"));
+    let err: JsValue = wasm::robustness(params(BENCHMARK), get(&r, "solution"), 1).expect_err("accepted").into();
+    assert_eq!(property(&err, "parameter").as_string().as_deref(), Some("ratios"));
+}
+
+fn curve_point(rb: &JsValue, name: &str, k: u32) -> JsValue {
+    get(&get(rb, name), "points").dyn_into::<Array>().expect("points").get(k)
 }

@@ -20,6 +20,7 @@ const PRESETS = { // beyond the paper's situations (those only set d)
 };
 const SWEEP = { from: 0.1, to: 16, steps: 120 };
 const SAMPLES = 400;
+const ROBUSTNESS_POINTS = 41; // ratios 0.5 to 1.5 in steps of 0.025
 const REGION_TEXT = {
   I: 'Region I: the pushed mass moves backwards for a while (velocity reversal), no sticking.',
   II: 'Region II: the pushed mass reverses, then sticks until the input has turned.',
@@ -153,6 +154,7 @@ function update() {
     const key = modelKey(p);
     if (key !== sweepKey) requestSweep(p, key);
     else drawSweep();
+    requestRobustness(p, r);
   } catch (e) {
     showError({ message: `drawing failed: ${e.message || e}` });
   }
@@ -244,62 +246,101 @@ function clearError() {
   document.body.classList.remove('stale', 'uncertified');
 }
 
-// ---- the sweep (Figure 10), computed in a worker so dragging stays smooth ----------------------
+// ---- background jobs: the sweep (Figure 10) and the robustness curves, each in its own worker -----
 
-const sweeper = { worker: null, busy: false, next: null, id: 0 };
-
-function requestSweep(p, key) {
-  $('fig-sweep').classList.add('pending');
-  sweeper.next = { id: ++sweeper.id, key, params: request(p), ...SWEEP };
-  if (!sweeper.busy) sendSweep();
-}
-
-function sendSweep() {
-  const job = sweeper.next;
-  sweeper.next = null;
-  if (!job) return;
-  sweeper.busy = true;
-  if (sweeper.worker) {
-    sweeper.worker.postMessage(job);
-    return;
-  }
-  setTimeout(() => { // no worker: compute here, after the main solve has been drawn
-    try {
-      receiveSweep({ id: job.id, key: job.key, sweep: explorer.sweep(job.params, job.from, job.to, job.steps) });
-    } catch (e) {
-      receiveSweep({ id: job.id, key: job.key, error: e.message || String(e) });
-    }
-  }, 250);
-}
-
-function receiveSweep(msg) {
-  sweeper.busy = false;
-  if (msg.id === sweeper.id) { // stale answers (the model changed meanwhile) are dropped
-    $('fig-sweep').classList.remove('pending');
-    if (msg.error) {
-      $('fig-sweep').dataset.error = msg.error;
-    } else {
-      delete $('fig-sweep').dataset.error;
-      try {
-        if (msg.sweep) explorer.set_sweep(msg.sweep);
-        sweepKey = msg.key;
-        drawSweep();
-      } catch (e) {
-        $('fig-sweep').dataset.error = e.message || String(e);
+/**
+ * A queue of one job at a time of `kind` in a worker (or, without workers, here after a
+ * pause): `request(payload)` replaces any job not yet started; an answer that a newer request
+ * made stale is dropped. While a job runs its `figure` is marked `pending`; a failure is
+ * shown on it (`data-error`); `receive(value, job)` takes a fresh answer.
+ */
+function backgroundQueue({ kind, figure, compute, receive }) {
+  const q = { worker: null, busy: false, next: null, id: 0 };
+  const fig = $(figure);
+  const deliver = (msg, job) => {
+    q.busy = false;
+    if (msg.id === q.id) {
+      fig.classList.remove('pending');
+      if (msg.error) {
+        fig.dataset.error = msg.error;
+      } else {
+        delete fig.dataset.error;
+        try {
+          receive(msg.value, job);
+        } catch (e) {
+          fig.dataset.error = e.message || String(e);
+        }
       }
     }
+    send();
+  };
+  const send = () => {
+    const job = q.next;
+    q.next = null;
+    if (!job) return;
+    q.busy = true;
+    if (q.worker) {
+      q.worker.onmessage = (e) => deliver(e.data, job);
+      q.worker.postMessage(job);
+      return;
+    }
+    setTimeout(() => { // no worker: compute here, after the main solve has been drawn
+      try {
+        deliver({ id: job.id, value: compute(job) }, job);
+      } catch (e) {
+        deliver({ id: job.id, error: e.message || String(e) }, job);
+      }
+    }, 250);
+  };
+  try {
+    q.worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+    q.worker.onerror = () => { q.worker = null; q.busy = false; send(); };
+  } catch {
+    q.worker = null;
   }
-  sendSweep();
+  return {
+    request(payload) {
+      fig.classList.add('pending');
+      q.next = { id: ++q.id, kind, ...payload };
+      if (!q.busy) send();
+    },
+  };
 }
 
-function startSweeper() {
-  try {
-    sweeper.worker = new Worker(new URL('./sweep-worker.js', import.meta.url), { type: 'module' });
-    sweeper.worker.onmessage = (e) => receiveSweep(e.data);
-    sweeper.worker.onerror = () => { sweeper.worker = null; sweeper.busy = false; sendSweep(); };
-  } catch {
-    sweeper.worker = null;
-  }
+let sweeps;
+let robustnessJobs;
+let robustnessCurves = null; // the last robustness curves, for the exports
+
+function startBackground() {
+  sweeps = backgroundQueue({
+    kind: 'sweep',
+    figure: 'fig-sweep',
+    compute: (job) => explorer.sweep(job.params, job.from, job.to, job.steps),
+    receive: (value, job) => {
+      if (value) explorer.set_sweep(value);
+      sweepKey = job.key;
+      drawSweep();
+    },
+  });
+  robustnessJobs = backgroundQueue({
+    kind: 'robustness',
+    figure: 'fig-sensitivity',
+    compute: () => explorer.robustness(ROBUSTNESS_POINTS),
+    receive: (value) => {
+      explorer.set_robustness(value);
+      robustnessCurves = value;
+      drawCharts('robustness');
+    },
+  });
+}
+
+function requestSweep(p, key) {
+  sweeps.request({ key, params: request(p), ...SWEEP });
+}
+
+/** The robustness curves of the shown solution (input held fixed, real plant varied). */
+function requestRobustness(p, r) {
+  robustnessJobs.request({ params: request(p), solution: r.solution, points: ROBUSTNESS_POINTS });
 }
 
 // ---- time cursor and animation -----------------------------------------------------------------
@@ -411,6 +452,7 @@ function redrawAll() {
   if (!result) return;
   drawCharts('solve');
   drawSweep();
+  if (robustnessCurves) drawCharts('robustness');
 }
 
 function download(name, type, text) {
@@ -423,8 +465,15 @@ function download(name, type, text) {
 
 function exportJson() {
   if (!result) return;
-  const doc = { parameters: request(resultParams), solution: result.solution, transfer_function: result.transfer_function };
+  const doc = {
+    parameters: request(resultParams), solution: result.solution, transfer_function: result.transfer_function,
+    robustness: robustnessCurves && robustnessCurves.final_time === result.solution.final_time ? robustnessCurves : null,
+  };
   download('frictopt-solution.json', 'application/json', JSON.stringify(doc, null, 2));
+}
+
+function exportRobustnessCsv() {
+  if (robustnessCurves) download('frictopt-robustness.csv', 'text/csv', explorer.robustness_csv());
 }
 
 function exportCsv() {
@@ -460,6 +509,7 @@ function wire() {
   });
   $('export-json').addEventListener('click', exportJson);
   $('export-csv').addEventListener('click', exportCsv);
+  $('export-robustness').addEventListener('click', exportRobustnessCsv);
   wireChain((id) => { lastChanged = id; schedule(); });
   out.play.addEventListener('click', togglePlay);
   $('next-event').addEventListener('click', () => stepEvent(1));
@@ -503,7 +553,7 @@ async function main() {
   $('version').textContent = version();
   setControls({ ...BENCHMARK, ...paramsFromUrl() });
   wire();
-  startSweeper();
+  startBackground();
   sizeCanvases();
   update();
 }

@@ -218,6 +218,8 @@ mod cli {
                     let r = ratios(from, to, points)?;
                     let sol = problem.solve(None)?;
                     Ok(Robustness {
+                        displacement: sol.displacement,
+                        final_time: sol.final_time,
                         stiffness: curve(&system, &sol, Uncertain::Stiffness, &r)?,
                         friction: curve(&system, &sol, Uncertain::Friction, &r)?,
                     })

@@ -2,7 +2,7 @@
 //!
 //! One file per chart, as in plotters' own examples: [`input`](draw_input),
 //! [`switching`](draw_switching), [`hamiltonian`](draw_hamiltonian), [`states`](draw_states),
-//! [`sweep`](draw_sweep) and [`ignored`](draw_ignored); what they share (palette, sizes, axes,
+//! [`sweep`](draw_sweep), [`ignored`](draw_ignored) and [`sensitivity`](draw_sensitivity); what they share (palette, sizes, axes,
 //! legend, headline, shading, the [`PlotFrame`] a cursor is placed with) is in `common.rs`.
 //! Each `draw_*` function takes the backend by value (a canvas in the browser, an SVG string in
 //! tests), the library's result types and [`PlotOptions`]. The charts know nothing about
@@ -22,12 +22,14 @@
 use plotters::prelude::DrawingBackend;
 use serde::{Deserialize, Serialize};
 
+use crate::robustness::Robustness;
 use crate::solution::{Sampled, Sweep};
 
 mod common;
 mod hamiltonian;
 mod ignored;
 mod input;
+mod sensitivity;
 mod states;
 mod sweep;
 mod switching;
@@ -39,6 +41,7 @@ mod tests;
 pub use hamiltonian::draw_hamiltonian;
 pub use ignored::draw_ignored;
 pub use input::draw_input;
+pub use sensitivity::draw_sensitivity;
 pub use states::draw_states;
 pub use sweep::draw_sweep;
 pub use switching::draw_switching;
@@ -97,6 +100,8 @@ pub struct PlotData<'a> {
     pub solved: Option<&'a Sampled>,
     /// A sweep over the displacement (`None` until one was computed).
     pub sweep: Option<&'a Sweep>,
+    /// The robustness curves of the solution (`None` until computed).
+    pub robustness: Option<&'a Robustness>,
 }
 
 impl<'a> PlotData<'a> {
@@ -109,6 +114,11 @@ impl<'a> PlotData<'a> {
     fn sweep(&self, chart: &'static str) -> Result<&'a Sweep, PlotError> {
         self.sweep.ok_or(PlotError::NotReady { chart, missing: "a sweep" })
     }
+
+    /// The robustness curves, or [`PlotError::NotReady`] for `chart`.
+    fn robustness(&self, chart: &'static str) -> Result<&'a Robustness, PlotError> {
+        self.robustness.ok_or(PlotError::NotReady { chart, missing: "robustness curves" })
+    }
 }
 
 /// Which result a chart is drawn from, so that a page knows when to redraw it.
@@ -119,6 +129,8 @@ pub enum Source {
     Solve,
     /// Redrawn when a sweep arrives (and after every solve, which moves its marker).
     Sweep,
+    /// Redrawn when the robustness curves of the current solution arrive.
+    Robustness,
 }
 
 /// A registered chart: its name, what it is drawn from, whether its x axis is the time (so a
@@ -155,7 +167,7 @@ macro_rules! registry {
     };
 }
 
-registry!(input, switching, hamiltonian, states, sweep, ignored);
+registry!(input, switching, hamiltonian, states, sweep, ignored, sensitivity);
 
 /// The registered chart called `name`; `Err` ([`PlotError::UnknownChart`]) when there is none.
 pub fn chart(name: &str) -> Result<&'static ChartInfo, PlotError> {

@@ -3,6 +3,7 @@
 use plotters::prelude::SVGBackend;
 
 use super::{PlotError, PlotFrame};
+use crate::robustness::{Robustness, RobustnessCurve, RobustnessPoint, Uncertain};
 use crate::solution::{Certificate, FrictionIgnored, IgnoredSeries, Region, RegionBoundary, Sampled, Solution, Sweep, SweepPoint, TimeSeries};
 
 pub(super) fn synthetic_solution(shift: f64) -> (Solution, TimeSeries, IgnoredSeries) {
@@ -107,4 +108,24 @@ pub(super) fn has_labels(svg: &str, labels: &[&str]) {
 pub(super) fn synthetic_sampled(shift: f64) -> Sampled {
     let (solution, series, ignored) = synthetic_solution(shift);
     Sampled { solution, series, ignored }
+}
+
+/// Robustness curves on 11 ratios from 0.5 to 1.5 growing linearly away from the model:
+/// stiffness vibration `0.8 |r - 1|`, error `0.5 |r - 1|`; friction `0.1 |r - 1|`, `0.9 |r - 1|`.
+pub(super) fn synthetic_robustness() -> Robustness {
+    let curve = |parameter, v: f64, e: f64| RobustnessCurve {
+        parameter,
+        points: (0..11)
+            .map(|i| {
+                let ratio = 0.5 + 0.1 * i as f64;
+                RobustnessPoint { ratio, residual_vibration: v * (ratio - 1.0).abs(), position_error: e * (ratio - 1.0).abs() }
+            })
+            .collect(),
+    };
+    Robustness {
+        displacement: 1.0,
+        final_time: 5.2298,
+        stiffness: curve(Uncertain::Stiffness, 0.8, 0.5),
+        friction: curve(Uncertain::Friction, 0.1, 0.9),
+    }
 }

@@ -24,6 +24,10 @@ fn every_chart_draws_with_axis_labels() {
     has_labels(&svg(|b| draw_hamiltonian(b, &sol, &ser, &o)).0, &["time t", "H  [units of 1e-9]", "max |H| = 1.0e-13 (zero to rounding)"]);
     has_labels(&svg(|b| draw_states(b, &sol, &ser, &o)).0, &["time t", "position x_i", "velocity v_1", "x_2", "target d"]);
     has_labels(
+        &svg(|b| draw_sensitivity(b, &synthetic_robustness(), &o)).0,
+        &["real / model (stiffness or friction)", "vibration amplitude, position error", "stiffness: residual vibration", "friction: position error", "the model (ratio 1)"],
+    );
+    has_labels(
         &svg(|b| draw_sweep(b, &synthetic_sweep(), Some(1.0), &o)).0,
         &["displacement d", "time t", "final time t_f", "d = 1.000"],
     );
@@ -105,18 +109,20 @@ fn survives_non_finite_values_and_tiny_canvases() {
 
 #[test]
 fn registry_lists_every_chart_once_in_page_order() {
-    assert_eq!(chart_names(), ["input", "switching", "hamiltonian", "states", "sweep", "ignored"]);
+    assert_eq!(chart_names(), ["input", "switching", "hamiltonian", "states", "sweep", "ignored", "sensitivity"]);
     let time_axis: Vec<&str> = CHARTS.iter().filter(|c| c.time_axis).map(|c| c.name).collect();
     assert_eq!(time_axis, ["input", "switching", "hamiltonian", "states", "ignored"]);
     assert_eq!(chart("sweep").unwrap().source, Source::Sweep);
-    assert!(CHARTS.iter().filter(|c| c.name != "sweep").all(|c| c.source == Source::Solve));
+    assert_eq!(chart("sensitivity").unwrap().source, Source::Robustness);
+    assert!(CHARTS.iter().filter(|c| !["sweep", "sensitivity"].contains(&c.name)).all(|c| c.source == Source::Solve));
 }
 
 #[test]
 fn drawing_by_name_draws_the_same_chart() {
     let sampled = synthetic_sampled(0.0);
     let sweep = synthetic_sweep();
-    let data = PlotData { solved: Some(&sampled), sweep: Some(&sweep) };
+    let rb = synthetic_robustness();
+    let data = PlotData { solved: Some(&sampled), sweep: Some(&sweep), robustness: Some(&rb) };
     let o = PlotOptions::default();
     let (sol, ser, ign) = (&sampled.solution, &sampled.series, &sampled.ignored);
     let direct = [
@@ -126,6 +132,7 @@ fn drawing_by_name_draws_the_same_chart() {
         ("states", svg(|b| draw_states(b, sol, ser, &o))),
         ("sweep", svg(|b| draw_sweep(b, &sweep, Some(sol.displacement), &o))),
         ("ignored", svg(|b| draw_ignored(b, sol, ign, &o))),
+        ("sensitivity", svg(|b| draw_sensitivity(b, &rb, &o))),
     ];
     assert_eq!(direct.len(), CHARTS.len());
     for (name, want) in direct {
@@ -137,15 +144,17 @@ fn drawing_by_name_draws_the_same_chart() {
 #[test]
 fn unknown_chart_and_missing_data_are_typed_errors() {
     let mut out = String::new();
+    let err = draw("nyquist", SVGBackend::with_string(&mut out, (100, 100)), &PlotData::default(), &PlotOptions::default()).unwrap_err();
+    assert_eq!(err, PlotError::UnknownChart { name: "nyquist".into() });
+    assert!(err.to_string().contains("input, switching, hamiltonian, states, sweep, ignored, sensitivity"), "{err}");
     let err = draw("sensitivity", SVGBackend::with_string(&mut out, (100, 100)), &PlotData::default(), &PlotOptions::default()).unwrap_err();
-    assert_eq!(err, PlotError::UnknownChart { name: "sensitivity".into() });
-    assert!(err.to_string().contains("input, switching, hamiltonian, states, sweep, ignored"), "{err}");
+    assert_eq!(err, PlotError::NotReady { chart: "sensitivity", missing: "robustness curves" });
     assert!(matches!(summary("nope", &PlotData::default(), &PlotOptions::default()), Err(PlotError::UnknownChart { .. })));
     let empty = Sweep::default();
-    let err = summary("sweep", &PlotData { solved: None, sweep: Some(&empty) }, &PlotOptions::default()).unwrap_err();
+    let err = summary("sweep", &PlotData { solved: None, sweep: Some(&empty), ..Default::default() }, &PlotOptions::default()).unwrap_err();
     assert!(matches!(err, PlotError::Data { chart: "sweep", .. }), "{err}");
     let sampled = synthetic_sampled(0.0);
-    let only_solve = PlotData { solved: Some(&sampled), sweep: None };
+    let only_solve = PlotData { solved: Some(&sampled), sweep: None, ..Default::default() };
     let err = draw("sweep", SVGBackend::with_string(&mut out, (100, 100)), &only_solve, &PlotOptions::default()).unwrap_err();
     assert_eq!(err, PlotError::NotReady { chart: "sweep", missing: "a sweep" });
     for c in CHARTS.iter().filter(|c| c.source == Source::Solve) {
@@ -158,7 +167,8 @@ fn unknown_chart_and_missing_data_are_typed_errors() {
 fn summaries_say_what_each_chart_shows() {
     let sampled = synthetic_sampled(0.0);
     let sweep = synthetic_sweep();
-    let data = PlotData { solved: Some(&sampled), sweep: Some(&sweep) };
+    let rb = synthetic_robustness();
+    let data = PlotData { solved: Some(&sampled), sweep: Some(&sweep), robustness: Some(&rb) };
     let o = PlotOptions::default();
     let text = |name: &str| summary(name, &data, &o).unwrap();
     // Every chart names the final time as the page's readout shows it (4 decimals).
@@ -180,6 +190,11 @@ fn summaries_say_what_each_chart_shows() {
     assert!(sw.contains("Region boundaries: I to II at d = 3.4, II to III at d = 6.1."), "{sw}");
     assert!(sw.contains("No manoeuvre was found at d = 14.2."), "{sw}");
     assert!(sw.contains("d = 1 is in region I"), "{sw}");
+    // Within 10% of the model: 0.8 * 0.1, 0.5 * 0.1 for the stiffness; 0.1 * 0.1, 0.9 * 0.1 for friction.
+    let se = text("sensitivity");
+    assert!(se.contains("0.5 to 1.5 times the model's"), "{se}");
+    assert!(se.contains("vibration of up to 0.08 and a position error of up to 0.05;"), "{se}");
+    assert!(se.contains("a vibration of up to 0.01 and a position error of up to 0.09."), "{se}");
     let ig = text("ignored");
     assert!(ig.contains("t_f = 4.0000") && ig.contains("by up to 0.21") && ig.contains("amplitude 0.08"), "{ig}");
 }
@@ -189,7 +204,7 @@ fn summaries_format_numbers_for_people() {
     let mut sampled = synthetic_sampled(0.0);
     sampled.solution.displacement = 1e308;
     sampled.solution.frictionless.position_error = 1.5e-7;
-    let data = PlotData { solved: Some(&sampled), sweep: None };
+    let data = PlotData { solved: Some(&sampled), sweep: None, ..Default::default() };
     let states = summary("states", &data, &PlotOptions::default()).unwrap();
     assert!(states.contains("d = 1e308,"), "{states}");
     let ignored = summary("ignored", &data, &PlotOptions::default()).unwrap();
@@ -205,7 +220,7 @@ fn summaries_read_well_without_reversal_or_sticking() {
     let mut sampled = synthetic_sampled(0.0);
     sampled.solution.velocity_zeros.clear();
     sampled.solution.stuck_intervals.clear();
-    let data = PlotData { solved: Some(&sampled), sweep: None };
+    let data = PlotData { solved: Some(&sampled), sweep: None, ..Default::default() };
     let o = PlotOptions::default();
     let input = summary("input", &data, &o).unwrap();
     assert!(input.contains("jumps only with u: v_1 never reaches zero. The pushed mass never sticks."), "{input}");
@@ -213,7 +228,7 @@ fn summaries_read_well_without_reversal_or_sticking() {
     assert!(states.contains("it never reaches zero, and the mass never sticks."), "{states}");
     // Two stuck intervals.
     sampled.solution.stuck_intervals = vec![[1.0, 1.25], [3.5, 4.0]];
-    let data = PlotData { solved: Some(&sampled), sweep: None };
+    let data = PlotData { solved: Some(&sampled), sweep: None, ..Default::default() };
     let input = summary("input", &data, &o).unwrap();
     assert!(input.contains("is stuck from t = 1 to 1.25 and from t = 3.5 to 4."), "{input}");
 }

@@ -76,10 +76,9 @@ export async function frames(page, n = 2) {
   }), n);
 }
 
-/** Waits until the sweep is not being recomputed. */
+/** Waits until no background result (the sweep, the robustness curves) is being recomputed. */
 export async function sweepSettled(page) {
-  await page.waitForFunction(() => !document.getElementById('fig-sweep').classList.contains('pending'), null,
-    { timeout: 20000 });
+  await page.waitForFunction(() => !document.querySelector('#plots figure.pending'), null, { timeout: 20000 });
   await frames(page);
 }
 

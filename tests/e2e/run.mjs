@@ -140,7 +140,8 @@ test('every chart has an accessible name and a summary with the current t_f', as
     const charts = await chartAccessibility(page);
     const headings = await page.evaluate(() => Object.fromEntries([...document.querySelectorAll('canvas[data-chart]')]
       .map((c) => [c.dataset.chart, document.getElementById(c.getAttribute('aria-labelledby')).textContent.trim()])));
-    check(Object.keys(charts).length === 6, `${when}: ${Object.keys(charts).length} charts in the accessibility tree`);
+    const canvases = Object.keys(headings).length;
+    check(canvases >= 7 && Object.keys(charts).length === canvases, `${when}: ${Object.keys(charts).length} of ${canvases} charts in the accessibility tree`);
     for (const [name, ax] of Object.entries(charts)) {
       check(ax.role === 'image' || ax.role === 'img', `${when}: #plot-${name} has role ${ax.role}`);
       check(ax.name.length > 0 && ax.name.startsWith(headings[name]), `${when}: #plot-${name} is named "${ax.name}", its heading is "${headings[name]}"`);
@@ -271,6 +272,38 @@ test('chains: three masses from the controls and from a URL, dampers, the pushed
   await screenshot(old, 'chain');
   noProblems(old);
   await closePage(old);
+});
+
+test('the robustness chart follows the stiffness; its curves are exported as CSV and in the JSON', async (env) => {
+  // Native reference at the benchmark, d = 1 (`frictopt sensitivity --points 41 --csv`): the
+  // input leaves nothing at ratio 1 and a vibration of 0.7053 when the real springs are half as stiff.
+  const page = await open(env);
+  await sweepSettled(page);
+  const image = () => page.$eval('#plot-sensitivity', (c) => c.toDataURL());
+  const blank = await blankCanvas(page);
+  const before = await image();
+  check(before !== blank && before.length > 5000, '#plot-sensitivity looks empty');
+  const summary = await text(page, '#plot-sensitivity-summary');
+  check(summary.includes('t_f = 5.2298') && summary.includes('0.5 to 1.5 times'), `summary "${summary}"`);
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#export-robustness')]);
+  const rows = fs.readFileSync(await csv.path(), 'utf8').trim().split('\n');
+  check(rows[0] === 'ratio,stiffness_residual_vibration,stiffness_position_error,friction_residual_vibration,friction_position_error', `CSV header "${rows[0]}"`);
+  check(rows.length === 42, `CSV has ${rows.length} lines, expected 41 ratios + header`);
+  const at = (r) => rows.slice(1).map((l) => l.split(',').map(Number)).find((v) => Math.abs(v[0] - r) < 1e-12);
+  check(at(1).slice(1).every((v) => v < 1e-9), `at ratio 1: ${at(1)}`);
+  check(Math.abs(at(0.5)[1] - 0.7052756520459307) < 1e-9, `stiffness vibration at 0.5: ${at(0.5)[1]}, native 0.7052756520459307`);
+  const [json] = await Promise.all([page.waitForEvent('download'), page.click('#export-json')]);
+  const doc = JSON.parse(fs.readFileSync(await json.path(), 'utf8'));
+  check(doc.robustness && doc.robustness.stiffness.points.length === 41 && doc.robustness.final_time === doc.solution.final_time,
+    'the JSON export does not carry the robustness curves of its solution');
+  await type(page, 'k', 2);
+  await sweepSettled(page);
+  const after = await image();
+  check(after !== before, 'the robustness chart did not change with the stiffness');
+  const summary2 = await text(page, '#plot-sensitivity-summary');
+  check(summary2 !== summary && summary2.includes(`t_f = ${await text(page, '#tf')}`), `summary after k = 2: "${summary2}"`);
+  noProblems(page);
+  await closePage(page);
 });
 
 test('high-DPI canvases are drawn at device resolution', async (env) => {
@@ -484,16 +517,16 @@ test('dist/ on a plain static host under a sub-path works like the development p
     for (const [name, url] of Object.entries(await canvasImages(page))) {
       check(url.length > 5000 && url !== blank, `#plot-${name} looks empty`);
     }
-    // The sweep worker was loaded from dist/ and answers with the wasm sweep (I -> II near d = 3.4).
-    const worker = page.workers().find((w) => w.url() === `${host.url}www/sweep-worker.js`);
-    check(worker, `no sweep worker from ${host.url}www/sweep-worker.js (workers: ${page.workers().map((w) => w.url())})`);
+    // The background worker was loaded from dist/ and answers with the wasm sweep (I -> II near d = 3.4).
+    const worker = page.workers().find((w) => w.url() === `${host.url}www/worker.js`);
+    check(worker, `no background worker from ${host.url}www/worker.js (workers: ${page.workers().map((w) => w.url())})`);
     const probe = await worker.evaluate(() => new Promise((resolve) => {
       const post = self.postMessage.bind(self);
       self.postMessage = (m) => { self.postMessage = post; resolve(m); };
-      self.onmessage({ data: { id: -1, key: 'probe', params: {}, from: 0.1, to: 16, steps: 120 } });
+      self.onmessage({ data: { id: -1, kind: 'sweep', params: {}, from: 0.1, to: 16, steps: 120 } });
     }));
     check(!probe.error, `the worker's sweep failed: ${probe.error}`);
-    const b12 = probe.sweep.boundaries.find((b) => b.from === 'I' && b.to === 'II')?.displacement;
+    const b12 = probe.value.boundaries.find((b) => b.from === 'I' && b.to === 'II')?.displacement;
     check(Math.abs(b12 - 3.4) < 0.05, `worker sweep: I -> II at d = ${b12}, the paper says d ~ 3.4`);
     // Still live: a new displacement re-solves.
     await type(page, 'd', '8');
@@ -522,7 +555,7 @@ const NOT_SERVED = ['/.git/config', '/.git', '/.git/HEAD', '/.gitignore', '/.env
 const TRAVERSAL = ['/www/../Cargo.toml', '/www/%2e%2e/Cargo.toml', '/www/..%2fCargo.toml', '/..%2f..%2fsecret.txt',
   '/www/..%5c..%5csecret.txt', '/..\\secret.txt', '/%2e%2e/%2e%2e/secret.txt', '/www%00/index.js'];
 const SERVED = { '/': 'text/html', '/index.html': 'text/html', '/www/index.js': 'text/javascript',
-  '/www/sweep-worker.js': 'text/javascript', '/www/style.css': 'text/css', '/www/pkg/frictopt.js': 'text/javascript',
+  '/www/worker.js': 'text/javascript', '/www/style.css': 'text/css', '/www/pkg/frictopt.js': 'text/javascript',
   '/www/pkg/frictopt_bg.wasm': 'application/wasm' };
 
 /** Checks a development server at `base`: only the page's files, with their MIME types. */
