@@ -12,8 +12,13 @@
 //
 // --chain P: a chain of P equal masses and springs (URL `m`, `k`) instead of the paper's two.
 // --throttle R: Chromium's CPU slowed R times (DevTools Emulation.setCPUThrottlingRate; 4 is a
-// mid-range phone). --matrix: the two-mass and the four-mass chain, each at 1x and 4x, with
-// fewer steps per drag (default 40), one table row per configuration.
+// mid-range phone). --viewport desktop|tall|phone: 1280 x 900 (the default: sliders and the
+// animation on screen, the charts below), 1280 x 4000 (every chart on screen: the page redraws
+// all of them on every step, the worst case) or 390 x 844. The page redraws the charts on or
+// near the screen with every solve and the others once the sliders rest (index.js), so the
+// viewport decides how many charts a step redraws; each run prints that number.
+// --matrix: the configurations of the issue's targets, with fewer steps per drag (default 40),
+// one table row each.
 //
 // Targets: solve median <= 0.5 ms, solve + redraw p95 <= 10 ms (well inside a 60 Hz frame) for
 // the two-mass page; solve + redraw p95 <= 16 ms (one 60 Hz frame) for the four-mass chain, at
@@ -30,6 +35,8 @@ const SOAK = args.includes('--soak') ? Number(args[args.indexOf('--soak') + 1]) 
 const CHAIN = args.includes('--chain') ? Number(args[args.indexOf('--chain') + 1]) : 2;
 const THROTTLE = args.includes('--throttle') ? Number(args[args.indexOf('--throttle') + 1]) : 1;
 const MATRIX = args.includes('--matrix');
+const VIEWPORTS = { desktop: [1280, 900], tall: [1280, 4000], phone: [390, 844] };
+const VIEWPORT = args.includes('--viewport') ? args[args.indexOf('--viewport') + 1] : 'desktop';
 const TARGETS = { solveMedian: 0.5, totalP95: 10, chainP95: 16 };
 const SWEEPS = [ // slider, from, to: end to end and back
   ['fc', 0.05, 0.9], ['fc', 0.9, 0.4],
@@ -88,17 +95,24 @@ async function soak(page, seconds) {
 const pageUrl = (p) => (p === 2 ? 'index.html' : `index.html?m=${Array(p).fill(1).join(',')}&k=1`);
 
 /** Drags every slider of SWEEPS with `steps` moves and returns the per-step timings. */
-async function measure(env, { chain, throttle, steps, soakSeconds = 0 }) {
+async function measure(env, { chain, throttle, steps, viewport = 'desktop', soakSeconds = 0 }) {
   const solve = [];
   const total = [];
   const perSlider = {};
-  const page = await open(env, pageUrl(chain));
+  const [width, height] = VIEWPORTS[viewport];
+  const page = await open(env, pageUrl(chain), { width, height });
+  let redrawn = 0;
   try {
     if (throttle > 1) {
       const cdp = await page.context().newCDPSession(page);
       await cdp.send('Emulation.setCPUThrottlingRate', { rate: throttle });
     }
     await sweepSettled(page);
+    // charts the page redraws on every step: those within a quarter screen of the viewport
+    redrawn = await page.evaluate(() => [...document.querySelectorAll('canvas[data-chart]')].filter((c) => {
+      const r = c.getBoundingClientRect();
+      return r.bottom > -0.25 * innerHeight && r.top < 1.25 * innerHeight;
+    }).length);
     for (const [id, from, to] of SWEEPS) {
       await drag(page, id, from, { steps: 4 });
       await sweepSettled(page);
@@ -125,7 +139,7 @@ async function measure(env, { chain, throttle, steps, soakSeconds = 0 }) {
   } finally {
     await closePage(page);
   }
-  return { solve: summary('solve', solve), total: summary('solve+redraw', total), perSlider };
+  return { solve: summary('solve', solve), total: summary('solve+redraw', total), perSlider, redrawn };
 }
 
 const row = (r) => `${r.name.padEnd(22)} ${String(r.n).padStart(4)} ${r.median.toFixed(2).padStart(8)} ${r.p95.toFixed(2).padStart(8)} ${r.max.toFixed(2).padStart(8)}`;
@@ -137,20 +151,23 @@ async function main() {
     if (MATRIX) {
       const steps = args.includes('--steps') ? STEPS : 40;
       console.log(`per slider step [ms], ${steps} moves per drag`);
-      console.log('configuration              solve median  solve p95  solve+redraw median  p95   target');
-      for (const chain of [2, 4]) {
-        for (const throttle of [1, 4]) {
-          const m = await measure(env, { chain, throttle, steps });
-          const target = chain === 2 ? (throttle === 1 ? TARGETS.totalP95 : null) : TARGETS.chainP95;
-          const met = target === null ? '' : m.total.p95 <= target ? `<= ${target}: met` : `<= ${target}: MISSED`;
-          if (target !== null && m.total.p95 > target) ok = false;
-          console.log(`${`${chain} masses, CPU ${throttle}x`.padEnd(26)} ${m.solve.median.toFixed(2).padStart(12)} ${m.solve.p95.toFixed(2).padStart(10)}`
-            + ` ${m.total.median.toFixed(2).padStart(20)} ${m.total.p95.toFixed(2).padStart(5)}   ${met}`);
-        }
+      console.log('configuration                         charts  solve median    p95  solve+redraw median    p95  target');
+      const configs = [
+        [2, 1, 'desktop'], [2, 1, 'tall'], [2, 4, 'phone'],
+        [4, 1, 'desktop'], [4, 4, 'desktop'], [4, 1, 'tall'], [4, 4, 'tall'], [4, 4, 'phone'],
+      ];
+      for (const [chain, throttle, viewport] of configs) {
+        const m = await measure(env, { chain, throttle, steps, viewport });
+        const target = chain === 2 ? (throttle === 1 ? TARGETS.totalP95 : null) : TARGETS.chainP95;
+        const met = target === null ? '' : m.total.p95 <= target ? `<= ${target}: met` : `<= ${target}: MISSED`;
+        if (target !== null && m.total.p95 > target) ok = false;
+        const name = `${chain} masses, CPU ${throttle}x, ${viewport} ${VIEWPORTS[viewport].join('x')}`;
+        console.log(`${name.padEnd(37)} ${String(m.redrawn).padStart(6)} ${m.solve.median.toFixed(2).padStart(13)} ${m.solve.p95.toFixed(2).padStart(6)}`
+          + ` ${m.total.median.toFixed(2).padStart(20)} ${m.total.p95.toFixed(2).padStart(6)}  ${met}`);
       }
     } else {
-      const m = await measure(env, { chain: CHAIN, throttle: THROTTLE, steps: STEPS, soakSeconds: SOAK });
-      console.log(`${CHAIN} masses, CPU throttled ${THROTTLE}x`);
+      const m = await measure(env, { chain: CHAIN, throttle: THROTTLE, steps: STEPS, viewport: VIEWPORT, soakSeconds: SOAK });
+      console.log(`${CHAIN} masses, CPU throttled ${THROTTLE}x, viewport ${VIEWPORT} ${VIEWPORTS[VIEWPORT].join(' x ')}: ${m.redrawn} charts redrawn per step`);
       console.log('per slider step [ms]      n   median      p95      max');
       for (const r of [m.solve, m.total, ...Object.entries(m.perSlider).map(([id, v]) => summary(`  solve+redraw #${id}`, v))]) console.log(row(r));
       if (CHAIN === 2 && THROTTLE === 1) {

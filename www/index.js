@@ -163,14 +163,52 @@ function update() {
 
 // Draws every chart drawn from `source` ('solve' or 'sweep', from the registry), keeps the
 // frames of those with a time axis for the cursor, and writes each chart's text summary.
+// A chart on or near the screen is redrawn with every result; one further away is only marked
+// stale (`data-stale`) and drawn when it comes near the screen or when the sliders have been
+// still for a moment, so a drag costs the solve and the charts a person can see. The text
+// summaries are always kept current.
+const LAZY_DELAY_MS = 150;
+let lazyTimer = 0;
+
+function drawChart(c) {
+  explorer.draw(c.name, c.canvas);
+  if (c.info.time_axis) c.frame = explorer.frame(c.name);
+  delete c.canvas.dataset.stale;
+}
+
 function drawCharts(source) {
   for (const c of charts) {
     if (c.info.source !== source) continue;
-    explorer.draw(c.name, c.canvas);
-    if (c.info.time_axis) c.frame = explorer.frame(c.name);
+    if (c.near) drawChart(c);
+    else c.canvas.dataset.stale = '';
     if (c.summary) c.summary.textContent = explorer.summary(c.name);
   }
   if (source === 'solve') setTime(Math.min(player.t, result.solution.final_time));
+  clearTimeout(lazyTimer);
+  lazyTimer = setTimeout(drawStale, LAZY_DELAY_MS);
+}
+
+/** Draws the charts marked stale (all of them, or only those near the screen). */
+function drawStale(nearOnly = false) {
+  try {
+    for (const c of charts) if ('stale' in c.canvas.dataset && (!nearOnly || c.near)) drawChart(c);
+    if (result) setTime(player.t);
+  } catch (e) {
+    showError({ message: `drawing failed: ${e.message || e}` });
+  }
+}
+
+function watchCharts() {
+  if (!('IntersectionObserver' in window)) {
+    for (const c of charts) c.near = true;
+    return;
+  }
+  const byCanvas = new Map(charts.map((c) => [c.canvas, c]));
+  const seen = new IntersectionObserver((entries) => {
+    for (const e of entries) byCanvas.get(e.target).near = e.isIntersecting;
+    drawStale(true);
+  }, { rootMargin: '25% 0px' });
+  for (const c of charts) seen.observe(c.canvas);
 }
 
 function drawSweep() {
@@ -338,9 +376,17 @@ function requestSweep(p, key) {
   sweeps.request({ key, params: request(p), ...SWEEP });
 }
 
-/** The robustness curves of the shown solution (input held fixed, real plant varied). */
+/**
+ * The robustness curves of the shown solution (input held fixed, real plant varied), asked
+ * for once the sliders rest: each costs dozens of simulations, which a drag need not wait for.
+ */
+let robustnessTimer = 0;
 function requestRobustness(p, r) {
-  robustnessJobs.request({ params: request(p), solution: r.solution, points: ROBUSTNESS_POINTS });
+  $('fig-sensitivity').classList.add('pending');
+  clearTimeout(robustnessTimer);
+  robustnessTimer = setTimeout(() => {
+    robustnessJobs.request({ params: request(p), solution: r.solution, points: ROBUSTNESS_POINTS });
+  }, LAZY_DELAY_MS);
 }
 
 // ---- time cursor and animation -----------------------------------------------------------------
@@ -550,6 +596,7 @@ async function main() {
   await init();
   explorer = new Explorer();
   setUpCharts();
+  watchCharts();
   $('version').textContent = version();
   setControls({ ...BENCHMARK, ...paramsFromUrl() });
   wire();

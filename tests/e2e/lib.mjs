@@ -76,9 +76,16 @@ export async function frames(page, n = 2) {
   }), n);
 }
 
+/** Waits until every chart shows the current result (none marked `data-stale`, see index.js). */
+export async function chartsDrawn(page) {
+  await page.waitForFunction(() => !document.querySelector('canvas[data-chart][data-stale]'), null, { timeout: 20000 });
+  await frames(page);
+}
+
 /** Waits until no background result (the sweep, the robustness curves) is being recomputed. */
 export async function sweepSettled(page) {
   await page.waitForFunction(() => !document.querySelector('#plots figure.pending'), null, { timeout: 20000 });
+  await chartsDrawn(page);
   await frames(page);
 }
 
@@ -88,6 +95,7 @@ export async function text(page, selector) {
 
 /** PNG data URLs of all chart canvases (`canvas[data-chart]`), by chart name. */
 export async function canvasImages(page) {
+  await chartsDrawn(page);
   return page.evaluate(() => Object.fromEntries(
     [...document.querySelectorAll('canvas[data-chart]')].map((c) => [c.dataset.chart, c.toDataURL()]),
   ));

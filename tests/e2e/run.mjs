@@ -16,7 +16,7 @@ import { siteFiles } from '../../scripts/site.mjs';
 import { startServer } from '../../scripts/serve.mjs';
 import { startStaticHost } from './static-host.mjs';
 import {
-  ARTIFACTS, ROOT, SLIDERS, start, open, closePage, frames, sweepSettled, text, canvasImages, chartAccessibility, blankCanvas,
+  ARTIFACTS, ROOT, SLIDERS, start, open, closePage, frames, sweepSettled, text, canvasImages, chartAccessibility, chartsDrawn, blankCanvas,
   drag, touchDrag, type, check,
 } from './lib.mjs';
 
@@ -31,6 +31,7 @@ const test = (name, fn) => tests.push({ name, fn });
 async function screenshot(page, name, { fullPage = true } = {}) {
   fs.mkdirSync(ARTIFACTS, { recursive: true });
   const file = path.join(ARTIFACTS, `${name}.png`);
+  await chartsDrawn(page);
   await page.screenshot({ path: file, fullPage });
   if (UPDATE) {
     fs.mkdirSync(SCREENSHOTS, { recursive: true });
@@ -77,7 +78,7 @@ test('dragging each slider re-solves and redraws', async (env) => {
     check(Math.abs(value - targets[id]) < 0.1, `#${id} ended at ${value}, dragged to ${targets[id]}`);
     check((await text(page, '#status')) === 'ok', `after dragging #${id}: status ${await text(page, '#status')}`);
     check((await text(page, '#tf')) !== tf, `dragging #${id} left #tf at ${tf}`);
-    if (id !== 'd') await sweepSettled(page); // the sweep is recomputed for a new model
+    await sweepSettled(page); // the robustness curves (and, for a new model, the sweep) follow
     const after = await canvasImages(page);
     for (const name of Object.keys(after)) {
       check(after[name] !== before[name], `dragging #${id} left #plot-${name} unchanged`);
@@ -153,6 +154,7 @@ test('every chart has an accessible name and a summary with the current t_f', as
   check(before.input.description.includes('1.8164, 3.1498 and 4.4047'), `input summary: "${before.input.description}"`);
   check(/I to II at d = 3\.4/.test(before.sweep.description), `sweep summary: "${before.sweep.description}"`);
   await type(page, 'd', 2.5);
+  await sweepSettled(page);
   check((await text(page, '#tf')) !== '5.2298', 'd = 2.5 did not re-solve');
   const after = await checkCharts('d = 2.5');
   check(after.states.description !== before.states.description, 'the summaries were not updated by the solve');
