@@ -87,9 +87,29 @@ pub fn human(v: f64) -> String {
     }
 }
 
+/// A number for a read-out: always four significant digits, trailing zeros kept so that the
+/// printed precision is visible (`1.000`, `-0.8228`, `12.35`), exponent notation outside
+/// `[1e-3, 1e5)` after rounding (`-2.220e-16`, `1.235e5`); exactly zero is `0`.
+pub fn significant(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    // The exponent after rounding to four digits (9.9996 rounds to 1.000e1).
+    let sci = format!("{v:.3e}");
+    let exp: i32 = sci.split_once('e').and_then(|(_, e)| e.parse().ok()).unwrap_or(0);
+    if (-3..5).contains(&exp) {
+        format!("{v:.*}", (3 - exp).max(0) as usize)
+    } else {
+        sci
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::human;
+    use super::{human, significant};
 
     #[test]
     fn numbers_for_people_are_short() {
@@ -99,5 +119,25 @@ mod tests {
         assert_eq!(human(1.5e-7), "1.5e-7");
         assert_eq!(human(12345.678), "12345.678");
         assert_eq!(human(-1e-5), "-1e-5");
+    }
+
+    #[test]
+    fn readout_numbers_keep_four_significant_digits() {
+        assert_eq!(significant(1.0), "1.000");
+        assert_eq!(significant(-0.8227707682216371), "-0.8228");
+        assert_eq!(significant(12.3456), "12.35");
+        assert_eq!(significant(9.99996), "10.00");
+        assert_eq!(significant(0.0012346), "0.001235");
+        assert_eq!(significant(0.00099996), "0.001000");
+        assert_eq!(significant(12345.6), "12346");
+        assert_eq!(significant(123456.0), "1.235e5");
+        assert_eq!(significant(-2.220446049250313e-16), "-2.220e-16");
+        assert_eq!(significant(0.0), "0");
+        assert_eq!(significant(-0.0), "0");
+        assert_eq!(significant(f64::NAN), "NaN");
+        for v in [5.2298, -1.4, 3.0e-7, 7.5e9] {
+            let back: f64 = significant(v).parse().unwrap();
+            assert!((back - v).abs() <= 5e-4 * v.abs(), "{v} -> {back}");
+        }
     }
 }

@@ -3,14 +3,24 @@
 use plotters::prelude::*;
 
 use super::common::{BLUE, GREY, INK, STUCK_ALPHA, STUCK_FILL, Sizes, Swatch, blank, chart, check_lengths, entry, final_time, finish, frame, headline, hline, legend, lines, shade, time_range, vlines};
+use super::readout::{nearest, value, Readout};
 use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::solution::{Solution, TimeSeries};
 
-pub(super) const INFO: ChartInfo = ChartInfo { name: "hamiltonian", source: Source::Solve, time_axis: true, summary };
+pub(super) const INFO: ChartInfo = ChartInfo { name: "hamiltonian", source: Source::Solve, time_axis: true, summary, readout: Some(readout) };
 
 pub(super) fn draw<DB: DrawingBackend>(backend: DB, data: &PlotData<'_>, opts: &PlotOptions) -> Result<PlotFrame, PlotError> {
     let s = data.solved("Hamiltonian")?;
     draw_hamiltonian(backend, &s.solution, &s.series, opts)
+}
+
+/// `H` at the sample nearest to `t`, unscaled (the axis may be in units of a power of ten).
+fn readout(data: &PlotData<'_>, _opts: &PlotOptions, t: f64) -> Result<Readout, PlotError> {
+    const CHART: &str = "Hamiltonian";
+    let s = &data.solved(CHART)?.series;
+    check_lengths(CHART, &s.time, &[("hamiltonian", s.hamiltonian.len())])?;
+    let k = nearest(CHART, &s.time, t)?;
+    Ok(Readout::at_time(&s.time, k, vec![value("H", s.hamiltonian[k])]))
 }
 
 /// The largest `|H|` on the plotted samples and whether it is rounding noise, and `t_f`.

@@ -3,14 +3,33 @@
 use plotters::prelude::*;
 
 use super::common::{Entry, GREY, INK, MASS_COLOURS, Sizes, Swatch, VERMILLION, at_times, blank, chart, check_lengths, data_error, entry, final_time, finish, finite_range, fmt_sci, frame, headline, legend, lines, mesh, padded, pieces, right_axis, time_range, vlines};
+use super::readout::{nearest, sample, value, Readout};
 use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::solution::{IgnoredSeries, Solution};
 
-pub(super) const INFO: ChartInfo = ChartInfo { name: "ignored", source: Source::Solve, time_axis: true, summary };
+pub(super) const INFO: ChartInfo = ChartInfo { name: "ignored", source: Source::Solve, time_axis: true, summary, readout: Some(readout) };
 
 pub(super) fn draw<DB: DrawingBackend>(backend: DB, data: &PlotData<'_>, opts: &PlotOptions) -> Result<PlotFrame, PlotError> {
     let s = data.solved("friction-ignored")?;
     draw_ignored(backend, &s.solution, &s.ignored, opts)
+}
+
+/// `x_1 .. x_p` and the frictionless optimum's input `u` at the sample of the friction-ignored
+/// run's own time grid nearest to `t` (it runs past `t_f`, and its events are its own).
+fn readout(data: &PlotData<'_>, _opts: &PlotOptions, t: f64) -> Result<Readout, PlotError> {
+    const CHART: &str = "friction-ignored";
+    let s = &data.solved(CHART)?.ignored;
+    if s.positions.is_empty() {
+        return Err(data_error(CHART, "no positions"));
+    }
+    let k = nearest(CHART, &s.time, t)?;
+    let mut values = Vec::with_capacity(s.positions.len() + 1);
+    for (i, x) in s.positions.iter().enumerate() {
+        let name = format!("x_{}", i + 1);
+        values.push(value(name.clone(), sample(CHART, &name, x, k)?));
+    }
+    values.push(value("u", sample(CHART, "input", &s.input, k)?));
+    Ok(Readout::at_time(&s.time, k, values))
 }
 
 /// The frictionless optimum's final time, the position error and residual vibration it leaves

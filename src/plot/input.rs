@@ -3,14 +3,24 @@
 use plotters::prelude::*;
 
 use super::common::{BLUE, GREEN, GREY, INK, STUCK_ALPHA, STUCK_FILL, Sizes, Swatch, VERMILLION, at_times, blank, chart, check_lengths, entry, final_time, finish, finite_range, frame, hline, legend, lines, padded, shade, stuck_words, time_range, vlines};
+use super::readout::{nearest, value, Readout};
 use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::solution::{Solution, TimeSeries};
 
-pub(super) const INFO: ChartInfo = ChartInfo { name: "input", source: Source::Solve, time_axis: true, summary };
+pub(super) const INFO: ChartInfo = ChartInfo { name: "input", source: Source::Solve, time_axis: true, summary, readout: Some(readout) };
 
 pub(super) fn draw<DB: DrawingBackend>(backend: DB, data: &PlotData<'_>, opts: &PlotOptions) -> Result<PlotFrame, PlotError> {
     let s = data.solved("input")?;
     draw_input(backend, &s.solution, &s.series, opts)
+}
+
+/// `u` and `u_net` at the sample nearest to `t`.
+fn readout(data: &PlotData<'_>, _opts: &PlotOptions, t: f64) -> Result<Readout, PlotError> {
+    const CHART: &str = "input";
+    let s = &data.solved(CHART)?.series;
+    check_lengths(CHART, &s.time, &[("input", s.input.len()), ("net_input", s.net_input.len())])?;
+    let k = nearest(CHART, &s.time, t)?;
+    Ok(Readout::at_time(&s.time, k, vec![value("u", s.input[k]), value("u_net", s.net_input[k])]))
 }
 
 /// The switch times, `t_f`, the bound the input takes, the instants `v_s = 0` and the stuck

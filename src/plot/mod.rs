@@ -12,7 +12,9 @@
 //! The charts are also registered by name in [`CHARTS`]: [`draw`] draws one by name from a
 //! [`PlotData`] and [`summary`] says in a sentence or two what it shows (the text alternative a
 //! screen reader reads). A new chart is one new file with a `draw` and a `summary` function and
-//! an `INFO` entry, plus its name in the `registry!` list below.
+//! an `INFO` entry, plus its name in the `registry!` list below. A chart may also have a
+//! `readout` (its [`ChartInfo::readout`]): [`readout`] gives the value of every series it shows
+//! at a point of its x axis, snapped to the nearest sample, for a crosshair.
 //!
 //! The paper's model is unit-less (`m = 1, 2`, `k = 1`, `U = 1`), so the axes name quantities,
 //! not units: `time t`, `force u`, `position x_i`. Every size (fonts, line widths, margins) is
@@ -28,6 +30,7 @@ mod common;
 mod hamiltonian;
 mod ignored;
 mod input;
+mod readout;
 mod states;
 mod sweep;
 mod switching;
@@ -39,6 +42,7 @@ mod tests;
 pub use hamiltonian::draw_hamiltonian;
 pub use ignored::draw_ignored;
 pub use input::draw_input;
+pub use readout::{Readout, ReadoutFn, ReadoutValue};
 pub use states::draw_states;
 pub use sweep::draw_sweep;
 pub use switching::draw_switching;
@@ -58,6 +62,12 @@ pub enum PlotError {
     /// No chart of this name is registered in [`CHARTS`].
     #[error("there is no chart called {name:?}; the charts are {}", chart_names().join(", "))]
     UnknownChart { name: String },
+    /// A read-out was asked for at a position that is not one (`NaN`).
+    #[error("cannot read the {chart} plot: {reason}")]
+    Readout { chart: &'static str, reason: String },
+    /// The chart has no read-out ([`ChartInfo::readout`] is `None`).
+    #[error("the {chart} plot has no read-out")]
+    NoReadout { chart: &'static str },
 }
 
 /// How to draw: the size factor and what to call the actuated mass.
@@ -133,6 +143,9 @@ pub struct ChartInfo {
     pub time_axis: bool,
     /// What it shows, in words, for screen readers (see [`summary`]).
     pub summary: fn(&PlotData<'_>, &PlotOptions) -> Result<String, PlotError>,
+    /// Its values at a point of its x axis, for a crosshair (see [`readout`]); `None` for a
+    /// chart without one.
+    pub readout: Option<ReadoutFn>,
 }
 
 /// Declares the registry once: [`CHARTS`] and [`draw`] list the same chart modules.
@@ -174,4 +187,18 @@ pub fn chart_names() -> Vec<&'static str> {
 /// Returns `Err` for an unknown name or when `data` lacks what the chart is drawn from.
 pub fn summary(name: &str, data: &PlotData<'_>, opts: &PlotOptions) -> Result<String, PlotError> {
     (chart(name)?.summary)(data, opts)
+}
+
+/// What the chart called `name` shows at `x` on its x axis (the time `t`, or the displacement
+/// on the sweep): every series' value at the nearest sampled point, exactly as sampled (the
+/// same numbers as a CSV row), with labels as in its legend and numbers formatted for people.
+/// An `x` outside the axis clamps to its first or last sample.
+///
+/// Returns `Err` for an unknown name, a chart without a read-out ([`PlotError::NoReadout`]),
+/// when `data` lacks what the chart is drawn from, for an empty series ([`PlotError::Data`]) or
+/// an `x` that is `NaN` ([`PlotError::Readout`]).
+pub fn readout(name: &str, data: &PlotData<'_>, opts: &PlotOptions, x: f64) -> Result<Readout, PlotError> {
+    let info = chart(name)?;
+    let read = info.readout.ok_or(PlotError::NoReadout { chart: info.name })?;
+    read(data, opts, x)
 }

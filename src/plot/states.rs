@@ -3,14 +3,36 @@
 use plotters::prelude::*;
 
 use super::common::{Entry, GREEN, INK, MASS_COLOURS, STUCK_ALPHA, STUCK_FILL, Sizes, Swatch, VERMILLION, at_times, blank, chart, check_lengths, data_error, entry, final_time, finish, finite_range, frame, legend, lines, mesh, padded, pieces, right_axis, shade, stuck_words, time_range};
+use super::readout::{nearest, sample, value, Readout};
 use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::solution::{Solution, TimeSeries};
 
-pub(super) const INFO: ChartInfo = ChartInfo { name: "states", source: Source::Solve, time_axis: true, summary };
+pub(super) const INFO: ChartInfo = ChartInfo { name: "states", source: Source::Solve, time_axis: true, summary, readout: Some(readout) };
 
 pub(super) fn draw<DB: DrawingBackend>(backend: DB, data: &PlotData<'_>, opts: &PlotOptions) -> Result<PlotFrame, PlotError> {
     let s = data.solved("states")?;
     draw_states(backend, &s.solution, &s.series, opts)
+}
+
+/// `x_1 .. x_p` and `v_s` at the sample nearest to `t`.
+fn readout(data: &PlotData<'_>, opts: &PlotOptions, t: f64) -> Result<Readout, PlotError> {
+    const CHART: &str = "states";
+    let s = &data.solved(CHART)?.series;
+    let p = s.positions.len();
+    if p == 0 {
+        return Err(data_error(CHART, "no positions"));
+    }
+    let mass = opts.actuated.clamp(1, p);
+    let velocity = s.velocities.get(mass - 1).ok_or_else(|| data_error(CHART, format!("no velocity for mass {mass}")))?;
+    let k = nearest(CHART, &s.time, t)?;
+    let mut values = Vec::with_capacity(p + 1);
+    for (i, x) in s.positions.iter().enumerate() {
+        let name = format!("x_{}", i + 1);
+        values.push(value(name.clone(), sample(CHART, &name, x, k)?));
+    }
+    let name = format!("v_{mass}");
+    values.push(value(name.clone(), sample(CHART, &name, velocity, k)?));
+    Ok(Readout::at_time(&s.time, k, values))
 }
 
 /// Where the masses go, `t_f`, the range of `v_s` (below zero: it moves backwards), its zeros

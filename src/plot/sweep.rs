@@ -4,14 +4,52 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::common::{BLUE, GREEN, GREY, INK, STUCK_FILL, Sizes, Swatch, VERMILLION, blank, chart, data_error, entry, final_time, finish, finite_range, frame, legend, listing, padded, text_size};
+use super::readout::{value, Readout};
 use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::solution::{Region, Sweep};
 
-pub(super) const INFO: ChartInfo = ChartInfo { name: "sweep", source: Source::Sweep, time_axis: false, summary };
+pub(super) const INFO: ChartInfo = ChartInfo { name: "sweep", source: Source::Sweep, time_axis: false, summary, readout: Some(readout) };
 
 pub(super) fn draw<DB: DrawingBackend>(backend: DB, data: &PlotData<'_>, opts: &PlotOptions) -> Result<PlotFrame, PlotError> {
     let sweep = data.sweep("sweep")?;
     draw_sweep(backend, sweep, data.solved.map(|s| s.solution.displacement), opts)
+}
+
+/// The drawn sweep point (finite displacement and final time) nearest to the displacement `d`:
+/// its `t_f`, control switches, `v_s = 0` instants and stuck intervals, with its region as the
+/// note. The x axis is the displacement, so this read-out does not say anything about time.
+fn readout(data: &PlotData<'_>, opts: &PlotOptions, d: f64) -> Result<Readout, PlotError> {
+    const CHART: &str = "sweep";
+    let sweep = data.sweep(CHART)?;
+    if d.is_nan() {
+        return Err(PlotError::Readout { chart: CHART, reason: "the displacement is not a number".into() });
+    }
+    let drawn = || sweep.points.iter().enumerate().filter(|(_, p)| p.displacement.is_finite() && p.final_time.is_finite());
+    let (lo, hi) = finite_range(drawn().map(|(_, p)| &p.displacement))
+        .ok_or_else(|| data_error(CHART, "the sweep has no solved displacement"))?;
+    let d = d.clamp(lo, hi);
+    let (index, p) = drawn()
+        .min_by(|(_, a), (_, b)| {
+            let (da, db) = ((a.displacement - d).abs(), (b.displacement - d).abs());
+            da.total_cmp(&db).then(a.displacement.total_cmp(&b.displacement))
+        })
+        .ok_or_else(|| data_error(CHART, "the sweep has no solved displacement"))?;
+    let mut values = vec![value("t_f", p.final_time)];
+    values.extend(p.control_switches.iter().enumerate().map(|(i, &t)| value(format!("switch {}", i + 1), t)));
+    let v = format!("v_{} = 0", opts.actuated);
+    values.extend(p.velocity_zeros.iter().map(|&t| value(v.clone(), t)));
+    for [a, b] in &p.stuck_intervals {
+        values.push(value("stuck from", *a));
+        values.push(value("stuck to", *b));
+    }
+    Ok(Readout {
+        axis: "d".into(),
+        x: p.displacement,
+        x_text: crate::error::significant(p.displacement),
+        index,
+        values,
+        note: Some(format!("region {}", p.region)),
+    })
 }
 
 /// The displacement range, the region boundaries, failures, and the current point's region and

@@ -3,14 +3,24 @@
 use plotters::prelude::*;
 
 use super::common::{BLUE, GREY, INK, STUCK_ALPHA, STUCK_FILL, Sizes, Swatch, at_times, blank, chart, check_lengths, entry, final_time, finish, finite_range, frame, headline, hline, legend, lines, padded, shade, time_range, vlines};
+use super::readout::{nearest, value, Readout};
 use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::solution::{Solution, TimeSeries};
 
-pub(super) const INFO: ChartInfo = ChartInfo { name: "switching", source: Source::Solve, time_axis: true, summary };
+pub(super) const INFO: ChartInfo = ChartInfo { name: "switching", source: Source::Solve, time_axis: true, summary, readout: Some(readout) };
 
 pub(super) fn draw<DB: DrawingBackend>(backend: DB, data: &PlotData<'_>, opts: &PlotOptions) -> Result<PlotFrame, PlotError> {
     let s = data.solved("switching function")?;
     draw_switching(backend, &s.solution, &s.series, opts)
+}
+
+/// `B^T λ` at the sample nearest to `t`.
+fn readout(data: &PlotData<'_>, _opts: &PlotOptions, t: f64) -> Result<Readout, PlotError> {
+    const CHART: &str = "switching function";
+    let s = &data.solved(CHART)?.series;
+    check_lengths(CHART, &s.time, &[("switching_function", s.switching_function.len())])?;
+    let k = nearest(CHART, &s.time, t)?;
+    Ok(Readout::at_time(&s.time, k, vec![value("B^T λ", s.switching_function[k])]))
 }
 
 /// The control switches, `t_f` and the certificate's sign check.
