@@ -380,10 +380,10 @@ pub fn limits(params: JsValue) -> Result<JsValue, PageError> {
     to_value(&Limits::for_params(&request.problem.system))
 }
 
-/// The charts [`Explorer::draw`] knows, in page order: `[{name, source, time_axis}]`, where
-/// `source` is `"solve"` (redraw after every solve) or `"sweep"` (redraw when a sweep arrives,
-/// and after a solve when one is kept), and `time_axis` says whether the time cursor belongs
-/// on it.
+/// The charts [`Explorer::draw`] knows, in page order: `[{name, source, time_axis, readout}]`,
+/// where `source` is `"solve"` (redraw after every solve) or `"sweep"` (redraw when a sweep
+/// arrives, and after a solve when one is kept), `time_axis` says whether the time cursor
+/// belongs on it, and `readout` whether [`Explorer::readout`] can read values off it.
 #[wasm_bindgen]
 pub fn charts() -> Result<JsValue, PageError> {
     #[derive(Serialize)]
@@ -391,8 +391,12 @@ pub fn charts() -> Result<JsValue, PageError> {
         name: &'static str,
         source: plot::Source,
         time_axis: bool,
+        readout: bool,
     }
-    let list: Vec<Entry> = plot::CHARTS.iter().map(|c| Entry { name: c.name, source: c.source, time_axis: c.time_axis }).collect();
+    let list: Vec<Entry> = plot::CHARTS
+        .iter()
+        .map(|c| Entry { name: c.name, source: c.source, time_axis: c.time_axis, readout: c.readout.is_some() })
+        .collect();
     to_value(&list)
 }
 
@@ -505,6 +509,18 @@ impl Explorer {
     /// `PlotError`) for an unknown name or a chart whose data is not there yet.
     pub fn summary(&self, name: &str) -> Result<String, PageError> {
         plot::summary(name, &self.data(), &self.options()).map_err(|e| PageError::plot(name, e))
+    }
+
+    /// What the chart called `name` shows at `x` on its x axis (the time `t` on the time
+    /// charts, the displacement on the sweep), for a crosshair ([`plot::readout`]): `{axis, x,
+    /// x_text, index, values: [{label, value, text}], note}`, snapped to the nearest sample of
+    /// the last good solve (so `values` equal the CSV row `index` of [`Explorer::series_csv`]
+    /// on the main series' charts), `x` clamped into the axis, labels as in the chart's legend
+    /// and `text`s formatted with four significant digits. `Err` (a `PlotError`) for an unknown
+    /// name, a chart without a read-out, before its data is there, or an `x` that is `NaN`.
+    pub fn readout(&self, name: &str, x: f64) -> Result<JsValue, PageError> {
+        let r = plot::readout(name, &self.data(), &self.options(), x).map_err(|e| PageError::plot(name, e))?;
+        to_value(&r)
     }
 }
 

@@ -486,6 +486,7 @@ fn the_chart_registry_is_the_libraries() {
     assert_eq!(names, plot::chart_names(), "charts() lists the library's registry");
     for (c, info) in list.iter().zip(plot::CHARTS) {
         assert_eq!(get(c, "time_axis").as_bool(), Some(info.time_axis), "{}", info.name);
+        assert_eq!(get(c, "readout").as_bool(), Some(info.readout.is_some()), "{}", info.name);
         assert_eq!(string(c, "source"), if info.source == plot::Source::Sweep { "sweep" } else { "solve" });
     }
 }
@@ -549,4 +550,88 @@ fn a_result_says_whether_it_is_a_certified_answer() {
     assert_eq!(get(&cert, "certified").as_bool(), Some(false));
     assert!(string(&cert, "note").contains("wrong sign"), "{}", show(&cert));
     assert!(nums(&get(&r, "series"), "time").len() >= 400);
+}
+
+// ------------------------------------------------------------------ read-outs
+
+/// `readout.values` as `(label, value, text)`.
+fn readout_values(r: &JsValue) -> Vec<(String, f64, String)> {
+    let v = get(r, "values");
+    let a = v.dyn_ref::<Array>().unwrap_or_else(|| panic!("values is not an array: {}", show(r)));
+    a.iter().map(|x| (string(&x, "label"), num(&x, "value"), string(&x, "text"))).collect()
+}
+
+#[wasm_bindgen_test]
+fn readouts_are_the_native_samples_of_the_same_solve() {
+    let mut ex = Explorer::new();
+    // Before a solve: a typed error naming the chart, not a panic.
+    let err = JsValue::from(ex.readout("input", 1.0).expect_err("a read-out before a solve"));
+    assert_eq!(property(&err, "name").as_string().as_deref(), Some("PlotError"));
+    assert_eq!(property(&err, "chart").as_string().as_deref(), Some("input"));
+    // d = 3.6: region II (Figures 8, 9), with a stuck interval.
+    let r = ex.solve(with(r#""displacement":3.6"#)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let series = get(&r, "series");
+    let time = nums(&series, "time");
+    // The same solve natively, and the library's own `sample` of its solution.
+    let system = frictopt::System::benchmark();
+    let native = frictopt::solve(&system, 3.6, None).unwrap_or_else(|e| panic!("native solve: {e}"));
+    let tf = num(&get(&r, "solution"), "final_time");
+    assert_close("t_f, wasm vs native", tf, native.final_time, 1e-12);
+    let sampled = frictopt::sample(&system, &native, 400).unwrap_or_else(|e| panic!("sample: {e}"));
+    assert_eq!(sampled.time.len(), time.len(), "the same sample grid");
+    let cols = |label: &str| -> (Vec<f64>, Vec<f64>) {
+        // (the explorer's column, the native sample's column)
+        match label {
+            "u" => (nums(&series, "input"), sampled.input.clone()),
+            "u_net" => (nums(&series, "net_input"), sampled.net_input.clone()),
+            "B^T λ" => (nums(&series, "switching_function"), sampled.switching_function.clone()),
+            "H" => (nums(&series, "hamiltonian"), sampled.hamiltonian.clone()),
+            "x_1" | "x_2" => {
+                let i = if label == "x_1" { 0 } else { 1 };
+                (rows(&series, "positions")[i].clone(), sampled.positions[i].clone())
+            }
+            "v_1" => (rows(&series, "velocities")[0].clone(), sampled.velocities[0].clone()),
+            other => panic!("unexpected label {other}"),
+        }
+    };
+    for name in ["input", "switching", "hamiltonian", "states"] {
+        for frac in [0.0, 0.21, 0.5, 0.77, 1.0, 2.0] {
+            let ro = ex.readout(name, frac * tf).unwrap_or_else(|e| panic!("{name}: {}", error_message(e)));
+            assert_eq!(string(&ro, "axis"), "t");
+            let k = num(&ro, "index") as usize;
+            let x = num(&ro, "x");
+            assert_eq!(x, time[k], "{name}: x is the sampled instant");
+            assert_close(&format!("{name}: native t[{k}]"), sampled.time[k], x, 1e-9);
+            if frac >= 1.0 {
+                assert_eq!(k, time.len() - 1, "{name}: t = {} clamps to the last sample", frac * tf);
+            }
+            for (label, value, text) in readout_values(&ro) {
+                let (page, lib) = cols(&label);
+                assert_eq!(value, page[k], "{name} {label}: the series the page got");
+                assert_close(&format!("{name} {label} vs native sample"), value, lib[k], 1e-9);
+                assert_eq!(text, frictopt::error::significant(value));
+            }
+        }
+    }
+    // The friction-ignored chart reads its own grid, past t_f.
+    let ignored = frictopt::sample_ignored(&system, &native, 400).unwrap_or_else(|e| panic!("{e}"));
+    let t_end = *ignored.time.last().unwrap();
+    let ro = ex.readout("ignored", t_end).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert_close("ignored: last instant", num(&ro, "x"), t_end, 1e-9);
+    let vals = readout_values(&ro);
+    let labels: Vec<&str> = vals.iter().map(|v| v.0.as_str()).collect();
+    assert_eq!(labels, ["x_1", "x_2", "u"]);
+    assert_close("ignored x_2 at the end", vals[1].1, *ignored.positions[1].last().unwrap(), 1e-9);
+    // NaN is a typed error; the sweep reads a displacement once one is kept.
+    let err = JsValue::from(ex.readout("states", f64::NAN).expect_err("NaN read"));
+    assert_eq!(property(&err, "name").as_string().as_deref(), Some("PlotError"));
+    let sweep = wasm::sweep(params(BENCHMARK), 0.5, 3.0, 6).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    ex.set_sweep(sweep.clone()).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let ro = ex.readout("sweep", 1.1).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert_eq!(string(&ro, "axis"), "d");
+    assert_close("sweep point d", num(&ro, "x"), 1.0, 1e-12); // 0.5, 1.0, ..., 3.0
+    let points: Vec<JsValue> = get(&sweep, "points").dyn_ref::<Array>().expect("points").iter().collect();
+    let p = &points[num(&ro, "index") as usize];
+    assert_eq!(readout_values(&ro)[0], ("t_f".to_string(), num(p, "final_time"), frictopt::error::significant(num(p, "final_time"))));
+    assert!(string(&ro, "note").starts_with("region "), "{}", show(&ro));
 }
