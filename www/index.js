@@ -31,7 +31,7 @@ const REGION_TEXT = {
 // (`charts()`), with its text summary in the element its `aria-describedby` names.
 const charts = [...document.querySelectorAll('canvas[data-chart]')].map((canvas) => ({
   name: canvas.dataset.chart, canvas, summary: $(canvas.getAttribute('aria-describedby')),
-  info: null, cursor: null, frame: null,
+  info: null, cursor: null, frame: null, box: null,
 }));
 const out = {
   status: $('status'), tf: $('tf'), region: $('region'), certOk: $('cert-ok'), certH: $('cert-h'),
@@ -165,7 +165,8 @@ function drawCharts(source) {
   for (const c of charts) {
     if (c.info.source !== source) continue;
     explorer.draw(c.name, c.canvas);
-    if (c.info.time_axis) c.frame = explorer.frame(c.name);
+    if (c.info.time_axis || c.info.readout) c.frame = explorer.frame(c.name);
+    if (reading.chart === c) hideValueBox(); // its values were of the previous result
     if (c.summary) c.summary.textContent = explorer.summary(c.name);
   }
   if (source === 'solve') setTime(Math.min(player.t, result.solution.final_time));
@@ -305,6 +306,7 @@ function startSweeper() {
 // ---- time cursor and animation -----------------------------------------------------------------
 
 function setTime(t) {
+  hideValueBox(); // a read-out shows one instant: readOut shows it again after moving the cursor
   player.t = t;
   out.time.value = String(t);
   out.timeValue.textContent = t.toFixed(2);
@@ -394,6 +396,82 @@ function tick(now) {
   else requestAnimationFrame(tick);
 }
 
+// ---- hover and touch read-outs ------------------------------------------------------------------
+
+// The chart being read out and the position read: the library snaps it to the nearest sample of
+// the chart's own series, formats the numbers and names the series; this only places the box.
+const reading = { chart: null };
+
+/** The x-axis value under CSS pixel `offsetX` of chart `c`'s canvas, through its drawn frame. */
+function axisValue(c, offsetX) {
+  const f = c.frame;
+  const ratio = pixelRatio.get(c.canvas);
+  if (!f || !ratio || f.right <= f.left) return null;
+  return f.x_min + ((offsetX * ratio - f.left) / (f.right - f.left)) * (f.x_max - f.x_min);
+}
+
+/**
+ * Reads chart `c` out under the pointer of event `e`: on a time chart the shared time cursor
+ * (every chart and the animation) moves to the instant read and playback pauses; the sweep's
+ * x axis is the displacement, so it only shows its nearest point.
+ */
+function readOut(c, e) {
+  if (!result) return;
+  const x = axisValue(c, e.offsetX);
+  if (x === null) return;
+  let r;
+  try {
+    r = explorer.readout(c.name, x);
+  } catch {
+    hideValueBox(); // nothing to read yet (no sweep, say)
+    return;
+  }
+  if (c.info.time_axis) {
+    if (player.playing) togglePlay();
+    setTime(Math.min(Math.max(r.x, 0), result.solution.final_time));
+    // the friction-ignored run has its own grid and runs past t_f: its own cursor shows its instant
+    placeCursor(c.cursor, c.canvas, c.frame, r.x);
+  }
+  showValueBox(c, r);
+}
+
+/** Fills chart `c`'s value box from read-out `r` and places it beside the crosshair, inside the plot. */
+function showValueBox(c, r) {
+  const box = c.box;
+  const rows = [`${r.axis} = ${r.x_text}`, ...(r.note ? [r.note] : []), ...r.values.map((v) => `${v.label} = ${v.text}`)];
+  box.replaceChildren(...rows.map((text) => Object.assign(document.createElement('div'), { textContent: text })));
+  box.hidden = false;
+  reading.chart = c;
+  const ratio = pixelRatio.get(c.canvas);
+  const f = c.frame;
+  const left = f.left / ratio;
+  const right = f.right / ratio;
+  const at = (f.left + ((r.x - f.x_min) / (f.x_max - f.x_min)) * (f.right - f.left)) / ratio;
+  const w = box.offsetWidth;
+  const gap = 8;
+  // right of the crosshair where it fits, else left of it, and never outside the plotting area
+  let bx = at + gap + w <= right ? at + gap : at - gap - w;
+  bx = Math.max(left, Math.min(bx, right - w));
+  Object.assign(box.style, { left: `${bx}px`, top: `${f.top / ratio + 4}px` });
+}
+
+function hideValueBox() {
+  if (!reading.chart) return;
+  reading.chart.box.hidden = true;
+  reading.chart = null;
+}
+
+// Mouse: hovering reads out, leaving hides. Touch: a finger on the plot reads out, a sideways
+// drag keeps reading (`touch-action: pan-y` leaves vertical scrolling to the page), and the box
+// stays after the finger lifts until the page is touched elsewhere.
+function wireReadout(c) {
+  const read = (e) => readOut(c, e);
+  c.canvas.addEventListener('pointermove', read);
+  c.canvas.addEventListener('pointerdown', read);
+  c.canvas.addEventListener('pointerleave', (e) => { if (e.pointerType !== 'touch' && reading.chart === c) hideValueBox(); });
+  c.canvas.addEventListener('pointercancel', () => { if (reading.chart === c) hideValueBox(); });
+}
+
 // ---- layout, export, wiring ----------------------------------------------------------------------
 
 function sizeCanvases() {
@@ -460,6 +538,7 @@ function wire() {
   });
   $('export-json').addEventListener('click', exportJson);
   $('export-csv').addEventListener('click', exportCsv);
+  document.addEventListener('pointerdown', (e) => { if (reading.chart && e.target !== reading.chart.canvas) hideValueBox(); });
   wireChain((id) => { lastChanged = id; schedule(); });
   out.play.addEventListener('click', togglePlay);
   $('next-event').addEventListener('click', () => stepEvent(1));
@@ -482,7 +561,8 @@ function wire() {
   });
 }
 
-// Joins each canvas to its registry entry and gives the charts with a time axis a cursor.
+// Joins each canvas to its registry entry, gives the charts with a time axis a cursor and those
+// with a read-out a value box.
 function setUpCharts() {
   const registry = new Map(chartList().map((c) => [c.name, c]));
   for (const c of charts) {
@@ -492,6 +572,14 @@ function setUpCharts() {
       c.cursor = document.createElement('div');
       c.cursor.className = 'cursor';
       c.canvas.parentElement.append(c.cursor);
+    }
+    if (c.info.readout) {
+      c.box = Object.assign(document.createElement('div'), { className: 'readout', hidden: true });
+      c.box.setAttribute('aria-live', 'polite');
+      c.box.setAttribute('aria-atomic', 'true');
+      c.canvas.parentElement.append(c.box);
+      c.canvas.classList.add('readable');
+      wireReadout(c);
     }
   }
 }

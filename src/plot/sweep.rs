@@ -16,8 +16,8 @@ pub(super) fn draw<DB: DrawingBackend>(backend: DB, data: &PlotData<'_>, opts: &
 }
 
 /// The drawn sweep point (finite displacement and final time) nearest to the displacement `d`:
-/// its `t_f`, control switches, `v_s = 0` instants and stuck intervals, with its region as the
-/// note. The x axis is the displacement, so this read-out does not say anything about time.
+/// its `t_f`, control switches, `v_s = 0` instants and stuck intervals (labelled to read as
+/// `switch 1 at t = 1.816`), with its region as the note. The x axis is the displacement, so this read-out does not say anything about time.
 fn readout(data: &PlotData<'_>, opts: &PlotOptions, d: f64) -> Result<Readout, PlotError> {
     const CHART: &str = "sweep";
     let sweep = data.sweep(CHART)?;
@@ -35,12 +35,12 @@ fn readout(data: &PlotData<'_>, opts: &PlotOptions, d: f64) -> Result<Readout, P
         })
         .ok_or_else(|| data_error(CHART, "the sweep has no solved displacement"))?;
     let mut values = vec![value("t_f", p.final_time)];
-    values.extend(p.control_switches.iter().enumerate().map(|(i, &t)| value(format!("switch {}", i + 1), t)));
-    let v = format!("v_{} = 0", opts.actuated);
+    values.extend(p.control_switches.iter().enumerate().map(|(i, &t)| value(format!("switch {} at t", i + 1), t)));
+    let v = format!("v_{} = 0 at t", opts.actuated);
     values.extend(p.velocity_zeros.iter().map(|&t| value(v.clone(), t)));
     for [a, b] in &p.stuck_intervals {
-        values.push(value("stuck from", *a));
-        values.push(value("stuck to", *b));
+        values.push(value("stuck from t", *a));
+        values.push(value("stuck to t", *b));
     }
     Ok(Readout {
         axis: "d".into(),

@@ -188,3 +188,21 @@ export class Failure extends Error {}
 export function check(condition, message) {
   if (!condition) throw new Failure(message);
 }
+
+/**
+ * One finger on the page through the DevTools protocol, as a phone sends it: down at the first
+ * of `points` (`[x, y]` in CSS px of the viewport), moved through the others, lifted after
+ * the last unless `lift` is false.
+ */
+export async function touchPath(page, points, { lift = true } = {}) {
+  const cdp = await page.context().newCDPSession(page);
+  const [[x0, y0], ...rest] = points;
+  await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: [{ x: x0, y: y0 }] });
+  for (const [x, y] of rest) {
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: [{ x, y }] });
+    await frames(page, 1);
+  }
+  if (lift) await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+  await cdp.detach();
+  await frames(page);
+}

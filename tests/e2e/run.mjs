@@ -17,7 +17,7 @@ import { startServer } from '../../scripts/serve.mjs';
 import { startStaticHost } from './static-host.mjs';
 import {
   ARTIFACTS, ROOT, SLIDERS, start, open, closePage, frames, sweepSettled, text, canvasImages, chartAccessibility, blankCanvas,
-  drag, touchDrag, type, check,
+  drag, touchDrag, touchPath, type, check,
 } from './lib.mjs';
 
 const args = process.argv.slice(2);
@@ -293,6 +293,136 @@ test('animation plays and the time cursor moves', async (env) => {
   await page.click('#play');
   noProblems(page);
   await closePage(page);
+});
+
+// ---- hover read-outs ----------------------------------------------------------------------------
+
+/** The exported CSV (`#export-csv`) as `{header, rows}`, rows of numbers. */
+async function exportedCsv(page) {
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#export-csv')]);
+  const [head, ...lines] = fs.readFileSync(await csv.path(), 'utf8').trim().split('\n');
+  return { header: head.split(','), rows: lines.map((l) => l.split(',').map(Number)) };
+}
+
+/** The CSV column a read-out label of the main-series charts is exported as. */
+const CSV_COLUMN = { 'B^T λ': 'switching_function', H: 'hamiltonian' };
+
+/** Half a unit of the last printed digit of `text` (`0` is exact). */
+function halfUlp(text) {
+  if (text === '0') return 0;
+  const [mantissa, exp] = text.split('e');
+  return 0.5 * 10 ** -((mantissa.split('.')[1] || '').length) * 10 ** Number(exp || 0);
+}
+
+/** Whether `value` prints as `text`, to the precision `text` is printed with. */
+const agrees = (text, value) => Math.abs(Number(text) - value) <= halfUlp(text) * (1 + 1e-9);
+
+/** The rows of chart `chart`'s value box, parsed: `{t, values: [[label, text]]}`, or null when hidden. */
+async function valueBox(page, chart) {
+  const rows = await page.$eval(`#fig-${chart} .readout`, (el) => (el.hidden ? null : [...el.children].map((d) => d.textContent)));
+  if (!rows) return null;
+  const pairs = rows.map((r) => r.split(' = '));
+  check(pairs[0][0] === 't', `#fig-${chart}: the read-out starts with "${rows[0]}", not the time`);
+  return { t: pairs[0][1], values: pairs.slice(1), text: rows.join('; ') };
+}
+
+/** Checks read-out `box` against the CSV: some row at its t has every value as printed. */
+function matchesCsv(box, csv, where) {
+  const col = (label) => {
+    const j = csv.header.indexOf(CSV_COLUMN[label] || label);
+    check(j >= 0, `${where}: the read-out label "${label}" is no CSV column (${csv.header})`);
+    return j;
+  };
+  const at = csv.rows.filter((row) => agrees(box.t, row[0]));
+  check(at.length > 0, `${where}: no CSV row at t = ${box.t}`);
+  const same = at.filter((row) => box.values.every(([label, text]) => agrees(text, row[col(label)])));
+  check(same.length > 0, `${where}: "${box.text}" matches no CSV row at t = ${box.t}: ${at.map((r) => r.join(',')).join(' | ')}`);
+  return Number(box.t);
+}
+
+/** The animation canvas as a data URL. */
+const animImage = (page) => page.$eval('#anim', (c) => c.toDataURL());
+
+/** Moves the time slider to `t` as a user would (an `input` event). */
+async function setSlider(page, t) {
+  await page.$eval('#time', (el, v) => { el.value = String(v); el.dispatchEvent(new Event('input')); }, t);
+  await frames(page);
+}
+
+test('hover read-outs equal the exported CSV at that instant; the cursor and the animation follow; touch at 390 x 844', async (env) => {
+  // Region II (Figures 8, 9): reversal and a stuck interval, so every series moves.
+  const page = await open(env, 'index.html?d=3.6');
+  await sweepSettled(page);
+  const csv = await exportedCsv(page);
+  const tf = Number(await text(page, '#tf'));
+  await page.click('#play'); // hovering pauses playback
+  for (const chart of ['input', 'states', 'switching']) {
+    await page.locator(`#plot-${chart}`).scrollIntoViewIfNeeded();
+    const box = await page.locator(`#plot-${chart}`).boundingBox();
+    let last = -Infinity;
+    for (const frac of [0.2, 0.4, 0.6, 0.8]) {
+      await page.mouse.move(box.x + frac * box.width, box.y + box.height / 2);
+      await frames(page);
+      const where = `#plot-${chart} at ${frac} of its width`;
+      const read = await valueBox(page, chart);
+      check(read, `${where}: no read-out shown`);
+      const t = matchesCsv(read, csv, where);
+      check(t > last && t >= 0 && t <= tf, `${where}: t = ${t} after ${last} (t_f = ${tf}): does not follow the pointer`);
+      last = t;
+      // The shared time cursor: the slider, every time chart's cursor, the animation.
+      const slider = Number(await page.inputValue('#time'));
+      check(agrees(read.t, slider), `${where}: the time slider is at ${slider}, the read-out at t = ${read.t}`);
+      check((await text(page, '#play')) === 'Play', `${where}: playback goes on while the pointer reads out`);
+      const cursors = await page.$$eval('.plot-wrap .cursor', (els) => els.map((e) => e.style.display));
+      check(cursors.length === 5 && cursors.every((d) => d === 'block'), `${where}: time cursors ${cursors}`);
+    }
+    check(last > 0.5 * tf, `#plot-${chart}: the read-outs stop at t = ${last}`);
+  }
+  // The animation shows the instant read: the same picture as the time slider at that t.
+  const shown = await animImage(page);
+  const t = Number(await page.inputValue('#time'));
+  await page.mouse.move(5, 5); // leaving the plot hides the box
+  await frames(page);
+  check((await valueBox(page, 'switching')) === null, 'the read-out stays after the pointer left the plot');
+  await setSlider(page, 0);
+  check((await animImage(page)) !== shown, 'the animation does not change with the time');
+  await setSlider(page, t);
+  check((await animImage(page)) === shown, `the animation after the read-out is not the one at t = ${t}`);
+  noProblems(page);
+  await closePage(page);
+
+  // A phone: a sideways finger drag on a plot reads out and does not scroll the page sideways.
+  const phone = await open(env, 'index.html?d=3.6', { width: 390, height: 844, deviceScaleFactor: 3, touch: true });
+  await sweepSettled(phone);
+  const pcsv = await exportedCsv(phone);
+  for (const chart of ['states', 'input']) {
+    await phone.locator(`#plot-${chart}`).evaluate((el) => el.scrollIntoView({ block: 'center' }));
+    await frames(phone);
+    const before = await phone.evaluate(() => [scrollX, scrollY]);
+    const b = await phone.locator(`#plot-${chart}`).boundingBox();
+    const y = b.y + b.height / 2;
+    const path = [0.15, 0.3, 0.45, 0.6, 0.7].map((f) => [b.x + f * b.width, y]);
+    await touchPath(phone, path);
+    const where = `touch on #plot-${chart} at 390 px`;
+    const read = await valueBox(phone, chart);
+    check(read, `${where}: no read-out after the finger lifted`);
+    const tRead = matchesCsv(read, pcsv, where);
+    check(agrees(read.t, Number(await phone.inputValue('#time'))), `${where}: the time slider did not follow (t = ${read.t})`);
+    check(tRead > 0.4 * Number(await text(phone, '#tf')), `${where}: t = ${tRead} is not where the finger ended`);
+    const after = await phone.evaluate(() => [scrollX, scrollY, document.documentElement.scrollWidth]);
+    check(after[0] === 0 && after[2] === 390, `${where}: scrolled sideways (scrollX ${after[0]}, width ${after[2]})`);
+    check(after[1] === before[1], `${where}: the page scrolled from ${before[1]} to ${after[1]} during a sideways drag`);
+    // The box stays inside the plot on a narrow screen.
+    const boxRect = await phone.locator(`#fig-${chart} .readout`).boundingBox();
+    check(boxRect.x >= b.x && boxRect.x + boxRect.width <= b.x + b.width + 0.5 && boxRect.y >= b.y
+      && boxRect.y + boxRect.height <= b.y + b.height + 0.5, `${where}: the value box ${JSON.stringify(boxRect)} leaves the plot ${JSON.stringify(b)}`);
+  }
+  // Touching elsewhere hides it.
+  await phone.locator('#tf').tap();
+  await frames(phone);
+  check((await valueBox(phone, 'input')) === null, 'the touch read-out stays after touching elsewhere');
+  noProblems(phone);
+  await closePage(phone);
 });
 
 // A point of the slider box where no candidate passes Pontryagin's conditions (found by the
