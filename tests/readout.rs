@@ -29,7 +29,7 @@ fn readouts_equal_the_csv_row_of_their_sample() {
         let header: Vec<&str> = lines.next().unwrap().split(',').collect();
         let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
         assert_eq!(rows.len(), s.series.time.len());
-        let data = PlotData { solved: Some(&s), sweep: None };
+        let data = PlotData { solved: Some(&s), sweep: None, ..Default::default() };
         let o = PlotOptions::default();
         let tf = s.solution.final_time;
         for name in ["input", "switching", "hamiltonian", "states"] {
@@ -50,7 +50,7 @@ fn readouts_equal_the_csv_row_of_their_sample() {
 #[test]
 fn the_pointers_side_of_a_switch_decides_which_value_is_read() {
     let s = solved(3.6);
-    let data = PlotData { solved: Some(&s), sweep: None };
+    let data = PlotData { solved: Some(&s), sweep: None, ..Default::default() };
     let o = PlotOptions::default();
     assert!(!s.solution.control_switches.is_empty());
     for &ts in &s.solution.control_switches {
@@ -68,7 +68,7 @@ fn the_pointers_side_of_a_switch_decides_which_value_is_read() {
 #[test]
 fn the_friction_ignored_readout_reads_its_own_grid() {
     let s = solved(1.0);
-    let data = PlotData { solved: Some(&s), sweep: None };
+    let data = PlotData { solved: Some(&s), sweep: None, ..Default::default() };
     let o = PlotOptions::default();
     let ig = &s.ignored;
     // Past the friction-aware t_f: the friction-ignored run goes on (input off) and is read there.

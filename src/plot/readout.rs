@@ -146,7 +146,7 @@ mod tests {
     #[test]
     fn every_time_chart_reads_its_series_at_the_nearest_sample() {
         let sampled = synthetic_sampled(0.3);
-        let data = PlotData { solved: Some(&sampled), sweep: None };
+        let data = PlotData { solved: Some(&sampled), sweep: None, ..Default::default() };
         let o = PlotOptions::default();
         for chart in CHARTS.iter().filter(|c| c.time_axis) {
             let (time, cols) = columns(chart.name, &sampled);
@@ -173,9 +173,9 @@ mod tests {
     fn readout_labels_are_the_legend_symbols() {
         let sampled = synthetic_sampled(0.0);
         let sweep = synthetic_sweep();
-        let data = PlotData { solved: Some(&sampled), sweep: Some(&sweep) };
+        let data = PlotData { solved: Some(&sampled), sweep: Some(&sweep), ..Default::default() };
         let o = PlotOptions::default();
-        for chart in CHARTS {
+        for chart in CHARTS.iter().filter(|c| c.readout.is_some()) {
             let (drawn, _) = svg(|b| draw(chart.name, b, &data, &o));
             let r = readout(chart.name, &data, &o, 4.0).unwrap(); // the sweep: region II, stuck
             let labels: Vec<&str> = r.values.iter().map(|v| v.label.as_str()).collect();
@@ -188,7 +188,7 @@ mod tests {
     #[test]
     fn out_of_range_instants_clamp_to_the_ends() {
         let sampled = synthetic_sampled(0.0);
-        let data = PlotData { solved: Some(&sampled), sweep: None };
+        let data = PlotData { solved: Some(&sampled), sweep: None, ..Default::default() };
         let o = PlotOptions::default();
         for chart in CHARTS.iter().filter(|c| c.time_axis) {
             let (time, _) = columns(chart.name, &sampled);
@@ -212,7 +212,7 @@ mod tests {
             ps.clear();
         }
         empty.ignored.input.clear();
-        let data = PlotData { solved: Some(&empty), sweep: None };
+        let data = PlotData { solved: Some(&empty), sweep: None, ..Default::default() };
         for chart in CHARTS.iter().filter(|c| c.time_axis) {
             let err = readout(chart.name, &data, &o, 1.0).unwrap_err();
             assert!(matches!(err, PlotError::Data { .. }), "{}: {err}", chart.name);
@@ -225,18 +225,22 @@ mod tests {
         short.series.positions[1].truncate(10);
         short.series.net_input.truncate(10);
         short.ignored.input.truncate(10);
-        let data = PlotData { solved: Some(&short), sweep: None };
+        let data = PlotData { solved: Some(&short), sweep: None, ..Default::default() };
         for name in ["input", "states", "ignored"] {
             assert!(matches!(readout(name, &data, &o, 4.0), Err(PlotError::Data { .. })), "{name}");
         }
         let sampled = synthetic_sampled(0.0);
         let sweep = synthetic_sweep();
-        let data = PlotData { solved: Some(&sampled), sweep: Some(&sweep) };
+        let data = PlotData { solved: Some(&sampled), sweep: Some(&sweep), ..Default::default() };
         for chart in CHARTS {
-            assert!(matches!(readout(chart.name, &data, &o, f64::NAN), Err(PlotError::Readout { .. })), "{}", chart.name);
+            let got = readout(chart.name, &data, &o, f64::NAN);
+            match chart.readout {
+                Some(_) => assert!(matches!(got, Err(PlotError::Readout { .. })), "{}: {got:?}", chart.name),
+                None => assert_eq!(got, Err(PlotError::NoReadout { chart: chart.name })),
+            }
         }
         let no_points = crate::solution::Sweep::default();
-        let data = PlotData { solved: None, sweep: Some(&no_points) };
+        let data = PlotData { solved: None, sweep: Some(&no_points), ..Default::default() };
         assert!(matches!(readout("sweep", &data, &o, 1.0), Err(PlotError::Data { chart: "sweep", .. })));
         assert!(matches!(readout("nope", &data, &o, 1.0), Err(PlotError::UnknownChart { .. })));
     }
@@ -244,7 +248,7 @@ mod tests {
     #[test]
     fn the_sweep_reads_the_nearest_displacement_without_a_time() {
         let sweep = synthetic_sweep(); // d = 0.5, 1.0, ..., 15
-        let data = PlotData { solved: None, sweep: Some(&sweep) };
+        let data = PlotData { solved: None, sweep: Some(&sweep), ..Default::default() };
         let o = PlotOptions::default();
         let r = readout("sweep", &data, &o, 5.1).unwrap();
         assert_eq!((r.axis.as_str(), r.x, r.index), ("d", 5.0, 9));
