@@ -298,6 +298,27 @@ fn ignored_to_js(s: &crate::IgnoredSeries) -> Result<JsValue, PageError> {
     Ok(o.into())
 }
 
+/// A [`plot::Readout`] as `{axis, x, x_text, index, values: [{label, value, text}], note}`
+/// (built by hand: it runs on every pointer move, and serde's code for it would grow the module).
+fn readout_to_js(r: &plot::Readout) -> Result<JsValue, PageError> {
+    let o = js_sys::Object::new();
+    set(&o, "axis", &JsValue::from_str(&r.axis))?;
+    set(&o, "x", &JsValue::from_f64(r.x))?;
+    set(&o, "x_text", &JsValue::from_str(&r.x_text))?;
+    set(&o, "index", &JsValue::from_f64(r.index as f64))?;
+    let values = js_sys::Array::new();
+    for v in &r.values {
+        let e = js_sys::Object::new();
+        set(&e, "label", &JsValue::from_str(&v.label))?;
+        set(&e, "value", &JsValue::from_f64(v.value))?;
+        set(&e, "text", &JsValue::from_str(&v.text))?;
+        values.push(&e);
+    }
+    set(&o, "values", &values)?;
+    set(&o, "note", &r.note.as_deref().map_or(JsValue::NULL, JsValue::from_str))?;
+    Ok(o.into())
+}
+
 /// A solve with everything the page shows.
 struct Solved {
     system: System,
@@ -557,7 +578,7 @@ impl Explorer {
     /// name, a chart without a read-out, before its data is there, or an `x` that is `NaN`.
     pub fn readout(&self, name: &str, x: f64) -> Result<JsValue, PageError> {
         let r = plot::readout(name, &self.data(), &self.options(), x).map_err(|e| PageError::plot(name, e))?;
-        to_value(&r)
+        readout_to_js(&r)
     }
 }
 

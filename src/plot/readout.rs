@@ -8,13 +8,13 @@
 //! edge suggests. Numbers come formatted by [`crate::error::significant`] (four significant
 //! digits); labels are the chart's legend symbols.
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::common::data_error;
 use super::{PlotData, PlotError, PlotOptions};
 
 /// The values a chart shows at one point of its x axis.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Readout {
     /// The x axis' quantity: `"t"` on the time charts, `"d"` on the sweep.
     pub axis: String,
@@ -32,7 +32,7 @@ pub struct Readout {
 }
 
 /// One series' value in a [`Readout`]; the model is unit-less, so it has no unit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ReadoutValue {
     /// The series' symbol as in the chart's legend (`u_net`, `x_2`, `B^T λ`).
     pub label: String,
