@@ -298,6 +298,27 @@ fn ignored_to_js(s: &crate::IgnoredSeries) -> Result<JsValue, PageError> {
     Ok(o.into())
 }
 
+/// A [`plot::Readout`] as `{axis, x, x_text, index, values: [{label, value, text}], note}`
+/// (built by hand: it runs on every pointer move, and serde's code for it would grow the module).
+fn readout_to_js(r: &plot::Readout) -> Result<JsValue, PageError> {
+    let o = js_sys::Object::new();
+    set(&o, "axis", &JsValue::from_str(&r.axis))?;
+    set(&o, "x", &JsValue::from_f64(r.x))?;
+    set(&o, "x_text", &JsValue::from_str(&r.x_text))?;
+    set(&o, "index", &JsValue::from_f64(r.index as f64))?;
+    let values = js_sys::Array::new();
+    for v in &r.values {
+        let e = js_sys::Object::new();
+        set(&e, "label", &JsValue::from_str(&v.label))?;
+        set(&e, "value", &JsValue::from_f64(v.value))?;
+        set(&e, "text", &JsValue::from_str(&v.text))?;
+        values.push(&e);
+    }
+    set(&o, "values", &values)?;
+    set(&o, "note", &r.note.as_deref().map_or(JsValue::NULL, JsValue::from_str))?;
+    Ok(o.into())
+}
+
 /// A solve with everything the page shows.
 struct Solved {
     system: System,
@@ -393,10 +414,10 @@ pub fn limits(params: JsValue) -> Result<JsValue, PageError> {
     to_value(&Limits::for_params(&request.problem.system))
 }
 
-/// The charts [`Explorer::draw`] knows, in page order: `[{name, source, time_axis}]`, where
-/// `source` is `"solve"` (redraw after every solve) or `"sweep"` (redraw when a sweep arrives,
-/// and after a solve when one is kept), and `time_axis` says whether the time cursor belongs
-/// on it.
+/// The charts [`Explorer::draw`] knows, in page order: `[{name, source, time_axis, readout}]`,
+/// where `source` is `"solve"` (redraw after every solve) or `"sweep"` (redraw when a sweep
+/// arrives, and after a solve when one is kept), `time_axis` says whether the time cursor
+/// belongs on it, and `readout` whether [`Explorer::readout`] can read values off it.
 #[wasm_bindgen]
 pub fn charts() -> Result<JsValue, PageError> {
     #[derive(Serialize)]
@@ -404,8 +425,12 @@ pub fn charts() -> Result<JsValue, PageError> {
         name: &'static str,
         source: plot::Source,
         time_axis: bool,
+        readout: bool,
     }
-    let list: Vec<Entry> = plot::CHARTS.iter().map(|c| Entry { name: c.name, source: c.source, time_axis: c.time_axis }).collect();
+    let list: Vec<Entry> = plot::CHARTS
+        .iter()
+        .map(|c| Entry { name: c.name, source: c.source, time_axis: c.time_axis, readout: c.readout.is_some() })
+        .collect();
     to_value(&list)
 }
 
@@ -542,6 +567,18 @@ impl Explorer {
     /// `PlotError`) for an unknown name or a chart whose data is not there yet.
     pub fn summary(&self, name: &str) -> Result<String, PageError> {
         plot::summary(name, &self.data(), &self.options()).map_err(|e| PageError::plot(name, e))
+    }
+
+    /// What the chart called `name` shows at `x` on its x axis (the time `t` on the time
+    /// charts, the displacement on the sweep), for a crosshair ([`plot::readout`]): `{axis, x,
+    /// x_text, index, values: [{label, value, text}], note}`, snapped to the nearest sample of
+    /// the last good solve (so `values` equal the CSV row `index` of [`Explorer::series_csv`]
+    /// on the main series' charts), `x` clamped into the axis, labels as in the chart's legend
+    /// and `text`s formatted with four significant digits. `Err` (a `PlotError`) for an unknown
+    /// name, a chart without a read-out, before its data is there, or an `x` that is `NaN`.
+    pub fn readout(&self, name: &str, x: f64) -> Result<JsValue, PageError> {
+        let r = plot::readout(name, &self.data(), &self.options(), x).map_err(|e| PageError::plot(name, e))?;
+        readout_to_js(&r)
     }
 }
 
