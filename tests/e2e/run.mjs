@@ -31,8 +31,22 @@ const test = (name, fn) => tests.push({ name, fn });
 async function screenshot(page, name, { fullPage = true } = {}) {
   fs.mkdirSync(ARTIFACTS, { recursive: true });
   const file = path.join(ARTIFACTS, `${name}.png`);
+  // A full-page capture resizes the page, which clears the canvases and leaves the charts off
+  // screen to be redrawn a moment later (index.js): make the whole page the viewport instead,
+  // let every chart be drawn, capture, and restore.
+  const viewport = page.viewportSize();
+  if (fullPage) {
+    const height = await page.evaluate(() => document.documentElement.scrollHeight);
+    await page.setViewportSize({ width: viewport.width, height });
+    await frames(page, 3);
+  }
   await chartsDrawn(page);
-  await page.screenshot({ path: file, fullPage });
+  await page.screenshot({ path: file });
+  if (fullPage) {
+    await page.setViewportSize(viewport);
+    await frames(page, 3);
+    await chartsDrawn(page);
+  }
   if (UPDATE) {
     fs.mkdirSync(SCREENSHOTS, { recursive: true });
     fs.copyFileSync(file, path.join(SCREENSHOTS, `${name}.png`));
@@ -271,6 +285,7 @@ test('chains: three masses from the controls and from a URL, dampers, the pushed
   await old.selectOption('#preset', 'chain3');
   await frames(old);
   check((await text(old, '#tf')) === '7.5313' && (await old.inputValue('#count')) === '3', 'the three-mass preset');
+  await sweepSettled(old);
   await screenshot(old, 'chain');
   noProblems(old);
   await closePage(old);
