@@ -64,7 +64,7 @@ fn run(points: usize, seed: u64, path_steps: usize) -> Tally {
         if cold.certificate.certified {
             t.certified += 1;
         } else {
-            t.uncertified.push(format!("{p:?}: t_f = {:.10}, {:?}", cold.final_time, cold.certificate.note));
+            t.uncertified.push(format!("{p:?}: t_f = {:.10}, {:?}; candidates {}", cold.final_time, cold.certificate.note, candidates(&cold)));
         }
         *t.winners.entry(format!("{:?}", cold.origin)).or_default() += 1;
         if cold.candidates.iter().any(|c| c.origin == Origin::SwitchPairInserted) {
@@ -82,11 +82,28 @@ fn run(points: usize, seed: u64, path_steps: usize) -> Tally {
         match warm {
             Some(w) if (w.final_time - cold.final_time).abs() <= 1e-9 * cold.final_time && w.displacement == p.d => {}
             Some(w) if !cold.certificate.certified && !w.certificate.certified => t.uncertified_paths += 1,
-            Some(w) => t.path_mismatch.push(format!("{p:?}: cold t_f {:.10} ({:?}), warm {:.10} ({:?}, d = {})", cold.final_time, cold.origin, w.final_time, w.origin, w.displacement)),
+            Some(w) => t.path_mismatch.push(format!(
+                "{p:?}: cold t_f {:.10} ({:?}, certified {}), warm {:.10} ({:?}, certified {}, d = {}); cold candidates {}; warm candidates {}",
+                cold.final_time,
+                cold.origin,
+                cold.certificate.certified,
+                w.final_time,
+                w.origin,
+                w.certificate.certified,
+                w.displacement,
+                candidates(&cold),
+                candidates(&w)
+            )),
             None => t.path_mismatch.push(format!("{p:?}: no warm answer along the path")),
         }
     }
     t
+}
+
+/// The candidates of a solution, for the failure lists: origin, `t_f`, switch count, verdict.
+fn candidates(s: &Solution) -> String {
+    let list: Vec<String> = s.candidates.iter().map(|c| format!("{:?} {:.8} n={} {:?}", c.origin, c.final_time, c.control_switches.len(), c.certified)).collect();
+    format!("[{}]", list.join(", "))
 }
 
 fn percentile(v: &mut [f64], q: f64) -> f64 {
@@ -113,7 +130,9 @@ fn report(t: &mut Tally) -> String {
         percentile(&mut t.cold_ms, 1.0),
     );
     for (what, lines) in [("not certified", &t.uncertified), ("failed", &t.failed), ("inexact", &t.inexact), ("path mismatch", &t.path_mismatch)] {
-        for line in lines.iter().take(12) {
+        // COVERAGE_ALL=1 prints every failing point (for classifying them), not only the first 12.
+        let limit = if std::env::var_os("COVERAGE_ALL").is_some() { usize::MAX } else { 12 };
+        for line in lines.iter().take(limit) {
             s.push_str(&format!("  {what}: {line}\n"));
         }
     }
