@@ -2,9 +2,12 @@
 //! friction up to its final time, then the input off for two periods of the slowest flexible
 //! mode, with the final position error and the residual vibration it leaves.
 
+use nalgebra::DVector;
+
 use crate::error::SolveError;
+use crate::propagation::Flow;
 use crate::series::sample_trajectory;
-use crate::simulation::{Input, Plant, Trajectory};
+use crate::simulation::{Input, Mode, Plant, Trajectory};
 use crate::solution::{FrictionIgnored, IgnoredSeries};
 
 /// Simulates the frictionless optimum (`switches`, `tf`) on the plant with friction, then with
@@ -21,19 +24,60 @@ pub(crate) fn run(plant: &Plant, switches: &[f64], tf: f64) -> Result<Trajectory
 
 /// The friction-ignored comparison for displacement `d` from its run `traj` (the input ends at
 /// `tf`): the largest `|x_i(t_f) - d|` and the largest half peak-to-peak motion of any mass
-/// after `t_f`, measured on `samples` uniform instants plus every event instant.
+/// after `t_f`, measured on the instants at or after `t_f` of `samples` uniform instants over
+/// the run, plus every event instant there (the instants [`series`] samples, without sampling
+/// the manoeuvre before `t_f`, which neither number reads).
 pub(crate) fn compare(plant: &Plant, d: f64, traj: &Trajectory, switches: &[f64], tf: f64, samples: usize) -> FrictionIgnored {
-    let tail = sample_trajectory(plant, traj, None, samples);
-    // tf is a segment boundary (the input switches off there), so it is sampled exactly.
-    let k0 = tail.time.partition_point(|&t| t < tf).min(tail.time.len() - 1);
-    let position_error = tail.positions.iter().map(|x| (x[k0] - d).abs()).fold(0.0, f64::max);
-    let mut residual_vibration: f64 = 0.0;
-    for pos in &tail.positions {
-        let (lo, hi) = pos[k0..].iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
-        if lo.is_finite() {
-            residual_vibration = residual_vibration.max(0.5 * (hi - lo));
+    let sys = plant.system();
+    let p = sys.masses();
+    let q = sys.velocity_index();
+    let dt = traj.end / (samples.max(2) - 1) as f64;
+    let (mut lo, mut hi) = (vec![f64::INFINITY; p], vec![f64::NEG_INFINITY; p]);
+    let mut at_tf: Option<DVector<f64>> = None;
+    let mut visit = |x: &DVector<f64>| {
+        for i in 0..p {
+            lo[i] = lo[i].min(x[i]);
+            hi[i] = hi[i].max(x[i]);
         }
+    };
+    // Flows cached by mode and input level (after t_f the input is off: at most three).
+    let mut flows: Vec<(Mode, f64, Flow)> = Vec::new();
+    let mut tmp = DVector::zeros(sys.dim());
+    // tf is a segment boundary (the input switches off there), so the tail starts exactly at a
+    // segment's start; slivers at rounding level are skipped, as the series does.
+    for seg in traj.segments.iter().filter(|s| s.start >= tf && s.end - s.start > 1e-12 * traj.end) {
+        let fi = match flows.iter().position(|(m, u, _)| *m == seg.mode && *u == seg.u) {
+            Some(i) => i,
+            None => {
+                let (a, f) = plant.dynamics(seg.mode, seg.u);
+                flows.push((seg.mode, seg.u, Flow::new(a.clone(), f, dt)));
+                flows.len() - 1
+            }
+        };
+        let flow = &flows[fi].2;
+        let mut x = seg.x0.clone();
+        visit(&x);
+        at_tf.get_or_insert_with(|| x.clone());
+        let mut t_prev = seg.start;
+        let mut g = (seg.start / dt).floor() as usize + 1;
+        let mut advance = |x: &mut DVector<f64>, t: f64, t_prev: &mut f64| {
+            flow.advance_mut(x, t - *t_prev, &mut tmp);
+            if seg.mode == Mode::Stuck {
+                x[q] = 0.0;
+            }
+            *t_prev = t;
+        };
+        while (g as f64) * dt < seg.end - 1e-12 * dt {
+            advance(&mut x, g as f64 * dt, &mut t_prev);
+            visit(&x);
+            g += 1;
+        }
+        advance(&mut x, seg.end, &mut t_prev);
+        visit(&x);
     }
+    let x_tf = at_tf.unwrap_or_else(|| traj.final_state.clone());
+    let position_error = (0..p).map(|i| (x_tf[i] - d).abs()).fold(0.0, f64::max);
+    let residual_vibration = (0..p).filter(|&i| lo[i].is_finite()).map(|i| 0.5 * (hi[i] - lo[i])).fold(0.0, f64::max);
     FrictionIgnored { final_time: tf, control_switches: switches.to_vec(), position_error, residual_vibration }
 }
 
@@ -41,4 +85,39 @@ pub(crate) fn compare(plant: &Plant, d: f64, traj: &Trajectory, switches: &[f64]
 pub(crate) fn series(plant: &Plant, traj: &Trajectory, tf: f64, samples: usize) -> IgnoredSeries {
     let s = sample_trajectory(plant, traj, None, samples);
     IgnoredSeries { time: s.time, input: s.input, positions: s.positions, velocities: s.velocities, final_time: tf }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frictionless::frictionless_optimum;
+    use crate::model::{System, SystemParams};
+
+    /// The comparison read off the full sampled series (what it measured before it sampled
+    /// only the tail): the sample at `t_f` and the extremes from there on.
+    fn from_series(plant: &Plant, d: f64, traj: &Trajectory, tf: f64, samples: usize) -> (f64, f64) {
+        let tail = sample_trajectory(plant, traj, None, samples);
+        let k0 = tail.time.partition_point(|&t| t < tf);
+        let err = tail.positions.iter().map(|x| (x[k0] - d).abs()).fold(0.0, f64::max);
+        let vib = tail.positions.iter().map(|x| {
+            let (l, h) = x[k0..].iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+            0.5 * (h - l)
+        });
+        (err, vib.fold(0.0, f64::max))
+    }
+
+    #[test]
+    fn the_tail_alone_gives_the_numbers_of_the_whole_sampled_run() {
+        for (fc, k, d) in [(0.4, 1.0, 1.0), (0.7, 0.3, 6.0), (0.1, 4.0, 12.0), (0.95, 2.0, 0.5)] {
+            let sys = System::new(SystemParams { friction: fc, stiffness: vec![k], ..Default::default() }).unwrap();
+            let plant = Plant::new(&sys);
+            let (theta, _) = frictionless_optimum(&sys, d).unwrap();
+            let n = theta.len() - 1;
+            let traj = run(&plant, &theta[..n], theta[n]).unwrap();
+            let c = compare(&plant, d, &traj, &theta[..n], theta[n], 256);
+            let (err, vib) = from_series(&plant, d, &traj, theta[n], 256);
+            assert!((c.position_error - err).abs() <= 1e-12 * d.max(1.0), "fc {fc} k {k} d {d}: {} vs {err}", c.position_error);
+            assert!((c.residual_vibration - vib).abs() <= 1e-12 * d.max(1.0), "fc {fc} k {k} d {d}: {} vs {vib}", c.residual_vibration);
+        }
+    }
 }
