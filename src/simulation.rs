@@ -91,6 +91,10 @@ pub struct Trajectory {
     pub events: Vec<Event>,
     pub final_state: DVector<f64>,
     pub end: f64,
+    /// For [`Plant::simulate_sliding_after`]: the first instant at which the plain simulation
+    /// would have found `v_s` reach zero where this run slid through (`None`: this run is
+    /// exactly, bit for bit, what [`Plant::simulate`] gives for the same input).
+    pub slid_through: Option<f64>,
 }
 
 impl Trajectory {
@@ -247,6 +251,7 @@ impl Plant {
         let mut segments = Vec::new();
         let mut events = Vec::new();
         let mut seg = Segment { start: 0.0, end: 0.0, x0: x.clone(), u, mode };
+        let mut slid_through: Option<f64> = None;
 
         macro_rules! event {
             ($kind:expr, $new_mode:expr) => {{
@@ -275,6 +280,12 @@ impl Plant {
                         let mut c = coefficients(a, &f, &self.rows_velocity, &x);
                         c.iter_mut().for_each(|ci| *ci *= sigma);
                         let root = if t >= slide_after { None } else { first_descent_root(&c, tau_max.min(slide_after - t)) };
+                        if root.is_none() && slid_through.is_none() && t + tau_max > slide_after {
+                            // Would the plain simulation stop on this step? (The same search
+                            // on the whole step: when it finds nothing either, the two runs
+                            // stay identical.)
+                            slid_through = first_descent_root(&c, tau_max).map(|r| t + r);
+                        }
                         if let Some(tau) = root {
                             x = taylor(a, &f, &x, tau);
                             t = if tau >= tau_max && reached_stop { t_stop } else { t + tau };
@@ -357,7 +368,7 @@ impl Plant {
         }
         seg.end = t;
         segments.push(seg);
-        Ok(Trajectory { segments, events, final_state: x, end: t })
+        Ok(Trajectory { segments, events, final_state: x, end: t, slid_through })
     }
 }
 
@@ -460,6 +471,25 @@ mod tests {
         let (sw, tf) = benchmark_switches();
         let traj = plant.simulate(&Input::bang_bang(1.0, &sw), tf).unwrap();
         assert!((state_at(&plant, &traj, tf) - &traj.final_state).amax() < 1e-12);
+    }
+
+    #[test]
+    fn a_run_that_slides_through_no_stop_is_the_plain_run() {
+        // Sliding after 2.5 under u = -U from the first switch at 1.0: the stop of the
+        // closed-form check above (t1 + 0.6 t1 / 1.4 = 1.43) comes before the window and is
+        // taken; the reversal that follows runs to the end without another zero.
+        let sys = System::new(SystemParams { friction: 0.4, stiffness: vec![1e-6], ..Default::default() }).unwrap();
+        let plant = Plant::new(&sys);
+        let input = Input::bang_bang(1.0, &[1.0]);
+        let plain = plant.simulate(&input, 3.0).unwrap();
+        let windowed = plant.simulate_sliding_after(&input, 3.0, 2.5).unwrap();
+        assert_eq!(windowed.slid_through, None);
+        assert_eq!(windowed, plain);
+        // A window that covers the stop slides through it, and says where it was.
+        let through = plant.simulate_sliding_after(&input, 3.0, 1.2).unwrap();
+        let stop = plain.velocity_zeros(1e-12)[0];
+        assert!((through.slid_through.unwrap() - stop).abs() < 1e-12, "{:?} vs {stop}", through.slid_through);
+        assert!(through.velocity_zeros(1e-12).is_empty());
     }
 
     #[test]

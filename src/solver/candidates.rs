@@ -5,11 +5,11 @@
 use nalgebra::DMatrix;
 
 use super::insertion::newton_augmented;
-use super::{newton_friction, same, simulate_theta, MAX_CONTINUATION_STEPS};
+use super::{newton_friction, newton_friction_plain, same, simulate_theta, MAX_CONTINUATION_STEPS};
 use crate::error::SolveError;
 use crate::frictionless::{biased_branches, biased_optimum};
 use crate::profile::admissible;
-use crate::simulation::Plant;
+use crate::simulation::{Plant, Trajectory};
 use crate::solution::Origin;
 
 /// A converged extremal (final state at the target to the solver's tolerance, residual
@@ -19,6 +19,9 @@ pub(crate) struct Found {
     pub theta: Vec<f64>,
     pub origin: Origin,
     pub jacobian: Option<DMatrix<f64>>,
+    /// The plain simulation at `theta` ([`crate::simulation::Plant::simulate`]), when Newton
+    /// already has it (it is not simulated again when the candidates are compared).
+    pub plain: Option<Trajectory>,
 }
 
 /// What one solve has found so far: converged extremals, the closest iterate of the starts
@@ -50,20 +53,20 @@ impl<'a> Search<'a> {
         }
         // A profile with more switches than 2p - 1 (a warm start from an inserted pair) needs
         // the extra Pontryagin conditions to make its equations square.
-        let out = if start.len() > self.plant.system().dim() {
-            newton_augmented(self.plant, self.d, start, None)
+        let (out, plain) = if start.len() > self.plant.system().dim() {
+            (newton_augmented(self.plant, self.d, start, None), None)
         } else {
-            newton_friction(self.plant, self.d, start, jacobian)
+            newton_friction_plain(self.plant, self.d, start, jacobian)
         };
         self.iterations += out.iterations;
         if !out.converged {
             if out.residual.is_finite() && self.closest.as_ref().map_or(true, |(r, _)| out.residual < *r) {
-                self.closest = Some((out.residual, Found { theta: out.theta, origin, jacobian: None }));
+                self.closest = Some((out.residual, Found { theta: out.theta, origin, jacobian: None, plain: None }));
             }
             return false;
         }
         if !self.knows(&out.theta) {
-            self.found.push(Found { theta: out.theta, origin, jacobian: out.jacobian });
+            self.found.push(Found { theta: out.theta, origin, jacobian: out.jacobian, plain });
         }
         true
     }
@@ -135,7 +138,7 @@ impl<'a> Search<'a> {
     pub fn cold(&mut self, frictionless: &[f64]) -> Result<(), SolveError> {
         if self.plant.system().friction() == 0.0 {
             if !self.knows(frictionless) {
-                self.found.push(Found { theta: frictionless.to_vec(), origin: Origin::FrictionlessStart, jacobian: None });
+                self.found.push(Found { theta: frictionless.to_vec(), origin: Origin::FrictionlessStart, jacobian: None, plain: None });
             }
             return Ok(());
         }

@@ -106,29 +106,43 @@ fn residual_run_windowed(plant: &Plant, th: &[f64], window: impl Fn(&[f64]) -> f
 /// trajectory of the last residual evaluation is kept, so the Jacobian at the point the line
 /// search accepted costs no second simulation.
 pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome {
+    newton_friction_plain(plant, d, theta0, jacobian0).0
+}
+
+/// [`newton_friction`], also returning the plain simulation at the converged point when it
+/// converged (the last residual run itself when that slid through no stop, so that the check
+/// costs no extra simulation, else a fresh [`simulate_theta`]).
+pub(crate) fn newton_friction_plain(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>) -> (NewtonOutcome, Option<Trajectory>) {
     let wide = |th: &[f64]| (SLIDE_WINDOW * th[th.len() - 1]).max(LAST_ARC_WINDOW * (th[th.len() - 1] - th[th.len() - 2]));
-    let out = newton_windowed(plant, d, theta0, jacobian0, wide);
+    let (out, last) = newton_windowed(plant, d, theta0, jacobian0, wide);
     if !out.converged {
-        return out;
+        return (out, None);
     }
     let target = plant.system().target(d);
-    let plain = simulate_theta(plant, &out.theta).map(|tr| (&tr.final_state - &target).amax());
-    if plain.is_ok_and(|r| r <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0)) {
-        return out;
+    let plain = |out: &NewtonOutcome, last: Option<Trajectory>| match last {
+        Some(tr) if tr.slid_through.is_none() => Some(tr),
+        _ => simulate_theta(plant, &out.theta).ok(),
+    };
+    let exact = |tr: &Trajectory| (&tr.final_state - &target).amax() <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0);
+    let first_plain = plain(&out, last);
+    if first_plain.as_ref().is_some_and(exact) {
+        return (out, first_plain);
     }
     let first = out.iterations;
     let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
-    let mut second = newton_windowed(plant, d, out.theta, out.jacobian, narrow);
+    let (mut second, last) = newton_windowed(plant, d, out.theta, out.jacobian, narrow);
     second.iterations += first;
-    second
+    let second_plain = if second.converged { plain(&second, last) } else { None };
+    (second, second_plain)
 }
 
-/// [`newton_friction`] with the slide-through window `window(theta)`.
-fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>, window: impl Fn(&[f64]) -> f64 + Copy) -> NewtonOutcome {
+/// [`newton_friction`] with the slide-through window `window(theta)`; also returns the
+/// residual run at the final `theta`.
+fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>, window: impl Fn(&[f64]) -> f64 + Copy) -> (NewtonOutcome, Option<Trajectory>) {
     let target = plant.system().target(d);
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
     let mut last: Option<(Vec<f64>, Input, Trajectory)> = None;
-    newton(
+    let out = newton(
         |th, jac| {
             let (input, traj) = match last.take() {
                 Some((t, input, traj)) if t == th => (input, traj),
@@ -144,7 +158,9 @@ fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DM
         MAX_NEWTON_ITERATIONS,
         false,
         jacobian0,
-    )
+    );
+    let traj = last.and_then(|(t, _, traj)| (t == out.theta).then_some(traj));
+    (out, traj)
 }
 
 /// Time-optimal rest-to-rest solution for displacement `d`, optionally warm-started.
@@ -285,7 +301,7 @@ fn insert_switch_pairs(search: &mut Search, chosen: &Chosen) -> bool {
             let results = insertion::insert_pair(plant, d, &theta, &traj, &certificate, &mut search.iterations);
             for r in &results {
                 if !search.knows(&r.theta) {
-                    search.found.push(Found { theta: r.theta.clone(), origin: Origin::SwitchPairInserted, jacobian: None });
+                    search.found.push(Found { theta: r.theta.clone(), origin: Origin::SwitchPairInserted, jacobian: None, plain: None });
                     added = true;
                 }
             }
@@ -394,8 +410,14 @@ fn choose(plant: &Plant, d: f64, mut found: Vec<Found>) -> Option<Chosen> {
     let target = plant.system().target(d);
     let tol = 10.0 * RESIDUAL_TOLERANCE * d.max(1.0);
     let mut exact: Vec<(Found, Trajectory, f64)> = Vec::with_capacity(distinct.len());
-    for f in distinct {
-        let Ok(traj) = simulate_theta(plant, &f.theta) else { continue };
+    for mut f in distinct {
+        let traj = match f.plain.take() {
+            Some(traj) => traj,
+            None => match simulate_theta(plant, &f.theta) {
+                Ok(traj) => traj,
+                Err(_) => continue,
+            },
+        };
         let residual = (&traj.final_state - &target).amax();
         if residual <= tol {
             exact.push((f, traj, residual));
