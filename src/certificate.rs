@@ -12,7 +12,9 @@ use std::ops::ControlFlow;
 
 use nalgebra::DVector;
 
-use crate::costate::{costate_matrix, initial_costate, jump, Jump};
+use nalgebra::DMatrix;
+
+use crate::costate::{costate_matrix, initial_costate_with, jump, transitions, Jump};
 use crate::propagation::{augmented_exp, coefficients, expm, first_descent_root, max_step, poly_eval, power_rows, taylor};
 use crate::simulation::{Mode, Plant, Trajectory};
 use crate::solution::Certificate;
@@ -25,19 +27,20 @@ pub const HAMILTONIAN_TOLERANCE: f64 = 1e-7;
 const SIGN_MARGIN: f64 = 1e-9;
 
 /// Checks Pontryagin's conditions on `traj`: `lambda(0)` and the stuck jumps from the null
-/// space ([`initial_costate`]), then on every sliding arc `u = -U sign(B^T lambda)` (away from
+/// space ([`initial_costate_with`]), then on every sliding arc `u = -U sign(B^T lambda)` (away from
 /// the zeros at the control switches) and `|H| <= HAMILTONIAN_TOLERANCE` at both ends of every
 /// arc. Stuck arcs constrain neither (the friction absorbs the input there).
 pub fn certify(plant: &Plant, traj: &Trajectory) -> Certificate {
     let sys = plant.system();
     let n = sys.dim();
-    let z = match initial_costate(plant, traj) {
+    let phis = transitions(plant, traj);
+    let z = match initial_costate_with(plant, traj, &phis) {
         Ok(z) => z,
         Err(note) => return Certificate { max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() },
     };
     let initial_costate: Vec<f64> = z.rows(0, n).iter().copied().collect();
     let stuck_jumps: Vec<f64> = z.rows(n, z.len() - n).iter().copied().collect();
-    let arcs = arcs(plant, traj, &initial_costate, &stuck_jumps);
+    let arcs = arcs(plant, traj, &phis, &initial_costate, &stuck_jumps);
     let max_abs_hamiltonian = arcs.iter().fold(0.0_f64, |m, a| m.max(a.hamiltonian.abs()));
     let scale = arcs.iter().fold(0.0_f64, |m, a| m.max(a.costate.amax())) * sys.b().amax();
     let mut note = switching_check(plant, traj, &arcs, scale);
@@ -55,7 +58,7 @@ struct Arc {
 }
 
 /// Walks the segments with the costate: jumps, exact propagation, `H` at both ends.
-fn arcs(plant: &Plant, traj: &Trajectory, lambda0: &[f64], nu: &[f64]) -> Vec<Arc> {
+fn arcs(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>], lambda0: &[f64], nu: &[f64]) -> Vec<Arc> {
     let q = plant.system().velocity_index();
     let mut lambda = DVector::from_column_slice(lambda0);
     let mut stick = 0;
@@ -75,8 +78,7 @@ fn arcs(plant: &Plant, traj: &Trajectory, lambda0: &[f64], nu: &[f64]) -> Vec<Ar
         let h = |l: &DVector<f64>, x: &DVector<f64>| 1.0 + l.dot(&(a * x + &f));
         let start = lambda.clone();
         let mut hamiltonian = h(&lambda, &seg.x0);
-        if seg.end > seg.start {
-            let phi = expm(&(costate_matrix(plant, seg.mode) * (seg.end - seg.start)));
+        if let Some(phi) = phis.get(k).and_then(|p| p.as_ref()) {
             lambda = phi * lambda;
             let x1 = traj.segments.get(k + 1).map_or(&traj.final_state, |next| &next.x0);
             let h1 = h(&lambda, x1);
@@ -183,7 +185,7 @@ pub(crate) fn worst_wrong_sign(plant: &Plant, traj: &Trajectory, certificate: &C
     if certificate.initial_costate.len() != n || certificate.initial_costate.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    let arcs = arcs(plant, traj, &certificate.initial_costate, &certificate.stuck_jumps);
+    let arcs = arcs(plant, traj, &transitions(plant, traj), &certificate.initial_costate, &certificate.stuck_jumps);
     let scale = arcs.iter().fold(0.0_f64, |m, a| m.max(a.costate.amax())) * sys.b().amax();
     let margin = SIGN_MARGIN * scale.max(1e-300);
     // (value, time, arc index, step polynomial, step start, step length)

@@ -81,15 +81,30 @@ pub(crate) enum Condition {
     Stick(usize),
 }
 
-/// The homogeneous conditions on `z = [lambda(0); nu]`, one row each.
-fn conditions(plant: &Plant, traj: &Trajectory) -> DMatrix<f64> {
-    tagged_conditions(plant, traj).0
+/// The costate transition matrix over each segment of `traj` (`e^{-A^T tau}` sliding,
+/// `e^{-(A^c)^T tau}` stuck; `None` for a segment of zero length), computed once for the
+/// conditions and the certificate's walk along the arcs.
+pub(crate) fn transitions(plant: &Plant, traj: &Trajectory) -> Vec<Option<DMatrix<f64>>> {
+    let sliding = costate_matrix(plant, Mode::Sliding(1.0));
+    let stuck = costate_matrix(plant, Mode::Stuck);
+    traj.segments
+        .iter()
+        .map(|seg| {
+            let m = if seg.mode == Mode::Stuck { &stuck } else { &sliding };
+            (seg.end > seg.start).then(|| expm(&(m * (seg.end - seg.start))))
+        })
+        .collect()
 }
 
 /// [`conditions`] with what each row says, in the order of time. Switches are numbered by
 /// counting the input's level changes along the trajectory (a switch while the mass stays
 /// stuck counts but fixes nothing, so it has no row).
 pub(crate) fn tagged_conditions(plant: &Plant, traj: &Trajectory) -> (DMatrix<f64>, Vec<Condition>) {
+    tagged_conditions_with(plant, traj, &transitions(plant, traj))
+}
+
+/// [`tagged_conditions`] with the segments' costate [`transitions`].
+pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>]) -> (DMatrix<f64>, Vec<Condition>) {
     let sys = plant.system();
     let n = sys.dim();
     let q = sys.velocity_index();
@@ -124,8 +139,7 @@ pub(crate) fn tagged_conditions(plant: &Plant, traj: &Trajectory) -> (DMatrix<f6
                 switch += 1;
             }
         }
-        if seg.end > seg.start {
-            let phi = expm(&(costate_matrix(plant, seg.mode) * (seg.end - seg.start)));
+        if let Some(phi) = phis.get(k).and_then(|p| p.as_ref()) {
             l = phi * l;
         }
     }
@@ -136,9 +150,10 @@ pub(crate) fn tagged_conditions(plant: &Plant, traj: &Trajectory) -> (DMatrix<f6
     (c, tags)
 }
 
-/// Result of the null-space step: `z` scaled so that `H(0) = 0`, or why it failed.
-pub(crate) fn initial_costate(plant: &Plant, traj: &Trajectory) -> Result<DVector<f64>, String> {
-    let v = null_vector(&conditions(plant, traj))?;
+/// Result of the null-space step, from the segments' costate [`transitions`]: `z` scaled so
+/// that `H(0) = 0`, or why it failed.
+pub(crate) fn initial_costate_with(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>]) -> Result<DVector<f64>, String> {
+    let v = null_vector(&tagged_conditions_with(plant, traj, phis).0)?;
     normalise(plant, traj, v)
 }
 
