@@ -4,7 +4,7 @@
 use crate::error::{ParameterError, SolveError};
 use crate::model::{validate_displacement, System};
 use crate::solution::{RegionBoundary, Solution, Sweep, SweepPoint};
-use crate::solver::solve;
+use crate::solver::solve_without_comparison as solve;
 
 /// Most points a sweep accepts.
 pub const MAX_SWEEP_STEPS: usize = 5000;
@@ -26,7 +26,8 @@ fn point(sol: &Solution) -> SweepPoint {
 
 /// Solves at `steps` displacements evenly spaced on `[from, to]`, each warm-started from the
 /// previous one (a warm start tracks every extremal and gives the cold answer, so each point is
-/// what [`crate::solve`] gives for its displacement), and locates every region change between
+/// what [`crate::solve`] gives for its displacement; the friction-ignored comparison, which a
+/// point does not carry, is not computed), and locates every region change between
 /// neighbours by bisection. Points carry the switch times and the friction structure.
 ///
 /// Returns `Err` for invalid end points or a step count outside `2 ..= MAX_SWEEP_STEPS`.

@@ -38,7 +38,7 @@ use crate::sensitivity::final_state_jacobian;
 use crate::profile::admissible;
 use crate::series::{check_samples, sample_trajectory};
 use crate::simulation::{Input, Plant, Trajectory};
-use crate::solution::{Candidate, Certificate, Origin, Sampled, Solution};
+use crate::solution::{Candidate, Certificate, FrictionIgnored, Origin, Sampled, Solution};
 use crate::structure::{structure, Structure};
 use candidates::{Found, Search};
 
@@ -173,7 +173,16 @@ fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DM
 /// extremal found, or, when none is certified, the fastest exact one with the reason.
 pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
     let plant = Plant::new(system);
-    solve_core(&plant, d, warm).map(|c| c.solution)
+    solve_core(&plant, d, warm, true).map(|c| c.solution)
+}
+
+/// [`solve`] without the friction-ignored comparison (its `frictionless` field has the
+/// frictionless optimum's times, and NaN for the position error and residual vibration): for
+/// the sweep, whose points do not read it. The same answer as [`solve`] otherwise (except
+/// where only the friction-ignored run cannot be simulated, which fails [`solve`]).
+pub(crate) fn solve_without_comparison(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
+    let plant = Plant::new(system);
+    solve_core(&plant, d, warm, false).map(|c| c.solution)
 }
 
 /// [`solve`], also returning the time series of the solution and of the friction-ignored run
@@ -184,11 +193,16 @@ pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solutio
 pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: usize) -> Result<Sampled, SolveError> {
     check_samples(samples)?;
     let plant = Plant::new(system);
-    let core = solve_core(&plant, d, warm)?;
+    let core = solve_core(&plant, d, warm, true)?;
     let c = &core.solution.certificate;
     let costate = (c.initial_costate.len() == system.dim()).then_some((&c.initial_costate[..], &c.stuck_jumps[..]));
     let series = sample_trajectory(&plant, &core.trajectory, costate, samples);
-    let ignored = crate::ignored::series(&plant, &core.ignored, core.solution.frictionless.final_time, samples);
+    let f = &core.solution.frictionless;
+    let run = match core.ignored {
+        Some(run) => run,
+        None => crate::ignored::run(&plant, &f.control_switches, f.final_time)?,
+    };
+    let ignored = crate::ignored::series(&plant, &run, f.final_time, samples);
     Ok(Sampled { solution: core.solution, series, ignored })
 }
 
@@ -196,11 +210,11 @@ pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: 
 struct Core {
     solution: Solution,
     trajectory: Trajectory,
-    /// The friction-ignored run.
-    ignored: Trajectory,
+    /// The friction-ignored run (when the comparison was asked for).
+    ignored: Option<Trajectory>,
 }
 
-fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>) -> Result<Core, SolveError> {
+fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool) -> Result<Core, SolveError> {
     validate_displacement(d)?;
     let system = plant.system();
     let mut search = Search::new(plant, d);
@@ -232,8 +246,14 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>) -> Result<Core, So
     let n = theta.len() - 1;
     let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
     let nf = frictionless.len() - 1;
-    let ignored = crate::ignored::run(plant, &frictionless[..nf], frictionless[nf])?;
-    let frictionless_summary = crate::ignored::compare(plant, d, &ignored, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES);
+    let (ignored, frictionless_summary) = if comparison {
+        let run = crate::ignored::run(plant, &frictionless[..nf], frictionless[nf])?;
+        let summary = crate::ignored::compare(plant, d, &run, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES);
+        (Some(run), summary)
+    } else {
+        let summary = FrictionIgnored { final_time: frictionless[nf], control_switches: frictionless[..nf].to_vec(), position_error: f64::NAN, residual_vibration: f64::NAN };
+        (None, summary)
+    };
     let solution = Solution {
         displacement: d,
         final_time: theta[n],
