@@ -126,6 +126,9 @@ pub enum Origin {
     /// switching function had the wrong sign, then Newton on the final state and the extra
     /// Pontryagin conditions (more than `2p - 1` switches).
     SwitchPairInserted,
+    /// Continuation in `f_c` from the answer at a third of the friction (warm-started solves
+    /// at rising friction), when nothing else was certified.
+    FromLowerFriction,
 }
 
 /// Another extremal the solver found for the same problem (kept so that a warm start can track

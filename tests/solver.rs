@@ -469,3 +469,34 @@ fn a_saddle_among_five_switch_profiles_is_not_certified_and_is_left_for_a_faster
     assert!((&traj.final_state - sys.target(d)).amax() <= 1e-10 * d);
     assert!(frictopt::certificate::certify(&plant, &traj).certified);
 }
+
+#[test]
+fn where_every_start_ends_uncertified_continuation_from_lower_friction_certifies_a_faster_answer() {
+    // A point of the stick-slip corner (light pushed mass, heavy load, strong friction) from the
+    // 5,000-point coverage run: every cold start and switch-pair insertion ended on uncertified
+    // extremals, the fastest the friction-biased 5.5977400352 (its switching function has the
+    // wrong sign at t = 3.6447). Solving at a third of the friction and continuing upwards finds
+    // a five-switch extremal that passes Pontryagin's conditions and the second-order check,
+    // and is faster (value from this solver, checked here by re-simulation and its certificate).
+    let sys = System::new(SystemParams {
+        masses: vec![0.13859417448991462, 2.699858714202147],
+        stiffness: vec![4.053336592340584],
+        u_max: 2.7298071686901886,
+        friction: 0.8845758916589078,
+        ..Default::default()
+    })
+    .unwrap();
+    let d = 6.516523003549372;
+    let cold = solve(&sys, d, None).unwrap();
+    assert!(cold.certificate.certified, "{:?}", cold.certificate.note);
+    assert_eq!(cold.origin, frictopt::Origin::FromLowerFriction);
+    assert_eq!(cold.control_switches.len(), 5);
+    assert!(cold.final_time < 5.5977400352 && close(cold.final_time, 5.5779672122, 1e-8), "{:.10}", cold.final_time);
+    let plant = Plant::new(&sys);
+    let traj = plant.simulate(&Input::bang_bang(sys.u_max(), &cold.control_switches), cold.final_time).unwrap();
+    assert!((&traj.final_state - sys.target(d)).amax() <= 1e-9 * d);
+    // A warm start from a nearby displacement gives the same answer.
+    let near = solve(&sys, 0.99 * d, None).unwrap();
+    let warm = solve(&sys, d, Some(&near)).unwrap();
+    assert!(close(warm.final_time, cold.final_time, 1e-9 * cold.final_time), "{:.10} vs {:.10}", warm.final_time, cold.final_time);
+}

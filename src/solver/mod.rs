@@ -173,7 +173,7 @@ fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DM
 /// extremal found, or, when none is certified, the fastest exact one with the reason.
 pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
     let plant = Plant::new(system);
-    solve_core(&plant, d, warm, true).map(|c| c.solution)
+    solve_core(&plant, d, warm, true, true).map(|c| c.solution)
 }
 
 /// [`solve`] without the friction-ignored comparison (its `frictionless` field has the
@@ -182,7 +182,7 @@ pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solutio
 /// where only the friction-ignored run cannot be simulated, which fails [`solve`]).
 pub(crate) fn solve_without_comparison(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
     let plant = Plant::new(system);
-    solve_core(&plant, d, warm, false).map(|c| c.solution)
+    solve_core(&plant, d, warm, false, true).map(|c| c.solution)
 }
 
 /// [`solve`], also returning the time series of the solution and of the friction-ignored run
@@ -193,7 +193,7 @@ pub(crate) fn solve_without_comparison(system: &System, d: f64, warm: Option<&So
 pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: usize) -> Result<Sampled, SolveError> {
     check_samples(samples)?;
     let plant = Plant::new(system);
-    let core = solve_core(&plant, d, warm, true)?;
+    let core = solve_core(&plant, d, warm, true, true)?;
     let c = &core.solution.certificate;
     let costate = (c.initial_costate.len() == system.dim()).then_some((&c.initial_costate[..], &c.stuck_jumps[..]));
     let series = sample_trajectory(&plant, &core.trajectory, costate, samples);
@@ -214,7 +214,53 @@ struct Core {
     ignored: Option<Trajectory>,
 }
 
-fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool) -> Result<Core, SolveError> {
+/// Friction at which [`from_lower_friction`] starts, as a fraction of the system's.
+const LOWER_FRICTION: f64 = 1.0 / 3.0;
+
+/// Warm-started solves of [`from_lower_friction`] on its way from [`LOWER_FRICTION`]` f_c` up
+/// to (not including) `f_c`.
+const LOWER_FRICTION_STEPS: usize = 8;
+
+/// The last resort of a solve where nothing is certified (the stick-slip corner of the slider
+/// box: light pushed mass, heavy load, strong friction, where the mass sticks and slips many
+/// times and the starts of [`candidates`] all end on uncertified branches): a solve at
+/// [`LOWER_FRICTION`]` f_c`, where they do better, then warm-started solves at frictions rising
+/// in [`LOWER_FRICTION_STEPS`] steps towards `f_c` (each tracks every extremal of the last, and
+/// runs the cold starts and insertions again where one is lost), and at `f_c` every extremal of
+/// the last one tracked by Newton into `search` (origin [`Origin::FromLowerFriction`]). Measured
+/// on the 66 failing points of the 5,000-point coverage run before it existed, this certified
+/// a third of them, at about 0.7 s each (native; the price of that corner). Returns true
+/// when something new was found.
+fn from_lower_friction(search: &mut Search) -> bool {
+    let plant = search.plant;
+    let sys = plant.system();
+    let fc = sys.friction();
+    if !(fc > 0.0) {
+        return false;
+    }
+    let mut warm: Option<Solution> = None;
+    for j in 0..LOWER_FRICTION_STEPS {
+        let f = fc * (LOWER_FRICTION + (1.0 - LOWER_FRICTION) * j as f64 / LOWER_FRICTION_STEPS as f64);
+        let Ok(lower) = sys.with_friction(f) else { return false };
+        match solve_core(&Plant::new(&lower), search.d, warm.as_ref(), false, false) {
+            Ok(core) => {
+                search.iterations += core.solution.iterations;
+                warm = Some(core.solution);
+            }
+            Err(_) if warm.is_none() => return false,
+            Err(_) => {}
+        }
+    }
+    let Some(warm) = warm else { return false };
+    let before = search.found.len();
+    track(search, &warm);
+    for f in &mut search.found[before..] {
+        f.origin = Origin::FromLowerFriction;
+    }
+    search.found.len() > before
+}
+
+fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, fallback: bool) -> Result<Core, SolveError> {
     validate_displacement(d)?;
     let system = plant.system();
     let mut search = Search::new(plant, d);
@@ -225,22 +271,23 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool) 
     // certificate) the cold starts run as well.
     let all_tracked = warm.is_some_and(|w| track(&mut search, w));
     let chosen = match all_tracked.then(|| choose(plant, d, search.found.clone())) {
-        Some(Some(c)) if c.certificate.certified => c,
+        Some(Some(c)) if c.certificate.certified => Some(c),
         _ => {
             search.cold(&frictionless)?;
-            match choose(plant, d, search.found.clone()) {
-                Some(c) => c,
-                None => return Err(no_solution(plant, d, &search)),
-            }
+            choose(plant, d, search.found.clone())
         }
     };
     // No candidate with 2p - 1 switches is certified: insert switch pairs where the switching
     // functions have the wrong sign, and choose again among everything found.
-    let chosen = if !chosen.certificate.certified && insert_switch_pairs(&mut search, &chosen) {
-        choose(plant, d, search.found.clone()).unwrap_or(chosen)
-    } else {
-        chosen
+    let chosen = match chosen {
+        Some(c) if !c.certificate.certified && insert_switch_pairs(&mut search, &c) => Some(choose(plant, d, search.found.clone()).unwrap_or(c)),
+        other => other,
     };
+    // Still nothing certified: continuation in friction from the answer at a lower friction
+    // (warm solves too, so that they give the cold answer).
+    let certified = chosen.as_ref().is_some_and(|c| c.certificate.certified);
+    let chosen = if fallback && !certified && from_lower_friction(&mut search) { choose(plant, d, search.found.clone()).or(chosen) } else { chosen };
+    let Some(chosen) = chosen else { return Err(no_solution(plant, d, &search)) };
     let iterations = search.iterations;
     let Chosen { theta, origin, jacobian, trajectory, certificate, residual, candidates } = chosen;
     let n = theta.len() - 1;
