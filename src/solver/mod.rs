@@ -38,7 +38,7 @@ use crate::sensitivity::final_state_jacobian;
 use crate::profile::admissible;
 use crate::series::{check_samples, sample_trajectory};
 use crate::simulation::{Input, Plant, Trajectory};
-use crate::solution::{Candidate, Certificate, Origin, Sampled, Solution};
+use crate::solution::{Candidate, Certificate, FrictionIgnored, Origin, Sampled, Solution};
 use crate::structure::{structure, Structure};
 use candidates::{Found, Search};
 
@@ -106,29 +106,43 @@ fn residual_run_windowed(plant: &Plant, th: &[f64], window: impl Fn(&[f64]) -> f
 /// trajectory of the last residual evaluation is kept, so the Jacobian at the point the line
 /// search accepted costs no second simulation.
 pub(crate) fn newton_friction(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome {
+    newton_friction_plain(plant, d, theta0, jacobian0).0
+}
+
+/// [`newton_friction`], also returning the plain simulation at the converged point when it
+/// converged (the last residual run itself when that slid through no stop, so that the check
+/// costs no extra simulation, else a fresh [`simulate_theta`]).
+pub(crate) fn newton_friction_plain(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>) -> (NewtonOutcome, Option<Trajectory>) {
     let wide = |th: &[f64]| (SLIDE_WINDOW * th[th.len() - 1]).max(LAST_ARC_WINDOW * (th[th.len() - 1] - th[th.len() - 2]));
-    let out = newton_windowed(plant, d, theta0, jacobian0, wide);
+    let (out, last) = newton_windowed(plant, d, theta0, jacobian0, wide);
     if !out.converged {
-        return out;
+        return (out, None);
     }
     let target = plant.system().target(d);
-    let plain = simulate_theta(plant, &out.theta).map(|tr| (&tr.final_state - &target).amax());
-    if plain.is_ok_and(|r| r <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0)) {
-        return out;
+    let plain = |out: &NewtonOutcome, last: Option<Trajectory>| match last {
+        Some(tr) if tr.slid_through.is_none() => Some(tr),
+        _ => simulate_theta(plant, &out.theta).ok(),
+    };
+    let exact = |tr: &Trajectory| (&tr.final_state - &target).amax() <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0);
+    let first_plain = plain(&out, last);
+    if first_plain.as_ref().is_some_and(exact) {
+        return (out, first_plain);
     }
     let first = out.iterations;
     let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
-    let mut second = newton_windowed(plant, d, out.theta, out.jacobian, narrow);
+    let (mut second, last) = newton_windowed(plant, d, out.theta, out.jacobian, narrow);
     second.iterations += first;
-    second
+    let second_plain = if second.converged { plain(&second, last) } else { None };
+    (second, second_plain)
 }
 
-/// [`newton_friction`] with the slide-through window `window(theta)`.
-fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>, window: impl Fn(&[f64]) -> f64 + Copy) -> NewtonOutcome {
+/// [`newton_friction`] with the slide-through window `window(theta)`; also returns the
+/// residual run at the final `theta`.
+fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>, window: impl Fn(&[f64]) -> f64 + Copy) -> (NewtonOutcome, Option<Trajectory>) {
     let target = plant.system().target(d);
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
     let mut last: Option<(Vec<f64>, Input, Trajectory)> = None;
-    newton(
+    let out = newton(
         |th, jac| {
             let (input, traj) = match last.take() {
                 Some((t, input, traj)) if t == th => (input, traj),
@@ -144,7 +158,9 @@ fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DM
         MAX_NEWTON_ITERATIONS,
         false,
         jacobian0,
-    )
+    );
+    let traj = last.and_then(|(t, _, traj)| (t == out.theta).then_some(traj));
+    (out, traj)
 }
 
 /// Time-optimal rest-to-rest solution for displacement `d`, optionally warm-started.
@@ -157,7 +173,16 @@ fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DM
 /// extremal found, or, when none is certified, the fastest exact one with the reason.
 pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
     let plant = Plant::new(system);
-    solve_core(&plant, d, warm).map(|c| c.solution)
+    solve_core(&plant, d, warm, true, true).map(|c| c.solution)
+}
+
+/// [`solve`] without the friction-ignored comparison (its `frictionless` field has the
+/// frictionless optimum's times, and NaN for the position error and residual vibration): for
+/// the sweep, whose points do not read it. The same answer as [`solve`] otherwise (except
+/// where only the friction-ignored run cannot be simulated, which fails [`solve`]).
+pub(crate) fn solve_without_comparison(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
+    let plant = Plant::new(system);
+    solve_core(&plant, d, warm, false, true).map(|c| c.solution)
 }
 
 /// [`solve`], also returning the time series of the solution and of the friction-ignored run
@@ -168,11 +193,16 @@ pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solutio
 pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: usize) -> Result<Sampled, SolveError> {
     check_samples(samples)?;
     let plant = Plant::new(system);
-    let core = solve_core(&plant, d, warm)?;
+    let core = solve_core(&plant, d, warm, true, true)?;
     let c = &core.solution.certificate;
     let costate = (c.initial_costate.len() == system.dim()).then_some((&c.initial_costate[..], &c.stuck_jumps[..]));
     let series = sample_trajectory(&plant, &core.trajectory, costate, samples);
-    let ignored = crate::ignored::series(&plant, &core.ignored, core.solution.frictionless.final_time, samples);
+    let f = &core.solution.frictionless;
+    let run = match core.ignored {
+        Some(run) => run,
+        None => crate::ignored::run(&plant, &f.control_switches, f.final_time)?,
+    };
+    let ignored = crate::ignored::series(&plant, &run, f.final_time, samples);
     Ok(Sampled { solution: core.solution, series, ignored })
 }
 
@@ -180,11 +210,57 @@ pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: 
 struct Core {
     solution: Solution,
     trajectory: Trajectory,
-    /// The friction-ignored run.
-    ignored: Trajectory,
+    /// The friction-ignored run (when the comparison was asked for).
+    ignored: Option<Trajectory>,
 }
 
-fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>) -> Result<Core, SolveError> {
+/// Friction at which [`from_lower_friction`] starts, as a fraction of the system's.
+const LOWER_FRICTION: f64 = 1.0 / 3.0;
+
+/// Warm-started solves of [`from_lower_friction`] on its way from [`LOWER_FRICTION`]` f_c` up
+/// to (not including) `f_c`.
+const LOWER_FRICTION_STEPS: usize = 8;
+
+/// The last resort of a solve where nothing is certified (the stick-slip corner of the slider
+/// box: light pushed mass, heavy load, strong friction, where the mass sticks and slips many
+/// times and the starts of [`candidates`] all end on uncertified branches): a solve at
+/// [`LOWER_FRICTION`]` f_c`, where they do better, then warm-started solves at frictions rising
+/// in [`LOWER_FRICTION_STEPS`] steps towards `f_c` (each tracks every extremal of the last, and
+/// runs the cold starts and insertions again where one is lost), and at `f_c` every extremal of
+/// the last one tracked by Newton into `search` (origin [`Origin::FromLowerFriction`]). Measured
+/// on the 66 failing points of the 5,000-point coverage run before it existed, this certified
+/// a third of them, at about 0.7 s each (native; the price of that corner). Returns true
+/// when something new was found.
+fn from_lower_friction(search: &mut Search) -> bool {
+    let plant = search.plant;
+    let sys = plant.system();
+    let fc = sys.friction();
+    if !(fc > 0.0) {
+        return false;
+    }
+    let mut warm: Option<Solution> = None;
+    for j in 0..LOWER_FRICTION_STEPS {
+        let f = fc * (LOWER_FRICTION + (1.0 - LOWER_FRICTION) * j as f64 / LOWER_FRICTION_STEPS as f64);
+        let Ok(lower) = sys.with_friction(f) else { return false };
+        match solve_core(&Plant::new(&lower), search.d, warm.as_ref(), false, false) {
+            Ok(core) => {
+                search.iterations += core.solution.iterations;
+                warm = Some(core.solution);
+            }
+            Err(_) if warm.is_none() => return false,
+            Err(_) => {}
+        }
+    }
+    let Some(warm) = warm else { return false };
+    let before = search.found.len();
+    track(search, &warm);
+    for f in &mut search.found[before..] {
+        f.origin = Origin::FromLowerFriction;
+    }
+    search.found.len() > before
+}
+
+fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, fallback: bool) -> Result<Core, SolveError> {
     validate_displacement(d)?;
     let system = plant.system();
     let mut search = Search::new(plant, d);
@@ -195,29 +271,36 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>) -> Result<Core, So
     // certificate) the cold starts run as well.
     let all_tracked = warm.is_some_and(|w| track(&mut search, w));
     let chosen = match all_tracked.then(|| choose(plant, d, search.found.clone())) {
-        Some(Some(c)) if c.certificate.certified => c,
+        Some(Some(c)) if c.certificate.certified => Some(c),
         _ => {
             search.cold(&frictionless)?;
-            match choose(plant, d, search.found.clone()) {
-                Some(c) => c,
-                None => return Err(no_solution(plant, d, &search)),
-            }
+            choose(plant, d, search.found.clone())
         }
     };
     // No candidate with 2p - 1 switches is certified: insert switch pairs where the switching
     // functions have the wrong sign, and choose again among everything found.
-    let chosen = if !chosen.certificate.certified && insert_switch_pairs(&mut search, &chosen) {
-        choose(plant, d, search.found.clone()).unwrap_or(chosen)
-    } else {
-        chosen
+    let chosen = match chosen {
+        Some(c) if !c.certificate.certified && insert_switch_pairs(&mut search, &c) => Some(choose(plant, d, search.found.clone()).unwrap_or(c)),
+        other => other,
     };
+    // Still nothing certified: continuation in friction from the answer at a lower friction
+    // (warm solves too, so that they give the cold answer).
+    let certified = chosen.as_ref().is_some_and(|c| c.certificate.certified);
+    let chosen = if fallback && !certified && from_lower_friction(&mut search) { choose(plant, d, search.found.clone()).or(chosen) } else { chosen };
+    let Some(chosen) = chosen else { return Err(no_solution(plant, d, &search)) };
     let iterations = search.iterations;
     let Chosen { theta, origin, jacobian, trajectory, certificate, residual, candidates } = chosen;
     let n = theta.len() - 1;
     let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
     let nf = frictionless.len() - 1;
-    let ignored = crate::ignored::run(plant, &frictionless[..nf], frictionless[nf])?;
-    let frictionless_summary = crate::ignored::compare(plant, d, &ignored, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES);
+    let (ignored, frictionless_summary) = if comparison {
+        let run = crate::ignored::run(plant, &frictionless[..nf], frictionless[nf])?;
+        let summary = crate::ignored::compare(plant, d, &run, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES);
+        (Some(run), summary)
+    } else {
+        let summary = FrictionIgnored { final_time: frictionless[nf], control_switches: frictionless[..nf].to_vec(), position_error: f64::NAN, residual_vibration: f64::NAN };
+        (None, summary)
+    };
     let solution = Solution {
         displacement: d,
         final_time: theta[n],
@@ -285,7 +368,7 @@ fn insert_switch_pairs(search: &mut Search, chosen: &Chosen) -> bool {
             let results = insertion::insert_pair(plant, d, &theta, &traj, &certificate, &mut search.iterations);
             for r in &results {
                 if !search.knows(&r.theta) {
-                    search.found.push(Found { theta: r.theta.clone(), origin: Origin::SwitchPairInserted, jacobian: None });
+                    search.found.push(Found { theta: r.theta.clone(), origin: Origin::SwitchPairInserted, jacobian: None, plain: None });
                     added = true;
                 }
             }
@@ -394,8 +477,14 @@ fn choose(plant: &Plant, d: f64, mut found: Vec<Found>) -> Option<Chosen> {
     let target = plant.system().target(d);
     let tol = 10.0 * RESIDUAL_TOLERANCE * d.max(1.0);
     let mut exact: Vec<(Found, Trajectory, f64)> = Vec::with_capacity(distinct.len());
-    for f in distinct {
-        let Ok(traj) = simulate_theta(plant, &f.theta) else { continue };
+    for mut f in distinct {
+        let traj = match f.plain.take() {
+            Some(traj) => traj,
+            None => match simulate_theta(plant, &f.theta) {
+                Ok(traj) => traj,
+                Err(_) => continue,
+            },
+        };
         let residual = (&traj.final_state - &target).amax();
         if residual <= tol {
             exact.push((f, traj, residual));
