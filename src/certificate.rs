@@ -34,7 +34,7 @@ pub fn certify(plant: &Plant, traj: &Trajectory) -> Certificate {
     let sys = plant.system();
     let n = sys.dim();
     let phis = transitions(plant, traj);
-    let z = match initial_costate_with(plant, traj, &phis) {
+    let (z, free) = match initial_costate_with(plant, traj, &phis) {
         Ok(z) => z,
         Err(note) => return Certificate { max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() },
     };
@@ -48,6 +48,14 @@ pub fn certify(plant: &Plant, traj: &Trajectory) -> Certificate {
         note = Some(format!("the Hamiltonian reaches {max_abs_hamiltonian:.2e} instead of staying 0"));
     }
     let switching_function_ok = note.as_ref().map_or(true, |n| !n.starts_with("B^T"));
+    if free > 1 {
+        if let Some(n) = note.as_mut() {
+            n.push_str(&format!(
+                " (the costates are not unique here, {free} directions meet the conditions, e.g. a chain symmetric about the pushed mass \
+                 whose antisymmetric modes the input cannot move; the one tried does not pass)"
+            ));
+        }
+    }
     Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate, stuck_jumps, note }
 }
 

@@ -151,16 +151,43 @@ pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[O
 }
 
 /// Result of the null-space step, from the segments' costate [`transitions`]: `z` scaled so
-/// that `H(0) = 0`, or why it failed.
-pub(crate) fn initial_costate_with(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>]) -> Result<DVector<f64>, String> {
-    let v = null_vector(&tagged_conditions_with(plant, traj, phis).0)?;
-    normalise(plant, traj, v)
+/// that `H(0) = 0` and the dimension of the null space it was taken from, or why it failed.
+///
+/// The null space has more than one direction where a mode of the chain cannot be moved by
+/// the input (a chain symmetric about the pushed mass: its antisymmetric modes are not
+/// controllable). Their costate components never reach `B^T lambda` or `H`, so any null vector
+/// serves; the one taken is the projection of `H(0)`'s normal `[f_0; 0]` onto the null space,
+/// the combination best suited to `H(0) = 0`. Any null vector that passes the certificate's
+/// checks is a valid Pontryagin costate, so a pass is sound; a failure then only says that this
+/// one does not pass.
+pub(crate) fn initial_costate_with(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>]) -> Result<(DVector<f64>, usize), String> {
+    let basis = null_space(&tagged_conditions_with(plant, traj, phis).0)?;
+    let v = match basis.as_slice() {
+        [v] => v.clone(),
+        _ => {
+            let n = plant.system().dim();
+            let first = traj.segments.first().ok_or("empty trajectory")?;
+            let f0 = plant.dynamics(first.mode, first.u).1;
+            let normal = DVector::from_fn(basis[0].len(), |i, _| if i < n { f0[i] } else { 0.0 });
+            basis.iter().fold(DVector::zeros(normal.len()), |acc, b| acc + b * b.dot(&normal))
+        }
+    };
+    Ok((normalise(plant, traj, v)?, basis.len()))
 }
 
 /// The right singular vector of `c` of the smallest singular value (unit length, sign
 /// arbitrary), or an error when a second singular value is also below `1e-9` of the largest
 /// (the null space has more than one direction).
 pub(crate) fn null_vector(c: &DMatrix<f64>) -> Result<DVector<f64>, String> {
+    match null_space(c)? {
+        basis if basis.len() == 1 => Ok(basis.into_iter().next().expect("one vector")),
+        _ => Err("the costate conditions leave more than one direction free".into()),
+    }
+}
+
+/// The right singular vectors of `c` whose singular values are below `1e-9` of the largest,
+/// and always the smallest one (unit length, signs arbitrary).
+pub(crate) fn null_space(c: &DMatrix<f64>) -> Result<Vec<DVector<f64>>, String> {
     let cols = c.ncols();
     // Pad to square so the SVD returns the full right singular basis.
     let mut sq = DMatrix::zeros(cols.max(c.nrows()), cols);
@@ -171,10 +198,10 @@ pub(crate) fn null_vector(c: &DMatrix<f64>) -> Result<DVector<f64>, String> {
     let mut order: Vec<usize> = (0..sv.len()).collect();
     order.sort_by(|&a, &b| sv[a].total_cmp(&sv[b]));
     let smax = sv.max().max(1e-300);
-    if sv.len() > 1 && sv[order[1]] < 1e-9 * smax {
-        return Err("the costate conditions leave more than one direction free".into());
-    }
-    Ok(v_t.row(*order.first().ok_or("no unknowns")?).transpose())
+    let first = *order.first().ok_or("no unknowns")?;
+    let mut basis = vec![v_t.row(first).transpose()];
+    basis.extend(order[1..].iter().take_while(|&&k| sv[k] < 1e-9 * smax).map(|&k| v_t.row(k).transpose()));
+    Ok(basis)
 }
 
 /// Scales a null vector `v = [lambda(0); nu]` so that `H(0) = 1 + lambda(0)^T f_0 = 0`, which

@@ -2,8 +2,9 @@
 //! plotters-canvas and serde-wasm-bindgen.
 //!
 //! Parameters arrive as a plain JS object `{masses, stiffness, damping, actuated, friction,
-//! u_max, displacement, samples}` (missing fields take the paper's benchmark, `displacement`
-//! 1 and `samples` 400). Results leave as plain JS objects (serde structs via
+//! u_max, displacement, samples, effort}` (missing fields take the paper's benchmark,
+//! `displacement` 1, `samples` 400 and `effort` `"thorough"`; `"interactive"` skips the
+//! solver's slow last resort, see [`crate::Effort`]). Results leave as plain JS objects (serde structs via
 //! `Serializer::json_compatible()`, so maps become objects; sampled series as `Float64Array`
 //! columns, which cost one copy instead of one JS value per number). Every error becomes a JS
 //! `Error` built from the library's typed error ([`PageError`]): its `parameter` and `index`
@@ -142,10 +143,11 @@ impl From<PageError> for JsValue {
 // ---------------------------------------------------------------------------------------------
 // Parameters in, results out.
 
-/// What the page asks for: the problem and how finely to sample it.
+/// What the page asks for: the problem, how finely to sample it, and how hard to try.
 struct Request {
     problem: Problem,
     samples: usize,
+    effort: crate::Effort,
 }
 
 fn invalid(name: &'static str, why: impl Into<String>) -> PageError {
@@ -212,7 +214,7 @@ impl Request {
     /// Reads `params` field by field (no serde pass: this runs on every slider step); a
     /// malformed field is reported by its name.
     fn from_js(params: &JsValue) -> Result<Self, PageError> {
-        let mut request = Request { problem: Problem::default(), samples: DEFAULT_SAMPLES };
+        let mut request = Request { problem: Problem::default(), samples: DEFAULT_SAMPLES, effort: crate::Effort::Thorough };
         if params.is_null() || params.is_undefined() {
             return Ok(request);
         }
@@ -244,6 +246,13 @@ impl Request {
         if let Some(v) = number(params, "samples")? {
             let (lo, hi) = SAMPLES_RANGE;
             request.samples = whole("samples", v, (lo as f64, hi as f64), &format!("must be a whole number in [{lo}, {hi}]"))?;
+        }
+        if let Some(v) = get(params, "effort")? {
+            request.effort = match v.as_string().as_deref() {
+                Some("thorough") => crate::Effort::Thorough,
+                Some("interactive") => crate::Effort::Interactive,
+                _ => return Err(invalid("effort", format!("must be \"thorough\" or \"interactive\", got {}", describe(&v)))),
+            };
         }
         Ok(request)
     }
@@ -350,8 +359,9 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
     let system = request.problem.system()?;
     let (d, n) = (request.problem.displacement, request.samples);
     // One pass: the series come from the simulations the solve already ran.
-    let result = match crate::solve_sampled(&system, d, warm, n) {
-        Err(_) if warm.is_some() => crate::solve_sampled(&system, d, None, n),
+    let effort = request.effort;
+    let result = match crate::solve_sampled_with(&system, d, warm, n, effort) {
+        Err(_) if warm.is_some() => crate::solve_sampled_with(&system, d, None, n, effort),
         other => other,
     };
     match result {

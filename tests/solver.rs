@@ -500,3 +500,22 @@ fn where_every_start_ends_uncertified_continuation_from_lower_friction_certifies
     let warm = solve(&sys, d, Some(&near)).unwrap();
     assert!(close(warm.final_time, cold.final_time, 1e-9 * cold.final_time), "{:.10} vs {:.10}", warm.final_time, cold.final_time);
 }
+
+#[test]
+fn a_chain_symmetric_about_the_pushed_mass_is_checked_with_non_unique_costates() {
+    // Three equal masses and springs, the middle one pushed: the antisymmetric mode (masses 1
+    // and 3 moving against each other) cannot be moved by the input, so the costate conditions
+    // leave more than one direction free. The certificate still checks a costate from that
+    // null space (the projection of H(0)'s normal) instead of giving up, and when it does not
+    // pass, the reason says that the costates are not unique.
+    let sys = System::new(SystemParams { masses: vec![1.0; 3], stiffness: vec![1.0; 2], actuated: 2, ..Default::default() }).unwrap();
+    let sol = solve(&sys, 1.0, None).unwrap();
+    assert!(sol.residual < 1e-9);
+    let c = &sol.certificate;
+    assert!(c.max_abs_hamiltonian.is_finite(), "the costate was not even computed: {:?}", c.note);
+    assert_eq!(c.initial_costate.len(), 6);
+    if !c.certified {
+        let note = c.note.as_deref().unwrap_or_default();
+        assert!(note.contains("costates are not unique"), "{note}");
+    }
+}

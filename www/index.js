@@ -124,25 +124,42 @@ function writeUrl(p) {
 
 // ---- solve and draw ----------------------------------------------------------------------------
 
+// A control being moved asks for an "interactive" solve: every start of the solver but its
+// last resort, which can take a second or more in the stick-slip corner of the sliders and
+// would freeze a drag. Where that leaves no certified answer, a "thorough" solve follows once
+// the controls rest, so the answer at rest is the one a fresh page at this URL gives.
+let thoroughTimer = 0;
+
 function schedule() {
+  clearTimeout(thoroughTimer);
   if (scheduled) return; // coalesce: the next frame reads the latest control values
   scheduled = true;
   requestAnimationFrame(() => {
     scheduled = false;
-    update();
+    update('interactive');
   });
 }
 
-function update() {
+function searchFurther() {
+  out.status.textContent = 'no certified answer among the quick candidates: searching further (this can take a few seconds)…';
+  out.status.className = 'warning';
+  // let the message be painted before the long solve blocks the page
+  requestAnimationFrame(() => setTimeout(() => update('thorough'), 0));
+}
+
+function update(effort = 'thorough') {
   const p = readParams();
   writeUrl(p);
   const t0 = performance.now();
   let r;
   try {
-    r = explorer.solve(request(p));
+    r = explorer.solve({ ...request(p), effort });
   } catch (e) {
     showError(e);
     return;
+  }
+  if (effort === 'interactive' && (r.failure || !r.solution.certificate.certified)) {
+    thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
   }
   const t1 = performance.now();
   result = r;
@@ -192,8 +209,11 @@ function drawCharts(source) {
 /** Draws the charts marked stale (all of them, or only those near the screen). */
 function drawStale(nearOnly = false) {
   try {
-    for (const c of charts) if ('stale' in c.canvas.dataset && (!nearOnly || c.near)) drawChart(c);
-    if (result) setTime(player.t);
+    for (const c of charts) {
+      if (!('stale' in c.canvas.dataset) || (nearOnly && !c.near)) continue;
+      drawChart(c);
+      if (c.cursor && result) placeCursor(c.cursor, c.canvas, c.frame, player.t);
+    }
   } catch (e) {
     showError({ message: `drawing failed: ${e.message || e}` });
   }

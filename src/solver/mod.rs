@@ -185,15 +185,36 @@ pub(crate) fn solve_without_comparison(system: &System, d: f64, warm: Option<&So
     solve_core(&plant, d, warm, false, true).map(|c| c.solution)
 }
 
+/// How hard a solve tries where none of its starts gives a certified answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Effort {
+    /// Every start, switch-pair insertion, and as the last resort continuation in friction from
+    /// a third of it (origin [`Origin::FromLowerFriction`]), which costs about 0.7 s natively
+    /// where it runs (about 1% of the page's slider box, the stick-slip corner).
+    #[default]
+    Thorough,
+    /// Every start and insertion, but not the last resort: for a slider being dragged, where a
+    /// step of a second would freeze the page. An uncertified answer may then have a certified
+    /// one that a [`Effort::Thorough`] solve finds (the page runs one once the slider rests).
+    Interactive,
+}
+
 /// [`solve`], also returning the time series of the solution and of the friction-ignored run
 /// on `samples` uniform instants (plus events), from the simulations the solve already ran:
 /// what [`crate::sample`] and [`crate::sample_ignored`] would give, without simulating again.
 ///
 /// Returns `Err` as [`solve`] does, and for `samples` outside [`crate::series::SAMPLE_RANGE`].
 pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: usize) -> Result<Sampled, SolveError> {
+    solve_sampled_with(system, d, warm, samples, Effort::Thorough)
+}
+
+/// [`solve_sampled`] with the given [`Effort`] (the same answer wherever a start other than the
+/// last resort gives a certified one).
+pub fn solve_sampled_with(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<Sampled, SolveError> {
     check_samples(samples)?;
     let plant = Plant::new(system);
-    let core = solve_core(&plant, d, warm, true, true)?;
+    let core = solve_core(&plant, d, warm, true, effort == Effort::Thorough)?;
     let c = &core.solution.certificate;
     let costate = (c.initial_costate.len() == system.dim()).then_some((&c.initial_costate[..], &c.stuck_jumps[..]));
     let series = sample_trajectory(&plant, &core.trajectory, costate, samples);
@@ -493,20 +514,34 @@ fn choose(plant: &Plant, d: f64, mut found: Vec<Found>) -> Option<Chosen> {
     if exact.is_empty() {
         return None;
     }
+    // The fastest exact candidate is the answer. The others are certified in order of final
+    // time up to the first certified one, which the candidate list reports: where that one is
+    // slower, it is an extremal but not the optimum (a faster manoeuvre exists), and the
+    // answer's note says so.
     let mut verdicts: Vec<Option<bool>> = vec![None; exact.len()];
-    let mut pick: Option<(usize, Certificate)> = None;
+    let mut pick: Option<Certificate> = None;
     for (i, (f, traj, _)) in exact.iter().enumerate() {
         let c = insertion::certify_profile(plant, d, &f.theta, traj).0;
         verdicts[i] = Some(c.certified);
         let certified = c.certified;
-        if pick.is_none() || certified {
-            pick = Some((i, c));
+        match pick.as_mut() {
+            None => pick = Some(c),
+            Some(first) if certified => {
+                let n = f.theta.len() - 1;
+                if let Some(note) = first.note.as_mut() {
+                    note.push_str(&format!(
+                        "; a slower manoeuvre that meets Pontryagin's conditions exists (t_f = {:.4}), an extremal but not the optimum",
+                        f.theta[n]
+                    ));
+                }
+            }
+            Some(_) => {}
         }
         if certified {
             break;
         }
     }
-    let (i, certificate) = pick.expect("at least one exact candidate");
+    let (i, certificate) = (0, pick.expect("at least one exact candidate"));
     let candidates = exact
         .iter()
         .zip(&verdicts)

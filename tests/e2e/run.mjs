@@ -540,7 +540,24 @@ test('a point without a certified answer draws its best candidate, marked, and s
   for (const [name, url] of Object.entries(await canvasImages(page))) {
     if (name !== 'sweep') check(url.length > 5000 && url !== blank, `#plot-${name} is empty`);
   }
+  // The page opens with a thorough solve: it also found a slower extremal, which the note names
+  // (it meets Pontryagin's conditions, but the drawn candidate is faster, so it is not the optimum).
+  check(status.includes("meets Pontryagin's conditions exists"), `status "${status}" does not name the slower extremal`);
   await screenshot(page, 'uncertified');
+  // A control being moved asks for a quick ("interactive") solve; once the controls rest and
+  // the answer is still not certified, the page says so and searches further.
+  await page.evaluate(() => {
+    window.statusLog = [];
+    new MutationObserver(() => window.statusLog.push(document.getElementById('status').textContent))
+      .observe(document.getElementById('status'), { childList: true, characterData: true, subtree: true });
+  });
+  await type(page, 'd', '8.06');
+  await page.waitForFunction(() => window.statusLog.some((t) => t.includes('searching further'))
+    && document.getElementById('status').textContent.includes("meets Pontryagin's conditions exists"), null, { timeout: 30000 });
+  const log = await page.evaluate(() => window.statusLog);
+  const quick = log.findIndex((t) => /not certified/.test(t)); // the quick answer (it tracks the extremals it knew)
+  const further = log.findIndex((t) => t.includes('searching further'));
+  check(quick >= 0 && further > quick, `status sequence after typing d: ${JSON.stringify(log)}`);
   await page.click('#reset');
   await frames(page);
   await benchmarkDefaults(page);
