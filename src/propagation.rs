@@ -51,15 +51,38 @@ pub fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
     let mut term = DMatrix::identity(n, n);
     let mut next = DMatrix::zeros(n, n);
     for k in 1..=terms {
-        next.gemm(1.0 / k as f64, &term, &a, 0.0);
+        product_into(&mut next, 1.0 / k as f64, &term, &a);
         std::mem::swap(&mut term, &mut next);
         sum += &term;
     }
     for _ in 0..s {
-        next.gemm(1.0, &sum, &sum, 0.0);
+        product_into(&mut next, 1.0, &sum, &sum);
         std::mem::swap(&mut sum, &mut next);
     }
     sum
+}
+
+/// `out = alpha x y` for the small square matrices of the model (at most 13 x 13), column by
+/// column. A general `gemm` packs its operands into freshly allocated buffers on every call,
+/// which for matrices this small costs more than the arithmetic (a fifth of a warm solve went
+/// to the allocator).
+fn product_into(out: &mut DMatrix<f64>, alpha: f64, x: &DMatrix<f64>, y: &DMatrix<f64>) {
+    let (n, inner, m) = (x.nrows(), x.ncols(), y.ncols());
+    debug_assert!(y.nrows() == inner && out.nrows() == n && out.ncols() == m);
+    let (xs, ys) = (x.as_slice(), y.as_slice());
+    let os = out.as_mut_slice();
+    for j in 0..m {
+        let col = &mut os[j * n..(j + 1) * n];
+        col.fill(0.0);
+        for k in 0..inner {
+            let s = alpha * ys[j * inner + k];
+            if s != 0.0 {
+                for (o, v) in col.iter_mut().zip(&xs[k * n..(k + 1) * n]) {
+                    *o += s * v;
+                }
+            }
+        }
+    }
 }
 
 fn one_norm(m: &DMatrix<f64>) -> f64 {
