@@ -19,6 +19,8 @@
 //! assert_eq!(sol.region, Region::I);
 //! ```
 
+#[cfg(not(target_arch = "wasm32"))]
+pub mod batch;
 pub mod certificate;
 pub mod costate;
 pub mod csv;

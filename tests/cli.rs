@@ -103,3 +103,33 @@ fn solve_csv_prints_the_time_series() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("samples"), "{err}");
 }
+
+#[test]
+fn batch_answers_every_row_in_order_and_names_bad_lines() {
+    let dir = std::env::temp_dir().join(format!("frictopt-batch-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let input = dir.join("designs.csv");
+    let output = dir.join("results.csv");
+    // Line 3 has friction above U; line 5 leaves every column empty (the benchmark at d = 1).
+    std::fs::write(&input, "masses,stiffness,friction,displacement\n\"1,2\",1,0.4,1\n\"1,2\",1,1.5,1\n\"1,1,1\",1,0.4,2\n,,,\n").unwrap();
+    let (code, _, err) = frictopt(&["batch", "--input", input.to_str().unwrap(), "--output", output.to_str().unwrap(), "--threads", "2"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("line 3: invalid parameter `friction`"), "{err}");
+    let csv = std::fs::read_to_string(&output).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 5, "{csv}");
+    assert!(lines[1].starts_with("2,") && lines[3].starts_with("4,") && lines[4].starts_with("5,"), "{csv}");
+    // eq. (35) on lines 2 and 5; the three-mass chain as `frictopt solve --masses 1,1,1 --displacement 2`.
+    for (row, tf) in [(1, 5.2298), (4, 5.2298), (3, 7.5313)] {
+        let t: f64 = lines[row].split(',').nth(1).unwrap().parse().unwrap();
+        assert!((t - tf).abs() < 5e-5, "line {}: t_f {t}, expected {tf}", row + 1);
+    }
+    assert!(lines[2].starts_with("3,,") && lines[2].contains("friction"), "{}", lines[2]);
+    let (code, _, err) = frictopt(&["batch", "--input", dir.join("missing.csv").to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    std::fs::write(&input, "displacment\n1\n").unwrap();
+    let (code, _, err) = frictopt(&["batch", "--input", input.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unknown column \"displacment\""), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -64,6 +64,21 @@ mod cli {
             #[arg(long)]
             csv: bool,
         },
+        /// Solve many designs from a CSV file in parallel, one result row per design (the
+        /// header names the columns as the JSON request does: masses, stiffness, damping,
+        /// actuated, friction, static_friction, u_max, displacement, robust; missing columns
+        /// take the paper's benchmark values).
+        Batch {
+            /// The design file.
+            #[arg(long)]
+            input: std::path::PathBuf,
+            /// Where to write the results (default: standard output).
+            #[arg(long)]
+            output: Option<std::path::PathBuf>,
+            /// Worker threads (default: one per core).
+            #[arg(long)]
+            threads: Option<usize>,
+        },
         /// Robustness curves of the optimal input: the residual vibration and final position
         /// error it leaves when the real springs or the real friction are `ratio` times the
         /// model's (exact simulations, input held fixed).
@@ -176,6 +191,74 @@ mod cli {
         )
     }
 
+    /// `frictopt batch`: bad rows are named on stderr by their line and answered in their
+    /// result row; a progress bar on stderr for long runs (hidden when stderr is not a terminal).
+    fn batch(input: &std::path::Path, output: Option<&std::path::Path>, threads: Option<usize>) -> ExitCode {
+        use frictopt::batch::{read_designs, results_csv, solve_all};
+        let text = match std::fs::read_to_string(input) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("frictopt: cannot read {}: {e}", input.display());
+                return ExitCode::from(2);
+            }
+        };
+        let designs = match read_designs(&text) {
+            Ok(d) => d,
+            Err(e) => {
+                eprintln!("frictopt: {}: {e}", input.display());
+                return ExitCode::from(2);
+            }
+        };
+        let mut pool = rayon::ThreadPoolBuilder::new();
+        if let Some(n) = threads {
+            if n == 0 {
+                eprintln!("frictopt: invalid parameter `threads`: must be at least 1");
+                return ExitCode::from(2);
+            }
+            pool = pool.num_threads(n);
+        }
+        let pool = match pool.build() {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("frictopt: cannot start the worker threads: {e}");
+                return ExitCode::from(1);
+            }
+        };
+        let bar = indicatif::ProgressBar::new(designs.len() as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} designs, {per_sec}, eta {eta}") {
+            bar.set_style(style);
+        }
+        let started = std::time::Instant::now();
+        let outcomes = pool.install(|| solve_all(&designs, || bar.inc(1)));
+        bar.finish_and_clear();
+        for o in &outcomes {
+            if let Err(e) = &o.result {
+                eprintln!("line {}: {e}", o.line);
+            }
+        }
+        let csv = results_csv(&outcomes);
+        let written = match output {
+            Some(path) => std::fs::write(path, csv).map_err(|e| format!("cannot write {}: {e}", path.display())),
+            None => {
+                print!("{csv}");
+                Ok(())
+            }
+        };
+        if let Err(e) = written {
+            eprintln!("frictopt: {e}");
+            return ExitCode::from(1);
+        }
+        let secs = started.elapsed().as_secs_f64();
+        let failed = outcomes.iter().filter(|o| o.result.is_err()).count();
+        eprintln!(
+            "frictopt: {} designs in {secs:.2} s ({:.0} per second on {} threads), {failed} without a solution",
+            outcomes.len(),
+            outcomes.len() as f64 / secs.max(1e-9),
+            pool.current_num_threads()
+        );
+        ExitCode::SUCCESS
+    }
+
     pub fn main() -> ExitCode {
         let cli = match Cli::try_parse() {
             Ok(c) => c,
@@ -211,6 +294,7 @@ mod cli {
                     Err(e) => fail(e),
                 }
             }
+            Command::Batch { input, output, threads } => batch(&input, output.as_deref(), threads),
             Command::Sensitivity { model, displacement, from, to, points, csv, json } => {
                 let problem = Problem { system: model.params(), displacement };
                 let run = || -> Result<Robustness, SolveError> {
