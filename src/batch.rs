@@ -12,8 +12,6 @@
 //! others yet, and a row asking for them says so.
 
 use rayon::prelude::*;
-use serde::Serialize;
-
 use crate::error::human;
 use crate::model::SystemParams;
 use crate::problem::Problem;
@@ -45,12 +43,11 @@ pub struct Design {
 }
 
 /// The result of one design, as a row of the output.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
     /// Line of the design in the input file.
     pub line: usize,
     /// The solution, or the error message of the row.
-    #[serde(skip)]
     pub result: Result<Solution, String>,
 }
 

@@ -115,11 +115,15 @@ pub fn curve(system: &System, solution: &Solution, parameter: Uncertain, ratios:
 
 /// Both curves of `solution` on `n` ratios evenly spaced over [`DEFAULT_RATIOS`].
 pub fn robustness(system: &System, solution: &Solution, n: usize) -> Result<Robustness, SolveError> {
-    let r = ratios(DEFAULT_RATIOS.0, DEFAULT_RATIOS.1, n)?;
+    robustness_on(system, solution, &ratios(DEFAULT_RATIOS.0, DEFAULT_RATIOS.1, n)?)
+}
+
+/// Both curves of `solution` on the given `ratios` (see [`curve`] for the errors).
+pub fn robustness_on(system: &System, solution: &Solution, ratios: &[f64]) -> Result<Robustness, SolveError> {
     Ok(Robustness {
         displacement: solution.displacement,
         final_time: solution.final_time,
-        stiffness: curve(system, solution, Uncertain::Stiffness, &r)?,
-        friction: curve(system, solution, Uncertain::Friction, &r)?,
+        stiffness: curve(system, solution, Uncertain::Stiffness, ratios)?,
+        friction: curve(system, solution, Uncertain::Friction, ratios)?,
     })
 }

@@ -20,8 +20,8 @@ mod cli {
     use std::process::ExitCode;
 
     use clap::{Args, Parser, Subcommand};
-    use frictopt::robustness::{curve, ratios};
-    use frictopt::{solve_sampled, sweep, transfer_function, ParameterError, Problem, Robustness, Solution, SolveError, System, SystemParams, Uncertain};
+    use frictopt::robustness::{ratios, robustness_on};
+    use frictopt::{solve_sampled, sweep, transfer_function, ParameterError, Problem, Robustness, Solution, SolveError, System, SystemParams};
 
     #[derive(Parser)]
     #[command(name = "frictopt", version, about = "Time-optimal rest-to-rest control of mass-spring systems with Coulomb friction (Kim, Kased & Singh 2008)")]
@@ -300,13 +300,7 @@ mod cli {
                 let run = || -> Result<Robustness, SolveError> {
                     let system = problem.system()?;
                     let r = ratios(from, to, points)?;
-                    let sol = problem.solve(None)?;
-                    Ok(Robustness {
-                        displacement: sol.displacement,
-                        final_time: sol.final_time,
-                        stiffness: curve(&system, &sol, Uncertain::Stiffness, &r)?,
-                        friction: curve(&system, &sol, Uncertain::Friction, &r)?,
-                    })
+                    robustness_on(&system, &problem.solve(None)?, &r)
                 };
                 let rb = match run() {
                     Ok(rb) => rb,
