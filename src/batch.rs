@@ -7,9 +7,9 @@
 //! one design; a row that cannot be read or solved gets its error in its result row, and the
 //! rest go on. Results come back in the order of the input, one per row.
 //!
-//! `static_friction` is accepted where it equals `friction` (the model's static = kinetic,
-//! eq. (45)) and `robust` where it is empty, `none` or `false`: the solver does not offer the
-//! others yet, and a row asking for them says so.
+//! An empty `static_friction` is the sliding friction (the paper's model, eq. (45)). `robust`
+//! is accepted where it is empty, `none` or `false`: the solver does not offer the others yet,
+//! and a row asking for them says so.
 
 use rayon::prelude::*;
 use crate::error::human;
@@ -98,14 +98,7 @@ fn design(cells: &[(&str, &str)]) -> Result<Problem, String> {
         problem.displacement = number("displacement", c)?;
     }
     if let Some(c) = get("static_friction") {
-        let fs = number("static_friction", c)?;
-        if (fs - s.friction).abs() > 1e-12 * s.friction.abs().max(1.0) {
-            return Err(format!(
-                "`static_friction`: static friction different from the sliding friction is not supported yet (this row has {} against friction {})",
-                human(fs),
-                human(s.friction)
-            ));
-        }
+        s.static_friction = Some(number("static_friction", c)?);
     }
     if let Some(c) = get("robust") {
         if !["none", "false", "no", "off", "0"].contains(&c.trim().to_ascii_lowercase().as_str()) {
@@ -205,7 +198,7 @@ mod tests {
         assert!(designs[0].problem.is_ok());
         assert!(designs[1].problem.as_ref().unwrap_err().contains("`friction`"), "{:?}", designs[1]);
         assert_eq!(designs[1].line, 3);
-        assert!(designs[2].problem.as_ref().unwrap_err().contains("not supported yet"));
+        assert_eq!(designs[2].problem.as_ref().unwrap().system.static_friction, Some(0.45));
         assert!(designs[3].problem.as_ref().unwrap_err().contains("`robust`"));
     }
 
@@ -217,7 +210,7 @@ mod tests {
 
     #[test]
     fn results_keep_the_input_order_with_errors_in_their_rows() {
-        let designs = read_designs("displacement,friction\n1,0.4\n1,1.5\n3.6,0.4\n").unwrap();
+        let designs = read_designs("displacement,friction,static_friction\n1,0.4,\n1,1.5,\n3.6,0.4,\n1,0.4,0.3\n").unwrap();
         let out = solve_all(&designs, || {});
         let csv = results_csv(&out);
         let rows: Vec<&str> = csv.lines().collect();
@@ -226,5 +219,6 @@ mod tests {
         assert!(rows[1].starts_with("2,") && (tf - 5.2298).abs() < 5e-5, "eq. (35): {}", rows[1]);
         assert!(rows[2].starts_with("3,,,,,,,") && rows[2].contains("friction"), "{}", rows[2]);
         assert!(rows[3].starts_with("4,") && rows[3].contains(",II,"), "Figures 8, 9 (region II at d = 3.6): {}", rows[3]);
+        assert!(rows[4].starts_with("5,,,,,,,") && rows[4].contains("static_friction"), "{}", rows[4]);
     }
 }

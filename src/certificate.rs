@@ -14,7 +14,7 @@ use nalgebra::DVector;
 
 use nalgebra::DMatrix;
 
-use crate::costate::{costate_matrix, initial_costate_with, jump, transitions, Jump};
+use crate::costate::{costate_matrix, initial_costate_with, jump, transitions};
 use crate::propagation::{augmented_exp, coefficients, expm, first_descent_root, max_step, poly_eval, power_rows, taylor};
 use crate::simulation::{Mode, Plant, Trajectory};
 use crate::solution::Certificate;
@@ -67,20 +67,12 @@ struct Arc {
 
 /// Walks the segments with the costate: jumps, exact propagation, `H` at both ends.
 fn arcs(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>], lambda0: &[f64], nu: &[f64]) -> Vec<Arc> {
-    let q = plant.system().velocity_index();
     let mut lambda = DVector::from_column_slice(lambda0);
     let mut stick = 0;
     let mut out = Vec::with_capacity(traj.segments.len());
     for (k, seg) in traj.segments.iter().enumerate() {
         if k > 0 {
-            match jump(plant, &traj.segments[k - 1], seg) {
-                Jump::Reversal { factor } => lambda[q] *= factor,
-                Jump::Stick => {
-                    lambda[q] += nu.get(stick).copied().unwrap_or(0.0);
-                    stick += 1;
-                }
-                Jump::None => {}
-            }
+            jump(plant, &traj.segments[k - 1], seg).apply(plant, &mut lambda, nu, &mut stick);
         }
         let (a, f) = plant.dynamics(seg.mode, seg.u);
         let h = |l: &DVector<f64>, x: &DVector<f64>| 1.0 + l.dot(&(a * x + &f));

@@ -19,6 +19,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::propagation::expm;
+use crate::sensitivity::breakaway_saltation;
 use crate::simulation::{Mode, Plant, Segment, Trajectory};
 
 /// How the costate changes between two consecutive segments.
@@ -30,6 +31,31 @@ pub(crate) enum Jump {
     Reversal { factor: f64 },
     /// Start of a stuck interval: `lambda_{p+s}(T^-) = 0` and a free jump.
     Stick,
+    /// Spring breakaway with `f_s > f_c`: `lambda -= gain lambda_{p+s} grad(g)` with
+    /// `grad(g) = m_s A^T e_q` the normal of the breakaway surface and
+    /// `gain = (f_s - f_c) sigma / (m_s grad(g)^T f^+)`, the adjoint of the saltation matrix of
+    /// [`crate::sensitivity`] (it keeps `H` continuous: `lambda^+ f^+ = lambda^- f^-`).
+    Breakaway { gain: f64 },
+}
+
+impl Jump {
+    /// Applies the jump to the costate `lambda` (`nu`: the free jump of a stick, the next of
+    /// the stuck jumps; the counter `stick` moves on at a stick).
+    pub(crate) fn apply(&self, plant: &Plant, lambda: &mut DVector<f64>, nu: &[f64], stick: &mut usize) {
+        let q = plant.system().velocity_index();
+        match *self {
+            Jump::Reversal { factor } => lambda[q] *= factor,
+            Jump::Breakaway { gain } => {
+                let lq = lambda[q];
+                lambda.axpy(-gain * lq, &plant.system().force_gradient(), 1.0);
+            }
+            Jump::Stick => {
+                lambda[q] += nu.get(*stick).copied().unwrap_or(0.0);
+                *stick += 1;
+            }
+            Jump::None => {}
+        }
+    }
 }
 
 /// The costate jump from `prev` into `next` (at `next.start`, state `next.x0`).
@@ -47,6 +73,10 @@ pub(crate) fn jump(plant: &Plant, prev: &Segment, next: &Segment) -> Jump {
             }
         }
         (Mode::Sliding(_), Mode::Stuck) => Jump::Stick,
+        (Mode::Stuck, Mode::Sliding(sigma)) if prev.u == next.u => match breakaway_saltation(plant, &next.x0, next.u, sigma) {
+            Some(b) => Jump::Breakaway { gain: b.jump / b.rate_after },
+            None => Jump::None,
+        },
         _ => Jump::None,
     }
 }
@@ -122,6 +152,10 @@ pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[O
                 Jump::Reversal { factor } => {
                     let row = l.row(q) * factor;
                     l.set_row(q, &row);
+                }
+                Jump::Breakaway { gain } => {
+                    let lq = l.row(q).clone_owned();
+                    l.ger(-gain, &plant.system().force_gradient(), &lq.transpose(), 1.0);
                 }
                 Jump::Stick => {
                     rows.push(l.row(q).transpose());
@@ -217,3 +251,43 @@ pub(crate) fn normalise(plant: &Plant, traj: &Trajectory, v: DVector<f64>) -> Re
     Ok(-v / denom)
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{System, SystemParams};
+    use crate::simulation::{EventKind, Input};
+
+    #[test]
+    fn spring_breakaway_jump_keeps_h_continuous_and_is_the_adjoint_of_the_saltation() {
+        // The benchmark with f_s = 1.5 f_c: pushed for 1 s, then the input is off; mass 1
+        // slides to a stop, sticks (|F| < f_s), and the spring pulls it free when its force
+        // reaches f_s = 0.6.
+        let sys = System::new(SystemParams { static_friction: Some(0.6), ..Default::default() }).unwrap();
+        let plant = Plant::new(&sys);
+        let traj = plant.simulate(&Input { times: vec![1.5], levels: vec![1.0, 0.0] }, 8.0).unwrap();
+        assert!(traj.events.iter().any(|e| e.kind == EventKind::Breakaway { by_switch: false }), "{:?}", traj.events);
+        let k = traj.segments.windows(2).position(|w| w[0].mode == Mode::Stuck && w[1].mode != Mode::Stuck).unwrap() + 1;
+        let (prev, next) = (&traj.segments[k - 1], &traj.segments[k]);
+        let x = &next.x0;
+        let field = |seg: &Segment| {
+            let (a, f) = plant.dynamics(seg.mode, seg.u);
+            a * x + f
+        };
+        let (f_minus, f_plus) = (field(prev), field(next));
+        assert!((f_plus[2] - 0.2).abs() < 1e-9, "the acceleration jumps by (f_s - f_c) / m_1: {}", f_plus[2]);
+        let Jump::Breakaway { gain } = jump(&plant, prev, next) else { panic!("{:?}", jump(&plant, prev, next)) };
+        let grad = sys.force_gradient();
+        // The saltation matrix of the breakaway surface F(x) = f_s (crate::sensitivity).
+        let s = DMatrix::identity(4, 4) + (&f_plus - &f_minus) * grad.transpose() / grad.dot(&f_minus);
+        for lambda_minus in [DVector::from_vec(vec![0.3, -1.2, 0.7, 2.0]), DVector::from_vec(vec![-1.0, 0.5, -0.25, 0.1])] {
+            let mut lambda_plus = lambda_minus.clone();
+            Jump::Breakaway { gain }.apply(&plant, &mut lambda_plus, &[], &mut 0);
+            // H = 1 + lambda f continuous across the jump.
+            assert!((lambda_plus.dot(&f_plus) - lambda_minus.dot(&f_minus)).abs() < 1e-12);
+            // lambda^- = S^T lambda^+: the costate is the adjoint of the perturbation flow (to
+            // the simulation's breakaway margin of 1e-12 U, which is in f^+ but not in the jump).
+            assert!((s.transpose() * &lambda_plus - &lambda_minus).amax() < 1e-10);
+        }
+    }
+}

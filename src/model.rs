@@ -35,8 +35,13 @@ pub struct SystemParams {
     pub damping: Vec<f64>,
     /// The mass (1-based, as in the paper's `s`) that carries the input and the friction.
     pub actuated: usize,
-    /// Coulomb friction force `f_c` on the actuated mass (`0 <= f_c < U`).
+    /// Coulomb (sliding) friction force `f_c` on the actuated mass (`0 <= f_c < U`).
     pub friction: f64,
+    /// Static friction `f_s`: a mass at rest stays stuck while the other forces on it stay
+    /// within `f_s`, and breaks away (then slides against `f_c`) when they exceed it
+    /// (`f_c <= f_s < U`). `None` is `f_s = f_c`, the paper's model (eq. (45)).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_friction: Option<f64>,
     /// Input bound `U`: `|u| <= U`.
     pub u_max: f64,
 }
@@ -50,6 +55,7 @@ impl Default for SystemParams {
             damping: vec![],
             actuated: 1,
             friction: 0.4,
+            static_friction: None,
             u_max: 1.0,
         }
     }
@@ -106,14 +112,19 @@ pub struct Limits {
     pub u_max: Bound,
     /// Coulomb friction `f_c`: `0 <= f_c < U` (at `f_c >= U` the mass could never break away).
     pub friction: Bound,
+    /// Static friction `f_s`: `f_c <= f_s < U` (for these parameters' `f_c`, or 0 when `f_c`
+    /// is not a valid number).
+    pub static_friction: Bound,
     /// The displacement `d`.
     pub displacement: Bound,
 }
 
 impl Limits {
-    /// The limits for `params` (only `u_max` matters: it bounds the friction).
+    /// The limits for `params` (only `u_max` and `friction` matter: `U` bounds both frictions,
+    /// `f_c` bounds the static friction from below).
     pub fn for_params(params: &SystemParams) -> Self {
         let (lo, hi) = MAGNITUDE_RANGE;
+        let fc = if params.friction.is_finite() && params.friction >= 0.0 { params.friction } else { 0.0 };
         Self {
             mass_count: Bound::closed(2.0, MAX_MASSES as f64),
             masses: Bound::closed(lo, hi),
@@ -121,6 +132,7 @@ impl Limits {
             damping: Bound::closed(0.0, hi),
             u_max: Bound::closed(lo, hi),
             friction: Bound { min: 0.0, max: params.u_max, min_inclusive: true, max_inclusive: false },
+            static_friction: Bound { min: fc, max: params.u_max, min_inclusive: true, max_inclusive: false },
             displacement: Bound::closed(MIN_DISPLACEMENT, MAX_DISPLACEMENT),
         }
     }
@@ -208,6 +220,23 @@ impl System {
                 format!("must be below the input bound U = {} (at f_c >= U the mass can never break away), got {}", human(params.u_max), human(fc)),
             ));
         }
+        if let Some(fs) = params.static_friction {
+            if !fs.is_finite() {
+                return Err(ParameterError::new("static_friction", format!("must be a finite force, got {}", human(fs))));
+            }
+            if fs < fc {
+                return Err(ParameterError::new(
+                    "static_friction",
+                    format!("must be at least the sliding friction f_c = {} (a contact needs more force to start than to keep sliding), got {}", human(fc), human(fs)),
+                ));
+            }
+            if !limits.static_friction.contains(fs) {
+                return Err(ParameterError::new(
+                    "static_friction",
+                    format!("must be below the input bound U = {} (at f_s >= U the mass can never break away), got {}", human(params.u_max), human(fs)),
+                ));
+            }
+        }
 
         let n = 2 * p;
         let mut a = DMatrix::zeros(n, n);
@@ -257,9 +286,18 @@ impl System {
     pub fn velocity_index(&self) -> usize {
         self.masses() + self.actuated()
     }
-    /// Coulomb friction `f_c`.
+    /// Coulomb (sliding) friction `f_c`.
     pub fn friction(&self) -> f64 {
         self.params.friction
+    }
+    /// Static friction `f_s` (`f_c` unless set higher): the force a mass at rest must feel to
+    /// break away.
+    pub fn static_friction(&self) -> f64 {
+        self.params.static_friction.unwrap_or(self.params.friction)
+    }
+    /// True when static friction exceeds sliding friction (`f_s > f_c`).
+    pub fn has_static_excess(&self) -> bool {
+        self.static_friction() != self.friction()
     }
     /// Input bound `U`.
     pub fn u_max(&self) -> f64 {
@@ -301,10 +339,25 @@ impl System {
         self.actuated_mass() * self.a.row(q).dot(&x.transpose())
     }
 
-    /// The same system with a different friction force (not validated against `U` beyond
-    /// `0 <= f_c < U`).
+    /// The gradient of [`System::coupling_force`] with respect to the state,
+    /// `m_s A^T e_{p+s}` (the normal of the breakaway surface).
+    pub fn force_gradient(&self) -> DVector<f64> {
+        self.a.row(self.velocity_index()).transpose() * self.actuated_mass()
+    }
+
+    /// The same system with a different sliding friction `fc` (not validated against `U`
+    /// beyond `0 <= f_c < U`). A static friction above the sliding one keeps its ratio to it
+    /// (the continuations in friction move both together); `fc = 0` is frictionless
+    /// altogether; from `f_c = 0` a static friction stays as it is unless `fc` exceeds it.
     pub fn with_friction(&self, fc: f64) -> Result<Self, ParameterError> {
-        Self::new(SystemParams { friction: fc, ..self.params.clone() })
+        let static_friction = match self.params.static_friction {
+            _ if fc == 0.0 => None,
+            Some(fs) if fs == self.params.friction => None,
+            Some(fs) if self.params.friction > 0.0 => Some((fs * (fc / self.params.friction)).max(fc)),
+            Some(fs) => Some(fs.max(fc)),
+            None => None,
+        };
+        Self::new(SystemParams { friction: fc, static_friction, ..self.params.clone() })
     }
 
     /// The same system with every damper scaled by `factor`.

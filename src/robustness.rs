@@ -83,8 +83,9 @@ pub fn ratios(from: f64, to: f64, n: usize) -> Result<Vec<f64>, ParameterError> 
 /// The robustness curve of `solution` (a rest-to-rest manoeuvre of `system` over
 /// `solution.displacement`) for the real `parameter` at each of `ratios`.
 ///
-/// Where the real friction reaches the input bound (`r f_c >= U`) the pushed mass starts at
-/// rest with relaxed springs and `|u| <= U <= r f_c`: it never breaks away, nothing moves, the
+/// The friction ratio scales the sliding and the static friction together. Where the real
+/// static friction reaches the input bound (`r f_s >= U`) the pushed mass starts at rest with
+/// relaxed springs and `|u| <= U <= r f_s`: it never breaks away, nothing moves, the
 /// position error is `d` and there is no vibration (exact; no simulation is needed).
 ///
 /// Returns `Err` when a ratio is not finite and positive (`ratios`), when the real plant is out
@@ -99,11 +100,13 @@ pub fn curve(system: &System, solution: &Solution, parameter: Uncertain, ratios:
         let base = system.params();
         let real = match parameter {
             Uncertain::Stiffness => SystemParams { stiffness: base.stiffness.iter().map(|k| k * r).collect(), ..base.clone() },
-            Uncertain::Friction if r * base.friction >= base.u_max => {
+            Uncertain::Friction if r * system.static_friction() >= base.u_max => {
                 points.push(RobustnessPoint { ratio: r, residual_vibration: 0.0, position_error: d });
                 continue;
             }
-            Uncertain::Friction => SystemParams { friction: base.friction * r, ..base.clone() },
+            Uncertain::Friction => {
+                SystemParams { friction: base.friction * r, static_friction: base.static_friction.map(|fs| fs * r), ..base.clone() }
+            }
         };
         let plant = Plant::new(&System::new(real)?);
         let traj = ignored::run(&plant, &solution.control_switches, solution.final_time)?;

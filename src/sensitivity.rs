@@ -23,11 +23,15 @@
 //!       `v_s` column by `a^+ / a^-` (post- over pre-stop acceleration; the costate jump of
 //!       eq. (21)-(24) is the adjoint of this);
 //!     - moves on in the same direction: `f^+ = f^-`, `S = I`.
-//!   - spring breakaway while stuck, `g = coupling force + u -+ (f_c + margin)`: the sliding
-//!     field's `v_s` component there is `(F + u - f_c sigma) / m_s = sigma margin / m_s`, i.e.
-//!     the field is continuous up to the simulation's margin of `1e-12 U`, so `S = I` (exactly
-//!     so in the model without the margin; the margin's term `margin / (m_s dF/dt)` is
-//!     dropped: it is rounding-sized and would only blow up at a grazing breakaway).
+//!   - spring breakaway while stuck, `g = F(x) + u - sigma (f_s + margin)` with `F` the
+//!     spring and damper force on mass `s` (`grad(g) = m_s A^T e_q`), `grad(g)^T f^- = dF/dt`
+//!     along the stuck arc: the sliding field's `v_s` component there is
+//!     `(F + u - f_c sigma) / m_s = sigma (f_s - f_c + margin) / m_s`, so
+//!     `S = I + sigma (f_s - f_c) / m_s e_q grad(g)^T / (dF/dt)`. With `f_s = f_c` (the
+//!     paper's model) the field is continuous up to the simulation's margin of `1e-12 U` and
+//!     `S = I`; the margin's term is always dropped (it is rounding-sized and would only blow
+//!     up at a grazing breakaway), and so is the whole saltation at a grazing breakaway
+//!     (`dF/dt ~ 0`, [`MAX_SALTATION_RATIO`]).
 //! - **Final time**: `d x(t_f) / d t_f = f(t_f-)`, the field of the last segment of positive
 //!   length at the final state.
 //!
@@ -36,7 +40,6 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::model::System;
 use crate::propagation::{augmented_exp, expm};
 use crate::simulation::{Input, Mode, Plant, Trajectory};
 
@@ -156,17 +159,6 @@ fn field(plant: &Plant, mode: Mode, u: f64, x: &DVector<f64>) -> DVector<f64> {
     c
 }
 
-/// The mode of a mass at rest at `x` under input `u`, as the simulation decides it
-/// (eq. (45), with its breakaway margin of `1e-12 U`).
-fn mode_at_rest(sys: &System, x: &DVector<f64>, u: f64) -> Mode {
-    let force = sys.coupling_force(x) + u;
-    if force.abs() > sys.friction() + 1e-12 * sys.u_max() {
-        Mode::Sliding(force.signum())
-    } else {
-        Mode::Stuck
-    }
-}
-
 /// The indices `lo..=hi` of the switch times equal to `times[pending - 1]` (`pending > 0`).
 fn group(times: &[f64], pending: usize) -> (usize, usize) {
     let hi = pending - 1;
@@ -183,14 +175,13 @@ fn group(times: &[f64], pending: usize) -> (usize, usize) {
 /// the simulation would give it.
 #[allow(clippy::too_many_arguments)]
 fn group_columns(plant: &Plant, jac: &mut DMatrix<f64>, p: &DMatrix<f64>, x: &DVector<f64>, input: &Input, lo: usize, hi: usize, base: Mode, after: Option<Mode>) {
-    let sys = plant.system();
     let mode_of = |i: usize| -> Mode {
         if i == lo {
             base
         } else if let (true, Some(m)) = (i == hi + 1, after) {
             m
         } else if base == Mode::Stuck {
-            mode_at_rest(sys, x, input.levels[i])
+            plant.rest_mode(x, input.levels[i])
         } else {
             base
         }
@@ -207,12 +198,51 @@ fn group_columns(plant: &Plant, jac: &mut DMatrix<f64>, p: &DMatrix<f64>, x: &DV
     }
 }
 
+/// The field jump of a spring breakaway with `f_s > f_c` (see the module docs).
+pub(crate) struct BreakawaySaltation {
+    /// `grad(g) = m_s A^T e_q`.
+    pub gradient: DVector<f64>,
+    /// The jump of the acceleration of mass `s`, `sigma (f_s - f_c) / m_s` (`f^+ - f^- = jump e_q`).
+    pub jump: f64,
+    /// `dF/dt = grad(g)^T f^-` on the stuck arc just before.
+    pub rate_before: f64,
+    /// `grad(g)^T f^+` on the sliding arc just after.
+    pub rate_after: f64,
+}
+
+/// The saltation data of a spring breakaway into sliding direction `sigma` at `x` under input
+/// `u`, or `None` where the field is continuous (`f_s = f_c`) or the breakaway grazes
+/// (`|jump| |grad(g)| > MAX_SALTATION_RATIO |dF/dt|`, where the event time is not
+/// differentiable and the neighbouring runs that miss it are taken instead).
+pub(crate) fn breakaway_saltation(plant: &Plant, x: &DVector<f64>, u: f64, sigma: f64) -> Option<BreakawaySaltation> {
+    let sys = plant.system();
+    if !sys.has_static_excess() {
+        return None;
+    }
+    let gradient = sys.force_gradient();
+    let rate_before = gradient.dot(&field(plant, Mode::Stuck, u, x));
+    let jump = sigma * (sys.static_friction() - sys.friction()) / sys.actuated_mass();
+    let rate_after = rate_before + gradient[sys.velocity_index()] * jump;
+    let bounded = |rate: f64| jump.abs() * gradient.amax() <= MAX_SALTATION_RATIO * rate.abs();
+    (bounded(rate_before) && bounded(rate_after)).then_some(BreakawaySaltation { gradient, jump, rate_before, rate_after })
+}
+
 /// `p <- p S` for the state event from mode `from` into mode `to` at `x` under input `u`
 /// (see the module docs): a stop zeroes the `v_s` column, a reversal adds
-/// `p (f^+ - f^-) / a^-` to it, anything else (same direction, spring breakaway) is `S = I`.
+/// `p (f^+ - f^-) / a^-` to it, a spring breakaway with `f_s > f_c` adds
+/// `p (f^+ - f^-) grad(g)^T / (dF/dt)`, anything else (same direction, spring breakaway with
+/// `f_s = f_c`) is `S = I`.
 fn saltation(plant: &Plant, p: &mut DMatrix<f64>, from: Mode, to: Mode, u: f64, x: &DVector<f64>) {
-    let q = plant.system().velocity_index();
+    let sys = plant.system();
+    let q = sys.velocity_index();
     match (from, to) {
+        (Mode::Stuck, Mode::Sliding(sigma)) => {
+            if let Some(b) = breakaway_saltation(plant, x, u, sigma) {
+                // p S = p + (p e_q) jump grad^T / rate
+                let w = p.column(q) * (b.jump / b.rate_before);
+                p.ger(1.0, &w, &b.gradient, 1.0);
+            }
+        }
         (Mode::Sliding(_), Mode::Stuck) => p.column_mut(q).fill(0.0),
         (Mode::Sliding(s0), Mode::Sliding(s1)) if s0 != s1 => {
             let before = field(plant, from, u, x);
@@ -231,7 +261,7 @@ fn saltation(plant: &Plant, p: &mut DMatrix<f64>, from: Mode, to: Mode, u: f64, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::SystemParams;
+    use crate::model::{System, SystemParams};
     use crate::simulation::EventKind;
     use crate::solve;
 
@@ -374,7 +404,20 @@ mod tests {
 
     #[test]
     fn matches_central_differences_on_random_systems_and_inputs() {
-        let mut rng = Lcg(0x5eed_2008);
+        fd_on_random_cases(0x5eed_2008, false);
+    }
+
+    #[test]
+    fn matches_central_differences_with_static_friction_above_sliding() {
+        // Spring breakaways now carry a saltation (the acceleration jumps by (f_s - f_c) / m_s)
+        // and stops with f_c < |F| <= f_s stick.
+        fd_on_random_cases(0x5eed_2009, true);
+    }
+
+    /// Compares the Jacobian with central differences on 300 random systems and inputs, with
+    /// `f_s = f_c` or, when `static_excess`, `f_s` = 1.1 to 1.8 `f_c` (below `0.95 U`).
+    fn fd_on_random_cases(seed: u64, static_excess: bool) {
+        let mut rng = Lcg(seed);
         let cases = 300;
         let mut compared = 0;
         let mut skipped = Vec::new();
@@ -389,7 +432,14 @@ mod tests {
                 damping: if rng.next() < 0.5 { vec![] } else { (0..p - 1).map(|_| rng.range(0.0, 0.5)).collect() },
                 actuated: 1 + (rng.next() * p as f64) as usize % p,
                 friction: rng.range(0.0, 0.8) * u_max,
+                static_friction: None,
                 u_max,
+            };
+            let params = if static_excess {
+                let fs = (rng.range(1.1, 1.8) * params.friction).min(0.95 * u_max).max(params.friction);
+                SystemParams { static_friction: Some(fs), ..params }
+            } else {
+                params
             };
             let sys = System::new(params.clone()).unwrap();
             let plant = Plant::new(&sys);

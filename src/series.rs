@@ -4,7 +4,7 @@
 
 use nalgebra::DVector;
 
-use crate::costate::{costate_matrix, jump, Jump};
+use crate::costate::{costate_matrix, jump};
 use crate::error::SolveError;
 use crate::model::System;
 use crate::propagation::Flow;
@@ -74,14 +74,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
     let mut drift = zero.clone();
     for (k, seg) in traj.segments.iter().enumerate() {
         if let (Some(l), true) = (lambda.as_mut(), k > 0) {
-            match jump(plant, &traj.segments[k - 1], seg) {
-                Jump::Reversal { factor } => l[q] *= factor,
-                Jump::Stick => {
-                    l[q] += jumps.get(stick).copied().unwrap_or(0.0);
-                    stick += 1;
-                }
-                Jump::None => {}
-            }
+            jump(plant, &traj.segments[k - 1], seg).apply(plant, l, jumps, &mut stick);
         }
         // Zero-length segments carry only jumps; slivers at rounding level (a stop found a hair
         // before t_f) are not sampled either, so the last sample shows the motion's own input.

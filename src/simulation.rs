@@ -5,10 +5,14 @@
 //! `x' = A x + B (u - f_c sigma)`; stuck it follows `x' = A^c x` (eq. (50)), with `v_s = 0` and
 //! the friction force equal to the other forces on mass `s`. Events:
 //! - `v_s` reaches 0 while sliding: if the force on mass `s` from the input, springs and dampers
-//!   exceeds `f_c` in size the mass moves on in its direction (a reversal when that is opposite
-//!   to `sigma`), otherwise it sticks (static = kinetic friction);
-//! - while stuck, that force reaches `f_c` in size (breakaway by the springs) or a control
-//!   switch makes it exceed `f_c` (breakaway by the input).
+//!   exceeds the static friction `f_s` in size the mass moves on in its direction (a reversal
+//!   when that is opposite to `sigma`), otherwise it sticks;
+//! - while stuck, that force reaches `f_s` in size (breakaway by the springs) or a control
+//!   switch makes it exceed `f_s` (breakaway by the input); it then slides against `f_c`.
+//!
+//! With `f_s = f_c` (the paper's model, eq. (45)) this is the classical Coulomb stick-slip law;
+//! `f_s > f_c` makes the stick condition of eq. (45) `|F| <= f_s` instead of `|F| <= f_c`, and
+//! the acceleration of mass `s` jumps from 0 to `(f_s - f_c) / m_s` at a breakaway.
 //!
 //! Event instants are roots of the Taylor polynomial of the exact flow on steps short enough
 //! for the series to be exact to rounding (see [`crate::propagation`]): the first crossing of
@@ -166,8 +170,7 @@ impl Plant {
         let mut eq = DVector::zeros(n);
         eq[q] = 1.0;
         let rows_velocity = power_rows(&eq, system.a());
-        let force_row = system.a().row(q).transpose() * system.actuated_mass();
-        let rows_force = power_rows(&force_row, system.a_stuck());
+        let rows_force = power_rows(&system.force_gradient(), system.a_stuck());
         Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, zero }
     }
 
@@ -188,13 +191,20 @@ impl Plant {
         1e-12 * self.system.u_max()
     }
 
-    /// The friction mode of a mass at rest under applied force `force` (eq. (45)).
+    /// The friction mode of a mass at rest under applied force `force` (eq. (45), with the
+    /// static friction `f_s` as the level to exceed).
     fn mode_at_rest(&self, force: f64) -> Mode {
-        if force.abs() > self.system.friction() + self.breakaway_margin() {
+        if force.abs() > self.system.static_friction() + self.breakaway_margin() {
             Mode::Sliding(force.signum())
         } else {
             Mode::Stuck
         }
+    }
+
+    /// The mode the simulation gives a mass at rest at state `x` under input `u`: stuck while
+    /// the applied force stays within the static friction (eq. (45)), else sliding its way.
+    pub fn rest_mode(&self, x: &DVector<f64>, u: f64) -> Mode {
+        self.mode_at_rest(self.applied_force(x, u))
     }
 
     /// The flow matrix and forcing of a mode under input `u`.
@@ -309,10 +319,10 @@ impl Plant {
                     }
                     Mode::Stuck => {
                         let c = coefficients(a, &f, &self.rows_force, &x);
-                        // fc - (F) > 0 while below the upper level; F + fc > 0 above the lower.
+                        // fs - (F) > 0 while below the upper level; F + fs > 0 above the lower.
                         let mut upper = c;
                         upper.iter_mut().for_each(|ci| *ci = -*ci);
-                        let level = fc + self.breakaway_margin();
+                        let level = self.system.static_friction() + self.breakaway_margin();
                         upper[0] += level - u;
                         let mut lower = c;
                         lower[0] += level + u;
@@ -452,6 +462,42 @@ mod tests {
         // sliding after t = 1 under -fc: v = 0.5 - 0.5 (t - 1) = 0 at t = 2 (to the spring's 1e-3)
         assert!((stuck[0][0] - 2.0).abs() < 1e-2, "{stuck:?}");
         assert!((traj.final_state[0] - traj.events.last().unwrap().state[0]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn static_friction_holds_a_mass_that_sliding_friction_would_let_go() {
+        // One mass m1 = 1 (the spring is 1e-6): u = +1 to t = 1, then u = -0.5. Sliding
+        // against f_c = 0.4, v = 0.6 - 0.9 (t - 1) reaches zero at t = 1 + 2/3. The applied
+        // force there is -0.5: above f_c (with f_s = f_c it reverses) but within f_s = 0.6,
+        // so it sticks and stays stuck to the end.
+        let input = Input { times: vec![1.0], levels: vec![1.0, -0.5] };
+        let params = SystemParams { stiffness: vec![1e-6], ..Default::default() };
+        let kinetic = Plant::new(&System::new(params.clone()).unwrap()).simulate(&input, 3.0).unwrap();
+        assert!(kinetic.has_reversal(1e-9));
+        let held = Plant::new(&System::new(SystemParams { static_friction: Some(0.6), ..params }).unwrap()).simulate(&input, 3.0).unwrap();
+        assert!(!held.has_reversal(1e-9));
+        let stuck = held.stuck_intervals(1e-9);
+        assert_eq!(stuck.len(), 1, "{:?}", held.events);
+        assert!((stuck[0][0] - (1.0 + 2.0 / 3.0)).abs() < 1e-5 && stuck[0][1] == 3.0, "{stuck:?}"); // 1e-5: the spring
+    }
+
+    #[test]
+    fn a_mass_at_rest_breaks_away_only_when_the_force_exceeds_static_friction() {
+        // From rest, u = +1 with f_s = 0.95 > f_c = 0.4: 1 > f_s, so the mass breaks away at
+        // once; but with u = +0.9 it stays stuck (0.9 < f_s) until the input is raised.
+        let sys = System::new(SystemParams { static_friction: Some(0.95), ..Default::default() }).unwrap();
+        let plant = Plant::new(&sys);
+        let moving = plant.simulate(&Input { times: vec![], levels: vec![1.0] }, 1.0).unwrap();
+        assert!(moving.stuck_intervals(1e-12).is_empty());
+        let held = plant.simulate(&Input { times: vec![0.5], levels: vec![0.9, 1.0] }, 1.0).unwrap();
+        assert_eq!(held.stuck_intervals(1e-12), vec![[0.0, 0.5]]);
+        assert!(held.events.iter().any(|e| e.kind == EventKind::Breakaway { by_switch: true } && e.time == 0.5));
+        // Then the net force F = 1 - f_c = 0.6 on m1 from rest with relaxed springs: in modal
+        // form v1(tau) = F tau / (m1 + m2) + F (1/m1 - 1/(m1 + m2)) sin(w tau) / w,
+        // w = sqrt(k (1/m1 + 1/m2)) = sqrt(1.5), at tau = 0.5.
+        let w = 1.5f64.sqrt();
+        let v1 = 0.6 * 0.5 / 3.0 + 0.6 * (1.0 - 1.0 / 3.0) * (w * 0.5).sin() / w;
+        assert!((held.final_state[2] - v1).abs() < 1e-12, "{} vs {v1}", held.final_state[2]);
     }
 
     #[test]

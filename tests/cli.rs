@@ -44,6 +44,7 @@ fn bad_input_exits_2_with_one_line_naming_the_parameter() {
         (vec!["solve", "--displacement", "-1"], "displacement"),
         (vec!["solve", "--u-max", "0"], "u_max"),
         (vec!["solve", "--actuated", "3"], "actuated"),
+        (vec!["solve", "--static-friction", "0.3"], "static_friction"),
         (vec!["sweep", "--from", "5", "--to", "1"], "to"),
     ] {
         let (code, _, err) = frictopt(&args);
@@ -132,4 +133,18 @@ fn batch_answers_every_row_in_order_and_names_bad_lines() {
     assert_eq!(code, 2);
     assert!(err.contains("unknown column \"displacment\""), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn static_friction_changes_the_structure_at_d_4_2() {
+    // The benchmark at d = 4.2 is region II with f_s = f_c (Figure 10: II from 3.40 to 11.35);
+    // with f_s = 1.5 f_c = 0.6 the first stop sticks instead of reversing: region III.
+    let (code, plain, _) = frictopt(&["solve", "--displacement", "4.2", "--json"]);
+    assert_eq!(code, 0);
+    let (code, held, _) = frictopt(&["solve", "--displacement", "4.2", "--static-friction", "0.6", "--json"]);
+    assert_eq!(code, 0);
+    let (plain, held): (serde_json::Value, serde_json::Value) = (serde_json::from_str(&plain).unwrap(), serde_json::from_str(&held).unwrap());
+    assert_eq!((plain["region"].as_str(), held["region"].as_str()), (Some("II"), Some("III")));
+    assert!(held["certificate"]["certified"].as_bool().unwrap(), "{}", held["certificate"]);
+    assert!(held["final_time"].as_f64().unwrap() > plain["final_time"].as_f64().unwrap(), "more friction to overcome: slower");
 }

@@ -39,11 +39,20 @@ fn exact(sys: &System, d: f64, sol: &Solution) -> f64 {
     (&traj.final_state - sys.target(d)).amax()
 }
 
-fn run(points: usize, seed: u64, path_steps: usize) -> Tally {
+/// `points` seeded random points, each solved cold and warm along a path of `path_steps` from a
+/// nearby point; with `static_seed`, each point gets a static friction `f_s` uniform in
+/// `[f_c, 2 f_c]` (below `0.99 U`) from a second generator, so that the points themselves are
+/// those of the run without it.
+fn run(points: usize, seed: u64, path_steps: usize, static_seed: Option<u64>) -> Tally {
     let mut rng = Rng(seed);
+    let mut fs_rng = static_seed.map(Rng);
     let mut t = Tally::default();
     for _ in 0..points {
         let p = Point::random(&mut rng);
+        let p = match fs_rng.as_mut() {
+            Some(r) => p.with_static_ratio(r.range(1.0, 2.0)),
+            None => p,
+        };
         let start = p.nearby(&mut rng);
         t.points += 1;
         let sys = p.system();
@@ -141,7 +150,7 @@ fn report(t: &mut Tally) -> String {
 
 #[test]
 fn coverage_of_the_slider_box() {
-    let mut t = run(200, 7, 3);
+    let mut t = run(200, 7, 3, None);
     let r = report(&mut t);
     println!("{r}");
     assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");
@@ -152,7 +161,29 @@ fn coverage_of_the_slider_box() {
 #[test]
 #[ignore = "long run (5,000 points): cargo test --release --test coverage -- --ignored --nocapture"]
 fn coverage_of_the_slider_box_long_run() {
-    let mut t = run(5000, 2026, 3);
+    let mut t = run(5000, 2026, 3, None);
+    let r = report(&mut t);
+    println!("{r}");
+    assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");
+    assert!(t.certified as f64 >= 0.995 * t.points as f64, "{r}");
+    assert!(t.path_mismatch.is_empty(), "{r}");
+}
+
+#[test]
+fn coverage_with_static_friction_above_sliding() {
+    // Issue #9: the same sample as `coverage_of_the_slider_box`, with f_s in [f_c, 2 f_c].
+    let mut t = run(200, 7, 3, Some(9));
+    let r = report(&mut t);
+    println!("{r}");
+    assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");
+    assert!(t.certified as f64 >= 0.995 * t.points as f64, "{r}");
+    assert!(t.path_mismatch.is_empty(), "{r}");
+}
+
+#[test]
+#[ignore = "long run (5,000 points): cargo test --release --test coverage -- --ignored --nocapture"]
+fn coverage_with_static_friction_long_run() {
+    let mut t = run(5000, 2026, 3, Some(2027));
     let r = report(&mut t);
     println!("{r}");
     assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");

@@ -20,13 +20,13 @@ use proptest::prelude::*;
 const TIME_TOL: f64 = 1e-10;
 
 /// The event function of a segment's mode at state `x`, positive inside the segment:
-/// `sigma v_s` while sliding, `f_c + margin - |F + u|` while stuck, where `F` is the spring and
+/// `sigma v_s` while sliding, `f_s + margin - |F + u|` while stuck, where `F` is the spring and
 /// damper force on the actuated mass and the margin `1e-12 U` is the simulation's breakaway
 /// threshold (`Plant::breakaway_margin`).
 fn event_function(sys: &System, seg: &Segment, x: &DVector<f64>) -> f64 {
     match seg.mode {
         Mode::Sliding(sigma) => sigma * x[sys.velocity_index()],
-        Mode::Stuck => sys.friction() + 1e-12 * sys.u_max() - (sys.coupling_force(x) + seg.u).abs(),
+        Mode::Stuck => sys.static_friction() + 1e-12 * sys.u_max() - (sys.coupling_force(x) + seg.u).abs(),
     }
 }
 
@@ -123,6 +123,13 @@ fn check_events(plant: &Plant, traj: &Trajectory) -> Result<(), TestCaseError> {
         let event = closing.get(i).map(|e| e.kind);
         if let Some(e) = closing.get(i) {
             prop_assert_eq!(e.time, seg.end);
+            if let EventKind::VelocityZero { sticks, .. } = e.kind {
+                // The mass stays stuck exactly when the applied force is within the static
+                // friction (plus the simulation's breakaway margin).
+                let force = sys.coupling_force(&e.state) + seg.u;
+                let within = force.abs() <= sys.static_friction() + 1e-12 * sys.u_max();
+                prop_assert_eq!(sticks, within, "segment {}: |F + u| = {} against f_s = {}", i, force.abs(), sys.static_friction());
+            }
         }
         let ends_in_event = match (seg.mode, event) {
             (Mode::Sliding(_), Some(EventKind::VelocityZero { .. })) => true,
@@ -223,13 +230,17 @@ fn case() -> impl Strategy<Value = (SystemParams, Input, f64)> {
                 1..=p,
                 log_uniform(0.1, 10.0),
                 0.0..0.9f64,
+                prop_oneof![Just(1.0), 1.0..1.6f64],
                 prop::collection::vec(0.0..1.0f64, 0..=4),
                 0.5..6.0f64,
                 any::<bool>(),
             )
         })
-        .prop_map(|(masses, stiffness, damping, actuated, u_max, ratio, fractions, t_end, negative)| {
-            let params = SystemParams { masses, stiffness, damping, actuated, friction: ratio * u_max, u_max };
+        .prop_map(|(masses, stiffness, damping, actuated, u_max, ratio, static_ratio, fractions, t_end, negative)| {
+            let friction = ratio * u_max;
+            // Static friction f_s = f_c (the paper's model) or up to 1.6 f_c, below U.
+            let static_friction = (static_ratio > 1.0).then(|| (static_ratio * friction).min(0.95 * u_max));
+            let params = SystemParams { masses, stiffness, damping, actuated, friction, static_friction, u_max };
             let mut times: Vec<f64> = fractions.iter().map(|f| f * t_end).collect();
             times.sort_by(f64::total_cmp);
             let sign = if negative { -1.0 } else { 1.0 };

@@ -14,6 +14,17 @@ fn number() -> impl Strategy<Value = f64> {
     ]
 }
 
+/// The static friction of a generated model.
+#[derive(Debug, Clone)]
+enum Static {
+    /// Equal to the sliding friction (`None`).
+    Sliding,
+    /// `f_c + r (U - f_c)`: valid for a valid `f_c < U`.
+    Between(f64),
+    /// Any number, valid or not.
+    Any(f64),
+}
+
 fn params() -> impl Strategy<Value = (SystemParams, f64)> {
     (
         prop_oneof![1 => prop::collection::vec(number(), 0..2), 6 => prop::collection::vec(number(), 2..5)],
@@ -24,15 +35,22 @@ fn params() -> impl Strategy<Value = (SystemParams, f64)> {
         prop_oneof![4 => 0.5f64..2.0, 1 => number()],
         prop_oneof![4 => 0.2f64..15.0, 1 => number()],
         prop::bool::weighted(0.8),
+        prop_oneof![4 => Just(Static::Sliding), 2 => (0.0f64..1.0).prop_map(Static::Between), 1 => number().prop_map(Static::Any)],
     )
-        .prop_map(|(masses, mut stiffness, mut damping, actuated, friction, u_max, d, consistent)| {
+        .prop_map(|(masses, mut stiffness, mut damping, actuated, friction, u_max, d, consistent, static_ratio)| {
             // Mostly consistent lengths so that most cases reach the solver.
             if consistent {
                 stiffness.resize(masses.len().saturating_sub(1), 1.0);
                 damping.resize(if damping.is_empty() { 0 } else { masses.len().saturating_sub(1) }, 0.0);
             }
             let actuated = if consistent { 1 + actuated % masses.len().max(1) } else { actuated };
-            (SystemParams { masses, stiffness, damping, actuated, friction: friction * u_max.abs().max(0.0), u_max }, d)
+            let friction = friction * u_max.abs().max(0.0);
+            let static_friction = match static_ratio {
+                Static::Sliding => None,
+                Static::Between(r) => Some(friction + r * (u_max - friction)),
+                Static::Any(v) => Some(v),
+            };
+            (SystemParams { masses, stiffness, damping, actuated, friction, static_friction, u_max }, d)
         })
 }
 

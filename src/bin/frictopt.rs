@@ -118,9 +118,13 @@ mod cli {
         /// Damper coefficients, one per spring (default: undamped).
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
         damping: Vec<f64>,
-        /// Coulomb friction force on the actuated mass.
+        /// Coulomb (sliding) friction force on the actuated mass.
         #[arg(long, default_value_t = 0.4, allow_negative_numbers = true)]
         friction: f64,
+        /// Static friction: the force a mass at rest must feel to break away (at least the
+        /// sliding friction; default: equal to it).
+        #[arg(long = "static-friction", allow_negative_numbers = true)]
+        static_friction: Option<f64>,
         /// Input bound U.
         #[arg(long = "u-max", default_value_t = 1.0, allow_negative_numbers = true)]
         u_max: f64,
@@ -137,6 +141,7 @@ mod cli {
                 damping: self.damping.clone(),
                 actuated: self.actuated,
                 friction: self.friction,
+                static_friction: self.static_friction,
                 u_max: self.u_max,
             }
         }

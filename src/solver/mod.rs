@@ -63,6 +63,34 @@ const LAST_ARC_WINDOW: f64 = 0.1;
 /// are measured (fixed, so that the numbers do not depend on a caller's plot resolution).
 const IGNORED_SAMPLES: usize = 256;
 
+/// How close (relative to `f_s`) the applied force at a stop may come to the static friction
+/// before a warm start also runs the cold starts (see [`near_static_threshold`]).
+const STATIC_THRESHOLD_MARGIN: f64 = 0.05;
+
+/// True when static friction exceeds sliding friction and, at some stop of `traj` (the
+/// actuated mass reaching `v_s = 0` while sliding, before the end), the applied force is within
+/// [`STATIC_THRESHOLD_MARGIN`]` f_s` of `f_s` in size.
+///
+/// With `f_s > f_c` whether the mass sticks or moves on at a stop decides between branches that
+/// do not join: moving on starts with an acceleration of at least `(f_s - f_c) / m_s`,
+/// sticking with none. A branch therefore ends where that force crosses `f_s`, and another
+/// may begin near it, with nothing to track from (for the benchmark with `f_s = 1.5 f_c`, a
+/// region II branch is born at d = 4.93697 while the region III one it beats runs on to
+/// 4.94006). Near such a point a warm start cannot know that it has seen every branch.
+fn near_static_threshold(plant: &Plant, traj: &crate::simulation::Trajectory) -> bool {
+    let sys = plant.system();
+    if !sys.has_static_excess() {
+        return false;
+    }
+    let (q, fs) = (sys.velocity_index(), sys.static_friction());
+    let end = traj.end * (1.0 - 1e-9);
+    traj.segments.windows(2).any(|w| {
+        let (prev, seg) = (&w[0], &w[1]);
+        let stop = matches!(prev.mode, crate::simulation::Mode::Sliding(_)) && seg.x0[q] == 0.0 && seg.start < end && prev.u == seg.u;
+        stop && ((sys.coupling_force(&seg.x0) + seg.u).abs() - fs).abs() <= STATIC_THRESHOLD_MARGIN * fs
+    })
+}
+
 /// Runs the exact simulation for `theta = [switches, t_f]` (input starting at `+U`).
 pub(crate) fn simulate_theta(plant: &Plant, theta: &[f64]) -> Result<Trajectory, SolveError> {
     let n = theta.len() - 1;
@@ -288,11 +316,12 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     let frictionless = frictionless_start(system, d, warm, &mut search.iterations)?;
     // A warm start tracks every extremal the previous solution knew; when all of them are
     // still there and the fastest is still certified, no branch can have been lost on the way,
-    // and the cold starts are skipped. Otherwise (a branch ended, or the answer lost its
-    // certificate) the cold starts run as well.
+    // and the cold starts are skipped. Otherwise (a branch ended, the answer lost its
+    // certificate, or a stop is near the static friction threshold, where branches begin and
+    // end without joining) the cold starts run as well.
     let all_tracked = warm.is_some_and(|w| track(&mut search, w));
     let chosen = match all_tracked.then(|| choose(plant, d, search.found.clone())) {
-        Some(Some(c)) if c.certificate.certified => Some(c),
+        Some(Some(c)) if c.certificate.certified && !near_static_threshold(plant, &c.trajectory) => Some(c),
         _ => {
             search.cold(&frictionless)?;
             choose(plant, d, search.found.clone())

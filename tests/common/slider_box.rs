@@ -1,6 +1,7 @@
 //! The page's slider box (index.html) as a seeded random sample, shared by the coverage test
 //! and the benchmarks: `m1, m2, k, U` in [0.1, 5], `f_c` in [0, 0.99] and below `U`, `d` in
-//! [0.1, 16].
+//! [0.1, 16]; static friction `f_s = f_c` unless a ratio `f_s / f_c` is set
+//! ([`Point::with_static_ratio`]).
 
 #![allow(dead_code)]
 
@@ -32,12 +33,24 @@ pub struct Point {
     pub u: f64,
     pub fc: f64,
     pub d: f64,
+    /// `f_s / f_c` (1: the paper's model); `f_s` is kept below `0.99 U`.
+    pub fs_ratio: f64,
 }
 
 impl Point {
     pub fn random(rng: &mut Rng) -> Self {
         let u = rng.range(0.1, 5.0);
-        Point { m1: rng.range(0.1, 5.0), m2: rng.range(0.1, 5.0), k: rng.range(0.1, 5.0), u, fc: rng.range(0.0, 0.99f64.min(0.99 * u)), d: rng.range(0.1, 16.0) }
+        Point { m1: rng.range(0.1, 5.0), m2: rng.range(0.1, 5.0), k: rng.range(0.1, 5.0), u, fc: rng.range(0.0, 0.99f64.min(0.99 * u)), d: rng.range(0.1, 16.0), fs_ratio: 1.0 }
+    }
+
+    /// The same point with static friction `ratio f_c` (capped at `0.99 U`).
+    pub fn with_static_ratio(self, ratio: f64) -> Self {
+        Point { fs_ratio: ratio, ..self }
+    }
+
+    /// The static friction of the point (`None`: equal to `f_c`).
+    pub fn static_friction(&self) -> Option<f64> {
+        (self.fs_ratio != 1.0).then(|| (self.fs_ratio * self.fc).min(0.99 * self.u).max(self.fc))
     }
 
     /// A start for a slider path: every slider moved by up to 10% of its range.
@@ -51,16 +64,17 @@ impl Point {
             u,
             fc: nudge(self.fc, 0.0, 0.99).min(0.99 * u),
             d: nudge(self.d, 0.1, 16.0),
+            fs_ratio: self.fs_ratio,
         }
     }
 
     pub fn lerp(&self, to: &Point, s: f64) -> Point {
         let l = |a: f64, b: f64| a + (b - a) * s;
-        Point { m1: l(self.m1, to.m1), m2: l(self.m2, to.m2), k: l(self.k, to.k), u: l(self.u, to.u), fc: l(self.fc, to.fc), d: l(self.d, to.d) }
+        Point { m1: l(self.m1, to.m1), m2: l(self.m2, to.m2), k: l(self.k, to.k), u: l(self.u, to.u), fc: l(self.fc, to.fc), d: l(self.d, to.d), fs_ratio: l(self.fs_ratio, to.fs_ratio) }
     }
 
     pub fn system(&self) -> System {
-        System::new(SystemParams { masses: vec![self.m1, self.m2], stiffness: vec![self.k], friction: self.fc, u_max: self.u, ..Default::default() })
+        System::new(SystemParams { masses: vec![self.m1, self.m2], stiffness: vec![self.k], friction: self.fc, static_friction: self.static_friction(), u_max: self.u, ..Default::default() })
             .unwrap_or_else(|e| panic!("{self:?}: {e}"))
     }
 }
