@@ -2,6 +2,7 @@
 //! plotters-canvas and serde-wasm-bindgen.
 //!
 //! Parameters arrive as a plain JS object `{masses, stiffness, damping, actuated, friction,
+//! static_friction,
 //! u_max, displacement, samples, effort}` (missing fields take the paper's benchmark,
 //! `displacement` 1, `samples` 400 and `effort` `"thorough"`; `"interactive"` skips the
 //! solver's slow last resort, see [`crate::Effort`]). Results leave as plain JS objects (serde structs via
@@ -236,6 +237,9 @@ impl Request {
         }
         if let Some(v) = number(params, "friction")? {
             s.friction = v;
+        }
+        if let Some(v) = number(params, "static_friction")? {
+            s.static_friction = Some(v);
         }
         if let Some(v) = number(params, "u_max")? {
             s.u_max = v;

@@ -669,6 +669,24 @@ fn chains_match_the_native_library() {
 }
 
 #[wasm_bindgen_test]
+fn static_friction_matches_the_native_library() {
+    // Native reference (`frictopt solve --static-friction 0.6 --displacement 4.5 --json`): the
+    // benchmark with f_s = 1.5 f_c is region III at d = 4.5 (region II with f_s = f_c).
+    let r = solve(&with(r#""static_friction":0.6,"displacement":4.5"#));
+    let s = get(&r, "solution");
+    assert_close("f_s = 0.6 t_f", num(&s, "final_time"), 8.774712913658425, 1e-9);
+    assert_eq!(string(&s, "region"), "III");
+    assert_all_close("f_s = 0.6 switches", &nums(&s, "control_switches"), &[5.112089909591377, 6.743158879526136, 7.524875952689596], 1e-9);
+    assert_eq!(get(&get(&s, "certificate"), "certified").as_bool(), Some(true));
+    // Equal to the sliding friction: the paper's model.
+    let plain = get(&solve(&with(r#""static_friction":0.4,"displacement":4.5"#)), "solution");
+    assert_eq!(string(&plain, "region"), "II");
+    // Below the sliding friction, or a text: named.
+    expect_error(with(r#""static_friction":0.3"#), "static_friction");
+    expect_error(with(r#""static_friction":"high""#), "static_friction");
+}
+
+#[wasm_bindgen_test]
 fn robustness_matches_the_native_library() {
     // Native reference: `frictopt sensitivity --points 5 --csv` at the benchmark, d = 1 (rows
     // ratio, stiffness vibration, stiffness error, friction vibration, friction error).

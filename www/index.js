@@ -11,9 +11,10 @@ const $ = (id) => document.getElementById(id);
 
 // Controls: slider id -> URL key. Each slider has a number box `${id}-num` and an error slot
 // `${id}-error`. The chain (masses, springs, dampers, pushed mass) is chain.js's; the stiffness
-// slider `k` sets all its springs.
-const CONTROLS = { fc: 'fc', k: 'k', d: 'd', umax: 'U' };
-const BENCHMARK = { fc: 0.4, k: 1, d: 1, umax: 1, chain: benchmarkChain() }; // eq. (26)
+// slider `k` sets all its springs. The static friction `fs` is kept at least the sliding
+// friction `fc`, and moves with it while the two are equal (the paper's model).
+const CONTROLS = { fc: 'fc', fs: 'fs', k: 'k', d: 'd', umax: 'U' };
+const BENCHMARK = { fc: 0.4, fs: 0.4, k: 1, d: 1, umax: 1, chain: benchmarkChain() }; // eq. (26)
 const PRESETS = { // beyond the paper's situations (those only set d)
   chain3: { ...BENCHMARK, d: 2, chain: { masses: [1, 1, 1], stiffness: 1, damping: 0, actuated: 1 } },
   damped: { ...BENCHMARK, d: 2, chain: { ...benchmarkChain(), damping: 0.2 } },
@@ -61,12 +62,12 @@ function readParams() {
 }
 
 function request(p) {
-  return { ...p.chain, friction: p.fc, u_max: p.umax, displacement: p.d, samples: SAMPLES };
+  return { ...p.chain, friction: p.fc, static_friction: p.fs, u_max: p.umax, displacement: p.d, samples: SAMPLES };
 }
 
 /** The model the kept sweep belongs to: everything but the displacement. */
 function modelKey(p) {
-  return JSON.stringify([p.fc, p.umax, p.chain]);
+  return JSON.stringify([p.fc, p.fs, p.umax, p.chain]);
 }
 
 function setControls(p) {
@@ -76,6 +77,7 @@ function setControls(p) {
     $(id).value = p[id];
   }
   if (p.k !== undefined) setAllSprings(p.k);
+  if (p.fc !== undefined) previousFc = String(p.fc);
   if (p.chain) setChain(p.chain);
   syncLimits();
 }
@@ -108,6 +110,7 @@ function paramsFromUrl() {
   const q = new URLSearchParams(location.search);
   const p = {};
   for (const [id, key] of Object.entries(CONTROLS)) if (q.has(key) && id !== 'k') p[id] = q.get(key);
+  if (p.fs === undefined && p.fc !== undefined) p.fs = p.fc; // links from before f_s: the paper's model
   p.chain = chainFromUrl(q); // `k` may be a list, one value per spring
   return p;
 }
@@ -116,7 +119,7 @@ function writeUrl(p) {
   clearTimeout(urlTimer); // replaceState on every drag step would be throttled by the browser
   urlTimer = setTimeout(() => {
     const q = new URLSearchParams();
-    for (const [id, key] of Object.entries(CONTROLS)) if (id !== 'k') q.set(key, String(p[id]));
+    for (const [id, key] of Object.entries(CONTROLS)) if (id !== 'k' && !(id === 'fs' && p.fs === p.fc)) q.set(key, String(p[id]));
     chainToUrl(q, p.chain);
     history.replaceState(null, '', `${location.pathname}?${q}`);
   }, 200);
@@ -252,7 +255,7 @@ function showReadouts(r, solveMs, totalMs) {
 
 // ---- errors ------------------------------------------------------------------------------------
 
-const LABELS = { fc: 'friction', k: 'stiffness', d: 'displacement', umax: 'input bound', count: 'stiffness', pushed: 'stiffness' };
+const LABELS = { fc: 'friction', fs: 'static friction', k: 'stiffness', d: 'displacement', umax: 'input bound', count: 'stiffness', pushed: 'stiffness' };
 const label = (id) => LABELS[id] || chainLabel(id) || 'displacement';
 
 // A result that is not a certified answer is still drawn (the best candidate the solver has),
@@ -625,11 +628,25 @@ function exportCsv() {
   if (result) download('frictopt-series.csv', 'text/csv', explorer.series_csv());
 }
 
+// The static friction follows the sliding friction while they are equal, and is pushed up
+// when the sliding friction passes it.
+let previousFc = String(BENCHMARK.fc);
+function followFriction(fc) {
+  if (!Number.isFinite(parseFloat(fc))) return; // a number box being typed in
+  const fs = $('fs-num');
+  if (parseFloat(fs.value) === parseFloat(previousFc) || parseFloat(fs.value) < parseFloat(fc)) {
+    fs.value = fc;
+    $('fs').value = fc;
+  }
+  previousFc = fc;
+}
+
 function wire() {
   for (const id of Object.keys(CONTROLS)) {
     const slider = $(id);
     const num = $(`${id}-num`);
     slider.addEventListener('input', () => {
+      if (id === 'fc') followFriction(slider.value);
       num.value = slider.value;
       lastChanged = id;
       if (id === 'k') setAllSprings(slider.value);
@@ -637,6 +654,7 @@ function wire() {
       schedule();
     });
     num.addEventListener('input', () => {
+      if (id === 'fc') followFriction(num.value);
       if (num.value !== '') slider.value = num.value;
       lastChanged = id;
       if (id === 'k') setAllSprings(num.value);

@@ -209,6 +209,50 @@ test('parameters round-trip through the URL', async (env) => {
   await closePage(bad);
 });
 
+test('static friction: the f_s slider changes t_f, the structure and the plots; kept >= f_c; URL round-trip', async (env) => {
+  // Figure 10 with f_s = 1.5 f_c (tests/static_friction.rs): at d = 4.2 the benchmark is region
+  // II with f_s = f_c, region III with f_s = 0.6 (the first stop sticks instead of reversing).
+  const page = await open(env, 'index.html?d=4.2');
+  await sweepSettled(page);
+  check((await text(page, '#region')) === 'II' && Number(await page.inputValue('#fs-num')) === 0.4, 'd = 4.2 opens in region II with f_s = f_c');
+  const tf = await text(page, '#tf');
+  const before = await canvasImages(page);
+  const value = await drag(page, 'fs', 0.6);
+  check(Math.abs(value - 0.6) < 0.02, `#fs ended at ${value}`);
+  await type(page, 'fs', 0.6);
+  await sweepSettled(page);
+  check((await text(page, '#status')) === 'ok', `status ${await text(page, '#status')}`);
+  check((await text(page, '#region')) === 'III' && (await text(page, '#tf')) !== tf, `f_s = 0.6: region ${await text(page, '#region')}, t_f ${await text(page, '#tf')} (was ${tf})`);
+  const after = await canvasImages(page);
+  for (const name of ['input', 'switching', 'states', 'sweep', 'sensitivity']) {
+    check(after[name] !== before[name], `f_s = 0.6 left #plot-${name} unchanged`);
+  }
+  await page.waitForFunction(() => location.search.includes('fs=0.6'));
+  const url = page.url();
+  const held = await text(page, '#tf');
+  // The slider cannot go below f_c; a typed value below it is named at its control.
+  check(Number(await page.getAttribute('#fs', 'min')) >= 0.4, `#fs min is ${await page.getAttribute('#fs', 'min')}`);
+  await type(page, 'fs', 0.3);
+  check((await text(page, '#fs-error')).includes('sliding friction'), `f_s < f_c shows "${await text(page, '#fs-error')}"`);
+  await type(page, 'fs', 0.6);
+  // f_c passing f_s pushes f_s up with it.
+  await type(page, 'fc', 0.7);
+  check(Number(await page.inputValue('#fs-num')) === 0.7, `f_c = 0.7 left f_s at ${await page.inputValue('#fs-num')}`);
+  noProblems(page);
+  await closePage(page);
+
+  const again = await open(env, url);
+  check(Number(await again.inputValue('#fs-num')) === 0.6 && (await text(again, '#tf')) === held, `reloaded ${url}: f_s ${await again.inputValue('#fs-num')}, t_f ${await text(again, '#tf')} vs ${held}`);
+  // A link without fs is the paper's model, f_s = f_c, and f_s follows f_c while equal.
+  await closePage(again);
+  const old = await open(env, 'index.html?fc=0.3&d=4.2');
+  check(Number(await old.inputValue('#fs-num')) === 0.3, `an old link gives f_s = ${await old.inputValue('#fs-num')}`);
+  await type(old, 'fc', 0.2);
+  check(Number(await old.inputValue('#fs-num')) === 0.2, `f_s did not follow f_c: ${await old.inputValue('#fs-num')}`);
+  noProblems(old);
+  await closePage(old);
+});
+
 test('presets reproduce the paper situations; exports carry the solution', async (env) => {
   const page = await open(env);
   for (const [d, region] of [['3.6', 'II'], ['14', 'IV'], ['1', 'I']]) {
