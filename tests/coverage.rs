@@ -31,6 +31,8 @@ struct Tally {
     /// Cold solves where an inserted switch pair converged to an exact candidate.
     inserted: usize,
     cold_ms: Vec<f64>,
+    /// The slowest cold solve: its time in ms and the point.
+    slowest: (f64, String),
 }
 
 fn exact(sys: &System, d: f64, sol: &Solution) -> f64 {
@@ -58,7 +60,11 @@ fn run(points: usize, seed: u64, path_steps: usize, static_seed: Option<u64>) ->
         let sys = p.system();
         let clock = Instant::now();
         let cold = solve(&sys, p.d, None);
-        t.cold_ms.push(clock.elapsed().as_secs_f64() * 1e3);
+        let ms = clock.elapsed().as_secs_f64() * 1e3;
+        t.cold_ms.push(ms);
+        if ms > t.slowest.0 {
+            t.slowest = (ms, format!("{p:?}"));
+        }
         let cold = match cold {
             Ok(s) => s,
             Err(e) => {
@@ -123,7 +129,7 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
 fn report(t: &mut Tally) -> String {
     let frac = t.certified as f64 / t.points as f64;
     let mut s = format!(
-        "{} points: {} certified ({:.2}%), {} not certified, {} failed, {} inexact, {} path mismatches ({} more between uncertified candidates)\nwinners: {:?}\nswitch pairs inserted and converged in {} cold solves\ncold solve ms: median {:.3}, p99 {:.3}, max {:.3}\n",
+        "{} points: {} certified ({:.2}%), {} not certified, {} failed, {} inexact, {} path mismatches ({} more between uncertified candidates)\nwinners: {:?}\nswitch pairs inserted and converged in {} cold solves\ncold solve ms: median {:.3}, p99 {:.3}, max {:.3} (at {})\n",
         t.points,
         t.certified,
         100.0 * frac,
@@ -137,6 +143,7 @@ fn report(t: &mut Tally) -> String {
         percentile(&mut t.cold_ms, 0.5),
         percentile(&mut t.cold_ms, 0.99),
         percentile(&mut t.cold_ms, 1.0),
+        t.slowest.1,
     );
     for (what, lines) in [("not certified", &t.uncertified), ("failed", &t.failed), ("inexact", &t.inexact), ("path mismatch", &t.path_mismatch)] {
         // COVERAGE_ALL=1 prints every failing point (for classifying them), not only the first 12.
@@ -148,45 +155,36 @@ fn report(t: &mut Tally) -> String {
     s
 }
 
-#[test]
-fn coverage_of_the_slider_box() {
-    let mut t = run(200, 7, 3, None);
+/// Runs [`run`] and asserts the issue's bar: no failure, every answer exact, at least 99.5%
+/// certified, no path mismatch.
+fn check(points: usize, seed: u64, static_seed: Option<u64>) {
+    let mut t = run(points, seed, 3, static_seed);
     let r = report(&mut t);
     println!("{r}");
     assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");
     assert!(t.certified as f64 >= 0.995 * t.points as f64, "{r}");
     assert!(t.path_mismatch.is_empty(), "{r}");
+}
+
+#[test]
+fn coverage_of_the_slider_box() {
+    check(200, 7, None);
 }
 
 #[test]
 #[ignore = "long run (5,000 points): cargo test --release --test coverage -- --ignored --nocapture"]
 fn coverage_of_the_slider_box_long_run() {
-    let mut t = run(5000, 2026, 3, None);
-    let r = report(&mut t);
-    println!("{r}");
-    assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");
-    assert!(t.certified as f64 >= 0.995 * t.points as f64, "{r}");
-    assert!(t.path_mismatch.is_empty(), "{r}");
+    check(5000, 2026, None);
 }
 
 #[test]
 fn coverage_with_static_friction_above_sliding() {
     // Issue #9: the same sample as `coverage_of_the_slider_box`, with f_s in [f_c, 2 f_c].
-    let mut t = run(200, 7, 3, Some(9));
-    let r = report(&mut t);
-    println!("{r}");
-    assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");
-    assert!(t.certified as f64 >= 0.995 * t.points as f64, "{r}");
-    assert!(t.path_mismatch.is_empty(), "{r}");
+    check(200, 7, Some(9));
 }
 
 #[test]
 #[ignore = "long run (5,000 points): cargo test --release --test coverage -- --ignored --nocapture"]
 fn coverage_with_static_friction_long_run() {
-    let mut t = run(5000, 2026, 3, Some(2027));
-    let r = report(&mut t);
-    println!("{r}");
-    assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");
-    assert!(t.certified as f64 >= 0.995 * t.points as f64, "{r}");
-    assert!(t.path_mismatch.is_empty(), "{r}");
+    check(5000, 2026, Some(2027));
 }
