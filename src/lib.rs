@@ -34,6 +34,7 @@ pub mod plot;
 pub mod problem;
 pub mod profile;
 pub mod propagation;
+pub mod robust;
 pub mod robustness;
 pub mod sensitivity;
 pub mod series;
@@ -51,6 +52,7 @@ pub use model::{validate_displacement, Bound, Limits, System, SystemParams, MAX_
 pub use series::{sample, sample_ignored};
 pub use problem::Problem;
 pub use profile::Profile;
+pub use robust::{solve_robust, Robust, RobustReport};
 pub use robustness::{robustness, Robustness, RobustnessCurve, RobustnessPoint, Uncertain};
 pub use solution::{
     Candidate, Certificate, Origin, FrictionIgnored, IgnoredSeries, NetInput, NetSegment, NetSegmentKind, Region, RegionBoundary,

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ParameterError, SolveError};
 use crate::model::{validate_displacement, System, SystemParams};
+use crate::robust::Robust;
 use crate::solution::Solution;
 
 /// A rest-to-rest manoeuvre of displacement `displacement` for the plant `system` (the fields
@@ -17,12 +18,15 @@ pub struct Problem {
     pub system: SystemParams,
     /// Displacement `d` of every mass.
     pub displacement: f64,
+    /// The plain time-optimal profile (`"none"`, the default) or one robust to the spring
+    /// stiffness (`"stiffness"`, [`crate::robust`]).
+    pub robust: Robust,
 }
 
 impl Default for Problem {
     /// The paper's benchmark (eq. (26)) with `d = 1` (eq. (35)).
     fn default() -> Self {
-        Self { system: SystemParams::default(), displacement: 1.0 }
+        Self { system: SystemParams::default(), displacement: 1.0, robust: Robust::None }
     }
 }
 
@@ -34,9 +38,13 @@ impl Problem {
         System::new(self.system.clone())
     }
 
-    /// Solves it ([`crate::solve`]), from `warm` when given.
+    /// Solves it ([`crate::solve`], or [`crate::solve_robust`] when `robust` asks for it), from
+    /// `warm` when given.
     pub fn solve(&self, warm: Option<&Solution>) -> Result<Solution, SolveError> {
-        crate::solve(&self.system()?, self.displacement, warm)
+        match self.robust {
+            Robust::None => crate::solve(&self.system()?, self.displacement, warm),
+            Robust::Stiffness => crate::solve_robust(&self.system()?, self.displacement, warm),
+        }
     }
 }
 
@@ -52,6 +60,10 @@ mod tests {
         assert_eq!(p.displacement, 2.5);
         let back: Problem = serde_json::from_str(&serde_json::to_string(&p).unwrap()).unwrap();
         assert_eq!(back, p);
+        assert_eq!(p.robust, Robust::None);
+        let r: Problem = serde_json::from_str(r#"{"robust": "stiffness"}"#).unwrap();
+        assert_eq!(r.robust, Robust::Stiffness);
+        assert!(serde_json::from_str::<Problem>(r#"{"robust": "mass"}"#).is_err());
     }
 
     #[test]

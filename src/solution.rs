@@ -179,6 +179,10 @@ pub struct Solution {
     /// Not serialised.
     #[serde(skip)]
     pub jacobian: Option<Vec<f64>>,
+    /// For a robust profile ([`crate::robust`]): the price in `t_f` and how robust it is;
+    /// `None` for the plain time-optimal answer.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<crate::robust::RobustReport>,
 }
 
 impl Solution {

@@ -53,11 +53,11 @@ pub const RESIDUAL_TOLERANCE: f64 = 1e-11;
 
 /// Fraction of `t_f` before the end in which the residual lets the actuated mass slide through
 /// its final stop (see [`Plant::simulate_sliding_after`] and [`newton_friction`]).
-const SLIDE_WINDOW: f64 = 1e-4;
+pub(crate) const SLIDE_WINDOW: f64 = 1e-4;
 
 /// ... or the last 10% of the last arc, if that is longer (a short braking arc reaches its
 /// stop within a few Newton steps' error of `t_f`).
-const LAST_ARC_WINDOW: f64 = 0.1;
+pub(crate) const LAST_ARC_WINDOW: f64 = 0.1;
 
 /// Samples of the friction-ignored run from which its position error and residual vibration
 /// are measured (fixed, so that the numbers do not depend on a caller's plot resolution).
@@ -77,7 +77,7 @@ pub(crate) fn residual_run(plant: &Plant, th: &[f64]) -> Option<(Input, Trajecto
 }
 
 /// [`residual_run`] sliding through a stop in the last `window(theta)` of the manoeuvre.
-fn residual_run_windowed(plant: &Plant, th: &[f64], window: impl Fn(&[f64]) -> f64) -> Option<(Input, Trajectory)> {
+pub(crate) fn residual_run_windowed(plant: &Plant, th: &[f64], window: impl Fn(&[f64]) -> f64) -> Option<(Input, Trajectory)> {
     if th.len() < 2 || !admissible(th) {
         return None;
     }
@@ -337,6 +337,7 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
         origin,
         candidates,
         jacobian: jacobian.map(|j| j.as_slice().to_vec()),
+        robust: None,
     };
     Ok(Core { solution, trajectory, ignored })
 }
@@ -464,6 +465,7 @@ fn build_candidate(plant: &Plant, d: f64, f: &Found, iterations: usize) -> Optio
         origin: f.origin,
         candidates: Vec::new(),
         jacobian: None,
+        robust: None,
     })
 }
 

@@ -1,0 +1,619 @@
+//! Robust (desensitised) time-optimal profiles: the fastest bang-bang manoeuvre whose final
+//! state is also insensitive, to first order, to a common scale `r` of every spring stiffness
+//! (the paper's references [5], [6]: Liu and Wie 1992, Singh and Vadali 1994, where the
+//! time-delay filter gets double zeros at the flexible poles).
+//!
+//! ## The sensitivity `z = dx/dr`
+//!
+//! With every stiffness scaled by `r`, `A(r) = A_0 + r A_r`, where `A_r` is the spring block of
+//! `A` (rows of the velocities, columns of the positions: `-M^{-1} K`), taken at `r = 1`. On an
+//! arc of constant input and friction mode the state obeys `x' = A_m x + c`, so
+//! `z = dx/dr` obeys `z' = A_m z + A_{m,r} x` with `z(0) = 0` (sliding: `A_m = A`; stuck:
+//! `A_m = A^c`, whose `v_s` row is zero, and `A_{m,r}` is `A_r` with that row zeroed too). The
+//! pair `[x; z]` is propagated exactly by the matrix exponential of `[[A_m, 0], [A_{m,r}, A_m]]`
+//! (eq. (51) on the doubled state). At a state event with guard `g(x, r) = 0` the event time
+//! moves with `r` by `dtau/dr = -(g_x z^- + g_r) / (g_x f^-)` and
+//! `z^+ = z^- + (f^- - f^+) dtau/dr`:
+//! - velocity zero while sliding, `g = v_s` (`g_r = 0`): a reversal has `f^- - f^+ = -2 f_c
+//!   sigma B`, a stick zeroes the `v_s` component of `z` (the saltation of
+//!   [`crate::sensitivity`], applied to `z`); moving on in the same direction changes nothing;
+//! - breakaway by the springs while stuck: the guard depends on `r` through the spring force,
+//!   but the field is continuous there (the applied force equals `f_c`), so `f^+ = f^-` up to
+//!   the simulation's breakaway margin of `1e-12 U` and `z` passes unchanged;
+//! - control switches (and breakaways they cause) sit at fixed times: `z` passes unchanged.
+//!
+//! ## Which conditions
+//!
+//! Split `z(t_f)` into the rigid-body part (the mass-weighted mean position `Z_X` and velocity
+//! `Z_V` of the chain) and the flexible part (the `2(p - 1)` differences of neighbouring
+//! positions and of neighbouring velocities). The springs are internal forces: without friction
+//! the rigid-body motion does not depend on `r` at all, so `Z_X = Z_V = 0` identically and
+//! only the `2(p - 1)` flexible components are conditions. The same holds with friction while
+//! the actuated mass never stops (the friction force is then the constant `-f_c`). Where it
+//! reverses or sticks, the instants move with `r` and the friction impulse with them, so the
+//! rigid part couples in: `Z_V = sum_j (jump of the net input at velocity zero j) dtau_j/dr /
+//! M`, in general not zero.
+//!
+//! The robust problem solved here is therefore square: unknowns are `4p - 3` switch times and
+//! `t_f` (`4p - 2`: five switches for two masses, as the time-delay-filter literature has it),
+//! equations are the final state at the target at rest (`2p`) and the flexible part of `z(t_f)`
+//! zero (`2(p - 1)`). Residual vibration after `t_f` on a real plant with `r != 1` is then
+//! second order in `r - 1`. The rigid part `(Z_X, Z_V)` is reported
+//! ([`RobustReport::rigid_sensitivity`]): zero without velocity zeros (exactly robust), else
+//! the first-order final position and velocity error per unit `r - 1` that remains (the note
+//! says "not exactly robust"). Killing it too would take two more switches (`4p - 1`), not done.
+//!
+//! ## Solver and certificate
+//!
+//! Newton's method ([`crate::newton`]) on the residual above, with the exact Jacobian of the
+//! final state ([`crate::sensitivity`]) and central differences of the (analytic) `z` for the
+//! flexible rows. Starts: the warm start's robust profile when it has `4p - 3` switches; cold,
+//! the frictionless undamped robust profile from a grid of antisymmetric guesses
+//! (`u(t_f - t) = -u(t)`, each guess scaled so that its rigid-body motion ends at `d`), then
+//! continuation in damping and in friction up to the model's. Every answer is re-simulated with
+//! the plain simulation, and its residual and flexible sensitivity are re-measured.
+//!
+//! What is *not* certified: Pontryagin's conditions for the augmented problem (state `[x; z]`,
+//! with costate jumps at the velocity zeros that involve second derivatives in `r`) are not
+//! checked, so a robust answer is a converged extremal candidate (the fastest one found from
+//! the starts above), never marked `certified`; its certificate's note says so.
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use crate::error::SolveError;
+use crate::filter::net_input;
+use crate::model::{validate_displacement, System, SystemParams};
+use crate::newton::{newton, NewtonOutcome};
+use crate::propagation::augmented_exp;
+use crate::sensitivity::{final_state_jacobian, MAX_SALTATION_RATIO};
+use crate::series::{check_samples, sample_trajectory};
+use crate::simulation::{Mode, Plant, Trajectory};
+use crate::solution::{Candidate, Certificate, Origin, Sampled, Solution};
+use crate::solver::{residual_run_windowed, simulate_theta, LAST_ARC_WINDOW, MAX_NEWTON_ITERATIONS, RESIDUAL_TOLERANCE, SLIDE_WINDOW};
+use crate::structure::{structure, Structure};
+
+/// Which modelling error a profile is made robust to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Robust {
+    /// The plain time-optimal profile.
+    #[default]
+    None,
+    /// Robust to a common scale of every spring stiffness (see the module docs).
+    Stiffness,
+}
+
+impl Robust {
+    /// `"none"` or `"stiffness"`, as the CLI, the JSON request and the URL spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Robust::None => "none",
+            Robust::Stiffness => "stiffness",
+        }
+    }
+
+    /// Parses `none` (or an empty string) and `stiffness`; `Err` names the parameter `robust`.
+    pub fn parse(s: &str) -> Result<Self, crate::ParameterError> {
+        match s.trim() {
+            "" | "none" => Ok(Robust::None),
+            "stiffness" => Ok(Robust::Stiffness),
+            other => Err(crate::ParameterError::new("robust", format!("must be `none` or `stiffness`, got `{other}`"))),
+        }
+    }
+}
+
+/// What a robust solve adds to its [`Solution`]: the price in `t_f` and how robust it is.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RobustReport {
+    /// What the profile is robust to.
+    pub parameter: Robust,
+    /// `t_f` of the plain time-optimal answer for the same problem (NaN when that solve failed).
+    pub plain_final_time: f64,
+    /// `t_f / plain_final_time - 1`: the price of robustness as a fraction.
+    pub price: f64,
+    /// Largest flexible component of `dx(t_f)/dr` at the answer (the robust conditions'
+    /// residual; `d x / d r` in state units per unit of `r`).
+    pub flexible_sensitivity: f64,
+    /// The rigid-body part `[Z_X, Z_V]` of `dx(t_f)/dr`: mass-weighted mean position and
+    /// velocity sensitivity (zero, up to rounding, when the actuated mass never stops).
+    pub rigid_sensitivity: [f64; 2],
+    /// True when the rigid part is zero too (to `1e-8 max(d, 1)`): the whole final state is
+    /// insensitive to first order.
+    pub exactly_robust: bool,
+}
+
+/// The spring block `A_r = dA/dr` of `A` (every stiffness scaled by `r`, at `r = 1`).
+fn spring_block(system: &System) -> DMatrix<f64> {
+    let p = system.masses();
+    let a = system.a();
+    DMatrix::from_fn(2 * p, 2 * p, |i, j| if i >= p && j < p { a[(i, j)] } else { 0.0 })
+}
+
+/// `dx(t_f)/dr` along a simulated trajectory of `plant` (see the module docs): `z` propagated
+/// exactly with `x` on every segment of positive length, with the saltation of velocity zeros.
+/// `traj` must be a simulation on this plant ([`Plant::simulate`] or
+/// [`Plant::simulate_sliding_after`]). A grazing velocity zero (acceleration within
+/// `1 / MAX_SALTATION_RATIO` of the friction jump) passes `z` unchanged, as the Jacobian does.
+pub fn stiffness_sensitivity(plant: &Plant, traj: &Trajectory) -> DVector<f64> {
+    let sys = plant.system();
+    let n = sys.dim();
+    let q = sys.velocity_index();
+    let ar = spring_block(sys);
+    let mut ar_stuck = ar.clone();
+    ar_stuck.row_mut(q).fill(0.0);
+    let mut z = DVector::<f64>::zeros(n);
+    let segs = &traj.segments;
+    let mut big = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    for (k, seg) in segs.iter().enumerate() {
+        let tau = seg.end - seg.start;
+        if tau > 0.0 {
+            let (m, c) = plant.dynamics(seg.mode, seg.u);
+            let mr = if seg.mode == Mode::Stuck { &ar_stuck } else { &ar };
+            big.view_mut((0, 0), (n, n)).copy_from(m);
+            big.view_mut((n, n), (n, n)).copy_from(m);
+            big.view_mut((n, 0), (n, n)).copy_from(mr);
+            let mut f = DVector::<f64>::zeros(2 * n);
+            f.rows_mut(0, n).copy_from(&c);
+            let (phi, gamma) = augmented_exp(&big, &f, tau);
+            let mut w = DVector::<f64>::zeros(2 * n);
+            w.rows_mut(0, n).copy_from(&seg.x0);
+            w.rows_mut(n, n).copy_from(&z);
+            let w = phi * w + gamma;
+            z.copy_from(&w.rows(n, n));
+            if seg.mode == Mode::Stuck {
+                z[q] = 0.0;
+            }
+        }
+        let Some(next) = segs.get(k + 1) else { break };
+        if next.start >= traj.end || next.u != seg.u {
+            continue; // an event at t_f is not taken; a control switch has a fixed time
+        }
+        if let (Mode::Sliding(sigma), new) = (seg.mode, next.mode) {
+            let x = &next.x0;
+            let (m, c) = plant.dynamics(seg.mode, seg.u);
+            let a_minus = m.row(q).dot(&x.transpose()) + c[q];
+            match new {
+                Mode::Stuck => z[q] = 0.0,
+                Mode::Sliding(s) if s != sigma => {
+                    let jump = 2.0 * sys.friction() * sigma * sys.b()[q];
+                    if a_minus.abs() * MAX_SALTATION_RATIO > jump.abs() {
+                        let dtau = -z[q] / a_minus;
+                        // f^- - f^+ = -2 f_c sigma B
+                        z.axpy(-2.0 * sys.friction() * sigma * dtau, sys.b(), 1.0);
+                    }
+                }
+                Mode::Sliding(_) => {}
+            }
+        }
+    }
+    z
+}
+
+/// The flexible part of `z`: neighbouring position differences, then neighbouring velocity
+/// differences (`2(p - 1)` components).
+pub fn flexible_part(system: &System, z: &DVector<f64>) -> DVector<f64> {
+    let p = system.masses();
+    DVector::from_fn(2 * (p - 1), |i, _| if i < p - 1 { z[i] - z[i + 1] } else { z[p + i - (p - 1)] - z[p + i - (p - 1) + 1] })
+}
+
+/// The rigid-body part `[Z_X, Z_V]` of `z`: mass-weighted mean position and velocity.
+pub fn rigid_part(system: &System, z: &DVector<f64>) -> [f64; 2] {
+    let p = system.masses();
+    let m = &system.params().masses;
+    let total = system.total_mass();
+    let x = (0..p).map(|i| m[i] * z[i]).sum::<f64>() / total;
+    let v = (0..p).map(|i| m[i] * z[p + i]).sum::<f64>() / total;
+    [x, v]
+}
+
+/// Number of control switches of a robust profile of a `p`-mass chain: `4p - 3`.
+pub fn robust_switches(masses: usize) -> usize {
+    4 * masses - 3
+}
+
+/// The robust residual at `theta`: final state minus target, then the flexible part of `z`.
+fn residual(plant: &Plant, d: f64, th: &[f64], window: impl Fn(&[f64]) -> f64 + Copy) -> Option<(DVector<f64>, crate::simulation::Input, Trajectory)> {
+    let (input, traj) = residual_run_windowed(plant, th, window)?;
+    let sys = plant.system();
+    let n = sys.dim();
+    let flex = flexible_part(sys, &stiffness_sensitivity(plant, &traj));
+    let mut r = DVector::zeros(n + flex.len());
+    r.rows_mut(0, n).copy_from(&(&traj.final_state - sys.target(d)));
+    r.rows_mut(n, flex.len()).copy_from(&flex);
+    Some((r, input, traj))
+}
+
+/// Relative step of the central differences of `z` over the unknowns.
+const Z_STEP: f64 = 1e-6;
+
+/// Newton on the robust residual with the slide-through window `window`.
+fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, window: impl Fn(&[f64]) -> f64 + Copy) -> NewtonOutcome {
+    let sys = plant.system();
+    let n = sys.dim();
+    let tol = RESIDUAL_TOLERANCE * d.max(1.0);
+    newton(
+        |th, jac| {
+            let (r, input, traj) = residual(plant, d, th, window)?;
+            if !jac {
+                return Some((r, None));
+            }
+            let mut j = DMatrix::zeros(r.len(), th.len());
+            j.view_mut((0, 0), (n, th.len())).copy_from(&final_state_jacobian(plant, &input, &traj));
+            let mut pert = th.to_vec();
+            let h = Z_STEP * th[th.len() - 1];
+            for k in 0..th.len() {
+                pert[k] = th[k] + h;
+                let plus = residual(plant, d, &pert, window);
+                pert[k] = th[k] - h;
+                let minus = residual(plant, d, &pert, window);
+                pert[k] = th[k];
+                let col = match (plus, minus) {
+                    (Some(p), Some(m)) => (p.0 - m.0) / (2.0 * h),
+                    (Some(p), None) => (p.0 - &r) / h,
+                    (None, Some(m)) => (&r - m.0) / h,
+                    (None, None) => return None,
+                };
+                j.view_mut((n, k), (r.len() - n, 1)).copy_from(&col.rows(n, r.len() - n));
+            }
+            Some((r, Some(j)))
+        },
+        theta0,
+        tol,
+        MAX_NEWTON_ITERATIONS,
+        false,
+        None,
+    )
+}
+
+/// Newton on the robust residual: a wide slide-through window first, then the narrow one
+/// (as [`crate::solver`]'s `newton_friction`); converged only when the plain simulation at the
+/// answer is exact.
+fn newton_robust(plant: &Plant, d: f64, theta0: Vec<f64>) -> NewtonOutcome {
+    let wide = |th: &[f64]| (SLIDE_WINDOW * th[th.len() - 1]).max(LAST_ARC_WINDOW * (th[th.len() - 1] - th[th.len() - 2]));
+    let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+    let mut out = newton_windowed(plant, d, theta0, wide);
+    if out.converged && !exact(plant, d, &out.theta) {
+        let first = out.iterations;
+        out = newton_windowed(plant, d, out.theta, narrow);
+        out.iterations += first;
+        out.converged = out.converged && exact(plant, d, &out.theta);
+    }
+    out
+}
+
+/// The plain simulation of `theta` ends at the target at rest (to ten times the tolerance).
+fn exact(plant: &Plant, d: f64, theta: &[f64]) -> bool {
+    simulate_theta(plant, theta).is_ok_and(|tr| (&tr.final_state - plant.system().target(d)).amax() <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0))
+}
+
+/// Antisymmetric guesses (`T_{n+1-i} = t_f - T_i`, the middle switch at `t_f / 2`) for
+/// `4p - 3` switches: the first `2p - 2` switches as fractions of `t_f` on a grid, and `t_f`
+/// such that the rigid body ends at `d` (for a bang-bang input the rigid-body displacement is
+/// `U t_f^2 phi / M` with `phi` fixed by the fractions).
+fn antisymmetric_guesses(system: &System, d: f64) -> Vec<Vec<f64>> {
+    let p = system.masses();
+    let half = 2 * p - 2;
+    let mut out = Vec::new();
+    let levels: Vec<f64> = (1..=11).map(|i| i as f64 / 24.0).collect(); // (0, 0.5)
+    let mut idx = vec![0usize; half];
+    // Increasing index tuples over `levels` (at most a few hundred for p <= 3; sparser beyond).
+    fn rec(levels: &[f64], idx: &mut Vec<usize>, pos: usize, start: usize, out: &mut Vec<Vec<f64>>, stride: usize) {
+        if pos == idx.len() {
+            out.push(idx.iter().map(|&i| levels[i]).collect());
+            return;
+        }
+        let mut i = start;
+        while i + (idx.len() - pos) <= levels.len() {
+            idx[pos] = i;
+            rec(levels, idx, pos + 1, i + 1, out, stride);
+            i += stride;
+        }
+    }
+    let stride = if p <= 2 { 1 } else { 2 };
+    let mut fracs = Vec::new();
+    rec(&levels, &mut idx, 0, 0, &mut fracs, stride);
+    for f in fracs {
+        let mut c: Vec<f64> = f.clone();
+        c.push(0.5);
+        c.extend(f.iter().rev().map(|x| 1.0 - x));
+        // Rigid-body displacement at t_f = 1: U / M * sum_j a_j (1 - t_j)^2 / 2.
+        let mut times = vec![0.0];
+        times.extend(&c);
+        times.push(1.0);
+        let amps: Vec<f64> = (0..times.len()).map(|j| if j == 0 || j == times.len() - 1 { if j == 0 { 1.0 } else { -(-1f64).powi(c.len() as i32) } } else { 2.0 * (-1f64).powi(j as i32) }).collect();
+        let phi: f64 = times.iter().zip(&amps).map(|(t, a)| a * (1.0 - t).powi(2) / 2.0).sum();
+        if !(phi > 0.0) {
+            continue;
+        }
+        let tf = (d * system.total_mass() / (system.u_max() * phi)).sqrt();
+        let mut th: Vec<f64> = c.iter().map(|x| x * tf).collect();
+        th.push(tf);
+        out.push(th);
+    }
+    out
+}
+
+/// The fastest frictionless, undamped robust profile found from the antisymmetric guesses.
+fn frictionless_robust(system: &System, d: f64, iterations: &mut usize) -> Result<Vec<f64>, SolveError> {
+    let base = System::new(SystemParams { friction: 0.0, damping: vec![], ..system.params().clone() })?;
+    let plant = Plant::new(&base);
+    let mut best: Option<Vec<f64>> = None;
+    for g in antisymmetric_guesses(&base, d) {
+        if best.as_ref().is_some_and(|b| g[g.len() - 1] > 1.6 * b[b.len() - 1]) {
+            continue; // far slower than what is known: skip
+        }
+        let out = newton_robust(&plant, d, g);
+        *iterations += out.iterations;
+        if out.converged && best.as_ref().map_or(true, |b| out.theta[out.theta.len() - 1] < b[b.len() - 1] * (1.0 - 1e-9)) {
+            best = Some(out.theta);
+        }
+    }
+    best.ok_or_else(|| SolveError::NotConverged { iterations: *iterations, residual: f64::INFINITY })
+}
+
+/// Continuation from `theta` on `from` to `to` along `system(s)`, `s` from 0 to 1.
+fn continuation(d: f64, mut theta: Vec<f64>, system: impl Fn(f64) -> Result<System, SolveError>, iterations: &mut usize) -> Result<Vec<f64>, SolveError> {
+    let mut s: f64 = 0.0;
+    let mut ds: f64 = 0.25;
+    let mut prev: Option<(f64, Vec<f64>)> = None;
+    while s < 1.0 {
+        let next = (s + ds).min(1.0);
+        let guess = match &prev {
+            Some((sp, tp)) => {
+                let r = (next - s) / (s - sp);
+                let g: Vec<f64> = theta.iter().zip(tp).map(|(t, o)| t + r * (t - o)).collect();
+                if crate::profile::admissible(&g) { g } else { theta.clone() }
+            }
+            None => theta.clone(),
+        };
+        let plant = Plant::new(&system(next)?);
+        let out = newton_robust(&plant, d, guess);
+        *iterations += out.iterations;
+        if out.converged {
+            prev = Some((s, std::mem::replace(&mut theta, out.theta)));
+            s = next;
+            ds *= 1.5;
+        } else {
+            ds *= 0.25;
+            if ds < 1e-4 {
+                return Err(SolveError::NotConverged { iterations: *iterations, residual: out.residual });
+            }
+        }
+    }
+    Ok(theta)
+}
+
+/// Robust time-optimal solution for displacement `d` (see the module docs), warm-started from
+/// `warm` when it is a robust profile of the same chain (`4p - 3` switches).
+///
+/// Also solves the plain problem (for [`RobustReport::price`]; its friction-ignored comparison
+/// is reused). Returns `Err(Parameter)` for an invalid displacement, `Err(NotConverged)` when
+/// neither the warm start nor the cold starts and continuation converge.
+pub fn solve_robust(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
+    solve_robust_core(system, d, warm, None).map(|(s, _)| s)
+}
+
+/// [`solve_robust`] with the time series (as [`crate::solve_sampled_with`]), using `effort` for
+/// the plain solve.
+pub fn solve_robust_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: crate::Effort) -> Result<Sampled, SolveError> {
+    check_samples(samples)?;
+    let (solution, plain) = solve_robust_core(system, d, warm, Some(effort))?;
+    let plant = Plant::new(system);
+    let traj = simulate_theta(&plant, &solution.profile().unknowns())?;
+    let series = sample_trajectory(&plant, &traj, None, samples);
+    let ignored = match plain {
+        Some(sampled) => sampled.ignored,
+        None => crate::series::sample_ignored(system, &solution, samples)?,
+    };
+    Ok(Sampled { solution, series, ignored })
+}
+
+fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: Option<crate::Effort>) -> Result<(Solution, Option<Sampled>), SolveError> {
+    validate_displacement(d)?;
+    let p = system.masses();
+    let plant = Plant::new(system);
+    let mut iterations = 0;
+    // The plain answer, for the price (warm-started from the plain answer the warm start knew
+    // when it has one: its plain profile is not stored, so cold).
+    let (plain, sampled) = match effort {
+        Some(e) => match crate::solve_sampled_with(system, d, None, 2, e) {
+            Ok(s) => (Some(s.solution.clone()), Some(s)),
+            Err(_) => (None, None),
+        },
+        None => (crate::solve(system, d, None).ok(), None),
+    };
+    let mut theta: Option<(Vec<f64>, Origin)> = None;
+    if let Some(w) = warm.filter(|w| w.control_switches.len() == robust_switches(p)) {
+        let out = newton_robust(&plant, d, w.profile().unknowns());
+        iterations += out.iterations;
+        if out.converged {
+            theta = Some((out.theta, w.origin));
+        }
+    }
+    let theta = match theta {
+        Some(t) => t,
+        None => {
+            let start = frictionless_robust(system, d, &mut iterations)?;
+            let params = system.params().clone();
+            let damped = !system.is_undamped();
+            let fc = system.friction();
+            let mut th = start;
+            if damped {
+                let p0 = SystemParams { friction: 0.0, ..params.clone() };
+                th = continuation(d, th, |s| Ok(System::new(SystemParams { damping: p0.damping.iter().map(|c| c * s).collect(), ..p0.clone() })?), &mut iterations)?;
+            }
+            let origin = if fc > 0.0 {
+                th = continuation(d, th, |s| Ok(System::new(SystemParams { friction: fc * s, ..params.clone() })?), &mut iterations)?;
+                Origin::FrictionContinuation
+            } else {
+                Origin::FrictionlessStart
+            };
+            (th, origin)
+        }
+    };
+    let (theta, origin) = theta;
+    let trajectory = simulate_theta(&plant, &theta)?;
+    let residual = (&trajectory.final_state - system.target(d)).amax();
+    let z = stiffness_sensitivity(&plant, &trajectory);
+    let flexible_sensitivity = flexible_part(system, &z).amax();
+    let rigid = rigid_part(system, &z);
+    let exactly_robust = rigid[0].abs().max(rigid[1].abs()) <= 1e-8 * d.max(1.0);
+    let plain_final_time = plain.as_ref().map_or(f64::NAN, |s| s.final_time);
+    let n = theta.len() - 1;
+    let tf = theta[n];
+    let report = RobustReport {
+        parameter: Robust::Stiffness,
+        plain_final_time,
+        price: tf / plain_final_time - 1.0,
+        flexible_sensitivity,
+        rigid_sensitivity: rigid,
+        exactly_robust,
+    };
+    let mut note = format!(
+        "robust to the stiffness: t_f = {} against {} for the plain optimum; a converged extremal of the robust problem (final state and the flexible part of dx/dk zero, largest {:.1e}), Pontryagin's conditions of the augmented problem not checked",
+        crate::error::human(tf),
+        crate::error::human(plain_final_time),
+        flexible_sensitivity
+    );
+    if !exactly_robust {
+        note.push_str(&format!(
+            "; not exactly robust: the actuated mass stops, and the rigid-body part of dx/dk is {} (position), {} (velocity)",
+            crate::error::human(rigid[0]),
+            crate::error::human(rigid[1])
+        ));
+    }
+    let certificate = Certificate { certified: false, switching_function_ok: false, max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() };
+    let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
+    let frictionless = plain.as_ref().map(|s| s.frictionless.clone()).unwrap_or_default();
+    let solution = Solution {
+        displacement: d,
+        final_time: tf,
+        control_switches: theta[..n].to_vec(),
+        velocity_zeros,
+        stuck_intervals,
+        region,
+        net_input: net_input(&plant, &trajectory, 1e-9 * tf),
+        residual,
+        certificate,
+        frictionless,
+        iterations,
+        origin,
+        candidates: vec![Candidate { origin, final_time: tf, control_switches: theta[..n].to_vec(), certified: Some(false) }],
+        jacobian: None,
+        robust: Some(report),
+    };
+    Ok((solution, sampled))
+}
+
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod tests {
+    use super::*;
+    use crate::simulation::Input;
+
+    /// `dx(t_f)/dr` by central differences of two exact simulations with every spring scaled
+    /// by `1 +- h`.
+    fn finite_difference(system: &System, input: &Input, tf: f64, h: f64) -> DVector<f64> {
+        let run = |r: f64| {
+            let params = system.params();
+            let s = System::new(SystemParams { stiffness: params.stiffness.iter().map(|k| k * r).collect(), ..params.clone() }).unwrap();
+            Plant::new(&s).simulate(input, tf).unwrap().final_state
+        };
+        (run(1.0 + h) - run(1.0 - h)) / (2.0 * h)
+    }
+
+    fn analytic(system: &System, input: &Input, tf: f64) -> (DVector<f64>, Trajectory) {
+        let plant = Plant::new(system);
+        let traj = plant.simulate(input, tf).unwrap();
+        (stiffness_sensitivity(&plant, &traj), traj)
+    }
+
+    #[test]
+    fn stiffness_sensitivity_matches_finite_differences_without_events() {
+        // Frictionless benchmark chain, an arbitrary five-switch input: no saltation at all.
+        let sys = System::new(SystemParams { friction: 0.0, ..Default::default() }).unwrap();
+        let input = Input::bang_bang(1.0, &[0.7, 1.9, 3.1, 4.2, 5.6]);
+        let (a, _) = analytic(&sys, &input, 6.5);
+        let f = finite_difference(&sys, &input, 6.5, 1e-5);
+        assert!((&a - &f).amax() < 1e-8 * a.amax().max(1.0), "{a} vs {f}");
+        // The rigid-body part vanishes identically without friction.
+        let [x, v] = rigid_part(&sys, &a);
+        assert!(x.abs() < 1e-12 && v.abs() < 1e-12, "{x} {v}");
+    }
+
+    #[test]
+    fn stiffness_sensitivity_matches_finite_differences_through_reversals_and_sticks() {
+        // The paper's benchmark input (eq. (35)) reverses mass 1 twice; a damped three-mass
+        // chain with strong friction sticks. Both against central differences of the exact
+        // simulation, which finds the moved events by itself.
+        let bench = System::benchmark();
+        let input = Input::bang_bang(1.0, &[1.8164, 3.1498, 4.4047]);
+        let (a, traj) = analytic(&bench, &input, 5.2298);
+        assert!(traj.has_reversal(1e-9));
+        let f = finite_difference(&bench, &input, 5.2298, 1e-5);
+        assert!((&a - &f).amax() < 1e-7 * a.amax().max(1.0), "{a} vs {f}");
+        assert!(rigid_part(&bench, &a)[1].abs() > 1e-3, "friction couples the rigid mode: {a}");
+
+        // Input off after a push: mass 1 stops and sticks, and the springs later break it free.
+        let sticky = System::new(SystemParams { masses: vec![1.0, 1.0, 1.0], stiffness: vec![2.0, 2.0], damping: vec![0.1, 0.0], friction: 0.3, ..Default::default() }).unwrap();
+        let input = Input { times: vec![1.0], levels: vec![1.0, 0.0] };
+        let (a, traj) = analytic(&sticky, &input, 6.0);
+        assert!(!traj.stuck_intervals(1e-9).is_empty(), "{:?}", traj.events);
+        assert!(traj.events.iter().any(|e| e.kind == crate::simulation::EventKind::Breakaway { by_switch: false }), "{:?}", traj.events.iter().map(|e| (e.time, e.kind)).collect::<Vec<_>>());
+        let f = finite_difference(&sticky, &input, 6.0, 1e-6);
+        assert!((&a - &f).amax() < 1e-6 * a.amax().max(1.0), "{a} vs {f}");
+    }
+
+    #[test]
+    fn matches_the_time_delay_filter_reference_without_friction() {
+        // Reference: scripts/robust_tdf_reference.py (pure Python, shares no code): the
+        // bang-bang TDF G(s) = 1 - 2e^{-sT1} + 2e^{-sT2} - 2e^{-sT3} + 2e^{-sT4} - 2e^{-sT5}
+        // + e^{-s tf} with the rigid-body conditions (at rest, at d = 1) and double zeros at
+        // s = +- i sqrt(1.5) (G = G' = 0 there), for m = (1, 2), k = 1, U = 1, solved by
+        // Newton from a grid of antisymmetric guesses, the fastest admissible root.
+        let reference = [0.860060756288565, 1.947303404161664, 3.448774986009969, 4.950246567858276, 6.037489215731374];
+        let tf_ref = 6.897549972019939;
+        let sys = System::new(SystemParams { friction: 0.0, ..Default::default() }).unwrap();
+        let sol = solve_robust(&sys, 1.0, None).unwrap();
+        assert_eq!(sol.control_switches.len(), 5);
+        for (t, r) in sol.control_switches.iter().zip(reference) {
+            assert!((t - r).abs() < 1e-8, "{:?} vs {reference:?}", sol.control_switches);
+        }
+        assert!((sol.final_time - tf_ref).abs() < 1e-8, "{}", sol.final_time);
+        let report = sol.robust.as_ref().unwrap();
+        assert!(report.exactly_robust && report.flexible_sensitivity < 1e-9, "{report:?}");
+        assert!(sol.residual < 1e-10);
+        assert!(report.price > 0.0, "{report:?}");
+    }
+
+    #[test]
+    fn benchmark_with_friction_is_robust_at_a_price() {
+        // The paper's benchmark (eq. (26), d = 1): continuation in friction from the
+        // frictionless robust profile. The robustness curves of src/robustness.rs (an exact
+        // simulation of the real plant, independent of z) show the gain: at 10% stiffness
+        // error the vibration left is a small fraction of the plain profile's 0.15.
+        let sys = System::benchmark();
+        let t0 = std::time::Instant::now();
+        let sol = solve_robust(&sys, 1.0, None).unwrap();
+        let elapsed = t0.elapsed();
+        let report = sol.robust.clone().unwrap();
+        eprintln!("robust benchmark: {:?} tf {} {report:?} in {elapsed:?}", sol.control_switches, sol.final_time);
+        assert_eq!(sol.control_switches.len(), 5);
+        assert!(sol.residual < 1e-10, "{}", sol.residual);
+        assert!(report.flexible_sensitivity < 1e-8, "{report:?}");
+        assert!((report.plain_final_time - 5.2298).abs() < 5e-5, "eq. (35): {report:?}");
+        assert!(report.price > 0.0);
+        assert!(!sol.certificate.certified && sol.certificate.note.as_ref().unwrap().contains("not checked"));
+        let plain = crate::solve(&sys, 1.0, None).unwrap();
+        let ratios = [0.9, 1.1];
+        let r = crate::robustness::robustness_on(&sys, &sol, &ratios).unwrap();
+        let p = crate::robustness::robustness_on(&sys, &plain, &ratios).unwrap();
+        for (a, b) in r.stiffness.points.iter().zip(&p.stiffness.points) {
+            eprintln!("ratio {}: robust vibration {} plain {}", a.ratio, a.residual_vibration, b.residual_vibration);
+            assert!(a.residual_vibration < 0.25 * b.residual_vibration, "{a:?} vs {b:?}");
+        }
+        // A warm start from the answer stays on it.
+        let again = solve_robust(&sys, 1.0, Some(&sol)).unwrap();
+        assert!((again.final_time - sol.final_time).abs() < 1e-9);
+    }
+}
