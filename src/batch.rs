@@ -8,8 +8,9 @@
 //! rest go on. Results come back in the order of the input, one per row.
 //!
 //! `static_friction` is accepted where it equals `friction` (the model's static = kinetic,
-//! eq. (45)) and `robust` where it is empty, `none` or `false`: the solver does not offer the
-//! others yet, and a row asking for them says so.
+//! eq. (45)): the solver does not offer others yet, and a row asking for them says so.
+//! `robust` is `stiffness` for a profile robust to the springs ([`crate::robust`]), or empty,
+//! `none` or `false` for the plain time-optimal one.
 
 use rayon::prelude::*;
 use crate::error::human;
@@ -108,9 +109,12 @@ fn design(cells: &[(&str, &str)]) -> Result<Problem, String> {
         }
     }
     if let Some(c) = get("robust") {
-        if !["none", "false", "no", "off", "0"].contains(&c.trim().to_ascii_lowercase().as_str()) {
-            return Err(format!("`robust`: robust profiles are not supported yet (this row asks for {:?})", c.trim()));
-        }
+        let c = c.trim().to_ascii_lowercase();
+        problem.robust = if ["none", "false", "no", "off", "0"].contains(&c.as_str()) {
+            crate::robust::Robust::None
+        } else {
+            crate::robust::Robust::parse(&c).map_err(|_| format!("`robust`: must be `none` or `stiffness`, got {c:?}"))?
+        };
     }
     problem.system = s;
     Ok(problem)
@@ -201,12 +205,13 @@ mod tests {
 
     #[test]
     fn a_bad_row_is_named_and_the_others_go_on() {
-        let designs = read_designs("friction,static_friction,robust\n0.3,0.3,\nabc,,\n0.3,0.45,\n0.3,,stiffness\n").unwrap();
+        let designs = read_designs("friction,static_friction,robust\n0.3,0.3,\nabc,,\n0.3,0.45,\n0.3,,stiffness\n0.3,,mass\n").unwrap();
         assert!(designs[0].problem.is_ok());
         assert!(designs[1].problem.as_ref().unwrap_err().contains("`friction`"), "{:?}", designs[1]);
         assert_eq!(designs[1].line, 3);
         assert!(designs[2].problem.as_ref().unwrap_err().contains("not supported yet"));
-        assert!(designs[3].problem.as_ref().unwrap_err().contains("`robust`"));
+        assert_eq!(designs[3].problem.as_ref().unwrap().robust, crate::robust::Robust::Stiffness);
+        assert!(designs[4].problem.as_ref().unwrap_err().contains("`robust`"));
     }
 
     #[test]

@@ -60,11 +60,17 @@ impl TimeSeries {
 impl Robustness {
     /// The curves as CSV: `ratio, stiffness_residual_vibration, stiffness_position_error,
     /// friction_residual_vibration, friction_position_error`, one row per ratio (the two curves
-    /// are computed on the same ratios; a row one curve lacks has empty cells).
+    /// are computed on the same ratios; a row one curve lacks has empty cells). With the plain
+    /// profile's curves beside a robust one's (`plain`), four more columns follow:
+    /// `plain_stiffness_residual_vibration, plain_stiffness_position_error,
+    /// plain_friction_residual_vibration, plain_friction_position_error`.
     pub fn to_csv(&self) -> String {
         let mut out = String::new();
-        let header = ["ratio", "stiffness_residual_vibration", "stiffness_position_error", "friction_residual_vibration", "friction_position_error"];
-        push_row(&mut out, &header.map(String::from));
+        let mut header: Vec<String> = ["ratio", "stiffness_residual_vibration", "stiffness_position_error", "friction_residual_vibration", "friction_position_error"].map(String::from).to_vec();
+        if self.plain.is_some() {
+            header.extend(["plain_stiffness_residual_vibration", "plain_stiffness_position_error", "plain_friction_residual_vibration", "plain_friction_position_error"].map(String::from));
+        }
+        push_row(&mut out, &header);
         let (s, f) = (&self.stiffness.points, &self.friction.points);
         for k in 0..s.len().max(f.len()) {
             let ratio = s.get(k).or(f.get(k)).map(|p| cell(p.ratio)).unwrap_or_default();
@@ -74,7 +80,12 @@ impl Robustness {
             };
             let [sv, se] = pair(s);
             let [fv, fe] = pair(f);
-            push_row(&mut out, &[ratio, sv, se, fv, fe]);
+            let mut row = vec![ratio, sv, se, fv, fe];
+            if let Some(p) = &self.plain {
+                row.extend(pair(&p.stiffness.points));
+                row.extend(pair(&p.friction.points));
+            }
+            push_row(&mut out, &row);
         }
         out
     }

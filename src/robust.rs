@@ -110,6 +110,9 @@ pub struct RobustReport {
     pub parameter: Robust,
     /// `t_f` of the plain time-optimal answer for the same problem (NaN when that solve failed).
     pub plain_final_time: f64,
+    /// The plain answer's control switches (empty when that solve failed): with
+    /// `plain_final_time`, the plain profile that [`crate::robustness::robustness`] compares.
+    pub plain_control_switches: Vec<f64>,
     /// `t_f / plain_final_time - 1`: the price of robustness as a fraction.
     pub price: f64,
     /// Largest flexible component of `dx(t_f)/dr` at the answer (the robust conditions'
@@ -465,6 +468,7 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
     let report = RobustReport {
         parameter: Robust::Stiffness,
         plain_final_time,
+        plain_control_switches: plain.as_ref().map(|s| s.control_switches.clone()).unwrap_or_default(),
         price: tf / plain_final_time - 1.0,
         flexible_sensitivity,
         rigid_sensitivity: rigid,

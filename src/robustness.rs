@@ -54,6 +54,19 @@ pub struct Robustness {
     pub final_time: f64,
     pub stiffness: RobustnessCurve,
     pub friction: RobustnessCurve,
+    /// For a robust profile ([`crate::robust`]): the same curves of the plain time-optimal
+    /// profile, for comparison on one chart; `None` otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plain: Option<PlainCurves>,
+}
+
+/// The robustness curves of the plain time-optimal profile beside a robust one's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlainCurves {
+    /// The plain profile's final time.
+    pub final_time: f64,
+    pub stiffness: RobustnessCurve,
+    pub friction: RobustnessCurve,
 }
 
 /// Default range of ratios (real / model), as the page draws it.
@@ -118,12 +131,26 @@ pub fn robustness(system: &System, solution: &Solution, n: usize) -> Result<Robu
     robustness_on(system, solution, &ratios(DEFAULT_RATIOS.0, DEFAULT_RATIOS.1, n)?)
 }
 
-/// Both curves of `solution` on the given `ratios` (see [`curve`] for the errors).
+/// Both curves of `solution` on the given `ratios` (see [`curve`] for the errors); for a
+/// robust profile (with a [`crate::RobustReport`] naming its plain profile) the plain
+/// profile's curves too, in `plain`.
 pub fn robustness_on(system: &System, solution: &Solution, ratios: &[f64]) -> Result<Robustness, SolveError> {
+    let plain = match solution.robust.as_ref().filter(|r| r.plain_final_time.is_finite() && !r.plain_control_switches.is_empty()) {
+        Some(r) => {
+            let p = Solution { displacement: solution.displacement, final_time: r.plain_final_time, control_switches: r.plain_control_switches.clone(), ..Default::default() };
+            Some(PlainCurves {
+                final_time: r.plain_final_time,
+                stiffness: curve(system, &p, Uncertain::Stiffness, ratios)?,
+                friction: curve(system, &p, Uncertain::Friction, ratios)?,
+            })
+        }
+        None => None,
+    };
     Ok(Robustness {
         displacement: solution.displacement,
         final_time: solution.final_time,
         stiffness: curve(system, solution, Uncertain::Stiffness, ratios)?,
         friction: curve(system, solution, Uncertain::Friction, ratios)?,
+        plain,
     })
 }

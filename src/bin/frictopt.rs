@@ -21,7 +21,7 @@ mod cli {
 
     use clap::{Args, Parser, Subcommand};
     use frictopt::robustness::{ratios, robustness_on};
-    use frictopt::{solve_sampled, sweep, transfer_function, ParameterError, Problem, Robustness, Solution, SolveError, System, SystemParams};
+    use frictopt::{solve_sampled, sweep, Robust, transfer_function, ParameterError, Problem, Robustness, Solution, SolveError, System, SystemParams};
 
     #[derive(Parser)]
     #[command(name = "frictopt", version, about = "Time-optimal rest-to-rest control of mass-spring systems with Coulomb friction (Kim, Kased & Singh 2008)")]
@@ -49,6 +49,10 @@ mod cli {
             /// Uniform samples of the time series for --csv (event instants are added).
             #[arg(long, default_value_t = 400)]
             samples: usize,
+            /// `stiffness`: the fastest profile whose final state is also insensitive to a
+            /// common scale of the springs (five switches for two masses), `none`: plain.
+            #[arg(long, default_value = "none", value_parser = parse_robust)]
+            robust: Robust,
         },
         /// Solve for evenly spaced displacements (the paper's Figure 10).
         Sweep {
@@ -103,6 +107,10 @@ mod cli {
             /// Print one JSON object (`stiffness` and `friction` curves).
             #[arg(long)]
             json: bool,
+            /// `stiffness`: the curves of the profile robust to the springs, beside the plain
+            /// profile's (`plain` in JSON, `plain_*` columns in CSV); `none`: plain only.
+            #[arg(long, default_value = "none", value_parser = parse_robust)]
+            robust: Robust,
         },
     }
 
@@ -158,6 +166,11 @@ mod cli {
         v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", ")
     }
 
+    /// `--robust`: `none` or `stiffness` (clap reports anything else as bad input, status 2).
+    fn parse_robust(s: &str) -> Result<Robust, String> {
+        Robust::parse(s).map_err(|e| e.reason)
+    }
+
     fn summary(sol: &Solution) -> String {
         let c = &sol.certificate;
         let f = &sol.frictionless;
@@ -188,7 +201,11 @@ mod cli {
             fsw = list(&f.control_switches),
             pe = f.position_error,
             rv = f.residual_vibration,
-        )
+        ) + &sol.robust.as_ref().map(|r| format!(
+            "robust            to the stiffness: t_f = {:.6} against {:.6} for the plain optimum (+{:.1}%); flexible part of dx/dk {:.1e}, rigid part [{:.3e}, {:.3e}]{}\n",
+            sol.final_time, r.plain_final_time, 100.0 * r.price, r.flexible_sensitivity, r.rigid_sensitivity[0], r.rigid_sensitivity[1],
+            if r.exactly_robust { " (exactly robust)" } else { " (not exactly robust: the pushed mass stops)" }
+        )).unwrap_or_default()
     }
 
     /// `frictopt batch`: bad rows are named on stderr by their line and answered in their
@@ -270,10 +287,13 @@ mod cli {
             }
         };
         match cli.command {
-            Command::Solve { model, displacement, json, csv, samples } => {
-                let problem = Problem { system: model.params(), displacement };
+            Command::Solve { model, displacement, json, csv, samples, robust } => {
+                let problem = Problem { system: model.params(), displacement, robust };
                 if csv {
-                    let sampled = problem.system().map_err(SolveError::from).and_then(|sys| solve_sampled(&sys, displacement, None, samples));
+                    let sampled = problem.system().map_err(SolveError::from).and_then(|sys| match robust {
+                        Robust::None => solve_sampled(&sys, displacement, None, samples),
+                        Robust::Stiffness => frictopt::robust::solve_robust_sampled(&sys, displacement, None, samples, frictopt::Effort::Thorough),
+                    });
                     return match sampled {
                         Ok(s) => {
                             print!("{}", s.series.to_csv());
@@ -295,8 +315,8 @@ mod cli {
                 }
             }
             Command::Batch { input, output, threads } => batch(&input, output.as_deref(), threads),
-            Command::Sensitivity { model, displacement, from, to, points, csv, json } => {
-                let problem = Problem { system: model.params(), displacement };
+            Command::Sensitivity { model, displacement, from, to, points, csv, json, robust } => {
+                let problem = Problem { system: model.params(), displacement, robust };
                 let run = || -> Result<Robustness, SolveError> {
                     let system = problem.system()?;
                     let r = ratios(from, to, points)?;
@@ -311,12 +331,24 @@ mod cli {
                 } else if csv {
                     print!("{}", rb.to_csv());
                 } else {
+                    if let Some(p) = &rb.plain {
+                        println!("robust: t_f = {:.6}, plain {:.6} (+{:.1}%); the plain profile's curves follow the robust one's", rb.final_time, p.final_time, 100.0 * (rb.final_time / p.final_time - 1.0));
+                    }
                     println!("{:>8}  {:>20} {:>20}  {:>20} {:>20}", "ratio", "stiffness: vibration", "position error", "friction: vibration", "position error");
                     for (s, f) in rb.stiffness.points.iter().zip(&rb.friction.points) {
                         println!(
                             "{:>8.4}  {:>20.4e} {:>20.4e}  {:>20.4e} {:>20.4e}",
                             s.ratio, s.residual_vibration, s.position_error, f.residual_vibration, f.position_error
                         );
+                    }
+                    if let Some(p) = &rb.plain {
+                        println!("plain profile:");
+                        for (s, f) in p.stiffness.points.iter().zip(&p.friction.points) {
+                            println!(
+                                "{:>8.4}  {:>20.4e} {:>20.4e}  {:>20.4e} {:>20.4e}",
+                                s.ratio, s.residual_vibration, s.position_error, f.residual_vibration, f.position_error
+                            );
+                        }
                     }
                 }
                 ExitCode::SUCCESS

@@ -127,5 +127,16 @@ pub(super) fn synthetic_robustness() -> Robustness {
         final_time: 5.2298,
         stiffness: curve(Uncertain::Stiffness, 0.8, 0.5),
         friction: curve(Uncertain::Friction, 0.1, 0.9),
+        plain: None,
     }
+}
+
+/// [`synthetic_robustness`] of a robust profile, with a plain profile's curves beside it.
+pub(super) fn synthetic_robust_robustness() -> Robustness {
+    let mut r = synthetic_robustness();
+    let plain = synthetic_robustness();
+    r.final_time = 7.1;
+    r.stiffness.points.iter_mut().for_each(|p| p.residual_vibration *= (p.ratio - 1.0).abs());
+    r.plain = Some(crate::robustness::PlainCurves { final_time: 5.2298, stiffness: plain.stiffness, friction: plain.friction });
+    r
 }

@@ -232,3 +232,22 @@ fn summaries_read_well_without_reversal_or_sticking() {
     let input = summary("input", &data, &o).unwrap();
     assert!(input.contains("is stuck from t = 1 to 1.25 and from t = 3.5 to 4."), "{input}");
 }
+
+#[test]
+fn sensitivity_chart_shows_the_plain_profile_beside_a_robust_one() {
+    // synthetic_robust_robustness: robust t_f = 7.1, plain 5.2298 (+35.8%); the plain
+    // stiffness vibration within 10% is 0.8 * 0.1 (testdata's linear curves).
+    let rb = synthetic_robust_robustness();
+    let o = PlotOptions::default();
+    let (out, _) = svg(|b| draw_sensitivity(b, &rb, &o));
+    has_labels(&out, &["robust: t_f = 7.1, plain 5.2298 (+35.8%)", "plain profile (thin): stiffness", "plain profile (thin): friction"]);
+    let plain_only = svg(|b| draw_sensitivity(b, &synthetic_robustness(), &o)).0;
+    assert!(!plain_only.contains("plain profile"), "a plain profile's chart has no comparison");
+    let data = PlotData { robustness: Some(&rb), ..Default::default() };
+    let se = summary("sensitivity", &data, &o).unwrap();
+    assert!(se.starts_with("Robustness of the robust input (t_f = "), "{se}");
+    assert!(se.contains("robust: t_f = 7.1, plain 5.2298 (+35.8%). The plain time-optimal input leaves, with the stiffness within 10%, a vibration of up to 0.08"), "{se}");
+    let csv = rb.to_csv();
+    assert!(csv.lines().next().unwrap().ends_with(",plain_friction_position_error"), "{csv}");
+    assert_eq!(csv.lines().nth(1).unwrap().split(',').count(), 9);
+}
