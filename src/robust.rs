@@ -38,7 +38,14 @@
 //! `t_f` (`4p - 2`: five switches for two masses, as the time-delay-filter literature has it),
 //! equations are the final state at the target at rest (`2p`) and the flexible part of `z(t_f)`
 //! zero (`2(p - 1)`). Residual vibration after `t_f` on a real plant with `r != 1` is then
-//! second order in `r - 1`. The rigid part `(Z_X, Z_V)` is reported
+//! second order in `r - 1`.
+//!
+//! At the optimum the actuated mass comes to rest exactly at `t_f`. That last stop is not taken
+//! as an event (as in the plain solver's residual, the run slides through a stop in the last
+//! `1e-4 t_f`): `z(t_f)` is the derivative of the runs in which the stop comes just after
+//! `t_f`. Where `Z_V != 0` the stop moves with `r` (`dtau/dr = -Z_V / a^-`), and on the other
+//! side (the stop before `t_f`, then stuck) the `v_s` component of `z` is cut to zero: the
+//! derivative is one-sided there, by `Z_V`. The rigid part `(Z_X, Z_V)` is reported
 //! ([`RobustReport::rigid_sensitivity`]): zero without velocity zeros (exactly robust), else
 //! the first-order final position and velocity error per unit `r - 1` that remains (the note
 //! says "not exactly robust"). Killing it too would take two more switches (`4p - 1`), not done.
@@ -337,15 +344,23 @@ fn antisymmetric_guesses(system: &System, d: f64) -> Vec<Vec<f64>> {
     out
 }
 
-/// The fastest frictionless, undamped robust profile found from the antisymmetric guesses.
+/// Antisymmetric guesses Newton is run from: those with the smallest robust residual.
+const GUESSES_TRIED: usize = 8;
+
+/// The fastest frictionless, undamped robust profile found by Newton from the
+/// [`GUESSES_TRIED`] antisymmetric guesses with the smallest residual.
 fn frictionless_robust(system: &System, d: f64, iterations: &mut usize) -> Result<Vec<f64>, SolveError> {
     let base = System::new(SystemParams { friction: 0.0, damping: vec![], ..system.params().clone() })?;
     let plant = Plant::new(&base);
+    let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+    let mut ranked: Vec<(f64, Vec<f64>)> = antisymmetric_guesses(&base, d)
+        .into_iter()
+        .filter_map(|g| residual(&plant, d, &g, narrow).map(|(r, _, _)| (r.amax(), g)))
+        .filter(|(r, _)| r.is_finite())
+        .collect();
+    ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut best: Option<Vec<f64>> = None;
-    for g in antisymmetric_guesses(&base, d) {
-        if best.as_ref().is_some_and(|b| g[g.len() - 1] > 1.6 * b[b.len() - 1]) {
-            continue; // far slower than what is known: skip
-        }
+    for (_, g) in ranked.into_iter().take(GUESSES_TRIED) {
         let out = newton_robust(&plant, d, g);
         *iterations += out.iterations;
         if out.converged && best.as_ref().map_or(true, |b| out.theta[out.theta.len() - 1] < b[b.len() - 1] * (1.0 - 1e-9)) {
@@ -458,7 +473,13 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
     let (theta, origin) = theta;
     let trajectory = simulate_theta(&plant, &theta)?;
     let residual = (&trajectory.final_state - system.target(d)).amax();
-    let z = stiffness_sensitivity(&plant, &trajectory);
+    // z of the run that slides through a stop in the last SLIDE_WINDOW t_f, as Newton saw it:
+    // the final stop sits at t_f, where z has one-sided values (see the module docs).
+    let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+    let z = match residual_run_windowed(&plant, &theta, narrow) {
+        Some((_, tr)) => stiffness_sensitivity(&plant, &tr),
+        None => stiffness_sensitivity(&plant, &trajectory),
+    };
     let flexible_sensitivity = flexible_part(system, &z).amax();
     let rigid = rigid_part(system, &z);
     let exactly_robust = rigid[0].abs().max(rigid[1].abs()) <= 1e-8 * d.max(1.0);

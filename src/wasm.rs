@@ -247,6 +247,13 @@ impl Request {
             let (lo, hi) = SAMPLES_RANGE;
             request.samples = whole("samples", v, (lo as f64, hi as f64), &format!("must be a whole number in [{lo}, {hi}]"))?;
         }
+        if let Some(v) = get(params, "robust")? {
+            request.problem.robust = match v.as_string() {
+                Some(text) => crate::Robust::parse(&text)?,
+                None if v.as_bool() == Some(false) => crate::Robust::None,
+                None => return Err(invalid("robust", format!("must be \"none\" or \"stiffness\", got {}", describe(&v)))),
+            };
+        }
         if let Some(v) = get(params, "effort")? {
             request.effort = match v.as_string().as_deref() {
                 Some("thorough") => crate::Effort::Thorough,
@@ -360,8 +367,16 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
     let (d, n) = (request.problem.displacement, request.samples);
     // One pass: the series come from the simulations the solve already ran.
     let effort = request.effort;
-    let result = match crate::solve_sampled_with(&system, d, warm, n, effort) {
-        Err(_) if warm.is_some() => crate::solve_sampled_with(&system, d, None, n, effort),
+    let robust = request.problem.robust;
+    // A plain answer does not warm-start a robust solve, nor the other way round (the
+    // checkbox was toggled).
+    let warm = warm.filter(|w| w.robust.is_some() == (robust == crate::Robust::Stiffness));
+    let run = |warm: Option<&Solution>| match robust {
+        crate::Robust::None => crate::solve_sampled_with(&system, d, warm, n, effort),
+        crate::Robust::Stiffness => crate::robust::solve_robust_sampled(&system, d, warm, n, effort),
+    };
+    let result = match run(warm) {
+        Err(_) if warm.is_some() => run(None),
         other => other,
     };
     match result {

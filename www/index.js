@@ -38,7 +38,7 @@ const out = {
   status: $('status'), tf: $('tf'), region: $('region'), certOk: $('cert-ok'), certH: $('cert-h'),
   residual: $('residual'), solveMs: $('solve-ms'), totalMs: $('total-ms'), gs: $('gs'),
   regionText: $('region-text'), time: $('time'), timeValue: $('time-value'), play: $('play'),
-  speed: $('speed'), eventName: $('event-name'),
+  speed: $('speed'), eventName: $('event-name'), robustPrice: $('robust-price'),
 };
 const anim = $('anim');
 
@@ -57,11 +57,12 @@ const player = { playing: false, t: 0, last: 0 };
 function readParams() {
   const p = Object.fromEntries(Object.keys(CONTROLS).map((id) => [id, parseFloat($(`${id}-num`).value)]));
   p.chain = readChain();
+  p.robust = $('robust').checked;
   return p;
 }
 
 function request(p) {
-  return { ...p.chain, friction: p.fc, u_max: p.umax, displacement: p.d, samples: SAMPLES };
+  return { ...p.chain, friction: p.fc, u_max: p.umax, displacement: p.d, robust: p.robust ? 'stiffness' : 'none', samples: SAMPLES };
 }
 
 /** The model the kept sweep belongs to: everything but the displacement. */
@@ -77,6 +78,7 @@ function setControls(p) {
   }
   if (p.k !== undefined) setAllSprings(p.k);
   if (p.chain) setChain(p.chain);
+  if (p.robust !== undefined) $('robust').checked = p.robust;
   syncLimits();
 }
 
@@ -109,6 +111,7 @@ function paramsFromUrl() {
   const p = {};
   for (const [id, key] of Object.entries(CONTROLS)) if (q.has(key) && id !== 'k') p[id] = q.get(key);
   p.chain = chainFromUrl(q); // `k` may be a list, one value per spring
+  if (q.has('robust')) p.robust = q.get('robust') === 'stiffness';
   return p;
 }
 
@@ -118,6 +121,7 @@ function writeUrl(p) {
     const q = new URLSearchParams();
     for (const [id, key] of Object.entries(CONTROLS)) if (id !== 'k') q.set(key, String(p[id]));
     chainToUrl(q, p.chain);
+    if (p.robust) q.set('robust', 'stiffness');
     history.replaceState(null, '', `${location.pathname}?${q}`);
   }, 200);
 }
@@ -158,7 +162,8 @@ function update(effort = 'thorough') {
     showError(e);
     return;
   }
-  if (effort === 'interactive' && (r.failure || !r.solution.certificate.certified)) {
+  // (a robust profile is never certified, see src/robust.rs: nothing further to search)
+  if (effort === 'interactive' && (r.failure || (!r.solution.certificate.certified && !r.solution.robust))) {
     thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
   }
   const t1 = performance.now();
@@ -248,11 +253,18 @@ function showReadouts(r, solveMs, totalMs) {
   out.solveMs.textContent = solveMs.toFixed(2);
   out.totalMs.textContent = totalMs.toFixed(1);
   out.time.max = String(s.final_time);
+  out.robustPrice.textContent = s.robust ? robustPrice(s) : 'off';
+}
+
+/** `robust: t_f = X, plain Y (+Z%)`, as the sensitivity chart heads it. */
+function robustPrice(s) {
+  const plain = s.robust.plain_final_time;
+  return `robust: t_f = ${s.final_time.toFixed(4)}, plain ${plain.toFixed(4)} (+${(100 * s.robust.price).toFixed(1)}%)`;
 }
 
 // ---- errors ------------------------------------------------------------------------------------
 
-const LABELS = { fc: 'friction', k: 'stiffness', d: 'displacement', umax: 'input bound', count: 'stiffness', pushed: 'stiffness' };
+const LABELS = { robust: 'displacement', fc: 'friction', k: 'stiffness', d: 'displacement', umax: 'input bound', count: 'stiffness', pushed: 'stiffness' };
 const label = (id) => LABELS[id] || chainLabel(id) || 'displacement';
 
 // A result that is not a certified answer is still drawn (the best candidate the solver has),
@@ -260,6 +272,12 @@ const label = (id) => LABELS[id] || chainLabel(id) || 'displacement';
 function showVerdict(r) {
   const cert = r.solution.certificate;
   if (!r.failure && cert.certified) return;
+  if (!r.failure && r.solution.robust) {
+    const exact = r.solution.robust.exactly_robust ? 'exactly robust' : 'not exactly robust: the pushed mass stops, so its stops move with the springs (rigid-body part of dx/dk left)';
+    out.status.textContent = `robust profile, ${exact}; a converged extremal, not certified (Pontryagin's conditions of the robust problem are not checked)`;
+    out.status.className = 'ok';
+    return;
+  }
   const why = r.failure || `the fastest manoeuvre found is not certified optimal: ${cert.note}`;
   out.status.textContent = `${why}. The plots show this best candidate; try moving the ${label(lastChanged)} slider a little.`;
   out.status.className = 'warning';
@@ -644,7 +662,8 @@ function wire() {
       schedule();
     });
   }
-  $('reset').addEventListener('click', () => { setControls(BENCHMARK); schedule(); });
+  $('reset').addEventListener('click', () => { setControls({ ...BENCHMARK, robust: false }); schedule(); });
+  $('robust').addEventListener('change', () => { lastChanged = 'robust'; schedule(); });
   $('preset').addEventListener('change', (e) => {
     if (e.target.value) {
       setControls(PRESETS[e.target.value] || { ...BENCHMARK, d: parseFloat(e.target.value) });

@@ -323,6 +323,53 @@ test('the robustness chart follows the stiffness; its curves are exported as CSV
   await closePage(page);
 });
 
+test('the robust checkbox: more switches, a longer t_f with its price, both profiles on the robustness chart; URL round-trip', async (env) => {
+  // Native reference (`frictopt solve --robust stiffness`, benchmark d = 1): t_f = 7.1002
+  // against 5.2298 for the plain optimum (+35.8%), five switches.
+  const page = await open(env);
+  await sweepSettled(page);
+  await benchmarkDefaults(page);
+  const images = async () => Object.fromEntries(await Promise.all(['plot-input', 'plot-states', 'plot-sensitivity'].map(async (id) => [id, await page.$eval(`#${id}`, (c) => c.toDataURL())])));
+  const before = await images();
+  check((await text(page, '#robust-price')) === 'off', `price before: ${await text(page, '#robust-price')}`);
+  await page.check('#robust');
+  await page.waitForFunction(() => document.getElementById('tf').textContent === '7.1002', null, { timeout: 20000 });
+  await sweepSettled(page);
+  await page.waitForFunction(() => document.getElementById('plot-sensitivity-summary').textContent.includes('robust: t_f = 7.1'), null, { timeout: 20000 });
+  await chartsDrawn(page);
+  const price = await text(page, '#robust-price');
+  check(price === 'robust: t_f = 7.1002, plain 5.2298 (+35.8%)', `price "${price}"`);
+  const status = await text(page, '#status');
+  check(status.startsWith('robust profile') && status.includes('not certified'), `status "${status}"`);
+  const after = await images();
+  for (const id of Object.keys(before)) check(after[id] !== before[id], `#${id} did not change with the robust checkbox`);
+  const summary = await text(page, '#plot-sensitivity-summary');
+  check(summary.includes('The plain time-optimal input leaves'), `sensitivity summary "${summary}"`);
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#export-robustness')]);
+  const rows = fs.readFileSync(await csv.path(), 'utf8').trim().split('\n');
+  check(rows[0].endsWith(',plain_friction_position_error'), `robust CSV header "${rows[0]}"`);
+  const at = (r) => rows.slice(1).map((l) => l.split(',').map(Number)).find((v) => Math.abs(v[0] - r) < 1e-12);
+  // At 10% stiffness error the robust input leaves far less vibration than the plain one.
+  check(at(1.1)[1] < 0.1 * at(1.1)[5], `ratio 1.1: robust ${at(1.1)[1]}, plain ${at(1.1)[5]}`);
+  await page.waitForFunction(() => location.search.includes('robust=stiffness'));
+  const url = page.url();
+  await screenshot(page, 'robust', { fullPage: false });
+  noProblems(page);
+  await closePage(page);
+
+  const again = await open(env, url);
+  check(await again.isChecked('#robust'), `reloaded ${url}: the checkbox is not ticked`);
+  check((await text(again, '#tf')) === '7.1002', `reloaded t_f ${await text(again, '#tf')}`);
+  await again.uncheck('#robust');
+  await again.waitForFunction(() => document.getElementById('tf').textContent === '5.2298', null, { timeout: 20000 });
+  await again.waitForFunction(() => !location.search.includes('robust'));
+  await benchmarkDefaults(again);
+  check((await text(again, '#robust-price')) === 'off', 'price after unticking');
+  await sweepSettled(again);
+  noProblems(again);
+  await closePage(again);
+});
+
 test('high-DPI canvases are drawn at device resolution', async (env) => {
   const page = await open(env, 'index.html', { deviceScaleFactor: 2 });
   await benchmarkDefaults(page);
