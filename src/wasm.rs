@@ -2,9 +2,11 @@
 //! plotters-canvas and serde-wasm-bindgen.
 //!
 //! Parameters arrive as a plain JS object `{masses, stiffness, damping, actuated, friction,
-//! u_max, displacement, samples, effort}` (missing fields take the paper's benchmark,
-//! `displacement` 1, `samples` 400 and `effort` `"thorough"`; `"interactive"` skips the
-//! solver's slow last resort, see [`crate::Effort`]). Results leave as plain JS objects (serde structs via
+//! u_max, displacement, robust, samples, effort}` (missing fields take the paper's benchmark,
+//! `displacement` 1, `robust` `"none"`, `samples` 400 and `effort` `"thorough"`; `"interactive"` skips the
+//! solver's slow last resort, see [`crate::Effort`]; `robust: "stiffness"` solves the profile
+//! robust to the springs, [`crate::robust`], whose `solution.robust` carries the price and whose
+//! `robustness()` curves carry the plain profile's in `plain`). Results leave as plain JS objects (serde structs via
 //! `Serializer::json_compatible()`, so maps become objects; sampled series as `Float64Array`
 //! columns, which cost one copy instead of one JS value per number). Every error becomes a JS
 //! `Error` built from the library's typed error ([`PageError`]): its `parameter` and `index`

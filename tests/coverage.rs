@@ -159,3 +159,100 @@ fn coverage_of_the_slider_box_long_run() {
     assert!(t.certified as f64 >= 0.995 * t.points as f64, "{r}");
     assert!(t.path_mismatch.is_empty(), "{r}");
 }
+
+/// What the robust option (`robust: stiffness`, `frictopt::robust`) reaches on the slider box.
+#[derive(Default)]
+struct RobustTally {
+    points: usize,
+    /// Converged: re-simulated final state at the target to `1e-9 max(d, 1)` and the flexible
+    /// part of `dx/dk` below `1e-8 max(d, 1)`.
+    converged: usize,
+    /// ... and the rigid-body part zero too (the pushed mass never stops).
+    exactly_robust: usize,
+    /// ... and at 10% stiffness error the vibration left is below the plain profile's.
+    gain: usize,
+    failed: Vec<String>,
+    price: Vec<f64>,
+    cold_ms: Vec<f64>,
+}
+
+fn run_robust(points: usize, seed: u64) -> RobustTally {
+    use frictopt::robustness::robustness_on;
+    let mut rng = Rng(seed);
+    let mut t = RobustTally::default();
+    for _ in 0..points {
+        let p = Point::random(&mut rng);
+        let _ = p.nearby(&mut rng); // the same sample as `run`
+        t.points += 1;
+        let sys = p.system();
+        let clock = Instant::now();
+        let sol = frictopt::solve_robust(&sys, p.d, None);
+        t.cold_ms.push(clock.elapsed().as_secs_f64() * 1e3);
+        let sol = match sol {
+            Ok(s) => s,
+            Err(e) => {
+                t.failed.push(format!("{p:?}: {e}"));
+                continue;
+            }
+        };
+        let report = sol.robust.clone().expect("a robust solve reports");
+        let scale = p.d.max(1.0);
+        if !(exact(&sys, p.d, &sol) <= 1e-9 * scale && report.flexible_sensitivity <= 1e-8 * scale) {
+            t.failed.push(format!("{p:?}: not converged, {report:?}"));
+            continue;
+        }
+        t.converged += 1;
+        t.exactly_robust += report.exactly_robust as usize;
+        t.price.push(report.price);
+        if let Ok(r) = robustness_on(&sys, &sol, &[1.1]) {
+            let plain = r.plain.as_ref().map_or(f64::NAN, |pl| pl.stiffness.points[0].residual_vibration);
+            t.gain += (r.stiffness.points[0].residual_vibration < plain) as usize;
+        }
+    }
+    t
+}
+
+fn report_robust(t: &mut RobustTally) -> String {
+    let pc = |n: usize| 100.0 * n as f64 / t.points as f64;
+    let mut s = format!(
+        "robust: {} points: {} converged ({:.1}%), {} exactly robust ({:.1}%), {} with less vibration than the plain profile at 10% stiffness error ({:.1}%), {} failed\nprice in t_f: median {:.1}%, max {:.1}%\ncold robust solve ms: median {:.1}, p99 {:.1}, max {:.1}\n",
+        t.points,
+        t.converged,
+        pc(t.converged),
+        t.exactly_robust,
+        pc(t.exactly_robust),
+        t.gain,
+        pc(t.gain),
+        t.failed.len(),
+        if t.price.is_empty() { f64::NAN } else { 100.0 * percentile(&mut t.price, 0.5) },
+        if t.price.is_empty() { f64::NAN } else { 100.0 * percentile(&mut t.price, 1.0) },
+        percentile(&mut t.cold_ms, 0.5),
+        percentile(&mut t.cold_ms, 0.99),
+        percentile(&mut t.cold_ms, 1.0),
+    );
+    let limit = if std::env::var_os("COVERAGE_ALL").is_some() { usize::MAX } else { 12 };
+    for line in t.failed.iter().take(limit) {
+        s.push_str(&format!("  failed: {line}\n"));
+    }
+    s
+}
+
+#[test]
+#[ignore = "robust option (200 points): cargo test --release --test coverage robust -- --ignored --nocapture"]
+fn robust_coverage_of_the_slider_box() {
+    let mut t = run_robust(200, 7);
+    let r = report_robust(&mut t);
+    println!("{r}");
+}
+
+#[test]
+fn robust_coverage_of_the_first_points() {
+    // The first 30 points of the 200-point sample above (seed 7). Measured on all 200: 79.0%
+    // converged, 90% of those leave less vibration than the plain profile at 10% stiffness
+    // error (see the README); the thresholds leave room for rounding-level changes only.
+    let mut t = run_robust(30, 7);
+    let r = report_robust(&mut t);
+    println!("{r}");
+    assert!(t.converged as f64 >= 0.7 * t.points as f64, "{r}");
+    assert!(t.gain as f64 >= 0.8 * t.converged as f64, "{r}");
+}

@@ -353,6 +353,8 @@ test('the robust checkbox: more switches, a longer t_f with its price, both prof
   check(at(1.1)[1] < 0.1 * at(1.1)[5], `ratio 1.1: robust ${at(1.1)[1]}, plain ${at(1.1)[5]}`);
   await page.waitForFunction(() => location.search.includes('robust=stiffness'));
   const url = page.url();
+  await page.$eval('#fig-sensitivity', (e) => e.scrollIntoView({ block: 'center' }));
+  await frames(page, 3);
   await screenshot(page, 'robust', { fullPage: false });
   noProblems(page);
   await closePage(page);
