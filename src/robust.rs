@@ -55,10 +55,14 @@
 //! Newton's method ([`crate::newton`]) on the residual above, with the exact Jacobian of the
 //! final state ([`crate::sensitivity`]) and central differences of the (analytic) `z` for the
 //! flexible rows. Starts: the warm start's robust profile when it has `4p - 3` switches; cold,
-//! the frictionless undamped robust profile from a grid of antisymmetric guesses
-//! (`u(t_f - t) = -u(t)`, each guess scaled so that its rigid-body motion ends at `d`), then
-//! continuation in damping and in friction up to the model's. Every answer is re-simulated with
-//! the plain simulation, and its residual and flexible sensitivity are re-measured.
+//! the frictionless undamped robust profile from antisymmetric guesses (`u(t_f - t) = -u(t)`,
+//! each scaled so that its rigid-body motion ends at `d`; where none converges: from the
+//! uniform chain continued in masses and springs, or from a larger displacement continued down
+//! to `d`), then continuation in damping and in friction up to the model's; where the friction
+//! continuation stalls, Newton on the real plant from the stalled profile and from guesses
+//! ranked by their residual there (the fastest converged one wins). Every answer is
+//! re-simulated with the plain simulation, and its residual and flexible sensitivity are
+//! re-measured.
 //!
 //! What is *not* certified: Pontryagin's conditions for the augmented problem (state `[x; z]`,
 //! with costate jumps at the velocity zeros that involve second derivatives in `r`) are not
@@ -298,9 +302,10 @@ fn exact(plant: &Plant, d: f64, theta: &[f64]) -> bool {
 }
 
 /// Antisymmetric guesses (`T_{n+1-i} = t_f - T_i`, the middle switch at `t_f / 2`) for
-/// `4p - 3` switches: the first `2p - 2` switches as fractions of `t_f` on a grid, and `t_f`
-/// such that the rigid body ends at `d` (for a bang-bang input the rigid-body displacement is
-/// `U t_f^2 phi / M` with `phi` fixed by the fractions).
+/// `4p - 3` switches: the first `2p - 2` switches as fractions of `t_f` (on a grid in
+/// `(0, 1/2)`; for `p > 2`, whose grid is thinned, also [`RANDOM_GUESSES`] seeded random sorted
+/// fractions), and `t_f` such that the rigid body ends at `d` (for a bang-bang input the
+/// rigid-body displacement is `U t_f^2 phi / M` with `phi` fixed by the fractions).
 fn antisymmetric_guesses(system: &System, d: f64) -> Vec<Vec<f64>> {
     let p = system.masses();
     let half = 2 * p - 2;
@@ -323,6 +328,21 @@ fn antisymmetric_guesses(system: &System, d: f64) -> Vec<Vec<f64>> {
     let stride = if p <= 2 { 1 } else { 2 };
     let mut fracs = Vec::new();
     rec(&levels, &mut idx, 0, 0, &mut fracs, stride);
+    if p > 2 {
+        // A fixed-seed linear congruential generator: the same guesses on every solve.
+        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut uniform = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 0.5
+        };
+        for _ in 0..RANDOM_GUESSES {
+            let mut f: Vec<f64> = (0..half).map(|_| uniform()).collect();
+            f.sort_by(|a, b| a.total_cmp(b));
+            if f.windows(2).all(|w| w[1] - w[0] > 1e-3) && f[0] > 1e-3 && f[half - 1] < 0.499 {
+                fracs.push(f);
+            }
+        }
+    }
     for f in fracs {
         let mut c: Vec<f64> = f.clone();
         c.push(0.5);
@@ -344,7 +364,11 @@ fn antisymmetric_guesses(system: &System, d: f64) -> Vec<Vec<f64>> {
     out
 }
 
-/// Antisymmetric guesses Newton is run from: those with the smallest robust residual.
+/// Seeded random antisymmetric guesses added for chains of more than two masses.
+const RANDOM_GUESSES: usize = 400;
+
+/// Antisymmetric guesses Newton is run from: those with the smallest robust residual (two
+/// masses; twice as many beyond).
 const GUESSES_TRIED: usize = 8;
 
 /// The fastest frictionless, undamped robust profile found by Newton from the
@@ -360,18 +384,89 @@ fn frictionless_robust(system: &System, d: f64, iterations: &mut usize) -> Resul
         .collect();
     ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut best: Option<Vec<f64>> = None;
-    for (_, g) in ranked.into_iter().take(GUESSES_TRIED) {
+    let tried = if base.masses() > 2 { 2 * GUESSES_TRIED } else { GUESSES_TRIED };
+    for (_, g) in ranked.into_iter().take(tried) {
         let out = newton_robust(&plant, d, g);
         *iterations += out.iterations;
         if out.converged && best.as_ref().map_or(true, |b| out.theta[out.theta.len() - 1] < b[b.len() - 1] * (1.0 - 1e-9)) {
             best = Some(out.theta);
         }
     }
+    if best.is_none() && base.masses() > 2 {
+        best = from_uniform_chain(&base, d, iterations);
+    }
+    if best.is_none() {
+        best = from_larger_displacement(&plant, d, iterations);
+    }
     best.ok_or_else(|| SolveError::NotConverged { iterations: *iterations, residual: f64::INFINITY })
 }
 
-/// Continuation from `theta` on `from` to `to` along `system(s)`, `s` from 0 to 1.
-fn continuation(d: f64, mut theta: Vec<f64>, system: impl Fn(f64) -> Result<System, SolveError>, iterations: &mut usize) -> Result<Vec<f64>, SolveError> {
+/// Displacements tried, as multiples of `d`, when the guesses fail at `d` itself (for a small
+/// `d` the pulses of the robust profile are narrower than the guesses' grid resolves).
+const LARGER_DISPLACEMENTS: [f64; 3] = [2.0, 4.0, 8.0];
+
+/// The robust profile at a larger displacement ([`LARGER_DISPLACEMENTS`], from the guesses
+/// alone), continued in the displacement down to `d`.
+fn from_larger_displacement(plant: &Plant, d: f64, iterations: &mut usize) -> Option<Vec<f64>> {
+    let base = plant.system();
+    let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+    for factor in LARGER_DISPLACEMENTS {
+        let far = d * factor;
+        let mut ranked: Vec<(f64, Vec<f64>)> =
+            antisymmetric_guesses(base, far).into_iter().filter_map(|g| residual(plant, far, &g, narrow).map(|(r, _, _)| (r.amax(), g))).filter(|(r, _)| r.is_finite()).collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let tried = if base.masses() > 2 { 2 * GUESSES_TRIED } else { GUESSES_TRIED };
+        for (_, g) in ranked.into_iter().take(tried) {
+            let out = newton_robust(plant, far, g);
+            *iterations += out.iterations;
+            if out.converged {
+                // d(s) from far down to d, geometrically.
+                if let Ok(th) = continuation_of(out.theta, |s| Ok((base.clone(), far * (d / far).powf(s))), iterations) {
+                    return Some(th);
+                }
+            }
+        }
+    }
+    None
+}
+
+/// For a chain of more than two masses whose guesses all failed: the robust profile of the
+/// uniform chain (every mass the mean mass, every spring the mean stiffness), continued in the
+/// masses and stiffnesses to `base` (frictionless, undamped).
+fn from_uniform_chain(base: &System, d: f64, iterations: &mut usize) -> Option<Vec<f64>> {
+    let params = base.params().clone();
+    let p = params.masses.len();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let uniform = SystemParams { masses: vec![mean(&params.masses); p], stiffness: vec![mean(&params.stiffness); p - 1], ..params.clone() };
+    if uniform == params {
+        return None;
+    }
+    let start = frictionless_robust(&System::new(uniform.clone()).ok()?, d, iterations).ok()?;
+    let blend = |a: &[f64], b: &[f64], s: f64| a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect::<Vec<f64>>();
+    continuation(
+        d,
+        start,
+        |s| Ok(System::new(SystemParams { masses: blend(&uniform.masses, &params.masses, s), stiffness: blend(&uniform.stiffness, &params.stiffness, s), ..params.clone() })?),
+        iterations,
+    )
+    .ok()
+}
+
+/// Where a [`continuation`] stalled: the last converged profile and its residual there.
+struct Stalled {
+    theta: Vec<f64>,
+    residual: f64,
+}
+
+/// Continuation from `theta` along `system(s)`, `s` from 0 to 1 (secant predictor, adaptive
+/// step); `Err` with the last converged profile when the step falls below `1e-4` (a fold or a
+/// change of the friction structure the path cannot follow).
+fn continuation(d: f64, theta: Vec<f64>, system: impl Fn(f64) -> Result<System, SolveError>, iterations: &mut usize) -> Result<Vec<f64>, Stalled> {
+    continuation_of(theta, |s| Ok((system(s)?, d)), iterations)
+}
+
+/// [`continuation`] along a path of plants and displacements `problem(s)`.
+fn continuation_of(mut theta: Vec<f64>, problem: impl Fn(f64) -> Result<(System, f64), SolveError>, iterations: &mut usize) -> Result<Vec<f64>, Stalled> {
     let mut s: f64 = 0.0;
     let mut ds: f64 = 0.25;
     let mut prev: Option<(f64, Vec<f64>)> = None;
@@ -385,7 +480,10 @@ fn continuation(d: f64, mut theta: Vec<f64>, system: impl Fn(f64) -> Result<Syst
             }
             None => theta.clone(),
         };
-        let plant = Plant::new(&system(next)?);
+        let (plant, d) = match problem(next) {
+            Ok((sys, d)) => (Plant::new(&sys), d),
+            Err(_) => return Err(Stalled { theta, residual: f64::INFINITY }),
+        };
         let out = newton_robust(&plant, d, guess);
         *iterations += out.iterations;
         if out.converged {
@@ -395,11 +493,62 @@ fn continuation(d: f64, mut theta: Vec<f64>, system: impl Fn(f64) -> Result<Syst
         } else {
             ds *= 0.25;
             if ds < 1e-4 {
-                return Err(SolveError::NotConverged { iterations: *iterations, residual: out.residual });
+                return Err(Stalled { theta, residual: out.residual });
             }
         }
     }
     Ok(theta)
+}
+
+/// Antisymmetric guesses tried on the plant with friction when the continuation stalls.
+const GUESSES_WITH_FRICTION: usize = 6;
+
+/// The cold robust solve: the frictionless undamped robust profile, continued in damping and
+/// then in friction. Where the friction continuation stalls (a fold of the branch, or a change
+/// of the friction structure it cannot follow), Newton on the real plant from the stalled
+/// profile, from the frictionless one, and from the [`GUESSES_WITH_FRICTION`] antisymmetric
+/// guesses with the smallest residual there (their `t_f` scaled for `U` and for `U - f_c`);
+/// the fastest that converges is the answer.
+fn cold(system: &System, plant: &Plant, d: f64, iterations: &mut usize) -> Result<(Vec<f64>, Origin), SolveError> {
+    let not_converged = |iterations: usize, residual: f64| SolveError::NotConverged { iterations, residual };
+    let start = frictionless_robust(system, d, iterations)?;
+    let params = system.params().clone();
+    let fc = system.friction();
+    let mut th = start;
+    if !system.is_undamped() {
+        let p0 = SystemParams { friction: 0.0, ..params.clone() };
+        th = continuation(d, th, |s| Ok(System::new(SystemParams { damping: p0.damping.iter().map(|c| c * s).collect(), ..p0.clone() })?), iterations)
+            .map_err(|e| not_converged(*iterations, e.residual))?;
+    }
+    if fc == 0.0 {
+        return Ok((th, Origin::FrictionlessStart));
+    }
+    let stalled = match continuation(d, th.clone(), |s| Ok(System::new(SystemParams { friction: fc * s, ..params.clone() })?), iterations) {
+        Ok(done) => return Ok((done, Origin::FrictionContinuation)),
+        Err(stalled) => stalled,
+    };
+    let mut starts = vec![(stalled.theta, Origin::FrictionContinuation), (th, Origin::FrictionlessStart)];
+    let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+    let stretch = (system.u_max() / (system.u_max() - fc)).sqrt();
+    let mut ranked: Vec<(f64, Vec<f64>)> = antisymmetric_guesses(system, d)
+        .into_iter()
+        .flat_map(|g| [g.clone(), g.iter().map(|t| t * stretch).collect()])
+        .filter_map(|g| residual(plant, d, &g, narrow).map(|(r, _, _)| (r.amax(), g)))
+        .filter(|(r, _)| r.is_finite())
+        .collect();
+    ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+    starts.extend(ranked.into_iter().take(GUESSES_WITH_FRICTION).map(|(_, g)| (g, Origin::FrictionlessStart)));
+    let mut best: Option<(Vec<f64>, Origin)> = None;
+    let mut closest = stalled.residual;
+    for (g, origin) in starts {
+        let out = newton_robust(plant, d, g);
+        *iterations += out.iterations;
+        closest = closest.min(out.residual);
+        if out.converged && best.as_ref().map_or(true, |(b, _)| out.theta[out.theta.len() - 1] < b[b.len() - 1] * (1.0 - 1e-9)) {
+            best = Some((out.theta, origin));
+        }
+    }
+    best.ok_or_else(|| not_converged(*iterations, closest))
 }
 
 /// Robust time-optimal solution for displacement `d` (see the module docs), warm-started from
@@ -451,24 +600,7 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
     }
     let theta = match theta {
         Some(t) => t,
-        None => {
-            let start = frictionless_robust(system, d, &mut iterations)?;
-            let params = system.params().clone();
-            let damped = !system.is_undamped();
-            let fc = system.friction();
-            let mut th = start;
-            if damped {
-                let p0 = SystemParams { friction: 0.0, ..params.clone() };
-                th = continuation(d, th, |s| Ok(System::new(SystemParams { damping: p0.damping.iter().map(|c| c * s).collect(), ..p0.clone() })?), &mut iterations)?;
-            }
-            let origin = if fc > 0.0 {
-                th = continuation(d, th, |s| Ok(System::new(SystemParams { friction: fc * s, ..params.clone() })?), &mut iterations)?;
-                Origin::FrictionContinuation
-            } else {
-                Origin::FrictionlessStart
-            };
-            (th, origin)
-        }
+        None => cold(system, &plant, d, &mut iterations)?,
     };
     let (theta, origin) = theta;
     let trajectory = simulate_theta(&plant, &theta)?;
@@ -640,5 +772,23 @@ mod tests {
         // A warm start from the answer stays on it.
         let again = solve_robust(&sys, 1.0, Some(&sol)).unwrap();
         assert!((again.final_time - sol.final_time).abs() < 1e-9);
+    }
+
+    #[test]
+    fn three_mass_chain_is_robust_with_nine_switches() {
+        // The page's three-equal-mass preset at d = 1 without friction: the guesses fail at
+        // d = 1 itself (pulses narrower than their grid), so the profile comes from a larger
+        // displacement, continued down. Exactly robust (no friction): the rigid part is zero,
+        // and the exact robustness curve shows the gain over the plain profile.
+        let sys = System::new(SystemParams { masses: vec![1.0; 3], stiffness: vec![1.0; 2], friction: 0.0, ..Default::default() }).unwrap();
+        let sol = solve_robust(&sys, 1.0, None).unwrap();
+        assert_eq!(sol.control_switches.len(), robust_switches(3));
+        let report = sol.robust.clone().unwrap();
+        assert!(report.exactly_robust && report.flexible_sensitivity < 1e-9 && sol.residual < 1e-10, "{report:?}");
+        let r = crate::robustness::robustness_on(&sys, &sol, &[0.9, 1.1]).unwrap();
+        let plain = r.plain.as_ref().unwrap();
+        for (a, b) in r.stiffness.points.iter().zip(&plain.stiffness.points) {
+            assert!(a.residual_vibration < 0.25 * b.residual_vibration, "{a:?} vs {b:?}");
+        }
     }
 }

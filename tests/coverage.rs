@@ -247,12 +247,12 @@ fn robust_coverage_of_the_slider_box() {
 
 #[test]
 fn robust_coverage_of_the_first_points() {
-    // The first 30 points of the 200-point sample above (seed 7). Measured on all 200: 79.0%
-    // converged, 90% of those leave less vibration than the plain profile at 10% stiffness
-    // error (see the README); the thresholds leave room for rounding-level changes only.
+    // The first 30 points of the 200-point sample above (seed 7): 27 converge (90%), 26 of
+    // them leave less vibration than the plain profile at 10% stiffness error. On all 200:
+    // 84.5% converged, 89% of those with the gain (see the README).
     let mut t = run_robust(30, 7);
     let r = report_robust(&mut t);
     println!("{r}");
-    assert!(t.converged as f64 >= 0.7 * t.points as f64, "{r}");
-    assert!(t.gain as f64 >= 0.8 * t.converged as f64, "{r}");
+    assert!(t.converged as f64 >= 0.85 * t.points as f64, "{r}");
+    assert!(t.gain as f64 >= 0.9 * t.converged as f64, "{r}");
 }
