@@ -64,10 +64,14 @@
 //! re-simulated with the plain simulation, and its residual and flexible sensitivity are
 //! re-measured.
 //!
-//! What is *not* certified: Pontryagin's conditions for the augmented problem (state `[x; z]`,
-//! with costate jumps at the velocity zeros that involve second derivatives in `r`) are not
-//! checked, so a robust answer is a converged extremal candidate (the fastest one found from
-//! the starts above), never marked `certified`; its certificate's note says so.
+//! Certificate: without friction the robust problem is a linear time-optimal problem on
+//! `[x; z]`, and [`augmented_certificate`] checks Pontryagin's conditions for it (costate of
+//! the doubled system, `4p - 3` switching conditions, `H = 0`, the sign of the switching
+//! function on every arc, sampled); a robust answer that passes is `certified` (a necessary
+//! condition, as for the plain solver). With friction the augmented costate would jump at the
+//! velocity zeros by terms with second derivatives in `r`; that is not derived here, so a
+//! robust answer with friction is a converged extremal (the fastest found from the starts
+//! above), never marked `certified`, and its note says so.
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -500,6 +504,147 @@ fn continuation_of(mut theta: Vec<f64>, problem: impl Fn(f64) -> Result<(System,
     Ok(theta)
 }
 
+/// Samples per arc on which [`augmented_certificate`] checks the sign of the switching function.
+pub const SIGN_SAMPLES: usize = 64;
+
+/// Smallest ratio of the second-smallest to the largest singular value of the switching
+/// conditions' matrix: below it the costate would not be unique up to scale.
+const NULL_RATIO: f64 = 1e-8;
+
+/// The doubled system of the robust problem without friction: `w = [x; z]`,
+/// `w' = [[A, 0], [A_r, A]] w + [B; 0] u`.
+fn augmented_matrix(system: &System) -> DMatrix<f64> {
+    let n = system.dim();
+    let mut m = DMatrix::zeros(2 * n, 2 * n);
+    m.view_mut((0, 0), (n, n)).copy_from(system.a());
+    m.view_mut((n, n), (n, n)).copy_from(system.a());
+    m.view_mut((n, 0), (n, n)).copy_from(&spring_block(system));
+    m
+}
+
+/// Pontryagin's conditions for the frictionless robust problem, and its costate.
+///
+/// The robust problem without friction is a linear time-optimal problem on `w = [x; z]`
+/// ([`augmented_matrix`]) with the terminal conditions `x(t_f) = x_f` and `F z(t_f) = 0` (`F`
+/// the neighbouring differences of [`flexible_part`]; the rigid part of `z` is free, and zero
+/// anyway). So `lambda' = -M^T lambda` and `lambda(t_f) = E nu` with `E = diag(I, F^T)`
+/// (`4p - 2` multipliers), the switching function is `h(t) = [B; 0]^T lambda(t)` and
+/// `u = -U sign(h)`. The `4p - 3` conditions `h(T_i) = 0` leave a one-dimensional null space
+/// for `nu` (unique when [`NULL_RATIO`] allows), scaled so that `H(0) = 1 + U h(0) = 0`; `H` is then
+/// constant (an autonomous linear system). The verdict: `h` has the sign opposite to `u` on
+/// every arc, checked on [`SIGN_SAMPLES`] instants of each (a sampled check, unlike the plain
+/// certificate's exact root search). Returns the certificate and `lambda(0)` (`4p` values).
+pub fn augmented_certificate(system: &System, theta: &[f64]) -> Certificate {
+    let n = system.dim();
+    let p = system.masses();
+    let m = augmented_matrix(system);
+    let mut bt = DVector::zeros(2 * n);
+    bt.rows_mut(0, n).copy_from(system.b());
+    let mut e = DMatrix::zeros(2 * n, 2 * n - 2);
+    for i in 0..n {
+        e[(i, i)] = 1.0;
+    }
+    for i in 0..(p - 1) {
+        for (off, col) in [(0, i), (p, p - 1 + i)] {
+            e[(n + off + i, n + col)] = 1.0;
+            e[(n + off + i + 1, n + col)] = -1.0;
+        }
+    }
+    let (switches, tf) = theta.split_at(theta.len() - 1);
+    let tf = tf[0];
+    // r(t) = (E^T e^{M (t_f - t)} [B; 0])^T, so h(t) = r(t) nu.
+    let row = |t: f64| (e.transpose() * (crate::propagation::expm(&(&m * (tf - t))) * &bt)).transpose();
+    let mut r = DMatrix::zeros(switches.len(), 2 * n - 2);
+    for (i, &t) in switches.iter().enumerate() {
+        r.set_row(i, &row(t));
+    }
+    let fail = |note: String| Certificate { certified: false, switching_function_ok: false, max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() };
+    // 4p - 3 rows, 4p - 2 columns: a null vector exists; it is the eigenvector of R^T R of the
+    // smallest eigenvalue, unique when the next singular value is not small too.
+    let eig = (r.transpose() * &r).symmetric_eigen();
+    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let sigma = |k: usize| eig.eigenvalues[order[k]].max(0.0).sqrt();
+    let smax = sigma(order.len() - 1);
+    if order.len() < 2 || !(sigma(1) > NULL_RATIO * smax) {
+        return fail(format!("the costate is not unique: the switching conditions leave more than one direction free (second singular value / largest = {:.1e})", sigma(1.min(order.len() - 1)) / smax));
+    }
+    let nu = eig.eigenvectors.column(order[0]).into_owned();
+    let h0 = row(0.0).dot(&nu.transpose());
+    if !(h0.abs() > 1e-300) {
+        return fail("no costate with H = 0: the switching function vanishes at t = 0".into());
+    }
+    let nu = nu * (-1.0 / (system.u_max() * h0));
+    let lambda_f = &e * &nu;
+    let lambda0 = crate::propagation::expm(&(m.transpose() * tf)) * &lambda_f;
+    // Sign check on every arc: u = +U on even arcs, -U on odd ones; h must have the other sign.
+    let mut times = vec![0.0];
+    times.extend_from_slice(switches);
+    times.push(tf);
+    let scale = (1.0 / system.u_max()).max(1e-300);
+    let mut note = None;
+    'arcs: for (k, w) in times.windows(2).enumerate() {
+        let u_sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        for j in 1..SIGN_SAMPLES {
+            let t = w[0] + (w[1] - w[0]) * j as f64 / SIGN_SAMPLES as f64;
+            let h = row(t).dot(&nu.transpose());
+            if !(h * u_sign < -1e-9 * scale) {
+                note = Some(format!("B^T lambda has the wrong sign at t = {} (arc {} of the robust profile, h = {h:.2e})", crate::error::human(t), k + 1));
+                break 'arcs;
+            }
+        }
+    }
+    // H(t_f) = 1 + lambda(t_f)^T (M w(t_f) + [B; 0] u_last), from the exact final state.
+    let mut w = DVector::zeros(2 * n);
+    let mut t0 = 0.0;
+    for (k, &t1) in times[1..].iter().enumerate() {
+        let u = if k % 2 == 0 { system.u_max() } else { -system.u_max() };
+        let (phi, gamma) = augmented_exp(&m, &(&bt * u), t1 - t0);
+        w = phi * w + gamma;
+        t0 = t1;
+    }
+    let u_last = if switches.len() % 2 == 0 { system.u_max() } else { -system.u_max() };
+    let h_end = 1.0 + lambda_f.dot(&(&m * &w + &bt * u_last));
+    let max_abs_hamiltonian = h_end.abs();
+    if note.is_none() && !(max_abs_hamiltonian <= crate::certificate::HAMILTONIAN_TOLERANCE) {
+        note = Some(format!("the Hamiltonian reaches {max_abs_hamiltonian:.2e} instead of staying 0"));
+    }
+    let switching_function_ok = note.is_none();
+    Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate: lambda0.iter().copied().collect(), stuck_jumps: vec![], note }
+}
+
+/// The switching function `h(t)` and Hamiltonian `H(t)` of the frictionless robust problem at
+/// `times`, from `lambda(0)` of [`augmented_certificate`] (`theta` the profile).
+fn augmented_series(system: &System, theta: &[f64], lambda0: &[f64], times: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let n = system.dim();
+    let m = augmented_matrix(system);
+    let mut bt = DVector::zeros(2 * n);
+    bt.rows_mut(0, n).copy_from(system.b());
+    let l0 = DVector::from_column_slice(lambda0);
+    let (switches, _) = theta.split_at(theta.len() - 1);
+    let input = crate::profile::input(system.u_max(), switches);
+    let mut h = Vec::with_capacity(times.len());
+    let mut ham = Vec::with_capacity(times.len());
+    // w at the start of the current level, and that level's start.
+    let (mut w0, mut t0, mut next) = (DVector::zeros(2 * n), 0.0, 0usize);
+    for &t in times {
+        while next < switches.len() && switches[next] <= t {
+            let u = input.levels[next];
+            let (phi, gamma) = augmented_exp(&m, &(&bt * u), switches[next] - t0);
+            w0 = phi * w0 + gamma;
+            t0 = switches[next];
+            next += 1;
+        }
+        let u = input.levels[next];
+        let (phi, gamma) = augmented_exp(&m, &(&bt * u), t - t0);
+        let w = phi * &w0 + gamma;
+        let lambda = crate::propagation::expm(&(-m.transpose() * t)) * &l0;
+        h.push(bt.dot(&lambda));
+        ham.push(1.0 + lambda.dot(&(&m * &w + &bt * u)));
+    }
+    (h, ham)
+}
+
 /// Antisymmetric guesses tried on the plant with friction when the continuation stalls.
 const GUESSES_WITH_FRICTION: usize = 6;
 
@@ -568,7 +713,13 @@ pub fn solve_robust_sampled(system: &System, d: f64, warm: Option<&Solution>, sa
     let (solution, plain) = solve_robust_core(system, d, warm, Some(effort))?;
     let plant = Plant::new(system);
     let traj = simulate_theta(&plant, &solution.profile().unknowns())?;
-    let series = sample_trajectory(&plant, &traj, None, samples);
+    let mut series = sample_trajectory(&plant, &traj, None, samples);
+    let c = &solution.certificate;
+    if c.initial_costate.len() == 2 * system.dim() {
+        let (h, ham) = augmented_series(system, &solution.profile().unknowns(), &c.initial_costate, &series.time);
+        series.switching_function = h;
+        series.hamiltonian = ham;
+    }
     let ignored = match plain {
         Some(sampled) => sampled.ignored,
         None => crate::series::sample_ignored(system, &solution, samples)?,
@@ -627,8 +778,14 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
         rigid_sensitivity: rigid,
         exactly_robust,
     };
+    let mut certificate = if system.friction() == 0.0 { Some(augmented_certificate(system, &theta)) } else { None };
+    let verdict = match &certificate {
+        Some(c) if c.certified => "Pontryagin's conditions of the augmented problem (state [x; dx/dk]) hold".to_string(),
+        Some(c) => format!("Pontryagin's conditions of the augmented problem fail: {}", c.note.clone().unwrap_or_default()),
+        None => "with friction, Pontryagin's conditions of the augmented problem not checked".into(),
+    };
     let mut note = format!(
-        "robust to the stiffness: t_f = {} against {} for the plain optimum; a converged extremal of the robust problem (final state and the flexible part of dx/dk zero, largest {:.1e}), Pontryagin's conditions of the augmented problem not checked",
+        "robust to the stiffness: t_f = {} against {} for the plain optimum; a converged extremal of the robust problem (final state and the flexible part of dx/dk zero, largest {:.1e}); {verdict}",
         crate::error::human(tf),
         crate::error::human(plain_final_time),
         flexible_sensitivity
@@ -640,7 +797,13 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
             crate::error::human(rigid[1])
         ));
     }
-    let certificate = Certificate { certified: false, switching_function_ok: false, max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() };
+    let certificate = match certificate.take() {
+        Some(mut c) => {
+            c.note = Some(note);
+            c
+        }
+        None => Certificate { certified: false, switching_function_ok: false, max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() },
+    };
     let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
     let frictionless = plain.as_ref().map(|s| s.frictionless.clone()).unwrap_or_default();
     let solution = Solution {
@@ -760,7 +923,7 @@ mod tests {
         assert!(report.flexible_sensitivity < 1e-8, "{report:?}");
         assert!((report.plain_final_time - 5.2298).abs() < 5e-5, "eq. (35): {report:?}");
         assert!(report.price > 0.0);
-        assert!(!sol.certificate.certified && sol.certificate.note.as_ref().unwrap().contains("not checked"));
+        assert!(!sol.certificate.certified && sol.certificate.note.as_ref().unwrap().contains("with friction, Pontryagin's conditions of the augmented problem not checked"));
         let plain = crate::solve(&sys, 1.0, None).unwrap();
         let ratios = [0.9, 1.1];
         let r = crate::robustness::robustness_on(&sys, &sol, &ratios).unwrap();
@@ -790,5 +953,31 @@ mod tests {
         for (a, b) in r.stiffness.points.iter().zip(&plain.stiffness.points) {
             assert!(a.residual_vibration < 0.25 * b.residual_vibration, "{a:?} vs {b:?}");
         }
+    }
+
+    #[test]
+    fn frictionless_robust_profile_passes_the_augmented_certificate_and_a_non_extremal_does_not() {
+        // The TDF reference profile (see the test above): the switching function of the
+        // augmented problem vanishes at the five switches and has the sign opposite to u on
+        // every arc; H stays 0. The check is that of a linear problem: h lies in the
+        // six-dimensional span of 1, t, cos wt, sin wt, t cos wt, t sin wt, and most profiles
+        // with five switches in a few periods have such an h (each is then time-optimal for
+        // its own end point; the residual, not the certificate, says it reaches the target).
+        // Switches a period apart (5 against 2 pi / sqrt(1.5) = 5.13) are not: the sign
+        // check fails.
+        let sys = System::new(SystemParams { friction: 0.0, ..Default::default() }).unwrap();
+        let theta = [0.860060756288565, 1.947303404161664, 3.448774986009969, 4.950246567858276, 6.037489215731374, 6.897549972019939];
+        let c = augmented_certificate(&sys, &theta);
+        assert!(c.certified, "{c:?}");
+        assert_eq!(c.initial_costate.len(), 8);
+        let times: Vec<f64> = theta[..5].iter().copied().chain((0..50).map(|k| 6.8975 * k as f64 / 49.0)).collect();
+        let (h, ham) = augmented_series(&sys, &theta, &c.initial_costate, &times);
+        assert!(h[..5].iter().all(|v| v.abs() < 1e-9), "h at the switches: {:?}", &h[..5]);
+        assert!(ham.iter().all(|v| v.abs() < 1e-9), "H: {ham:?}");
+        let g = augmented_certificate(&sys, &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0]);
+        assert!(!g.certified && g.note.as_ref().unwrap().contains("wrong sign"), "{g:?}");
+        // The solver's answer carries it.
+        let sol = solve_robust(&sys, 1.0, None).unwrap();
+        assert!(sol.certificate.certified && sol.certificate.note.as_ref().unwrap().contains("hold"), "{:?}", sol.certificate);
     }
 }
