@@ -231,7 +231,7 @@ pub fn robust_switches(masses: usize) -> usize {
 }
 
 /// The robust residual at `theta`: final state minus target, then the flexible part of `z`.
-fn residual(plant: &Plant, d: f64, th: &[f64], window: impl Fn(&[f64]) -> f64 + Copy) -> Option<(DVector<f64>, crate::simulation::Input, Trajectory)> {
+fn residual(plant: &Plant, d: f64, th: &[f64], window: Window) -> Option<(DVector<f64>, crate::simulation::Input, Trajectory)> {
     let (input, traj) = residual_run_windowed(plant, th, window)?;
     let sys = plant.system();
     let n = sys.dim();
@@ -242,11 +242,14 @@ fn residual(plant: &Plant, d: f64, th: &[f64], window: impl Fn(&[f64]) -> f64 + 
     Some((r, input, traj))
 }
 
+/// The slide-through window of a residual run (a trait object: one copy of the Newton code).
+type Window<'a> = &'a dyn Fn(&[f64]) -> f64;
+
 /// Relative step of the central differences of `z` over the unknowns.
 const Z_STEP: f64 = 1e-6;
 
 /// Newton on the robust residual with the slide-through window `window`.
-fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, window: impl Fn(&[f64]) -> f64 + Copy) -> NewtonOutcome {
+fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, window: Window) -> NewtonOutcome {
     let sys = plant.system();
     let n = sys.dim();
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
@@ -290,10 +293,10 @@ fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, window: impl Fn(&[f6
 fn newton_robust(plant: &Plant, d: f64, theta0: Vec<f64>) -> NewtonOutcome {
     let wide = |th: &[f64]| (SLIDE_WINDOW * th[th.len() - 1]).max(LAST_ARC_WINDOW * (th[th.len() - 1] - th[th.len() - 2]));
     let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
-    let mut out = newton_windowed(plant, d, theta0, wide);
+    let mut out = newton_windowed(plant, d, theta0, &wide);
     if out.converged && !exact(plant, d, &out.theta) {
         let first = out.iterations;
-        out = newton_windowed(plant, d, out.theta, narrow);
+        out = newton_windowed(plant, d, out.theta, &narrow);
         out.iterations += first;
         out.converged = out.converged && exact(plant, d, &out.theta);
     }
@@ -383,7 +386,7 @@ fn frictionless_robust(system: &System, d: f64, iterations: &mut usize) -> Resul
     let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
     let mut ranked: Vec<(f64, Vec<f64>)> = antisymmetric_guesses(&base, d)
         .into_iter()
-        .filter_map(|g| residual(&plant, d, &g, narrow).map(|(r, _, _)| (r.amax(), g)))
+        .filter_map(|g| residual(&plant, d, &g, &narrow).map(|(r, _, _)| (r.amax(), g)))
         .filter(|(r, _)| r.is_finite())
         .collect();
     ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -417,7 +420,7 @@ fn from_larger_displacement(plant: &Plant, d: f64, iterations: &mut usize) -> Op
     for factor in LARGER_DISPLACEMENTS {
         let far = d * factor;
         let mut ranked: Vec<(f64, Vec<f64>)> =
-            antisymmetric_guesses(base, far).into_iter().filter_map(|g| residual(plant, far, &g, narrow).map(|(r, _, _)| (r.amax(), g))).filter(|(r, _)| r.is_finite()).collect();
+            antisymmetric_guesses(base, far).into_iter().filter_map(|g| residual(plant, far, &g, &narrow).map(|(r, _, _)| (r.amax(), g))).filter(|(r, _)| r.is_finite()).collect();
         ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
         let tried = if base.masses() > 2 { 2 * GUESSES_TRIED } else { GUESSES_TRIED };
         for (_, g) in ranked.into_iter().take(tried) {
@@ -425,7 +428,7 @@ fn from_larger_displacement(plant: &Plant, d: f64, iterations: &mut usize) -> Op
             *iterations += out.iterations;
             if out.converged {
                 // d(s) from far down to d, geometrically.
-                if let Ok(th) = continuation_of(out.theta, |s| Ok((base.clone(), far * (d / far).powf(s))), iterations) {
+                if let Ok(th) = continuation_of(out.theta, &|s| Ok((base.clone(), far * (d / far).powf(s))), iterations) {
                     return Some(th);
                 }
             }
@@ -450,7 +453,7 @@ fn from_uniform_chain(base: &System, d: f64, iterations: &mut usize) -> Option<V
     continuation(
         d,
         start,
-        |s| Ok(System::new(SystemParams { masses: blend(&uniform.masses, &params.masses, s), stiffness: blend(&uniform.stiffness, &params.stiffness, s), ..params.clone() })?),
+        &|s| Ok(System::new(SystemParams { masses: blend(&uniform.masses, &params.masses, s), stiffness: blend(&uniform.stiffness, &params.stiffness, s), ..params.clone() })?),
         iterations,
     )
     .ok()
@@ -465,12 +468,12 @@ struct Stalled {
 /// Continuation from `theta` along `system(s)`, `s` from 0 to 1 (secant predictor, adaptive
 /// step); `Err` with the last converged profile when the step falls below `1e-4` (a fold or a
 /// change of the friction structure the path cannot follow).
-fn continuation(d: f64, theta: Vec<f64>, system: impl Fn(f64) -> Result<System, SolveError>, iterations: &mut usize) -> Result<Vec<f64>, Stalled> {
-    continuation_of(theta, |s| Ok((system(s)?, d)), iterations)
+fn continuation(d: f64, theta: Vec<f64>, system: &dyn Fn(f64) -> Result<System, SolveError>, iterations: &mut usize) -> Result<Vec<f64>, Stalled> {
+    continuation_of(theta, &|s| Ok((system(s)?, d)), iterations)
 }
 
 /// [`continuation`] along a path of plants and displacements `problem(s)`.
-fn continuation_of(mut theta: Vec<f64>, problem: impl Fn(f64) -> Result<(System, f64), SolveError>, iterations: &mut usize) -> Result<Vec<f64>, Stalled> {
+fn continuation_of(mut theta: Vec<f64>, problem: &dyn Fn(f64) -> Result<(System, f64), SolveError>, iterations: &mut usize) -> Result<Vec<f64>, Stalled> {
     let mut s: f64 = 0.0;
     let mut ds: f64 = 0.25;
     let mut prev: Option<(f64, Vec<f64>)> = None;
@@ -559,17 +562,19 @@ pub fn augmented_certificate(system: &System, theta: &[f64]) -> Certificate {
         r.set_row(i, &row(t));
     }
     let fail = |note: String| Certificate { certified: false, switching_function_ok: false, max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() };
-    // 4p - 3 rows, 4p - 2 columns: a null vector exists; it is the eigenvector of R^T R of the
-    // smallest eigenvalue, unique when the next singular value is not small too.
-    let eig = (r.transpose() * &r).symmetric_eigen();
-    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let sigma = |k: usize| eig.eigenvalues[order[k]].max(0.0).sqrt();
+    // 4p - 3 rows, 4p - 2 columns: a null vector exists; it is the singular vector of the
+    // square R^T R of the smallest singular value (the SVD the Newton solver links anyway),
+    // unique when the next one is not small too.
+    let svd = (r.transpose() * &r).svd(true, false);
+    let Some(u) = svd.u else { return fail("no costate: the SVD of the switching conditions failed".into()) };
+    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+    order.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
+    let sigma = |k: usize| svd.singular_values[order[k]].max(0.0).sqrt();
     let smax = sigma(order.len() - 1);
     if order.len() < 2 || !(sigma(1) > NULL_RATIO * smax) {
         return fail(format!("the costate is not unique: the switching conditions leave more than one direction free (second singular value / largest = {:.1e})", sigma(1.min(order.len() - 1)) / smax));
     }
-    let nu = eig.eigenvectors.column(order[0]).into_owned();
+    let nu = u.column(order[0]).into_owned();
     let h0 = row(0.0).dot(&nu.transpose());
     if !(h0.abs() > 1e-300) {
         return fail("no costate with H = 0: the switching function vanishes at t = 0".into());
@@ -662,13 +667,13 @@ fn cold(system: &System, plant: &Plant, d: f64, iterations: &mut usize) -> Resul
     let mut th = start;
     if !system.is_undamped() {
         let p0 = SystemParams { friction: 0.0, ..params.clone() };
-        th = continuation(d, th, |s| Ok(System::new(SystemParams { damping: p0.damping.iter().map(|c| c * s).collect(), ..p0.clone() })?), iterations)
+        th = continuation(d, th, &|s| Ok(System::new(SystemParams { damping: p0.damping.iter().map(|c| c * s).collect(), ..p0.clone() })?), iterations)
             .map_err(|e| not_converged(*iterations, e.residual))?;
     }
     if fc == 0.0 {
         return Ok((th, Origin::FrictionlessStart));
     }
-    let stalled = match continuation(d, th.clone(), |s| Ok(System::new(SystemParams { friction: fc * s, ..params.clone() })?), iterations) {
+    let stalled = match continuation(d, th.clone(), &|s| Ok(System::new(SystemParams { friction: fc * s, ..params.clone() })?), iterations) {
         Ok(done) => return Ok((done, Origin::FrictionContinuation)),
         Err(stalled) => stalled,
     };
@@ -678,7 +683,7 @@ fn cold(system: &System, plant: &Plant, d: f64, iterations: &mut usize) -> Resul
     let mut ranked: Vec<(f64, Vec<f64>)> = antisymmetric_guesses(system, d)
         .into_iter()
         .flat_map(|g| [g.clone(), g.iter().map(|t| t * stretch).collect()])
-        .filter_map(|g| residual(plant, d, &g, narrow).map(|(r, _, _)| (r.amax(), g)))
+        .filter_map(|g| residual(plant, d, &g, &narrow).map(|(r, _, _)| (r.amax(), g)))
         .filter(|(r, _)| r.is_finite())
         .collect();
     ranked.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -389,6 +389,14 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
             let ignored = crate::sample_ignored(&system, &best, n)?;
             Ok(Solved { system, sampled: Sampled { solution: *best, series, ignored }, failure: Some(failure) })
         }
+        // A robust solve that finds nothing is named at the robust checkbox.
+        Err(e) if robust == crate::Robust::Stiffness && !matches!(e, SolveError::Parameter(_)) => Err(PageError {
+            kind: ErrorKind::Solve,
+            message: format!("no profile robust to the stiffness was found here ({e}): untick \"robust\" or move a slider"),
+            parameter: Some("robust"),
+            index: None,
+            chart: None,
+        }),
         Err(e) => Err(e.into()),
     }
 }

@@ -291,6 +291,7 @@ function showVerdict(r) {
  * error's `parameter`, else the last one moved.
  */
 function controlFor(err) {
+  if (err.parameter === 'robust') return { slot: 'robust-error', field: 'robust' };
   const springs = readChain().stiffness;
   const bySlider = lastChanged === 'k' || springs.every((k) => Object.is(k, springs[0]));
   if (!(err.parameter === 'stiffness' && bySlider)) {

@@ -370,6 +370,19 @@ test('the robust checkbox: more switches, a longer t_f with its price, both prof
   await sweepSettled(again);
   noProblems(again);
   await closePage(again);
+
+  // A point where no robust profile is found (`frictopt solve --robust stiffness --masses
+  // 0.88,3.23 --stiffness 1.54 --u-max 0.17 --friction 0.14 --displacement 4.13` fails too):
+  // named at the checkbox, and unticking it gives the plain answer.
+  const failing = await open(env, 'index.html?fc=0.14&k=1.54&d=4.13&U=0.17&m=0.88,3.23&robust=stiffness');
+  await failing.waitForFunction(() => document.getElementById('robust-error').textContent !== '', null, { timeout: 30000 });
+  const why = await text(failing, '#robust-error');
+  check(why.includes('no profile robust to the stiffness was found here'), `robust error "${why}"`);
+  await failing.uncheck('#robust');
+  await failing.waitForFunction(() => document.getElementById('robust-error').textContent === '' && document.getElementById('status').textContent === 'ok', null, { timeout: 20000 });
+  await sweepSettled(failing);
+  noProblems(failing);
+  await closePage(failing);
 });
 
 test('high-DPI canvases are drawn at device resolution', async (env) => {
