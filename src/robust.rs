@@ -536,7 +536,8 @@ fn augmented_matrix(system: &System) -> DMatrix<f64> {
 /// for `nu` (unique when [`NULL_RATIO`] allows), scaled so that `H(0) = 1 + U h(0) = 0`; `H` is then
 /// constant (an autonomous linear system). The verdict: `h` has the sign opposite to `u` on
 /// every arc, checked on [`SIGN_SAMPLES`] instants of each (a sampled check, unlike the plain
-/// certificate's exact root search). Returns the certificate and `lambda(0)` (`4p` values).
+/// certificate's exact root search). The certificate's `initial_costate` is `lambda(0)` of the
+/// doubled system (`4p` values: `x` then `z` costates); `stuck_jumps` is empty.
 pub fn augmented_certificate(system: &System, theta: &[f64]) -> Certificate {
     let n = system.dim();
     let p = system.masses();

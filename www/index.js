@@ -274,7 +274,9 @@ function showVerdict(r) {
   if (!r.failure && cert.certified) return;
   if (!r.failure && r.solution.robust) {
     const exact = r.solution.robust.exactly_robust ? 'exactly robust' : 'not exactly robust: the pushed mass stops, so its stops move with the springs (rigid-body part of dx/dk left)';
-    out.status.textContent = `robust profile, ${exact}; a converged extremal, not certified (Pontryagin's conditions of the robust problem are not checked)`;
+    const checked = Number.isFinite(cert.max_abs_hamiltonian); // checked without friction only
+    const why = checked ? 'its Pontryagin conditions fail (see the certificate)' : "with friction, Pontryagin's conditions of the robust problem are not checked";
+    out.status.textContent = `robust profile, ${exact}; a converged extremal, not certified (${why})`;
     out.status.className = 'ok';
     return;
   }

@@ -136,6 +136,8 @@ export async function blankCanvas(page) {
 
 /** Geometry of a range input: where the thumb is for a value. */
 async function sliderGeometry(page, id) {
+  // A slider scrolled out of view (after typing into a box further down) cannot be dragged.
+  await page.locator(`#${id}`).scrollIntoViewIfNeeded();
   const box = await page.locator(`#${id}`).boundingBox();
   const range = await page.$eval(`#${id}`, (el) => ({ min: +el.min, max: +el.max, value: +el.value }));
   // Chromium's default thumb is 16 CSS px wide; on touch screens the page draws a 28 px one.
