@@ -659,8 +659,37 @@ const GUESSES_WITH_FRICTION: usize = 6;
 /// of the friction structure it cannot follow), Newton on the real plant from the stalled
 /// profile, from the frictionless one, and from the [`GUESSES_WITH_FRICTION`] antisymmetric
 /// guesses with the smallest residual there (their `t_f` scaled for `U` and for `U - f_c`);
-/// the fastest that converges is the answer.
-fn cold(system: &System, plant: &Plant, d: f64, iterations: &mut usize) -> Result<(Vec<f64>, Origin), SolveError> {
+/// the fastest that converges is the answer. Where none does, the same at smaller
+/// displacements ([`SMALLER_DISPLACEMENTS`]), continued in `d` up to `d`: the costly last
+/// resort (up to a few seconds), skipped with [`crate::Effort::Interactive`].
+fn cold(system: &System, plant: &Plant, d: f64, iterations: &mut usize, effort: crate::Effort) -> Result<(Vec<f64>, Origin), SolveError> {
+    match cold_at(system, plant, d, iterations) {
+        Ok(found) => Ok(found),
+        Err(e) if effort == crate::Effort::Interactive => Err(e),
+        Err(e) => {
+            // Continuation in the displacement from a smaller one, with the friction on.
+            for factor in SMALLER_DISPLACEMENTS {
+                let near = d * factor;
+                if near < crate::model::MIN_DISPLACEMENT {
+                    break;
+                }
+                if let Ok((th, _)) = cold_at(system, plant, near, iterations) {
+                    if let Ok(th) = continuation_of(th, &|s| Ok((system.clone(), near * (d / near).powf(s))), iterations) {
+                        return Ok((th, Origin::FrictionContinuation));
+                    }
+                }
+            }
+            Err(e)
+        }
+    }
+}
+
+/// Displacements, as fractions of `d`, from which [`cold`] continues in `d` when the starts at
+/// `d` itself fail.
+const SMALLER_DISPLACEMENTS: [f64; 3] = [0.5, 0.25, 0.1];
+
+/// The starts of [`cold`] at one displacement (see there).
+fn cold_at(system: &System, plant: &Plant, d: f64, iterations: &mut usize) -> Result<(Vec<f64>, Origin), SolveError> {
     let not_converged = |iterations: usize, residual: f64| SolveError::NotConverged { iterations, residual };
     let start = frictionless_robust(system, d, iterations)?;
     let params = system.params().clone();
@@ -712,8 +741,9 @@ pub fn solve_robust(system: &System, d: f64, warm: Option<&Solution>) -> Result<
     solve_robust_core(system, d, warm, None).map(|(s, _)| s)
 }
 
-/// [`solve_robust`] with the time series (as [`crate::solve_sampled_with`]), using `effort` for
-/// the plain solve.
+/// [`solve_robust`] with the time series (as [`crate::solve_sampled_with`]), with `effort` for
+/// the plain solve and for the robust one (`Interactive` skips the continuation from smaller
+/// displacements, the robust solve's last resort).
 pub fn solve_robust_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: crate::Effort) -> Result<Sampled, SolveError> {
     check_samples(samples)?;
     let (solution, plain) = solve_robust_core(system, d, warm, Some(effort))?;
@@ -757,7 +787,7 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
     }
     let theta = match theta {
         Some(t) => t,
-        None => cold(system, &plant, d, &mut iterations)?,
+        None => cold(system, &plant, d, &mut iterations, effort.unwrap_or_default())?,
     };
     let (theta, origin) = theta;
     let trajectory = simulate_theta(&plant, &theta)?;

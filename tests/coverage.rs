@@ -247,9 +247,9 @@ fn robust_coverage_of_the_slider_box() {
 
 #[test]
 fn robust_coverage_of_the_first_points() {
-    // The first 30 points of the 200-point sample above (seed 7): 27 converge (90%), 26 of
+    // The first 30 points of the 200-point sample above (seed 7): 28 converge (93.3%), 26 of
     // them leave less vibration than the plain profile at 10% stiffness error. On all 200:
-    // 84.5% converged, 89% of those with the gain (see the README).
+    // 93.0% converged, 89% of those with the gain (see the README).
     let mut t = run_robust(30, 7);
     let r = report_robust(&mut t);
     println!("{r}");

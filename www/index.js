@@ -160,6 +160,8 @@ function update(effort = 'thorough') {
     r = explorer.solve({ ...request(p), effort });
   } catch (e) {
     showError(e);
+    // A robust solve skips its slowest start while a control moves: try it once they rest.
+    if (effort === 'interactive' && p.robust && e.parameter === 'robust') thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
     return;
   }
   // (a robust profile is never certified, see src/robust.rs: nothing further to search)
