@@ -7,9 +7,9 @@
 //! one design; a row that cannot be read or solved gets its error in its result row, and the
 //! rest go on. Results come back in the order of the input, one per row.
 //!
-//! An empty `static_friction` is the sliding friction (the paper's model, eq. (45)). `robust`
-//! is accepted where it is empty, `none` or `false`: the solver does not offer the others yet,
-//! and a row asking for them says so.
+//! An empty `static_friction` is the sliding friction (the paper's model, eq. (45)).
+//! `robust` is `stiffness` for a profile robust to the springs ([`crate::robust`]), or empty,
+//! `none` or `false` for the plain time-optimal one.
 
 use rayon::prelude::*;
 use crate::error::human;
@@ -101,9 +101,12 @@ fn design(cells: &[(&str, &str)]) -> Result<Problem, String> {
         s.static_friction = Some(number("static_friction", c)?);
     }
     if let Some(c) = get("robust") {
-        if !["none", "false", "no", "off", "0"].contains(&c.trim().to_ascii_lowercase().as_str()) {
-            return Err(format!("`robust`: robust profiles are not supported yet (this row asks for {:?})", c.trim()));
-        }
+        let c = c.trim().to_ascii_lowercase();
+        problem.robust = if ["none", "false", "no", "off", "0"].contains(&c.as_str()) {
+            crate::robust::Robust::None
+        } else {
+            crate::robust::Robust::parse(&c).map_err(|_| format!("`robust`: must be `none` or `stiffness`, got {c:?}"))?
+        };
     }
     problem.system = s;
     Ok(problem)
@@ -194,12 +197,13 @@ mod tests {
 
     #[test]
     fn a_bad_row_is_named_and_the_others_go_on() {
-        let designs = read_designs("friction,static_friction,robust\n0.3,0.3,\nabc,,\n0.3,0.45,\n0.3,,stiffness\n").unwrap();
+        let designs = read_designs("friction,static_friction,robust\n0.3,0.3,\nabc,,\n0.3,0.45,\n0.3,,stiffness\n0.3,,mass\n").unwrap();
         assert!(designs[0].problem.is_ok());
         assert!(designs[1].problem.as_ref().unwrap_err().contains("`friction`"), "{:?}", designs[1]);
         assert_eq!(designs[1].line, 3);
         assert_eq!(designs[2].problem.as_ref().unwrap().system.static_friction, Some(0.45));
-        assert!(designs[3].problem.as_ref().unwrap_err().contains("`robust`"));
+        assert_eq!(designs[3].problem.as_ref().unwrap().robust, crate::robust::Robust::Stiffness);
+        assert!(designs[4].problem.as_ref().unwrap_err().contains("`robust`"));
     }
 
     #[test]

@@ -295,6 +295,10 @@ impl System {
     pub fn static_friction(&self) -> f64 {
         self.params.static_friction.unwrap_or(self.params.friction)
     }
+    /// True when there is no friction at all (`f_c = f_s = 0`): the plant is linear.
+    pub fn is_frictionless(&self) -> bool {
+        self.friction() == 0.0 && self.static_friction() == 0.0
+    }
     /// True when static friction exceeds sliding friction (`f_s > f_c`).
     pub fn has_static_excess(&self) -> bool {
         self.static_friction() != self.friction()

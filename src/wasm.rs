@@ -2,10 +2,11 @@
 //! plotters-canvas and serde-wasm-bindgen.
 //!
 //! Parameters arrive as a plain JS object `{masses, stiffness, damping, actuated, friction,
-//! static_friction,
-//! u_max, displacement, samples, effort}` (missing fields take the paper's benchmark,
-//! `displacement` 1, `samples` 400 and `effort` `"thorough"`; `"interactive"` skips the
-//! solver's slow last resort, see [`crate::Effort`]). Results leave as plain JS objects (serde structs via
+//! static_friction, u_max, displacement, robust, samples, effort}` (missing fields take the paper's benchmark,
+//! `displacement` 1, `robust` `"none"`, `samples` 400 and `effort` `"thorough"`; `"interactive"` skips the
+//! solver's slow last resort, see [`crate::Effort`]; `robust: "stiffness"` solves the profile
+//! robust to the springs, [`crate::robust`], whose `solution.robust` carries the price and whose
+//! `robustness()` curves carry the plain profile's in `plain`). Results leave as plain JS objects (serde structs via
 //! `Serializer::json_compatible()`, so maps become objects; sampled series as `Float64Array`
 //! columns, which cost one copy instead of one JS value per number). Every error becomes a JS
 //! `Error` built from the library's typed error ([`PageError`]): its `parameter` and `index`
@@ -251,6 +252,13 @@ impl Request {
             let (lo, hi) = SAMPLES_RANGE;
             request.samples = whole("samples", v, (lo as f64, hi as f64), &format!("must be a whole number in [{lo}, {hi}]"))?;
         }
+        if let Some(v) = get(params, "robust")? {
+            request.problem.robust = match v.as_string() {
+                Some(text) => crate::Robust::parse(&text)?,
+                None if v.as_bool() == Some(false) => crate::Robust::None,
+                None => return Err(invalid("robust", format!("must be \"none\" or \"stiffness\", got {}", describe(&v)))),
+            };
+        }
         if let Some(v) = get(params, "effort")? {
             request.effort = match v.as_string().as_deref() {
                 Some("thorough") => crate::Effort::Thorough,
@@ -364,8 +372,16 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
     let (d, n) = (request.problem.displacement, request.samples);
     // One pass: the series come from the simulations the solve already ran.
     let effort = request.effort;
-    let result = match crate::solve_sampled_with(&system, d, warm, n, effort) {
-        Err(_) if warm.is_some() => crate::solve_sampled_with(&system, d, None, n, effort),
+    let robust = request.problem.robust;
+    // A plain answer does not warm-start a robust solve, nor the other way round (the
+    // checkbox was toggled).
+    let warm = warm.filter(|w| w.robust.is_some() == (robust == crate::Robust::Stiffness));
+    let run = |warm: Option<&Solution>| match robust {
+        crate::Robust::None => crate::solve_sampled_with(&system, d, warm, n, effort),
+        crate::Robust::Stiffness => crate::robust::solve_robust_sampled(&system, d, warm, n, effort),
+    };
+    let result = match run(warm) {
+        Err(_) if warm.is_some() => run(None),
         other => other,
     };
     match result {
@@ -376,6 +392,14 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
             let ignored = crate::sample_ignored(&system, &best, n)?;
             Ok(Solved { system, sampled: Sampled { solution: *best, series, ignored }, failure: Some(failure) })
         }
+        // A robust solve that finds nothing is named at the robust checkbox.
+        Err(e) if robust == crate::Robust::Stiffness && !matches!(e, SolveError::Parameter(_)) => Err(PageError {
+            kind: ErrorKind::Solve,
+            message: format!("no profile robust to the stiffness was found here ({e}): untick \"robust\" or move a slider"),
+            parameter: Some("robust"),
+            index: None,
+            chart: None,
+        }),
         Err(e) => Err(e.into()),
     }
 }

@@ -39,7 +39,7 @@ const out = {
   status: $('status'), tf: $('tf'), region: $('region'), certOk: $('cert-ok'), certH: $('cert-h'),
   residual: $('residual'), solveMs: $('solve-ms'), totalMs: $('total-ms'), gs: $('gs'),
   regionText: $('region-text'), time: $('time'), timeValue: $('time-value'), play: $('play'),
-  speed: $('speed'), eventName: $('event-name'),
+  speed: $('speed'), eventName: $('event-name'), robustPrice: $('robust-price'),
 };
 const anim = $('anim');
 
@@ -58,11 +58,12 @@ const player = { playing: false, t: 0, last: 0 };
 function readParams() {
   const p = Object.fromEntries(Object.keys(CONTROLS).map((id) => [id, parseFloat($(`${id}-num`).value)]));
   p.chain = readChain();
+  p.robust = $('robust').checked;
   return p;
 }
 
 function request(p) {
-  return { ...p.chain, friction: p.fc, static_friction: p.fs, u_max: p.umax, displacement: p.d, samples: SAMPLES };
+  return { ...p.chain, friction: p.fc, static_friction: p.fs, u_max: p.umax, displacement: p.d, robust: p.robust ? 'stiffness' : 'none', samples: SAMPLES };
 }
 
 /** The model the kept sweep belongs to: everything but the displacement. */
@@ -79,6 +80,7 @@ function setControls(p) {
   if (p.k !== undefined) setAllSprings(p.k);
   if (p.fc !== undefined) previousFc = String(p.fc);
   if (p.chain) setChain(p.chain);
+  if (p.robust !== undefined) $('robust').checked = p.robust;
   syncLimits();
 }
 
@@ -112,6 +114,7 @@ function paramsFromUrl() {
   for (const [id, key] of Object.entries(CONTROLS)) if (q.has(key) && id !== 'k') p[id] = q.get(key);
   if (p.fs === undefined && p.fc !== undefined) p.fs = p.fc; // links from before f_s: the paper's model
   p.chain = chainFromUrl(q); // `k` may be a list, one value per spring
+  if (q.has('robust')) p.robust = q.get('robust') === 'stiffness';
   return p;
 }
 
@@ -121,6 +124,7 @@ function writeUrl(p) {
     const q = new URLSearchParams();
     for (const [id, key] of Object.entries(CONTROLS)) if (id !== 'k' && !(id === 'fs' && p.fs === p.fc)) q.set(key, String(p[id]));
     chainToUrl(q, p.chain);
+    if (p.robust) q.set('robust', 'stiffness');
     history.replaceState(null, '', `${location.pathname}?${q}`);
   }, 200);
 }
@@ -159,9 +163,12 @@ function update(effort = 'thorough') {
     r = explorer.solve({ ...request(p), effort });
   } catch (e) {
     showError(e);
+    // A robust solve skips its slowest start while a control moves: try it once they rest.
+    if (effort === 'interactive' && p.robust && e.parameter === 'robust') thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
     return;
   }
-  if (effort === 'interactive' && (r.failure || !r.solution.certificate.certified)) {
+  // (a robust profile is never certified, see src/robust.rs: nothing further to search)
+  if (effort === 'interactive' && (r.failure || (!r.solution.certificate.certified && !r.solution.robust))) {
     thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
   }
   const t1 = performance.now();
@@ -251,11 +258,18 @@ function showReadouts(r, solveMs, totalMs) {
   out.solveMs.textContent = solveMs.toFixed(2);
   out.totalMs.textContent = totalMs.toFixed(1);
   out.time.max = String(s.final_time);
+  out.robustPrice.textContent = s.robust ? robustPrice(s) : 'off';
+}
+
+/** `robust: t_f = X, plain Y (+Z%)`, as the sensitivity chart heads it. */
+function robustPrice(s) {
+  const plain = s.robust.plain_final_time;
+  return `robust: t_f = ${s.final_time.toFixed(4)}, plain ${plain.toFixed(4)} (+${(100 * s.robust.price).toFixed(1)}%)`;
 }
 
 // ---- errors ------------------------------------------------------------------------------------
 
-const LABELS = { fc: 'friction', fs: 'static friction', k: 'stiffness', d: 'displacement', umax: 'input bound', count: 'stiffness', pushed: 'stiffness' };
+const LABELS = { robust: 'displacement', fc: 'friction', fs: 'static friction', k: 'stiffness', d: 'displacement', umax: 'input bound', count: 'stiffness', pushed: 'stiffness' };
 const label = (id) => LABELS[id] || chainLabel(id) || 'displacement';
 
 // A result that is not a certified answer is still drawn (the best candidate the solver has),
@@ -263,6 +277,14 @@ const label = (id) => LABELS[id] || chainLabel(id) || 'displacement';
 function showVerdict(r) {
   const cert = r.solution.certificate;
   if (!r.failure && cert.certified) return;
+  if (!r.failure && r.solution.robust) {
+    const exact = r.solution.robust.exactly_robust ? 'exactly robust' : 'not exactly robust: the pushed mass stops, so its stops move with the springs (rigid-body part of dx/dk left)';
+    const checked = Number.isFinite(cert.max_abs_hamiltonian); // checked without friction only
+    const why = checked ? 'its Pontryagin conditions fail (see the certificate)' : "with friction, Pontryagin's conditions of the robust problem are not checked";
+    out.status.textContent = `robust profile, ${exact}; a converged extremal, not certified (${why})`;
+    out.status.className = 'ok';
+    return;
+  }
   const why = r.failure || `the fastest manoeuvre found is not certified optimal: ${cert.note}`;
   out.status.textContent = `${why}. The plots show this best candidate; try moving the ${label(lastChanged)} slider a little.`;
   out.status.className = 'warning';
@@ -276,6 +298,7 @@ function showVerdict(r) {
  * error's `parameter`, else the last one moved.
  */
 function controlFor(err) {
+  if (err.parameter === 'robust') return { slot: 'robust-error', field: 'robust' };
   const springs = readChain().stiffness;
   const bySlider = lastChanged === 'k' || springs.every((k) => Object.is(k, springs[0]));
   if (!(err.parameter === 'stiffness' && bySlider)) {
@@ -662,7 +685,8 @@ function wire() {
       schedule();
     });
   }
-  $('reset').addEventListener('click', () => { setControls(BENCHMARK); schedule(); });
+  $('reset').addEventListener('click', () => { setControls({ ...BENCHMARK, robust: false }); schedule(); });
+  $('robust').addEventListener('change', () => { lastChanged = 'robust'; schedule(); });
   $('preset').addEventListener('change', (e) => {
     if (e.target.value) {
       setControls(PRESETS[e.target.value] || { ...BENCHMARK, d: parseFloat(e.target.value) });

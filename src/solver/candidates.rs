@@ -136,7 +136,7 @@ impl<'a> Search<'a> {
     /// optimum, and continuation in friction. A simulation that cannot run at all (too many
     /// steps) is reported as an error rather than as a failure to converge.
     pub fn cold(&mut self, frictionless: &[f64]) -> Result<(), SolveError> {
-        if self.plant.system().friction() == 0.0 {
+        if self.plant.system().is_frictionless() {
             if !self.knows(frictionless) {
                 self.found.push(Found { theta: frictionless.to_vec(), origin: Origin::FrictionlessStart, jacobian: None, plain: None });
             }
