@@ -28,9 +28,20 @@ const SCREENSHOTS = path.join(ROOT, 'www/screenshots');
 const tests = [];
 const test = (name, fn) => tests.push({ name, fn });
 
-async function screenshot(page, name, { fullPage = true } = {}) {
+async function screenshot(page, name, { fullPage = true, element = null } = {}) {
   fs.mkdirSync(ARTIFACTS, { recursive: true });
   const file = path.join(ARTIFACTS, `${name}.png`);
+  if (element) { // one element, scrolled into view and drawn
+    await page.$eval(element, (el) => el.scrollIntoView({ block: 'center' }));
+    await frames(page, 3);
+    await chartsDrawn(page);
+    await page.locator(element).screenshot({ path: file });
+    if (UPDATE) {
+      fs.mkdirSync(SCREENSHOTS, { recursive: true });
+      fs.copyFileSync(file, path.join(SCREENSHOTS, `${name}.png`));
+    }
+    return;
+  }
   // A full-page capture resizes the page, which clears the canvases and leaves the charts off
   // screen to be redrawn a moment later (index.js): make the whole page the viewport instead,
   // let every chart be drawn, capture, and restore.
@@ -228,6 +239,7 @@ test('static friction: the f_s slider changes t_f, the structure and the plots; 
     check(after[name] !== before[name], `f_s = 0.6 left #plot-${name} unchanged`);
   }
   await page.waitForFunction(() => location.search.includes('fs=0.6'));
+  await screenshot(page, 'static-friction', { element: '#fig-sweep' }); // Figure 10 with f_s = 1.5 f_c
   const url = page.url();
   const held = await text(page, '#tf');
   // The slider cannot go below f_c; a typed value below it is named at its control.
