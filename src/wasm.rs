@@ -443,7 +443,7 @@ pub fn robustness(params: JsValue, solution: JsValue, points: usize) -> Result<J
 }
 
 /// What the library accepts for the model in `params` ([`Limits::for_params`]):
-/// `{mass_count, masses, stiffness, damping, u_max, friction, displacement}`, each
+/// `{mass_count, masses, stiffness, damping, u_max, friction, static_friction, displacement}`, each
 /// `{min, max, min_inclusive, max_inclusive}` (the friction's `max` is `u_max`, exclusive), so
 /// that the page can bound its controls without copying the rules. `Err` for a malformed field.
 #[wasm_bindgen]
