@@ -531,6 +531,18 @@ impl Explorer {
         out
     }
 
+    /// [`Explorer::solve`] warm-started from `previous` (a result of the free [`solve`], for
+    /// example one a worker found with a thorough search while the page stayed responsive)
+    /// instead of the kept solution. Keeps the result for drawing.
+    pub fn solve_from(&mut self, params: JsValue, previous: JsValue) -> Result<JsValue, PageError> {
+        let request = Request::from_js(&params)?;
+        let warm = previous_solution(&previous)?;
+        let solved = solve_request(&request, warm.as_ref())?;
+        let out = solved.to_js();
+        self.solved = Some(solved);
+        out
+    }
+
     /// Like the free [`sweep`]; keeps the result for the `sweep` chart.
     pub fn sweep(&mut self, params: JsValue, from: f64, to: f64, steps: usize) -> Result<JsValue, PageError> {
         let request = Request::from_js(&params)?;

@@ -372,6 +372,24 @@ fn explorer_solve_equals_cold_solve() {
     assert_same_solution("Explorer d = 1.2", &moved, &solve(&with(r#""displacement":1.2"#)));
 }
 
+#[wasm_bindgen_test]
+fn explorer_solve_from_another_answer_gives_that_answer() {
+    // The page's thorough search runs in a worker (the free `solve`); its answer warm-starts
+    // the explorer, which must end on the same solution and keep it for drawing.
+    let far = solve(&with(r#""displacement":2.5"#));
+    let mut ex = Explorer::new();
+    ex.solve(params(BENCHMARK)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let adopted = ex.solve_from(with(r#""displacement":2.5"#), far.clone()).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert_same_solution("solve_from", &adopted, &far);
+    let c = canvas(400, 300);
+    ex.draw("input", c.clone()).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    // A malformed previous answer is named.
+    let bad = js_sys::Object::new();
+    js_sys::Reflect::set(&bad, &"solution".into(), &JsValue::from_f64(3.0)).unwrap();
+    let err = ex.solve_from(params(BENCHMARK), bad.into()).expect_err("accepted a number as a solution");
+    assert_eq!(err.parameter(), Some("previous"));
+}
+
 // ------------------------------------------------------------------ sweep
 
 #[wasm_bindgen_test]

@@ -1,7 +1,7 @@
 // The page: reads the controls, asks the wasm Explorer to solve and draw, shows the readouts.
 // No numerics here: every number shown comes from the library (the animation only interpolates
 // the sampled series).
-import init, { Explorer, charts as chartList, limits, version } from './pkg/frictopt.js';
+import init, { Explorer, charts as chartList, limits, solve, version } from './pkg/frictopt.js';
 import { drawMasses } from './animation.js';
 import {
   readChain, setChain, setAllSprings, benchmarkChain, chainFromUrl, chainToUrl, chainControl, chainLabel, wireChain,
@@ -147,28 +147,32 @@ function schedule() {
   });
 }
 
+// The thorough solve runs in a worker (`solveJobs`), so the page stays responsive while it
+// searches (up to a few seconds in the stick-slip corner); its answer, if the controls have
+// not moved since, warm-starts the page's own solve, which then tracks it at once.
 function searchFurther() {
-  out.status.textContent = 'no certified answer among the quick candidates: searching further (this can take a few seconds)…';
+  const p = readParams();
+  const params = request(p);
+  out.status.textContent = 'no certified answer among the quick candidates: searching further in the background (this can take a few seconds)…';
   out.status.className = 'warning';
-  // let the message be painted before the long solve blocks the page
-  requestAnimationFrame(() => setTimeout(() => update('thorough'), 0));
+  solveJobs.request({ params: { ...params, effort: 'thorough' }, key: JSON.stringify(params) });
 }
 
-function update(effort = 'thorough') {
+function update(effort = 'thorough', from = null) {
   const p = readParams();
   writeUrl(p);
   const t0 = performance.now();
   let r;
   try {
-    r = explorer.solve({ ...request(p), effort });
+    r = from ? explorer.solve_from({ ...request(p), effort }, from) : explorer.solve({ ...request(p), effort });
   } catch (e) {
     showError(e);
     // A robust solve skips its slowest start while a control moves: try it once they rest.
-    if (effort === 'interactive' && p.robust && e.parameter === 'robust') thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
+    if (effort === 'interactive' && !from && p.robust && e.parameter === 'robust') thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
     return;
   }
   // (a robust profile is never certified, see src/robust.rs: nothing further to search)
-  if (effort === 'interactive' && (r.failure || (!r.solution.certificate.certified && !r.solution.robust))) {
+  if (effort === 'interactive' && !from && (r.failure || (!r.solution.certificate.certified && !r.solution.robust))) {
     thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
   }
   const t1 = performance.now();
@@ -339,21 +343,26 @@ function clearError() {
  * made stale is dropped. While a job runs its `figure` is marked `pending`; a failure is
  * shown on it (`data-error`); `receive(value, job)` takes a fresh answer.
  */
-function backgroundQueue({ kind, figure, compute, receive }) {
+function backgroundQueue({ kind, figure, compute, receive, fail = null }) {
   const q = { worker: null, busy: false, next: null, id: 0 };
-  const fig = $(figure);
+  // Without a figure (the thorough solve), failures go to `fail(message, job)`.
+  const fig = figure ? $(figure) : { classList: { add() {}, remove() {} }, dataset: {} };
+  const failed = (message, job) => {
+    fig.dataset.error = message;
+    if (fail) fail(message, job);
+  };
   const deliver = (msg, job) => {
     q.busy = false;
     if (msg.id === q.id) {
       fig.classList.remove('pending');
       if (msg.error) {
-        fig.dataset.error = msg.error;
+        failed(msg.error, job);
       } else {
         delete fig.dataset.error;
         try {
           receive(msg.value, job);
         } catch (e) {
-          fig.dataset.error = e.message || String(e);
+          failed(e.message || String(e), job);
         }
       }
     }
@@ -394,6 +403,7 @@ function backgroundQueue({ kind, figure, compute, receive }) {
 
 let sweeps;
 let robustnessJobs;
+let solveJobs;
 let robustnessCurves = null; // the last robustness curves, for the exports
 
 function startBackground() {
@@ -405,6 +415,20 @@ function startBackground() {
       if (value) explorer.set_sweep(value);
       sweepKey = job.key;
       drawSweep();
+    },
+  });
+  solveJobs = backgroundQueue({
+    kind: 'solve',
+    figure: null,
+    compute: (job) => solve(job.params, null),
+    // Taken only if the controls still ask for what was searched for.
+    receive: (value, job) => {
+      if (JSON.stringify(request(readParams())) === job.key) update('interactive', value);
+    },
+    fail: (message, job) => {
+      if (JSON.stringify(request(readParams())) !== job.key) return;
+      out.status.textContent = `searching further found no answer either: ${message}`;
+      out.status.className = 'warning';
     },
   });
   robustnessJobs = backgroundQueue({

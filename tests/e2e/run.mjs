@@ -666,12 +666,30 @@ test('a point without a certified answer draws its best candidate, marked, and s
   // the answer is still not certified, the page says so and searches further.
   await page.evaluate(() => {
     window.statusLog = [];
-    new MutationObserver(() => window.statusLog.push(document.getElementById('status').textContent))
-      .observe(document.getElementById('status'), { childList: true, characterData: true, subtree: true });
+    window.ticks = [];
+    setInterval(() => window.ticks.push(performance.now()), 20);
+    new MutationObserver(() => {
+      const t = document.getElementById('status').textContent;
+      window.statusLog.push(t);
+      if (t.includes('searching further')) window.searchStarted = performance.now();
+      else if (window.searchStarted && !window.searchEnded) window.searchEnded = performance.now();
+    }).observe(document.getElementById('status'), { childList: true, characterData: true, subtree: true });
   });
   await type(page, 'd', '8.06');
   await page.waitForFunction(() => window.statusLog.some((t) => t.includes('searching further'))
     && document.getElementById('status').textContent.includes("meets Pontryagin's conditions exists"), null, { timeout: 30000 });
+  // The further search (about a second here) runs in a worker: the page's own timer kept
+  // ticking every 20 ms meanwhile (a search on the main thread would leave a gap as long as
+  // it; what remains is the page's own solve warm-started from the worker's answer).
+  const { gap, searched } = await page.evaluate(() => {
+    const [from, to] = [window.searchStarted, window.searchEnded];
+    const ticks = window.ticks.filter((t) => t >= from && t <= to);
+    const gaps = ticks.slice(1).map((t, i) => t - ticks[i]);
+    const edges = ticks.length ? [ticks[0] - from, to - ticks[ticks.length - 1]] : [to - from];
+    return { gap: Math.max(...gaps, ...edges), searched: to - from };
+  });
+  check(searched > 200, `the further search took only ${searched} ms: too short to tell whether it blocks the page`);
+  check(gap < 0.5 * searched, `the page stopped for ${gap} ms while searching further (${searched} ms)`);
   const log = await page.evaluate(() => window.statusLog);
   const quick = log.findIndex((t) => /not certified/.test(t)); // the quick answer (it tracks the extremals it knew)
   const further = log.findIndex((t) => t.includes('searching further'));
