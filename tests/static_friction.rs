@@ -122,9 +122,16 @@ fn figure_10_with_static_friction_1_5_fc_moves_the_regions_as_an_independent_com
         assert!((sol.final_time - tf).abs() < 2e-6, "d = {d}: {} vs {tf}", sol.final_time);
         assert!(sol.certificate.certified, "d = {d}: {:?}", sol.certificate.note);
     }
-    // Inside the gaps there is no three-switch answer, and the solver says so.
+    // Inside the gaps there is no three-switch answer, and the solver says so, and why, with
+    // its closest candidate.
     for d in [0.5 * (reference::GAP_1.0 + reference::GAP_1.1), 0.5 * (reference::GAP_2.0 + reference::GAP_2.1)] {
-        assert!(matches!(solve(&sys, d, None), Err(frictopt::SolveError::NoSolution { .. })), "d = {d}");
+        match solve(&sys, d, None) {
+            Err(frictopt::SolveError::NoSolution { best: Some(best), .. }) => {
+                let note = best.certificate.note.unwrap_or_default();
+                assert!(note.contains("static friction") && note.contains("move f_s or d"), "d = {d}: {note}");
+            }
+            other => panic!("d = {d}: {:?}", other.map(|s| s.final_time)),
+        }
     }
     // In the overlap both branches are extremals; the faster (II) is the answer, as in the
     // reference (d = 4.938513: t_f(II) = 9.1912832, t_f(III) = 9.1925130).

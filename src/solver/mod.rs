@@ -78,16 +78,22 @@ const STATIC_THRESHOLD_MARGIN: f64 = 0.05;
 /// region II branch is born at d = 4.93697 while the region III one it beats runs on to
 /// 4.94006). Near such a point a warm start cannot know that it has seen every branch.
 fn near_static_threshold(plant: &Plant, traj: &crate::simulation::Trajectory) -> bool {
+    stop_near_static_threshold(plant, traj).is_some()
+}
+
+/// The first stop of [`near_static_threshold`]: its instant and the applied force there.
+fn stop_near_static_threshold(plant: &Plant, traj: &crate::simulation::Trajectory) -> Option<(f64, f64)> {
     let sys = plant.system();
     if !sys.has_static_excess() {
-        return false;
+        return None;
     }
     let (q, fs) = (sys.velocity_index(), sys.static_friction());
     let end = traj.end * (1.0 - 1e-9);
-    traj.segments.windows(2).any(|w| {
+    traj.segments.windows(2).find_map(|w| {
         let (prev, seg) = (&w[0], &w[1]);
         let stop = matches!(prev.mode, crate::simulation::Mode::Sliding(_)) && seg.x0[q] == 0.0 && seg.start < end && prev.u == seg.u;
-        stop && ((sys.coupling_force(&seg.x0) + seg.u).abs() - fs).abs() <= STATIC_THRESHOLD_MARGIN * fs
+        let force = sys.coupling_force(&seg.x0) + seg.u;
+        (stop && (force.abs() - fs).abs() <= STATIC_THRESHOLD_MARGIN * fs).then_some((seg.start, force))
     })
 }
 
@@ -478,7 +484,16 @@ fn build_candidate(plant: &Plant, d: f64, f: &Found, iterations: usize) -> Optio
     let summary = crate::ignored::compare(plant, d, &ignored, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES);
     let mut certificate = certify(plant, &trajectory);
     certificate.certified = false;
-    certificate.note = Some(format!("not a solution: it ends {residual:.1e} away from the target at rest"));
+    let mut note = format!("not a solution: it ends {residual:.1e} away from the target at rest");
+    if let Some((t, force)) = stop_near_static_threshold(plant, &trajectory) {
+        // Why there may be no answer of this kind here (the gaps of Figure 10 with f_s > f_c).
+        note.push_str(&format!(
+            "; at its stop at t = {t:.4} the force on the pushed mass ({}) is within {:.0}% of the static friction, where the mass either sticks or moves on with a jump in acceleration, so nearby manoeuvres of this kind do not join up: move f_s or d a little",
+            crate::error::human(force.abs()),
+            100.0 * STATIC_THRESHOLD_MARGIN
+        ));
+    }
+    certificate.note = Some(note);
     Some(Solution {
         displacement: d,
         final_time: f.theta[n],
