@@ -129,6 +129,9 @@ pub enum Origin {
     /// Continuation in `f_c` from the answer at a third of the friction (warm-started solves
     /// at rising friction), when nothing else was certified.
     FromLowerFriction,
+    /// Newton from an extremal with one switch moved by 0.1-0.3%, where a stop of the pushed
+    /// mass is near the static friction threshold (`f_s > f_c`) and another branch may begin.
+    AcrossStaticThreshold,
 }
 
 /// Another extremal the solver found for the same problem (kept so that a warm start can track

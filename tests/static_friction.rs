@@ -111,10 +111,9 @@ fn figure_10_with_static_friction_1_5_fc_moves_the_regions_as_an_independent_com
     // Where no rest-to-rest solution exists the change is placed inside the gap.
     assert!(b[1].2 > reference::GAP_1.0 && b[1].2 < reference::GAP_1.1, "{b:?}");
     assert!(b[3].2 > reference::GAP_2.0 && b[3].2 < reference::GAP_2.1, "{b:?}");
-    // III -> II where the faster II branch is born. The solver's cold starts first reach that
-    // branch 9e-5 above its birth (on [4.93697, 4.93706] they return the slower, certified III
-    // extremal): a known gap of this solver, bounded here.
-    assert!(b[2].2 >= reference::II_BORN && b[2].2 < reference::II_BORN + 1e-4, "{b:?}");
+    // III -> II where the faster II branch is born (found by moving a switch of the III
+    // answer across the static friction threshold, `Origin::AcrossStaticThreshold`).
+    assert!((b[2].2 - reference::II_BORN).abs() < 2e-5, "{b:?}");
     // The sweep's points are the point solves, and their final times the reference's.
     for (d, region, tf) in reference::TABLE {
         let sol = solve(&sys, d, None).unwrap();

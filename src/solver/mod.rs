@@ -333,6 +333,13 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
             choose(plant, d, search.found.clone())
         }
     };
+    // A stop near the static friction threshold: a branch the starts missed may begin there.
+    let chosen = match chosen {
+        Some(c) if stop_near_static_threshold(plant, &c.trajectory).is_some() && across_static_threshold(&mut search, &c.theta) => {
+            choose(plant, d, search.found.clone())
+        }
+        other => other,
+    };
     // No candidate with 2p - 1 switches is certified: insert switch pairs where the switching
     // functions have the wrong sign, and choose again among everything found.
     let chosen = match chosen {
@@ -443,6 +450,27 @@ fn insert_switch_pairs(search: &mut Search, chosen: &Chosen) -> bool {
         }
     }
     added
+}
+
+/// Relative moves of one switch time in [`across_static_threshold`].
+const THRESHOLD_NUDGES: [f64; 4] = [-3e-3, -1e-3, 1e-3, 3e-3];
+
+/// Newton from `theta` with each switch time in turn moved by each of [`THRESHOLD_NUDGES`]
+/// (origin [`Origin::AcrossStaticThreshold`]). Where a stop sits near the static friction
+/// threshold, a small move can put the applied force at that stop on the other side of `f_s`,
+/// and Newton from there lands on the branch that begins there (the benchmark with
+/// `f_s = 1.5 f_c` at d = 4.937: the region II answer, faster than the region III one the
+/// starts found). Returns true when something new was found.
+fn across_static_threshold(search: &mut Search, theta: &[f64]) -> bool {
+    let before = search.found.len();
+    for k in 0..theta.len() - 1 {
+        for eps in THRESHOLD_NUDGES {
+            let mut start = theta.to_vec();
+            start[k] *= 1.0 + eps;
+            search.newton_from(start, None, Origin::AcrossStaticThreshold);
+        }
+    }
+    search.found.len() > before
 }
 
 /// Tracks every extremal of the warm start (its answer first, with its Jacobian) by Newton.
@@ -599,3 +627,4 @@ fn choose(plant: &Plant, d: f64, mut found: Vec<Found>) -> Option<Chosen> {
     let (f, trajectory, residual) = exact.swap_remove(i);
     Some(Chosen { theta: f.theta, origin: f.origin, jacobian: f.jacobian, trajectory, certificate, residual, candidates })
 }
+
