@@ -502,6 +502,15 @@ pub struct Explorer {
     frames: Vec<(&'static str, PlotFrame)>,
 }
 
+impl Explorer {
+    /// Keeps `solved` for drawing and warm starts, and returns it for the page.
+    fn keep(&mut self, solved: Solved) -> Result<JsValue, PageError> {
+        let out = solved.to_js();
+        self.solved = Some(solved);
+        out
+    }
+}
+
 impl Default for Explorer {
     fn default() -> Self {
         Self::new()
@@ -526,9 +535,7 @@ impl Explorer {
             .filter(|s| s.system.masses() == request.problem.system.masses.len())
             .map(|s| &s.sampled.solution);
         let solved = solve_request(&request, warm)?;
-        let out = solved.to_js();
-        self.solved = Some(solved);
-        out
+        self.keep(solved)
     }
 
     /// [`Explorer::solve`] warm-started from `previous` (a result of the free [`solve`], for
@@ -538,9 +545,7 @@ impl Explorer {
         let request = Request::from_js(&params)?;
         let warm = previous_solution(&previous)?;
         let solved = solve_request(&request, warm.as_ref())?;
-        let out = solved.to_js();
-        self.solved = Some(solved);
-        out
+        self.keep(solved)
     }
 
     /// Like the free [`sweep`]; keeps the result for the `sweep` chart.

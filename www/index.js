@@ -345,20 +345,20 @@ function clearError() {
  */
 function backgroundQueue({ kind, figure, compute, receive, fail = null }) {
   const q = { worker: null, busy: false, next: null, id: 0 };
-  // Without a figure (the thorough solve), failures go to `fail(message, job)`.
-  const fig = figure ? $(figure) : { classList: { add() {}, remove() {} }, dataset: {} };
+  // Without a figure (the thorough solve) nothing is marked; failures also go to `fail`.
+  const fig = figure ? $(figure) : null;
   const failed = (message, job) => {
-    fig.dataset.error = message;
+    if (fig) fig.dataset.error = message;
     if (fail) fail(message, job);
   };
   const deliver = (msg, job) => {
     q.busy = false;
     if (msg.id === q.id) {
-      fig.classList.remove('pending');
+      fig?.classList.remove('pending');
       if (msg.error) {
         failed(msg.error, job);
       } else {
-        delete fig.dataset.error;
+        if (fig) delete fig.dataset.error;
         try {
           receive(msg.value, job);
         } catch (e) {
@@ -394,7 +394,7 @@ function backgroundQueue({ kind, figure, compute, receive, fail = null }) {
   }
   return {
     request(payload) {
-      fig.classList.add('pending');
+      fig?.classList.add('pending');
       q.next = { id: ++q.id, kind, ...payload };
       if (!q.busy) send();
     },
