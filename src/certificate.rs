@@ -15,7 +15,7 @@ use nalgebra::DVector;
 use nalgebra::DMatrix;
 
 use crate::costate::{costate_matrix, initial_costate_with, jump, transitions};
-use crate::propagation::{augmented_exp, coefficients, expm, first_descent_root, max_step, poly_eval, power_rows, taylor};
+use crate::propagation::{augmented_exp, expm, first_descent_root, max_step, poly_eval, taylor_into, EventRows, TaylorScratch, TAYLOR_TERMS};
 use crate::simulation::{Mode, Plant, Trajectory};
 use crate::solution::Certificate;
 
@@ -124,12 +124,13 @@ type StepPolynomial = [f64; crate::propagation::TAYLOR_TERMS + 1];
 fn sign_steps<B>(plant: &Plant, traj: &Trajectory, arcs: &[Arc], mut visit: impl FnMut(usize, f64, f64, &StepPolynomial) -> ControlFlow<B>) -> Option<B> {
     let sys = plant.system();
     let sliding = costate_matrix(plant, Mode::Sliding(1.0));
-    let rows = power_rows(sys.b(), &sliding);
+    let rows = EventRows::new(sys.b(), &sliding);
     let zero = DVector::zeros(sys.dim());
     let h = max_step(&sliding);
     // The exact costate step of length h, once (full steps are most of an arc).
     let phi_h = expm(&(&sliding * h));
     let mut next = zero.clone();
+    let mut steps = TaylorScratch::new(sys.dim());
     for (k, (seg, arc)) in traj.segments.iter().zip(arcs).enumerate() {
         if seg.mode == Mode::Stuck || seg.end <= seg.start || seg.u == 0.0 {
             continue;
@@ -140,7 +141,7 @@ fn sign_steps<B>(plant: &Plant, traj: &Trajectory, arcs: &[Arc], mut visit: impl
         let length = seg.end - seg.start;
         while tau < length {
             let step = h.min(length - tau);
-            let mut c = coefficients(&sliding, &zero, &rows, &lambda);
+            let mut c = rows.coefficients(&[0.0; TAYLOR_TERMS + 1], &lambda);
             c.iter_mut().for_each(|ci| *ci *= sign);
             if let ControlFlow::Break(b) = visit(k, seg.start + tau, step, &c) {
                 return Some(b);
@@ -149,7 +150,8 @@ fn sign_steps<B>(plant: &Plant, traj: &Trajectory, arcs: &[Arc], mut visit: impl
                 next.gemv(1.0, &phi_h, &lambda, 0.0);
                 std::mem::swap(&mut lambda, &mut next);
             } else {
-                lambda = taylor(&sliding, &zero, &lambda, step);
+                taylor_into(&sliding, &zero, &lambda, step, &mut steps);
+                std::mem::swap(&mut lambda, &mut steps.out);
             }
             tau += step;
         }

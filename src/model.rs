@@ -340,7 +340,8 @@ impl System {
     /// Force on the actuated mass from springs and dampers, `m_s (A x)_{p+s}`.
     pub fn coupling_force(&self, x: &DVector<f64>) -> f64 {
         let q = self.velocity_index();
-        self.actuated_mass() * self.a.row(q).dot(&x.transpose())
+        // (an explicit sum: `dot` of a row view with `x.transpose()` allocates the transpose)
+        self.actuated_mass() * (0..self.dim()).map(|j| self.a[(q, j)] * x[j]).sum::<f64>()
     }
 
     /// The gradient of [`System::coupling_force`] with respect to the state,

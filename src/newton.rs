@@ -55,9 +55,7 @@ where
         if fresh {
             last = Some(j.clone());
         }
-        let svd = j.clone().svd(true, true);
-        let smax = svd.singular_values.max();
-        let Ok(delta) = svd.solve(&(-&r), smax * 1e-13) else { break };
+        let Some(delta) = newton_step(&j, &r) else { break };
         let mut alpha = 1.0;
         let mut accepted = false;
         for _ in 0..12 {
@@ -92,6 +90,32 @@ where
         }
     }
     NewtonOutcome { theta, residual: norm, iterations, converged: norm <= tol, jacobian: last }
+}
+
+/// Smallest ratio of the smallest to the largest pivot of the LU factors for which
+/// [`newton_step`] trusts them; below it the step goes through an SVD.
+const LU_PIVOT_RATIO: f64 = 1e-10;
+
+/// The Newton step `delta` with `J delta = -r`: by LU with partial pivoting when its pivots
+/// show `J` to be safely regular (a square system far from singular, the usual case, where
+/// this is the same step at a fraction of the cost of an SVD), else least squares through an
+/// SVD that ignores singular values below `1e-13` of the largest (near a structure change).
+fn newton_step(j: &DMatrix<f64>, r: &DVector<f64>) -> Option<DVector<f64>> {
+    if j.is_square() {
+        let lu = j.clone().lu();
+        let pivots = lu.u().diagonal().map(f64::abs);
+        let (lo, hi) = (pivots.min(), pivots.max());
+        if hi.is_finite() && lo > LU_PIVOT_RATIO * hi {
+            if let Some(delta) = lu.solve(&(-r)) {
+                if delta.iter().all(|v| v.is_finite()) {
+                    return Some(delta);
+                }
+            }
+        }
+    }
+    let svd = j.clone().svd(true, true);
+    let smax = svd.singular_values.max();
+    svd.solve(&(-r), smax * 1e-13).ok()
 }
 
 /// Forward-difference Jacobian of `f` at `theta` (columns), given `f(theta) = r0`.
@@ -147,6 +171,21 @@ mod tests {
         let (x, y) = (out.theta[0], out.theta[1]);
         let expect_x = ((4.0 + 12f64.sqrt()) / 2.0).sqrt();
         assert!((x - expect_x).abs() < 1e-12 && (y - 1.0 / expect_x).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_lu_step_is_the_svd_step_and_a_singular_jacobian_takes_least_squares() {
+        // A regular system: the LU step solves it; a rank-one one: the SVD's minimum-norm
+        // least-squares step (for J = [[1, 1], [1, 1]], r = (-2, -2): delta = (1, 1)).
+        let j = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, -1.0, 0.0, 2.0, 5.0]);
+        let r = DVector::from_vec(vec![1.0, -2.0, 0.5]);
+        let delta = newton_step(&j, &r).unwrap();
+        assert!((&j * &delta + &r).amax() < 1e-14);
+        let svd = j.clone().svd(true, true).solve(&(-&r), 1e-13).unwrap();
+        assert!((&delta - svd).amax() < 1e-14);
+        let singular = DMatrix::from_element(2, 2, 1.0);
+        let delta = newton_step(&singular, &DVector::from_vec(vec![-2.0, -2.0])).unwrap();
+        assert!((delta[0] - 1.0).abs() < 1e-14 && (delta[1] - 1.0).abs() < 1e-14, "{delta}");
     }
 
     #[test]

@@ -67,20 +67,35 @@ pub fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
 /// which for matrices this small costs more than the arithmetic (a fifth of a warm solve went
 /// to the allocator).
 fn product_into(out: &mut DMatrix<f64>, alpha: f64, x: &DMatrix<f64>, y: &DMatrix<f64>) {
-    let (n, inner, m) = (x.nrows(), x.ncols(), y.ncols());
-    debug_assert!(y.nrows() == inner && out.nrows() == n && out.ncols() == m);
-    let (xs, ys) = (x.as_slice(), y.as_slice());
-    let os = out.as_mut_slice();
-    for j in 0..m {
-        let col = &mut os[j * n..(j + 1) * n];
-        col.fill(0.0);
-        for k in 0..inner {
-            let s = alpha * ys[j * inner + k];
-            if s != 0.0 {
-                for (o, v) in col.iter_mut().zip(&xs[k * n..(k + 1) * n]) {
+    let (n, inner) = (x.nrows(), x.ncols());
+    debug_assert!(y.nrows() == inner && out.nrows() == n && out.ncols() == y.ncols());
+    if n == 0 || inner == 0 {
+        out.fill(0.0);
+        return;
+    }
+    // Column j of the result is the sum of the columns of x weighted by column j of y; the
+    // first nonzero weight writes the column (no separate clearing pass, which for these
+    // short columns went through a call to memset).
+    for (col, ycol) in out.as_mut_slice().chunks_exact_mut(n).zip(y.as_slice().chunks_exact(inner)) {
+        let mut written = false;
+        for (&ykj, xcol) in ycol.iter().zip(x.as_slice().chunks_exact(n)) {
+            let s = alpha * ykj;
+            if s == 0.0 {
+                continue;
+            }
+            if written {
+                for (o, v) in col.iter_mut().zip(xcol) {
                     *o += s * v;
                 }
+            } else {
+                for (o, v) in col.iter_mut().zip(xcol) {
+                    *o = s * v;
+                }
+                written = true;
             }
+        }
+        if !written {
+            col.fill(0.0);
         }
     }
 }
@@ -165,48 +180,115 @@ impl Flow {
 /// The Taylor series of the flow `x' = A x + f` from `x` over `tau` (accurate for
 /// `||A||_1 tau <= 1/2`, see [`max_step`]).
 pub fn taylor(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f64) -> DVector<f64> {
-    let mut d = a * x + f;
-    let mut out = x.clone();
+    let mut scratch = TaylorScratch::new(x.len());
+    taylor_into(a, f, x, tau, &mut scratch);
+    scratch.out
+}
+
+/// Work vectors of [`taylor_into`], kept by a caller that takes many Taylor steps (the
+/// simulation, the certificate) so that a step allocates nothing.
+#[derive(Debug, Clone)]
+pub struct TaylorScratch {
+    /// The result of the last [`taylor_into`].
+    pub out: DVector<f64>,
+    d: DVector<f64>,
+    next: DVector<f64>,
+}
+
+impl TaylorScratch {
+    /// Scratch for states of dimension `n`.
+    pub fn new(n: usize) -> Self {
+        Self { out: DVector::zeros(n), d: DVector::zeros(n), next: DVector::zeros(n) }
+    }
+}
+
+/// [`taylor`] into `scratch.out`, allocating nothing.
+pub fn taylor_into(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
+    let TaylorScratch { out, d, next } = scratch;
+    d.copy_from(f);
+    d.gemv(1.0, a, x, 1.0);
+    out.copy_from(x);
+    // Terms shrink at least geometrically (ratio ||A|| tau / k <= 1/2): stop once the last one
+    // is below rounding of the result, whose size is that of `x + tau x'` to within a factor
+    // e^(1/2) (measured once: two `amax` per term cost as much as the term).
+    let size = amax(x).max(tau.abs() * amax(d));
     let mut c = 1.0;
-    let mut next = d.clone();
     for k in 1..=TAYLOR_TERMS {
         c *= tau / k as f64;
-        out.axpy(c, &d, 1.0);
-        // Terms shrink at least geometrically (ratio ||A|| tau / k <= 1/2): stop once the
-        // last one is below rounding.
-        if k == TAYLOR_TERMS || (c * d.amax()).abs() <= 1e-18 * out.amax() {
+        out.axpy(c, d, 1.0);
+        if k == TAYLOR_TERMS || (c * amax(d)).abs() <= 1e-19 * size {
             break;
         }
-        next.gemv(1.0, a, &d, 0.0);
-        std::mem::swap(&mut d, &mut next);
+        next.gemv(1.0, a, d, 0.0);
+        std::mem::swap(d, next);
     }
-    out
 }
 
-/// Taylor coefficients (divided by `k!`) of `rows[0] . x(tau)` for the flow `x' = A x + f`,
-/// `k = 0 ..= TAYLOR_TERMS`, where `rows[k] = rows[0] A^k` (see [`power_rows`]).
-pub fn coefficients(a: &DMatrix<f64>, f: &DVector<f64>, rows: &[DVector<f64>], x: &DVector<f64>) -> [f64; TAYLOR_TERMS + 1] {
-    let d = a * x + f;
-    let mut c = [0.0; TAYLOR_TERMS + 1];
-    c[0] = rows[0].dot(x);
-    let mut fact = 1.0;
-    for k in 1..=TAYLOR_TERMS {
-        fact *= k as f64;
-        c[k] = rows[k - 1].dot(&d) / fact;
-    }
-    c
+/// Largest `|v_i|` (nalgebra's `amax` goes through generic SIMD comparisons, several times
+/// slower on these short vectors, and a Taylor step calls this twice per term).
+fn amax(v: &DVector<f64>) -> f64 {
+    v.as_slice().iter().fold(0.0, |m: f64, x| m.max(x.abs()))
 }
 
-/// `row A^k` for `k = 0 ..= TAYLOR_TERMS`, as column vectors.
-pub fn power_rows(row: &DVector<f64>, a: &DMatrix<f64>) -> Vec<DVector<f64>> {
-    let at = a.transpose();
-    let mut rows = Vec::with_capacity(TAYLOR_TERMS + 1);
-    rows.push(row.clone());
-    for k in 1..=TAYLOR_TERMS {
-        let next = &at * &rows[k - 1];
-        rows.push(next);
+/// Taylor coefficients (divided by `k!`) of one linear function `row . x(tau)` along the flow
+/// `x' = A x + f`, `k = 0 ..= TAYLOR_TERMS`: the polynomials whose roots are the simulation's
+/// events (a velocity reaching zero, a force reaching the friction level) and the
+/// certificate's switching function. The `k`-th derivative at 0 is
+/// `row A^(k-1) (A x + f) = row A^k x + row A^(k-1) f`, so the coefficients are `R x + F`
+/// with the matrix `R` of rows `row A^k / k!` (built once per flow) and the forcing's share
+/// `F` (once per segment, [`EventRows::forcing`]).
+#[derive(Debug, Clone)]
+pub struct EventRows {
+    /// `(TAYLOR_TERMS + 1) x n`, row `k` = `row A^k / k!`.
+    r: DMatrix<f64>,
+}
+
+/// The forcing's share of [`EventRows::coefficients`]: `F_0 = 0`, `F_k = row A^(k-1) f / k!`.
+pub type Forcing = [f64; TAYLOR_TERMS + 1];
+
+impl EventRows {
+    /// The rows of `row . x` for the flow matrix `a`.
+    pub fn new(row: &DVector<f64>, a: &DMatrix<f64>) -> Self {
+        let n = row.len();
+        let at = a.transpose();
+        let mut r = DMatrix::zeros(TAYLOR_TERMS + 1, n);
+        let mut power = row.clone(); // row A^k (as a column)
+        let mut fact = 1.0;
+        for k in 0..=TAYLOR_TERMS {
+            if k > 0 {
+                power = &at * &power;
+                fact *= k as f64;
+            }
+            for j in 0..n {
+                r[(k, j)] = power[j] / fact;
+            }
+        }
+        Self { r }
     }
-    rows
+
+    /// `F` for the constant forcing `f` (all zero for `f = 0`).
+    pub fn forcing(&self, f: &DVector<f64>) -> Forcing {
+        // row A^(k-1) f / k! = (R f)_(k-1) / k
+        let rf = self.coefficients(&[0.0; TAYLOR_TERMS + 1], f);
+        let mut out = [0.0; TAYLOR_TERMS + 1];
+        for k in 1..=TAYLOR_TERMS {
+            out[k] = rf[k - 1] / k as f64;
+        }
+        out
+    }
+
+    /// The coefficients `R x + F` at the state `x`, allocating nothing.
+    pub fn coefficients(&self, forcing: &Forcing, x: &DVector<f64>) -> [f64; TAYLOR_TERMS + 1] {
+        let mut c = *forcing;
+        let rs = self.r.as_slice();
+        for (j, &xj) in x.iter().enumerate() {
+            let col = &rs[j * (TAYLOR_TERMS + 1)..(j + 1) * (TAYLOR_TERMS + 1)];
+            for (ck, rk) in c.iter_mut().zip(col) {
+                *ck += rk * xj;
+            }
+        }
+        c
+    }
 }
 
 /// Evaluates `sum c_k tau^k` and its derivative.
@@ -244,11 +326,18 @@ pub fn first_descent_root(c: &[f64], tau_max: f64) -> Option<f64> {
     // Quick rejection (most steps): g(tau) >= L(tau) = c_0 + c_1 tau - sum_{k>=2} |c_k| tau^k,
     // which is concave with L(0) = c_0 >= 0, so L(tau_max) > 0 makes g > 0 on (0, tau_max].
     if let Some((&c1, rest)) = higher.split_first() {
-        let mut bound = 0.0;
-        for &ck in rest.iter().rev() {
-            bound = (bound + ck.abs()) * tau_max;
+        // sum_{k>=2} |c_k| tau^k = tau^2 (even + tau odd), the even and odd powers summed by
+        // Horner in tau^2 as two independent chains (one chain of 17 dependent steps was
+        // most of the cost of the calls this test settles)
+        let t2 = tau_max * tau_max;
+        let (mut even, mut odd) = (0.0, 0.0);
+        for pair in rest.chunks(2).rev() {
+            even = even * t2 + pair[0].abs();
+            if let Some(ck) = pair.get(1) {
+                odd = odd * t2 + ck.abs();
+            }
         }
-        if c0 + c1 * tau_max > bound * tau_max {
+        if c0 + c1 * tau_max > t2 * (even + tau_max * odd) {
             return None;
         }
     } else {
@@ -360,7 +449,8 @@ fn first_root_in(c: &[f64], b: &[f64], lo: f64, hi: f64, halvings: usize) -> Opt
 const NEWTON_STEPS: usize = 12;
 
 /// Root of `g` in `(a, b]`, given `g(a) > 0 >= g(b)` (or `a` the start, where `g(0) = 0`):
-/// the right end of that bracket once it is narrowed to at most `8 eps b`.
+/// the right end of that bracket once it is narrowed to at most `8 eps b`, or an iterate where
+/// `g` evaluates to exactly 0 (the root to rounding).
 ///
 /// The right end of a closed bracket is a point where `g` was evaluated `<= 0` (the event is
 /// never taken before its instant) and within rounding of the root. Safeguarded Newton alone
@@ -374,6 +464,12 @@ fn refine(c: &[f64], mut a: f64, mut b: f64) -> f64 {
     // Bisection alone narrows any bracket in [0, b] to 8 eps b within 50 halvings.
     for i in 0..NEWTON_STEPS + 64 {
         let (g, dg) = poly_eval(c, t);
+        if g == 0.0 {
+            // The root itself (to rounding): nothing left to bracket. Going on would find
+            // Newton's next iterate equal to `t`, outside the open bracket, and bisect the
+            // whole interval left of it, where `g > 0`, one halving at a time.
+            return t;
+        }
         if g > 0.0 {
             a = t;
         } else {
@@ -489,6 +585,45 @@ mod tests {
             // the bracket is closed: just before the returned point g is still positive
             assert!(poly_eval(&c, r * (1.0 - 16.0 * f64::EPSILON)).0 > 0.0, "level {level}: root {r} not tight");
         }
+    }
+
+    #[test]
+    fn event_rows_give_the_taylor_polynomial_of_the_event_function() {
+        // row . x(tau) along x' = A x + f, from the exact flow, against the polynomial of
+        // EventRows (R x + F), on a damped three-mass chain and several states and steps.
+        let s = System::new(crate::model::SystemParams {
+            masses: vec![1.0, 0.5, 2.0],
+            stiffness: vec![4.0, 3.0],
+            damping: vec![0.3, 0.1],
+            ..Default::default()
+        })
+        .unwrap();
+        let a = s.a();
+        let f = s.b() * 0.7;
+        let row = DVector::from_vec(vec![0.2, -1.0, 0.5, 1.5, 0.0, -0.3]);
+        let rows = EventRows::new(&row, a);
+        let forcing = rows.forcing(&f);
+        let h = max_step(a);
+        for (i, x) in [vec![0.0; 6], vec![0.3, -0.2, 0.5, 0.1, 1.0, -2.0], vec![5.0, 5.1, 4.9, 0.0, 0.2, -0.1]].into_iter().enumerate() {
+            let x = DVector::from_vec(x);
+            let c = rows.coefficients(&forcing, &x);
+            for tau in [0.0, 0.3 * h, h] {
+                let (phi, gamma) = augmented_exp(a, &f, tau);
+                let exact = row.dot(&(phi * &x + gamma));
+                let poly = poly_eval(&c, tau).0;
+                assert!((poly - exact).abs() <= 1e-14 * (1.0 + exact.abs()), "state {i}, tau {tau}: {poly} vs {exact}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_root_evaluated_exactly_is_returned_as_it_is() {
+        // g(t) = 0.5 - t has the exact root 0.5 (a power of two): Newton lands on it, g = 0
+        // there, and refine returns it at once (before, it bisected its way back to it from
+        // the left); the early exit must give exactly the root.
+        let c = [0.5, -1.0];
+        assert_eq!(first_descent_root(&c, 1.0), Some(0.5));
+        assert_eq!(refine(&c, 0.0, 1.0), 0.5);
     }
 
     #[test]

@@ -23,7 +23,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::SolveError;
 use crate::model::System;
-use crate::propagation::{augmented_exp, coefficients, first_descent_root, max_step, power_rows, taylor};
+use crate::propagation::{augmented_exp, first_descent_root, max_step, taylor_into, EventRows, TaylorScratch, TAYLOR_TERMS};
 
 /// Piecewise-constant input: `levels[0]` on `[0, times[0])`, `levels[i]` on
 /// `[times[i-1], times[i])`, the last level up to the end of the run.
@@ -151,10 +151,10 @@ pub struct Plant {
     phi: DMatrix<f64>,
     gamma_b: DVector<f64>,
     phi_stuck: DMatrix<f64>,
-    /// `e_q^T A^k`: Taylor rows for `v_s` while sliding.
-    rows_velocity: Vec<DVector<f64>>,
-    /// `m_s A_q (A^c)^k`: Taylor rows for the spring and damper force on mass `s` while stuck.
-    rows_force: Vec<DVector<f64>>,
+    /// Taylor rows for `v_s` while sliding (`e_q^T A^k`).
+    rows_velocity: EventRows,
+    /// Taylor rows for the spring and damper force on mass `s` while stuck (`m_s A_q (A^c)^k`).
+    rows_force: EventRows,
     zero: DVector<f64>,
 }
 
@@ -169,8 +169,8 @@ impl Plant {
         let (phi_stuck, _) = augmented_exp(system.a_stuck(), &zero, step);
         let mut eq = DVector::zeros(n);
         eq[q] = 1.0;
-        let rows_velocity = power_rows(&eq, system.a());
-        let rows_force = power_rows(&system.force_gradient(), system.a_stuck());
+        let rows_velocity = EventRows::new(&eq, system.a());
+        let rows_force = EventRows::new(&system.force_gradient(), system.a_stuck());
         Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, zero }
     }
 
@@ -255,6 +255,7 @@ impl Plant {
         let mut t = 0.0;
         let mut x = DVector::zeros(self.system.dim());
         let mut tmp = x.clone();
+        let mut steps = TaylorScratch::new(x.len());
         let mut next = 0; // index of the next input breakpoint
         let mut u = input.levels[0];
         let mut mode = self.mode_at_rest(self.applied_force(&x, u));
@@ -282,12 +283,16 @@ impl Plant {
             let t_stop = if next < input.times.len() { input.times[next].min(t_end) } else { t_end };
             // Advance in the current mode until t_stop or an event.
             let (a, f) = self.dynamics(mode, u);
+            let forcing = match mode {
+                Mode::Sliding(_) => self.rows_velocity.forcing(&f),
+                Mode::Stuck => [0.0; TAYLOR_TERMS + 1],
+            };
             'advance: while t < t_stop {
                 let tau_max = (t_stop - t).min(self.step);
                 let reached_stop = tau_max >= t_stop - t;
                 match mode {
                     Mode::Sliding(sigma) => {
-                        let mut c = coefficients(a, &f, &self.rows_velocity, &x);
+                        let mut c = self.rows_velocity.coefficients(&forcing, &x);
                         c.iter_mut().for_each(|ci| *ci *= sigma);
                         let root = if t >= slide_after { None } else { first_descent_root(&c, tau_max.min(slide_after - t)) };
                         if root.is_none() && slid_through.is_none() && t + tau_max > slide_after {
@@ -297,7 +302,8 @@ impl Plant {
                             slid_through = first_descent_root(&c, tau_max).map(|r| t + r);
                         }
                         if let Some(tau) = root {
-                            x = taylor(a, &f, &x, tau);
+                            taylor_into(a, &f, &x, tau, &mut steps);
+                            std::mem::swap(&mut x, &mut steps.out);
                             t = if tau >= tau_max && reached_stop { t_stop } else { t + tau };
                             x[q] = 0.0;
                             let force = self.applied_force(&x, u);
@@ -314,11 +320,12 @@ impl Plant {
                             tmp.gemv(1.0, &self.phi, &x, u - fc * sigma);
                             std::mem::swap(&mut x, &mut tmp);
                         } else {
-                            x = taylor(a, &f, &x, tau_max);
+                            taylor_into(a, &f, &x, tau_max, &mut steps);
+                            std::mem::swap(&mut x, &mut steps.out);
                         }
                     }
                     Mode::Stuck => {
-                        let c = coefficients(a, &f, &self.rows_force, &x);
+                        let c = self.rows_force.coefficients(&forcing, &x);
                         // fs - (F) > 0 while below the upper level; F + fs > 0 above the lower.
                         let mut upper = c;
                         upper.iter_mut().for_each(|ci| *ci = -*ci);
@@ -335,7 +342,8 @@ impl Plant {
                             (None, None) => None,
                         };
                         if let Some((tau, sign)) = hit {
-                            x = taylor(a, &f, &x, tau);
+                            taylor_into(a, &f, &x, tau, &mut steps);
+                            std::mem::swap(&mut x, &mut steps.out);
                             t = if tau >= tau_max && reached_stop { t_stop } else { t + tau };
                             x[q] = 0.0;
                             event!(EventKind::Breakaway { by_switch: false }, Mode::Sliding(sign));
@@ -345,7 +353,8 @@ impl Plant {
                             tmp.gemv(1.0, &self.phi_stuck, &x, 0.0);
                             std::mem::swap(&mut x, &mut tmp);
                         } else {
-                            x = taylor(a, &f, &x, tau_max);
+                            taylor_into(a, &f, &x, tau_max, &mut steps);
+                            std::mem::swap(&mut x, &mut steps.out);
                         }
                         x[q] = 0.0;
                     }
