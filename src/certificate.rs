@@ -15,7 +15,7 @@ use nalgebra::DVector;
 use nalgebra::DMatrix;
 
 use crate::costate::{costate_matrix, initial_costate_with, jump, transitions};
-use crate::propagation::{augmented_exp, expm, first_descent_root, max_step, poly_eval, taylor_into, EventRows, TaylorScratch, TAYLOR_TERMS};
+use crate::propagation::{augmented_exp, first_descent_root, max_step, poly_eval, taylor_into, EventRows, TaylorScratch, TAYLOR_TERMS};
 use crate::simulation::{Mode, Plant, Trajectory};
 use crate::solution::Certificate;
 
@@ -128,7 +128,7 @@ fn sign_steps<B>(plant: &Plant, traj: &Trajectory, arcs: &[Arc], mut visit: impl
     let zero = DVector::zeros(sys.dim());
     let h = max_step(&sliding);
     // The exact costate step of length h, once (full steps are most of an arc).
-    let phi_h = expm(&(&sliding * h));
+    let phi_h = plant.costate_transition(Mode::Sliding(1.0), h);
     let mut next = zero.clone();
     let mut steps = TaylorScratch::new(sys.dim());
     for (k, (seg, arc)) in traj.segments.iter().zip(arcs).enumerate() {

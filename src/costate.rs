@@ -18,7 +18,6 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::propagation::expm;
 use crate::sensitivity::breakaway_saltation;
 use crate::simulation::{Mode, Plant, Segment, Trajectory};
 
@@ -115,15 +114,7 @@ pub(crate) enum Condition {
 /// `e^{-(A^c)^T tau}` stuck; `None` for a segment of zero length), computed once for the
 /// conditions and the certificate's walk along the arcs.
 pub(crate) fn transitions(plant: &Plant, traj: &Trajectory) -> Vec<Option<DMatrix<f64>>> {
-    let sliding = costate_matrix(plant, Mode::Sliding(1.0));
-    let stuck = costate_matrix(plant, Mode::Stuck);
-    traj.segments
-        .iter()
-        .map(|seg| {
-            let m = if seg.mode == Mode::Stuck { &stuck } else { &sliding };
-            (seg.end > seg.start).then(|| expm(&(m * (seg.end - seg.start))))
-        })
-        .collect()
+    traj.segments.iter().map(|seg| (seg.end > seg.start).then(|| plant.costate_transition(seg.mode, seg.end - seg.start))).collect()
 }
 
 /// [`conditions`] with what each row says, in the order of time. Switches are numbered by

@@ -28,6 +28,7 @@ pub mod error;
 pub mod filter;
 pub mod frictionless;
 pub mod ignored;
+pub mod modal;
 pub mod model;
 pub mod newton;
 pub mod plot;

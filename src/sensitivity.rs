@@ -40,7 +40,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::propagation::{augmented_exp, expm};
+use crate::propagation::augmented_exp;
 use crate::simulation::{Input, Mode, Plant, Trajectory};
 
 /// Largest `|f^+ - f^-| / |a^-|` for which a velocity-reversal saltation is applied. In the
@@ -107,7 +107,7 @@ pub fn final_state_jacobian(plant: &Plant, input: &Input, traj: &Trajectory) -> 
             if input.levels[lo..=hi + 1].iter().all(|&l| l == input.levels[lo]) {
                 continue; // every column 0
             }
-            let pt = &p * expm(&(m * (seg.end - t)));
+            let pt = &p * plant.transition(seg.mode, seg.end - t);
             let (phi, gamma) = augmented_exp(m, &c, t - seg.start);
             let mut x = phi * &seg.x0 + gamma;
             if seg.mode == Mode::Stuck {
@@ -117,7 +117,7 @@ pub fn final_state_jacobian(plant: &Plant, input: &Input, traj: &Trajectory) -> 
         }
         let tau = seg.end - seg.start;
         if tau > 0.0 {
-            tmp.gemm(1.0, &p, &expm(&(m * tau)), 0.0);
+            tmp.gemm(1.0, &p, &plant.transition(seg.mode, tau), 0.0);
             std::mem::swap(&mut p, &mut tmp);
         }
         // Now p = Phi(t_f, seg.start+).

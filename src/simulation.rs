@@ -23,7 +23,8 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::SolveError;
 use crate::model::System;
-use crate::propagation::{augmented_exp, first_descent_root, max_step, taylor_into, EventRows, TaylorScratch, TAYLOR_TERMS};
+use crate::modal::Modes;
+use crate::propagation::{augmented_exp, expm, first_descent_root, max_step, taylor_into, EventRows, TaylorScratch, TAYLOR_TERMS};
 
 /// Piecewise-constant input: `levels[0]` on `[0, times[0])`, `levels[i]` on
 /// `[times[i-1], times[i])`, the last level up to the end of the run.
@@ -156,6 +157,8 @@ pub struct Plant {
     /// Taylor rows for the spring and damper force on mass `s` while stuck (`m_s A_q (A^c)^k`).
     rows_force: EventRows,
     zero: DVector<f64>,
+    /// The modes of the sliding and the stuck flow (undamped chains only).
+    modes: Option<(Modes, Modes)>,
 }
 
 impl Plant {
@@ -171,7 +174,25 @@ impl Plant {
         eq[q] = 1.0;
         let rows_velocity = EventRows::new(&eq, system.a());
         let rows_force = EventRows::new(&system.force_gradient(), system.a_stuck());
-        Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, zero }
+        let modes = Modes::sliding(system).zip(Modes::stuck(system));
+        Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, zero, modes }
+    }
+
+    /// The transition matrix `e^{M tau}` of a mode's flow matrix (`A` sliding, `A^c` stuck):
+    /// in closed form from the modes for an undamped chain ([`Modes`]), else by the matrix
+    /// exponential.
+    pub fn transition(&self, mode: Mode, tau: f64) -> DMatrix<f64> {
+        match (&self.modes, mode) {
+            (Some((sliding, _)), Mode::Sliding(_)) => sliding.transition(tau),
+            (Some((_, stuck)), Mode::Stuck) => stuck.transition(tau),
+            (None, Mode::Sliding(_)) => expm(&(self.system.a() * tau)),
+            (None, Mode::Stuck) => expm(&(self.system.a_stuck() * tau)),
+        }
+    }
+
+    /// The costate transition of a mode over `tau`, `e^{-M^T tau} = (e^{M (-tau)})^T`.
+    pub fn costate_transition(&self, mode: Mode, tau: f64) -> DMatrix<f64> {
+        self.transition(mode, -tau).transpose()
     }
 
     /// The system simulated.

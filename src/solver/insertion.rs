@@ -639,7 +639,10 @@ mod tests {
         let cert = certify(&plant, &traj);
         assert!(!cert.certified);
         let WrongSign { time, value, interval } = worst_wrong_sign(&plant, &traj, &cert).unwrap();
-        assert!((value + 0.23997).abs() < 1e-4 && (time - 8.6544).abs() < 1e-3, "{value} at {time}");
+        // (the minimum, g' = 0 at 8.65565 where g = -0.2399757; it lies 1.3e-3 after the start of
+        // an exact step, 8.654373, where g = -0.2399744, which is where the search stopped
+        // while the best sample fell on the step before)
+        assert!((value + 0.2399757).abs() < 1e-6 && (time - 8.65565).abs() < 1e-4, "{value} at {time}");
         assert!((interval[0] - 8.395045).abs() < 1e-5 && (interval[1] - 9.246896).abs() < 1e-5, "{interval:?}");
         let i = theta[..3].partition_point(|&s| s < time);
         let mut pulsed = theta[..i].to_vec();

@@ -1,0 +1,156 @@
+//! Transition matrices of an undamped chain from its modes: `e^{A tau}` in closed form,
+//! instead of a matrix exponential per segment.
+//!
+//! Without dampers both flow matrices of the plant are second-order,
+//! `A = [[0, I], [-W, 0]]`: sliding `W = M^{-1} K`; stuck (eq. (50)) the same with the row of
+//! the actuated mass `s` set to zero (`A^c`: its velocity stays put). For any function `f` of
+//! `W`, with `W = S diag(mu) S^{-1}`,
+//!
+//! `e^{A tau} = [[c(W), s(W)], [-W s(W), c(W)]]`, `c(mu) = cos(sqrt(mu) tau)`,
+//! `s(mu) = sin(sqrt(mu) tau) / sqrt(mu)`
+//!
+//! (both entire in `mu`: `c(0) = 1`, `s(0) = tau`, so the rigid mode needs no Jordan block).
+//! Its derivative is `A e^{A tau}` and it is `I` at 0, which is what makes it the exponential.
+//! The eigenvectors:
+//! - sliding: `S = M^{-1/2} Q`, `S^{-1} = Q^T M^{1/2}` from the symmetric eigenproblem
+//!   `M^{-1/2} K M^{-1/2} = Q diag(mu) Q^T` (real, `mu >= 0`, `mu = 0` the rigid mode);
+//! - stuck: the chain anchored at mass `s` (mass `s` removed, its springs to ground) has the
+//!   symmetric eigenproblem of the other `p - 1` masses, positive definite: its mode shapes,
+//!   with 0 at `s`, are eigenvectors of `W^c` (row `s` is zero), and the last one is the
+//!   rigid shift of every mass, `mu = 0` (`W 1 = 0`). `S^{-1}` by LU, once per plant.
+//!
+//! A transition then costs three `p x p` products and `p` sines and cosines, against some 20
+//! products of `2p x 2p` matrices for the exponential (the Jacobian of the final state and the
+//! costate walk need one per segment). Damped chains keep [`crate::propagation::expm`].
+
+use nalgebra::DMatrix;
+
+use crate::model::System;
+
+/// The modes of one second-order flow matrix `[[0, I], [-W, 0]]`.
+#[derive(Debug, Clone)]
+pub struct Modes {
+    /// Eigenvalues of `W` (squared frequencies; 0 for the rigid mode).
+    mu: Vec<f64>,
+    /// Eigenvectors of `W` (columns).
+    s: DMatrix<f64>,
+    /// `S^{-1}`.
+    s_inv: DMatrix<f64>,
+}
+
+impl Modes {
+    /// The modes of the sliding flow `A`, `None` for a damped chain.
+    pub fn sliding(system: &System) -> Option<Self> {
+        if !system.is_undamped() {
+            return None;
+        }
+        let m = &system.params().masses;
+        let eig = system.symmetric_stiffness().symmetric_eigen();
+        let mu = eig.eigenvalues.iter().map(|l| l.max(0.0)).collect();
+        let (mut s, mut s_inv) = (eig.eigenvectors.clone(), eig.eigenvectors.transpose());
+        for (i, mi) in m.iter().enumerate() {
+            s.row_mut(i).scale_mut(1.0 / mi.sqrt());
+            s_inv.column_mut(i).scale_mut(mi.sqrt());
+        }
+        Some(Self { mu, s, s_inv })
+    }
+
+    /// The modes of the stuck flow `A^c` (mass `s` held), `None` for a damped chain.
+    pub fn stuck(system: &System) -> Option<Self> {
+        if !system.is_undamped() {
+            return None;
+        }
+        let p = system.masses();
+        let held = system.actuated();
+        let m = &system.params().masses;
+        let free: Vec<usize> = (0..p).filter(|&i| i != held).collect();
+        let full = system.symmetric_stiffness();
+        let reduced = DMatrix::from_fn(p - 1, p - 1, |i, j| full[(free[i], free[j])]);
+        let eig = reduced.symmetric_eigen();
+        let mut s = DMatrix::zeros(p, p);
+        for (k, col) in eig.eigenvectors.column_iter().enumerate() {
+            for (i, &fi) in free.iter().enumerate() {
+                s[(fi, k)] = col[i] / m[fi].sqrt();
+            }
+        }
+        s.column_mut(p - 1).fill(1.0);
+        let s_inv = s.clone().try_inverse()?;
+        let mut mu: Vec<f64> = eig.eigenvalues.iter().map(|l| l.max(0.0)).collect();
+        mu.push(0.0);
+        Some(Self { mu, s, s_inv })
+    }
+
+    /// `e^{A tau}` for this flow (any sign of `tau`).
+    pub fn transition(&self, tau: f64) -> DMatrix<f64> {
+        let p = self.mu.len();
+        let (mut c, mut sn, mut wsn) = (self.s.clone(), self.s.clone(), self.s.clone());
+        for (k, &mu) in self.mu.iter().enumerate() {
+            let (ck, sk) = functions(mu, tau);
+            c.column_mut(k).scale_mut(ck);
+            sn.column_mut(k).scale_mut(sk);
+            wsn.column_mut(k).scale_mut(-mu * sk);
+        }
+        let mut out = DMatrix::zeros(2 * p, 2 * p);
+        let cos = &c * &self.s_inv;
+        out.view_mut((0, 0), (p, p)).copy_from(&cos);
+        out.view_mut((p, p), (p, p)).copy_from(&cos);
+        out.view_mut((0, p), (p, p)).copy_from(&(&sn * &self.s_inv));
+        out.view_mut((p, 0), (p, p)).copy_from(&(&wsn * &self.s_inv));
+        out
+    }
+}
+
+/// `(cos(sqrt(mu) tau), sin(sqrt(mu) tau) / sqrt(mu))`, continuous at `mu = 0` (`(1, tau)`).
+fn functions(mu: f64, tau: f64) -> (f64, f64) {
+    let w = mu.sqrt();
+    let z = mu * tau * tau;
+    if z < 1e-8 {
+        // Taylor in z: the cosine to z^2 / 24, sin(x) / x to z^2 / 120 (error below z^3 / 720)
+        (1.0 - z / 2.0 + z * z / 24.0, tau * (1.0 - z / 6.0 + z * z / 120.0))
+    } else {
+        ((w * tau).cos(), (w * tau).sin() / w)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::SystemParams;
+    use crate::propagation::expm;
+
+    fn systems() -> Vec<System> {
+        let p = |masses: Vec<f64>, stiffness: Vec<f64>, actuated: usize| SystemParams { masses, stiffness, actuated, ..Default::default() };
+        [
+            p(vec![1.0, 2.0], vec![1.0], 1),
+            p(vec![0.2, 4.5], vec![4.0], 2),
+            p(vec![1.0, 0.5, 2.0], vec![4.0, 0.3], 2),
+            p(vec![1.0; 4], vec![1.0; 3], 1),
+            p(vec![0.3, 1.0, 2.0, 0.7, 1.5, 0.1], vec![5.0, 0.1, 2.0, 1.0, 3.0], 4),
+        ]
+        .into_iter()
+        .map(|p| System::new(p).unwrap())
+        .collect()
+    }
+
+    #[test]
+    fn modal_transitions_are_the_exponentials_of_both_flows() {
+        // Against the scaling-and-squaring exponential (itself checked against nalgebra's and
+        // closed forms in propagation), from tiny to long steps, forwards and backwards.
+        for sys in systems() {
+            for (modes, a) in [(Modes::sliding(&sys).unwrap(), sys.a()), (Modes::stuck(&sys).unwrap(), sys.a_stuck())] {
+                for tau in [0.0, 1e-9, 1e-3, 0.37, 2.0, 17.0, -1.3] {
+                    let ours = modes.transition(tau);
+                    let theirs = expm(&(a * tau));
+                    let err = (&ours - &theirs).amax();
+                    assert!(err <= 1e-12 * theirs.amax().max(1.0), "{:?} tau {tau}: error {err:e}", sys.params());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn damped_chains_have_no_real_modes() {
+        let sys = System::new(SystemParams { damping: vec![0.1], ..Default::default() }).unwrap();
+        assert!(Modes::sliding(&sys).is_none() && Modes::stuck(&sys).is_none());
+    }
+}
