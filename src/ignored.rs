@@ -49,8 +49,7 @@ pub(crate) fn compare(plant: &Plant, d: f64, traj: &Trajectory, switches: &[f64]
         let fi = match flows.iter().position(|(m, u, _)| *m == seg.mode && *u == seg.u) {
             Some(i) => i,
             None => {
-                let (a, f) = plant.dynamics(seg.mode, seg.u);
-                flows.push((seg.mode, seg.u, Flow::new(a.clone(), f, dt)));
+                flows.push((seg.mode, seg.u, plant.flow(seg.mode, seg.u, dt)));
                 flows.len() - 1
             }
         };

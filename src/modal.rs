@@ -23,9 +23,9 @@
 //! products of `2p x 2p` matrices for the exponential (the Jacobian of the final state and the
 //! costate walk need one per segment). Damped chains keep [`crate::propagation::expm`].
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
-use crate::model::System;
+use crate::model::{System, MAX_MASSES};
 
 /// The modes of one second-order flow matrix `[[0, I], [-W, 0]]`.
 #[derive(Debug, Clone)]
@@ -98,17 +98,81 @@ impl Modes {
         out.view_mut((p, 0), (p, p)).copy_from(&(&wsn * &self.s_inv));
         out
     }
+
+    /// `int_0^tau e^{A (tau - sigma)} f dsigma` for a forcing `f = [0; f_v]` on the velocities
+    /// only (the input and friction of the plant): `[(1 - c(W)) W^{-1} f_v; s(W) f_v]`.
+    pub fn forced(&self, f: &DVector<f64>, tau: f64) -> DVector<f64> {
+        let p = self.mu.len();
+        debug_assert!(f.rows(0, p).iter().all(|&v| v == 0.0), "forcing on a position");
+        let phi = &self.s_inv * f.rows(p, p);
+        let (mut a, mut b) = (phi.clone(), phi);
+        for (k, &mu) in self.mu.iter().enumerate() {
+            let (_, sk, gk) = functions3(mu, tau);
+            a[k] *= gk;
+            b[k] *= sk;
+        }
+        let mut out = DVector::zeros(2 * p);
+        out.rows_mut(0, p).copy_from(&(&self.s * a));
+        out.rows_mut(p, p).copy_from(&(&self.s * b));
+        out
+    }
+
+    /// `x(tau)` of `x' = A x + f` from `x` (with `f` as in [`Modes::forced`]), into `out`:
+    /// in modal coordinates each mode turns through its angle, `O(p^2)`.
+    pub fn advance_into(&self, x: &DVector<f64>, f: &DVector<f64>, tau: f64, out: &mut DVector<f64>) {
+        let p = self.mu.len();
+        assert!(p <= MAX_MASSES && x.len() == 2 * p && f.len() == 2 * p && out.len() == 2 * p, "a state of this chain");
+        let (xs, fs) = (x.as_slice(), f.as_slice());
+        // S^{-1} q, S^{-1} v, S^{-1} f_v (on the stack: this runs at every event)
+        let (mut a, mut b, mut phi) = ([0.0; MAX_MASSES], [0.0; MAX_MASSES], [0.0; MAX_MASSES]);
+        let si = self.s_inv.as_slice();
+        for j in 0..p {
+            let col = &si[j * p..(j + 1) * p];
+            let (qj, vj, fj) = (xs[j], xs[p + j], fs[p + j]);
+            for k in 0..p {
+                a[k] += col[k] * qj;
+                b[k] += col[k] * vj;
+                phi[k] += col[k] * fj;
+            }
+        }
+        for (k, &mu) in self.mu.iter().enumerate() {
+            let (ck, sk, gk) = functions3(mu, tau);
+            let (ak, bk) = (a[k], b[k]);
+            a[k] = ck * ak + sk * bk + gk * phi[k];
+            b[k] = -mu * sk * ak + ck * bk + sk * phi[k];
+        }
+        let os = out.as_mut_slice();
+        os.fill(0.0);
+        let sm = self.s.as_slice();
+        for k in 0..p {
+            let col = &sm[k * p..(k + 1) * p];
+            for i in 0..p {
+                os[i] += col[i] * a[k];
+                os[p + i] += col[i] * b[k];
+            }
+        }
+    }
 }
 
 /// `(cos(sqrt(mu) tau), sin(sqrt(mu) tau) / sqrt(mu))`, continuous at `mu = 0` (`(1, tau)`).
 fn functions(mu: f64, tau: f64) -> (f64, f64) {
-    let w = mu.sqrt();
+    let (c, s, _) = functions3(mu, tau);
+    (c, s)
+}
+
+/// [`functions`] and `(1 - cos(sqrt(mu) tau)) / mu` (`tau^2 / 2` at `mu = 0`), the integral
+/// of the second over `[0, tau]`.
+fn functions3(mu: f64, tau: f64) -> (f64, f64, f64) {
     let z = mu * tau * tau;
     if z < 1e-8 {
-        // Taylor in z: the cosine to z^2 / 24, sin(x) / x to z^2 / 120 (error below z^3 / 720)
-        (1.0 - z / 2.0 + z * z / 24.0, tau * (1.0 - z / 6.0 + z * z / 120.0))
+        // Taylor in z: the cosine to z^2 / 24, sin(x) / x to z^2 / 120, (1 - cos x) / x^2 to
+        // z^2 / 720 (errors below z^3 / 720)
+        (1.0 - z / 2.0 + z * z / 24.0, tau * (1.0 - z / 6.0 + z * z / 120.0), tau * tau * (0.5 - z / 24.0 + z * z / 720.0))
     } else {
-        ((w * tau).cos(), (w * tau).sin() / w)
+        let w = mu.sqrt();
+        let (sin, cos) = (w * tau).sin_cos();
+        let half = (0.5 * w * tau).sin();
+        (cos, sin / w, 2.0 * half * half / mu)
     }
 }
 
@@ -143,6 +207,28 @@ mod tests {
                     let theirs = expm(&(a * tau));
                     let err = (&ours - &theirs).amax();
                     assert!(err <= 1e-12 * theirs.amax().max(1.0), "{:?} tau {tau}: error {err:e}", sys.params());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn modal_steps_of_a_state_are_the_exact_flow() {
+        // x(tau) with the plant's forcing (sliding: B (u - f_c), stuck: none) against the
+        // augmented exponential of eq. (51), and the forced part alone.
+        for sys in systems() {
+            let n = sys.dim();
+            let x = DVector::from_fn(n, |i, _| 0.3 * (i as f64 + 1.0).sin() + if i < n / 2 { 2.0 } else { 0.0 });
+            let f = sys.b() * 0.6;
+            for (modes, a, f) in [(Modes::sliding(&sys).unwrap(), sys.a(), f.clone()), (Modes::stuck(&sys).unwrap(), sys.a_stuck(), DVector::zeros(n))] {
+                for tau in [0.0, 1e-9, 1e-3, 0.37, 2.0, 17.0] {
+                    let (phi, gamma) = crate::propagation::augmented_exp(a, &f, tau);
+                    let exact = &phi * &x + &gamma;
+                    let mut ours = DVector::zeros(n);
+                    modes.advance_into(&x, &f, tau, &mut ours);
+                    let scale = exact.amax().max(1.0);
+                    assert!((&ours - &exact).amax() <= 1e-12 * scale, "{:?} tau {tau}: {ours} vs {exact}", sys.params());
+                    assert!((modes.forced(&f, tau) - &gamma).amax() <= 1e-12 * gamma.amax().max(1.0), "{:?} tau {tau}", sys.params());
                 }
             }
         }

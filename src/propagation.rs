@@ -131,6 +131,12 @@ impl Flow {
         Self { a, f, step, phi, gamma }
     }
 
+    /// The flow with its exact step of length `step` given (`phi = e^{A step}`, `gamma` its
+    /// forced part), computed by the caller in another exact way (the plant's modes).
+    pub fn with_step(a: DMatrix<f64>, f: DVector<f64>, step: f64, phi: DMatrix<f64>, gamma: DVector<f64>) -> Self {
+        Self { a, f, step, phi, gamma }
+    }
+
     /// The cached step length.
     pub fn step(&self) -> f64 {
         self.step

@@ -85,8 +85,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
         let fi = match state_flows.iter().position(|(m, u, _)| *m == seg.mode && *u == seg.u) {
             Some(i) => i,
             None => {
-                let (a, f) = plant.dynamics(seg.mode, seg.u);
-                state_flows.push((seg.mode, seg.u, Flow::new(a.clone(), f, dt)));
+                state_flows.push((seg.mode, seg.u, plant.flow(seg.mode, seg.u, dt)));
                 state_flows.len() - 1
             }
         };

@@ -24,7 +24,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::error::SolveError;
 use crate::model::System;
 use crate::modal::Modes;
-use crate::propagation::{augmented_exp, expm, first_descent_root, max_step, taylor_into, EventRows, TaylorScratch, TAYLOR_TERMS};
+use crate::propagation::{augmented_exp, expm, first_descent_root, max_step, taylor_into, EventRows, Flow, TaylorScratch, TAYLOR_TERMS};
 
 /// Piecewise-constant input: `levels[0]` on `[0, times[0])`, `levels[i]` on
 /// `[times[i-1], times[i])`, the last level up to the end of the run.
@@ -167,15 +167,57 @@ impl Plant {
         let n = system.dim();
         let q = system.velocity_index();
         let step = max_step(system.a()).min(max_step(system.a_stuck()));
-        let (phi, gamma_b) = augmented_exp(system.a(), system.b(), step);
         let zero = DVector::zeros(n);
-        let (phi_stuck, _) = augmented_exp(system.a_stuck(), &zero, step);
+        let modes = Modes::sliding(system).zip(Modes::stuck(system));
+        let (phi, gamma_b, phi_stuck) = match &modes {
+            Some((sliding, stuck)) => (sliding.transition(step), sliding.forced(system.b(), step), stuck.transition(step)),
+            None => {
+                let (phi, gamma_b) = augmented_exp(system.a(), system.b(), step);
+                (phi, gamma_b, augmented_exp(system.a_stuck(), &zero, step).0)
+            }
+        };
         let mut eq = DVector::zeros(n);
         eq[q] = 1.0;
         let rows_velocity = EventRows::new(&eq, system.a());
         let rows_force = EventRows::new(&system.force_gradient(), system.a_stuck());
-        let modes = Modes::sliding(system).zip(Modes::stuck(system));
         Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, zero, modes }
+    }
+
+    /// `x(tau)` in a mode from `x` under the mode's forcing `f` (see [`Plant::dynamics`]), into
+    /// `scratch.out`: from the modes for an undamped chain, else by the Taylor series (so
+    /// `tau` at most [`max_step`] of the mode's matrix).
+    pub fn advance_into(&self, mode: Mode, f: &DVector<f64>, x: &DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
+        match (&self.modes, mode) {
+            (Some((sliding, _)), Mode::Sliding(_)) => sliding.advance_into(x, f, tau, &mut scratch.out),
+            (Some((_, stuck)), Mode::Stuck) => stuck.advance_into(x, f, tau, &mut scratch.out),
+            (None, _) => taylor_into(self.dynamics_matrix(mode), f, x, tau, scratch),
+        }
+    }
+
+    /// `(e^{M tau}, int_0^tau e^{M (tau - s)} f ds)` of a mode (eq. (51)) under its forcing
+    /// `f`: from the modes for an undamped chain, else by the augmented exponential.
+    pub fn augmented(&self, mode: Mode, f: &DVector<f64>, tau: f64) -> (DMatrix<f64>, DVector<f64>) {
+        match (&self.modes, mode) {
+            (Some((sliding, _)), Mode::Sliding(_)) => (sliding.transition(tau), sliding.forced(f, tau)),
+            (Some((_, stuck)), Mode::Stuck) => (stuck.transition(tau), stuck.forced(f, tau)),
+            (None, _) => augmented_exp(self.dynamics_matrix(mode), f, tau),
+        }
+    }
+
+    /// The flow of a mode under input `u` with its exact step `step` cached (from the modes
+    /// when the chain is undamped): for sampling on a uniform grid.
+    pub fn flow(&self, mode: Mode, u: f64, step: f64) -> Flow {
+        let (a, f) = self.dynamics(mode, u);
+        let (phi, gamma) = self.augmented(mode, &f, step);
+        Flow::with_step(a.clone(), f, step, phi, gamma)
+    }
+
+    /// The flow matrix of a mode (`A` sliding, `A^c` stuck).
+    fn dynamics_matrix(&self, mode: Mode) -> &DMatrix<f64> {
+        match mode {
+            Mode::Sliding(_) => self.system.a(),
+            Mode::Stuck => self.system.a_stuck(),
+        }
     }
 
     /// The transition matrix `e^{M tau}` of a mode's flow matrix (`A` sliding, `A^c` stuck):
@@ -303,7 +345,7 @@ impl Plant {
         while t < t_end {
             let t_stop = if next < input.times.len() { input.times[next].min(t_end) } else { t_end };
             // Advance in the current mode until t_stop or an event.
-            let (a, f) = self.dynamics(mode, u);
+            let f = self.dynamics(mode, u).1;
             let forcing = match mode {
                 Mode::Sliding(_) => self.rows_velocity.forcing(&f),
                 Mode::Stuck => [0.0; TAYLOR_TERMS + 1],
@@ -323,7 +365,7 @@ impl Plant {
                             slid_through = first_descent_root(&c, tau_max).map(|r| t + r);
                         }
                         if let Some(tau) = root {
-                            taylor_into(a, &f, &x, tau, &mut steps);
+                            self.advance_into(mode, &f, &x, tau, &mut steps);
                             std::mem::swap(&mut x, &mut steps.out);
                             t = if tau >= tau_max && reached_stop { t_stop } else { t + tau };
                             x[q] = 0.0;
@@ -341,7 +383,7 @@ impl Plant {
                             tmp.gemv(1.0, &self.phi, &x, u - fc * sigma);
                             std::mem::swap(&mut x, &mut tmp);
                         } else {
-                            taylor_into(a, &f, &x, tau_max, &mut steps);
+                            self.advance_into(mode, &f, &x, tau_max, &mut steps);
                             std::mem::swap(&mut x, &mut steps.out);
                         }
                     }
@@ -363,7 +405,7 @@ impl Plant {
                             (None, None) => None,
                         };
                         if let Some((tau, sign)) = hit {
-                            taylor_into(a, &f, &x, tau, &mut steps);
+                            self.advance_into(mode, &f, &x, tau, &mut steps);
                             std::mem::swap(&mut x, &mut steps.out);
                             t = if tau >= tau_max && reached_stop { t_stop } else { t + tau };
                             x[q] = 0.0;
@@ -374,7 +416,7 @@ impl Plant {
                             tmp.gemv(1.0, &self.phi_stuck, &x, 0.0);
                             std::mem::swap(&mut x, &mut tmp);
                         } else {
-                            taylor_into(a, &f, &x, tau_max, &mut steps);
+                            self.advance_into(mode, &f, &x, tau_max, &mut steps);
                             std::mem::swap(&mut x, &mut steps.out);
                         }
                         x[q] = 0.0;
@@ -416,8 +458,8 @@ impl Plant {
 pub fn state_at(plant: &Plant, traj: &Trajectory, t: f64) -> DVector<f64> {
     let i = traj.segments.partition_point(|s| s.end < t).min(traj.segments.len() - 1);
     let seg = &traj.segments[i];
-    let (a, f) = plant.dynamics(seg.mode, seg.u);
-    let (phi, gamma) = augmented_exp(a, &f, (t - seg.start).max(0.0));
+    let f = plant.dynamics(seg.mode, seg.u).1;
+    let (phi, gamma) = plant.augmented(seg.mode, &f, (t - seg.start).max(0.0));
     phi * &seg.x0 + gamma
 }
 
