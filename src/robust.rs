@@ -261,36 +261,42 @@ type Window<'a> = &'a dyn Fn(&[f64]) -> f64;
 /// Relative step of the central differences of `z` over the unknowns.
 const Z_STEP: f64 = 1e-6;
 
+/// The robust residual at `th` and its Jacobian: the exact Jacobian of the final state
+/// ([`final_state_jacobian`]) and central differences of the flexible part of `z` (one-sided
+/// where a perturbed profile is not admissible); `None` when `th` cannot be simulated.
+fn residual_and_jacobian(plant: &Plant, d: f64, th: &[f64], window: Window) -> Option<(DVector<f64>, DMatrix<f64>)> {
+    let n = plant.system().dim();
+    let (r, input, traj) = residual(plant, d, th, window)?;
+    let mut j = DMatrix::zeros(r.len(), th.len());
+    j.view_mut((0, 0), (n, th.len())).copy_from(&final_state_jacobian(plant, &input, &traj));
+    let mut pert = th.to_vec();
+    let h = Z_STEP * th[th.len() - 1];
+    for k in 0..th.len() {
+        pert[k] = th[k] + h;
+        let plus = residual(plant, d, &pert, window);
+        pert[k] = th[k] - h;
+        let minus = residual(plant, d, &pert, window);
+        pert[k] = th[k];
+        let col = match (plus, minus) {
+            (Some(p), Some(m)) => (p.0 - m.0) / (2.0 * h),
+            (Some(p), None) => (p.0 - &r) / h,
+            (None, Some(m)) => (&r - m.0) / h,
+            (None, None) => return None,
+        };
+        j.view_mut((n, k), (r.len() - n, 1)).copy_from(&col.rows(n, r.len() - n));
+    }
+    Some((r, j))
+}
+
 /// Newton on the robust residual with the slide-through window `window`.
 fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, window: Window) -> NewtonOutcome {
-    let sys = plant.system();
-    let n = sys.dim();
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
     newton(
         |th, jac| {
-            let (r, input, traj) = residual(plant, d, th, window)?;
             if !jac {
-                return Some((r, None));
+                return residual(plant, d, th, window).map(|(r, _, _)| (r, None));
             }
-            let mut j = DMatrix::zeros(r.len(), th.len());
-            j.view_mut((0, 0), (n, th.len())).copy_from(&final_state_jacobian(plant, &input, &traj));
-            let mut pert = th.to_vec();
-            let h = Z_STEP * th[th.len() - 1];
-            for k in 0..th.len() {
-                pert[k] = th[k] + h;
-                let plus = residual(plant, d, &pert, window);
-                pert[k] = th[k] - h;
-                let minus = residual(plant, d, &pert, window);
-                pert[k] = th[k];
-                let col = match (plus, minus) {
-                    (Some(p), Some(m)) => (p.0 - m.0) / (2.0 * h),
-                    (Some(p), None) => (p.0 - &r) / h,
-                    (None, Some(m)) => (&r - m.0) / h,
-                    (None, None) => return None,
-                };
-                j.view_mut((n, k), (r.len() - n, 1)).copy_from(&col.rows(n, r.len() - n));
-            }
-            Some((r, Some(j)))
+            residual_and_jacobian(plant, d, th, window).map(|(r, j)| (r, Some(j)))
         },
         theta0,
         tol,
@@ -672,14 +678,22 @@ const GUESSES_WITH_FRICTION: usize = 6;
 /// of the friction structure it cannot follow), Newton on the real plant from the stalled
 /// profile, from the frictionless one, and from the [`GUESSES_WITH_FRICTION`] antisymmetric
 /// guesses with the smallest residual there (their `t_f` scaled for `U` and for `U - f_c`);
-/// the fastest that converges is the answer. Where none does, the same at smaller
-/// displacements ([`SMALLER_DISPLACEMENTS`]), continued in `d` up to `d`: the costly last
-/// resort (up to a few seconds), skipped with [`crate::Effort::Interactive`].
-fn cold(system: &System, plant: &Plant, d: f64, iterations: &mut usize, effort: crate::Effort) -> Result<(Vec<f64>, Origin), SolveError> {
-    match cold_at(system, plant, d, iterations) {
-        Ok(found) => Ok(found),
-        Err(e) if effort == crate::Effort::Interactive => Err(e),
-        Err(e) => {
+/// the fastest that converges is the answer. Where none does, Newton from the plain optimum
+/// `plain` with a pulse pair inserted ([`from_plain_with_pulse_pair`]); where that fails too,
+/// the starts above at smaller displacements ([`SMALLER_DISPLACEMENTS`]), continued in `d` up
+/// to `d`: the costly last resort (up to a few seconds), skipped with
+/// [`crate::Effort::Interactive`].
+fn cold(system: &System, plant: &Plant, d: f64, plain: Option<&Solution>, iterations: &mut usize, effort: crate::Effort) -> Result<(Vec<f64>, Origin), SolveError> {
+    let e = match cold_at(system, plant, d, iterations) {
+        Ok(found) => return Ok(found),
+        Err(e) => e,
+    };
+    if let Some(found) = plain.and_then(|p| from_plain_with_pulse_pair(plant, d, p, iterations, effort)) {
+        return Ok((found, Origin::PlainWithPulsePair));
+    }
+    match effort {
+        crate::Effort::Interactive => Err(e),
+        crate::Effort::Thorough => {
             // Continuation in the displacement from a smaller one, with the friction on.
             for factor in SMALLER_DISPLACEMENTS {
                 let near = d * factor;
@@ -695,6 +709,89 @@ fn cold(system: &System, plant: &Plant, d: f64, iterations: &mut usize, effort: 
             Err(e)
         }
     }
+}
+
+/// Centres of the pulse pairs of [`pulse_pair_starts`]: `k / 16` of the plain `t_f`, `k = 1..=15`.
+const PULSE_CENTRES: usize = 15;
+
+/// Widths of the pulse pairs of [`pulse_pair_starts`], as fractions of the plain `t_f`.
+const PULSE_WIDTHS: [f64; 2] = [0.03, 0.08];
+
+/// Scales of the whole profile (switches and `t_f`) in [`pulse_pair_starts`]: the robust
+/// profile is slower than the plain one.
+const PULSE_STRETCHES: [f64; 2] = [1.0, 1.05];
+
+/// Starts [`from_plain_with_pulse_pair`] runs Newton from with [`crate::Effort::Interactive`]
+/// (the best ranked; all of them otherwise).
+const PULSE_STARTS_INTERACTIVE: usize = 12;
+
+/// Robust starts built from the plain time-optimal profile `plain` (switches, then `t_f`)
+/// with `n` switches: where `n` is two short of [`robust_switches`], a pulse pair (a pulse
+/// of the opposite sign inside an arc) centred at each of [`PULSE_CENTRES`] instants with
+/// each of [`PULSE_WIDTHS`], skipped where it would cover a plain switch; where `n` is the
+/// robust count already, the plain profile itself. Each also stretched by
+/// [`PULSE_STRETCHES`]. Empty for any other count.
+fn pulse_pair_starts(plain: &[f64], masses: usize) -> Vec<Vec<f64>> {
+    let (switches, tf) = plain.split_at(plain.len() - 1);
+    let tf = tf[0];
+    let want = robust_switches(masses);
+    let mut bases: Vec<Vec<f64>> = Vec::new();
+    if switches.len() == want {
+        bases.push(switches.to_vec());
+    } else if switches.len() + 2 == want {
+        for k in 1..=PULSE_CENTRES {
+            let centre = k as f64 / (PULSE_CENTRES + 1) as f64 * tf;
+            for w in PULSE_WIDTHS {
+                let (a, b) = (centre - 0.5 * w * tf, centre + 0.5 * w * tf);
+                if switches.iter().any(|&t| t > a - 1e-3 * tf && t < b + 1e-3 * tf) {
+                    continue;
+                }
+                let mut s: Vec<f64> = switches.iter().copied().chain([a, b]).collect();
+                s.sort_by(|x, y| x.total_cmp(y));
+                bases.push(s);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for stretch in PULSE_STRETCHES {
+        for s in &bases {
+            let mut th: Vec<f64> = s.iter().map(|t| t * stretch).collect();
+            th.push(tf * stretch);
+            out.push(th);
+        }
+    }
+    out
+}
+
+/// Where the friction continuation stalls: Newton on the real plant from the plain optimum
+/// `plain` with a pulse pair inserted ([`pulse_pair_starts`], ranked by their robust
+/// residual; only the first [`PULSE_STARTS_INTERACTIVE`] with [`crate::Effort::Interactive`]).
+/// The stalls come where the branch followed from the frictionless profile ends: a stop of the
+/// pushed mass meets a control switch, or a new stop appears, and the robust residual (a
+/// derivative) has a kink there, so the two solutions on either side meet and vanish; a
+/// robust profile of another shape, near the plain one, often exists at the full friction.
+/// The fastest that converges, or `None`.
+fn from_plain_with_pulse_pair(plant: &Plant, d: f64, plain: &Solution, iterations: &mut usize, effort: crate::Effort) -> Option<Vec<f64>> {
+    let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+    let mut ranked: Vec<(f64, Vec<f64>)> = pulse_pair_starts(&plain.profile().unknowns(), plant.system().masses())
+        .into_iter()
+        .filter_map(|g| residual(plant, d, &g, &narrow).map(|(r, _, _)| (r.amax(), g)))
+        .filter(|(r, _)| r.is_finite())
+        .collect();
+    ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let tried = match effort {
+        crate::Effort::Interactive => PULSE_STARTS_INTERACTIVE,
+        crate::Effort::Thorough => ranked.len(),
+    };
+    let mut best: Option<Vec<f64>> = None;
+    for (_, g) in ranked.into_iter().take(tried) {
+        let out = newton_robust(plant, d, g);
+        *iterations += out.iterations;
+        if out.converged && best.as_ref().map_or(true, |b| out.theta[out.theta.len() - 1] < b[b.len() - 1] * (1.0 - 1e-9)) {
+            best = Some(out.theta);
+        }
+    }
+    best
 }
 
 /// Displacements, as fractions of `d`, from which [`cold`] continues in `d` when the starts at
@@ -800,7 +897,7 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
     }
     let theta = match theta {
         Some(t) => t,
-        None => cold(system, &plant, d, &mut iterations, effort.unwrap_or_default())?,
+        None => cold(system, &plant, d, plain.as_ref(), &mut iterations, effort.unwrap_or_default())?,
     };
     let (theta, origin) = theta;
     let trajectory = simulate_theta(&plant, &theta)?;
@@ -992,6 +1089,76 @@ mod tests {
         // A warm start from the answer stays on it.
         let again = solve_robust(&sys, 1.0, Some(&sol)).unwrap();
         assert!((again.final_time - sol.final_time).abs() < 1e-9);
+    }
+
+    #[test]
+    fn where_the_friction_continuation_stalls_the_plain_profile_with_a_pulse_pair_converges() {
+        // A point of the page's slider box (tests/coverage.rs, seed 7, point 28): heavy load,
+        // f_c a third of U, d = 8.7. The branch continued from the frictionless robust profile
+        // ends at f_c = 0.76 of the model's friction, where a reversal of the pushed mass meets
+        // the second switch (the robust residual has a kink there and the two solutions on
+        // either side vanish together); the other starts and the continuation in d fail too.
+        // The plain optimum (three switches) with a braking pulse inserted into its first
+        // arc converges. The checks are independent of the solver's own bookkeeping: the
+        // exact simulation of the answer ends at the target at rest, and the exact
+        // robustness curve (src/robustness.rs) shows the vibration left growing quadratically
+        // in the stiffness error, against linearly for the plain profile (at 10% the
+        // second-order terms win on the soft side: 0.068 against 0.037 at 0.9, 0.045
+        // against 0.129 at 1.1).
+        let sys = System::new(SystemParams {
+            masses: vec![0.9659456407910172, 3.4641970679374015],
+            stiffness: vec![4.2978584548687415],
+            u_max: 2.5933289857084034,
+            friction: 0.8676819377429895,
+            ..Default::default()
+        })
+        .unwrap();
+        let d = 8.704544185522622;
+        let sol = solve_robust(&sys, d, None).unwrap();
+        assert_eq!(sol.origin, Origin::PlainWithPulsePair);
+        assert_eq!(sol.control_switches.len(), 5);
+        let plant = Plant::new(&sys);
+        let traj = simulate_theta(&plant, &sol.profile().unknowns()).unwrap();
+        assert!((&traj.final_state - sys.target(d)).amax() < 1e-9 * d, "{}", traj.final_state);
+        let report = sol.robust.clone().unwrap();
+        assert!(report.flexible_sensitivity < 1e-8 * d && report.price > 0.0, "{report:?}");
+        let r = crate::robustness::robustness_on(&sys, &sol, &[0.98, 0.99, 1.01, 1.02]).unwrap();
+        let plain = r.plain.as_ref().unwrap();
+        let (v, w): (Vec<f64>, Vec<f64>) = r.stiffness.points.iter().zip(&plain.stiffness.points).map(|(a, b)| (a.residual_vibration, b.residual_vibration)).unzip();
+        for k in 0..4 {
+            assert!(v[k] < 0.25 * w[k], "robust {v:?}, plain {w:?}");
+        }
+        // Second order against first: doubling the error quadruples the robust profile's
+        // vibration (up to the rigid part the stops leave) and doubles the plain one's.
+        for (near, far) in [(1, 0), (2, 3)] {
+            assert!(v[far] / v[near] > 3.0 && (w[far] / w[near] - 2.0).abs() < 0.3, "robust {v:?}, plain {w:?}");
+        }
+        // The interactive effort (a slider being dragged) tries the best-ranked starts only.
+        let quick = solve_robust_sampled(&sys, d, None, 16, crate::Effort::Interactive);
+        assert!(quick.as_ref().map_or(true, |q| q.solution.final_time >= sol.final_time * (1.0 - 1e-9)), "{:?}", quick.map(|q| q.solution.final_time));
+    }
+
+    #[test]
+    fn pulse_pair_starts_insert_one_pulse_into_a_plain_profile() {
+        // Three plain switches, five robust ones: every start keeps the plain switches (up to
+        // the stretch) and adds two inside one arc, so the input still alternates.
+        let plain = [2.0, 3.0, 3.5, 6.0];
+        let starts = pulse_pair_starts(&plain, 2);
+        assert!(!starts.is_empty());
+        for th in &starts {
+            assert_eq!(th.len(), 6);
+            assert!(crate::profile::admissible(th), "{th:?}");
+            let stretch = th[5] / 6.0;
+            assert!(PULSE_STRETCHES.iter().any(|s| (s - stretch).abs() < 1e-12));
+            let kept = plain[..3].iter().filter(|t| th[..5].iter().any(|x| (x - *t * stretch).abs() < 1e-12)).count();
+            assert_eq!(kept, 3, "{th:?}");
+        }
+        // No pulse covers a plain switch: with 15 centres, 2 widths and 2 stretches, those
+        // near 2.0, 3.0 and 3.5 are skipped.
+        assert!(starts.len() < PULSE_CENTRES * PULSE_WIDTHS.len() * PULSE_STRETCHES.len());
+        // Already the robust count: the plain profile itself; any other count: none.
+        assert_eq!(pulse_pair_starts(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], 2).len(), PULSE_STRETCHES.len());
+        assert!(pulse_pair_starts(&[1.0, 2.0], 2).is_empty());
     }
 
     #[test]

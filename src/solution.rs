@@ -132,6 +132,9 @@ pub enum Origin {
     /// Newton from an extremal with one switch moved by 0.1-0.3%, where a stop of the pushed
     /// mass is near the static friction threshold (`f_s > f_c`) and another branch may begin.
     AcrossStaticThreshold,
+    /// A robust solve ([`crate::robust`]): Newton from the plain time-optimal profile with a
+    /// pulse pair inserted, where the continuation in friction stalls.
+    PlainWithPulsePair,
 }
 
 /// Another extremal the solver found for the same problem (kept so that a warm start can track

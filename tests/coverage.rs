@@ -276,12 +276,13 @@ fn robust_coverage_of_the_slider_box() {
 
 #[test]
 fn robust_coverage_of_the_first_points() {
-    // The first 30 points of the 200-point sample above (seed 7): 28 converge (93.3%), 26 of
-    // them leave less vibration than the plain profile at 10% stiffness error. On all 200:
-    // 93.0% converged, 89% of those with the gain (see the README).
+    // The first 30 points of the 200-point sample above (seed 7): all 30 converge (point 28
+    // only from the plain profile with a pulse pair inserted; 28 of 30 before those starts),
+    // 27 leave less vibration than the plain profile at 10% stiffness error. On all 200: see
+    // the README.
     let mut t = run_robust(30, 7);
     let r = report_robust(&mut t);
     println!("{r}");
-    assert!(t.converged as f64 >= 0.85 * t.points as f64, "{r}");
+    assert!(t.converged as f64 >= 0.95 * t.points as f64, "{r}");
     assert!(t.gain as f64 >= 0.9 * t.converged as f64, "{r}");
 }
