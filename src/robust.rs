@@ -62,9 +62,26 @@
 //! uniform chain continued in masses and springs, or from a larger displacement continued down
 //! to `d`), then continuation in damping and in friction up to the model's; where the friction
 //! continuation stalls, Newton on the real plant from the stalled profile and from guesses
-//! ranked by their residual there (the fastest converged one wins). Every answer is
-//! re-simulated with the plain simulation, and its residual and flexible sensitivity are
-//! re-measured.
+//! ranked by their residual there (the fastest converged one wins); where none converges,
+//! from the plain time-optimal profile with a pulse pair inserted; the last resort is the
+//! same at smaller displacements, continued in `d`. Every answer is re-simulated with the
+//! plain simulation, and its residual and flexible sensitivity are re-measured.
+//!
+//! Why the friction continuation stalls: the branch followed from the frictionless profile
+//! ends at a fold before the model's friction. At the 14 points of the 200-point slider-box
+//! sample (`tests/coverage.rs`) where it stalls at `d` itself: at 9, Newton at the refused
+//! step ends where the Jacobian is nearly singular (smallest singular value `2e-7` to `3e-6`
+//! of the largest, against `3e-5`-`2e-4` at the last converged step: a smooth fold; at 6
+//! the final stop of the pushed mass, at `t_f`, is about to move into the manoeuvre); at
+//! 4, a velocity zero of the pushed mass reaches a control switch (at two of them the
+//! reversal just before the switch turns into a stick at it); at 1, a short stick of the
+//! pushed mass shrinks to nothing. Where a velocity zero meets a switch the robust residual,
+//! which contains `z`, a derivative of the trajectory, has a kink: a scan of the switch
+//! across the reversal (at one of the four) shows the flexible rows' slopes of opposite sign
+//! on either side, so the solutions on the two sides meet and vanish (a non-smooth fold).
+//! Steps a thousand times smaller pass none of the 14. A robust profile of another shape
+//! exists there all the same: at 13 of the 14, near the plain optimum with a pulse inserted
+//! (most often a braking pulse in its long first arc).
 //!
 //! Certificate: without friction the robust problem is a linear time-optimal problem on
 //! `[x; z]`, and [`augmented_certificate`] checks Pontryagin's conditions for it (costate of
@@ -766,11 +783,9 @@ fn pulse_pair_starts(plain: &[f64], masses: usize) -> Vec<Vec<f64>> {
 /// Where the friction continuation stalls: Newton on the real plant from the plain optimum
 /// `plain` with a pulse pair inserted ([`pulse_pair_starts`], ranked by their robust
 /// residual; only the first [`PULSE_STARTS_INTERACTIVE`] with [`crate::Effort::Interactive`]).
-/// The stalls come where the branch followed from the frictionless profile ends: a stop of the
-/// pushed mass meets a control switch, or a new stop appears, and the robust residual (a
-/// derivative) has a kink there, so the two solutions on either side meet and vanish; a
-/// robust profile of another shape, near the plain one, often exists at the full friction.
-/// The fastest that converges, or `None`.
+/// The stalls are folds where the branch followed from the frictionless profile ends (see
+/// the module docs); a robust profile of another shape, near the plain one, often exists at
+/// the full friction. The fastest that converges, or `None`.
 fn from_plain_with_pulse_pair(plant: &Plant, d: f64, plain: &Solution, iterations: &mut usize, effort: crate::Effort) -> Option<Vec<f64>> {
     let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
     let mut ranked: Vec<(f64, Vec<f64>)> = pulse_pair_starts(&plain.profile().unknowns(), plant.system().masses())
