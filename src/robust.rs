@@ -731,12 +731,18 @@ fn cold(system: &System, plant: &Plant, d: f64, plain: Option<&Solution>, iterat
 /// Centres of the pulse pairs of [`pulse_pair_starts`]: `k / 16` of the plain `t_f`, `k = 1..=15`.
 const PULSE_CENTRES: usize = 15;
 
-/// Widths of the pulse pairs of [`pulse_pair_starts`], as fractions of the plain `t_f`.
-const PULSE_WIDTHS: [f64; 2] = [0.03, 0.08];
+/// Pulse widths (fractions of the plain `t_f`) and stretches of the whole profile (switches
+/// and `t_f`: the robust profile is slower than the plain one) of [`pulse_pair_starts`].
+struct PulseGrid {
+    widths: [f64; 2],
+    stretches: [f64; 2],
+}
 
-/// Scales of the whole profile (switches and `t_f`) in [`pulse_pair_starts`]: the robust
-/// profile is slower than the plain one.
-const PULSE_STRETCHES: [f64; 2] = [1.0, 1.05];
+/// The grids [`from_plain_with_pulse_pair`] tries in turn: narrow pulses and a small price
+/// first; where none of those converges ([`crate::Effort::Thorough`] only), wide pulses and a
+/// price of 30-70% (measured: one more point of the five that the first grid leaves on two
+/// seeded samples of 200 and 300 points).
+const PULSE_GRIDS: [PulseGrid; 2] = [PulseGrid { widths: [0.03, 0.08], stretches: [1.0, 1.05] }, PulseGrid { widths: [0.08, 0.2], stretches: [1.3, 1.7] }];
 
 /// Starts [`from_plain_with_pulse_pair`] runs Newton from with [`crate::Effort::Interactive`]
 /// (the best ranked; all of them otherwise).
@@ -745,10 +751,10 @@ const PULSE_STARTS_INTERACTIVE: usize = 12;
 /// Robust starts built from the plain time-optimal profile `plain` (switches, then `t_f`)
 /// with `n` switches: where `n` is two short of [`robust_switches`], a pulse pair (a pulse
 /// of the opposite sign inside an arc) centred at each of [`PULSE_CENTRES`] instants with
-/// each of [`PULSE_WIDTHS`], skipped where it would cover a plain switch; where `n` is the
-/// robust count already, the plain profile itself. Each also stretched by
-/// [`PULSE_STRETCHES`]. Empty for any other count.
-fn pulse_pair_starts(plain: &[f64], masses: usize) -> Vec<Vec<f64>> {
+/// each of the grid's widths, skipped where it would cover a plain switch; where `n` is the
+/// robust count already, the plain profile itself. Each stretched by each of the grid's
+/// stretches. Empty for any other count.
+fn pulse_pair_starts(plain: &[f64], masses: usize, grid: &PulseGrid) -> Vec<Vec<f64>> {
     let (switches, tf) = plain.split_at(plain.len() - 1);
     let tf = tf[0];
     let want = robust_switches(masses);
@@ -758,7 +764,7 @@ fn pulse_pair_starts(plain: &[f64], masses: usize) -> Vec<Vec<f64>> {
     } else if switches.len() + 2 == want {
         for k in 1..=PULSE_CENTRES {
             let centre = k as f64 / (PULSE_CENTRES + 1) as f64 * tf;
-            for w in PULSE_WIDTHS {
+            for w in grid.widths {
                 let (a, b) = (centre - 0.5 * w * tf, centre + 0.5 * w * tf);
                 if switches.iter().any(|&t| t > a - 1e-3 * tf && t < b + 1e-3 * tf) {
                     continue;
@@ -770,7 +776,7 @@ fn pulse_pair_starts(plain: &[f64], masses: usize) -> Vec<Vec<f64>> {
         }
     }
     let mut out = Vec::new();
-    for stretch in PULSE_STRETCHES {
+    for stretch in grid.stretches {
         for s in &bases {
             let mut th: Vec<f64> = s.iter().map(|t| t * stretch).collect();
             th.push(tf * stretch);
@@ -781,32 +787,42 @@ fn pulse_pair_starts(plain: &[f64], masses: usize) -> Vec<Vec<f64>> {
 }
 
 /// Where the friction continuation stalls: Newton on the real plant from the plain optimum
-/// `plain` with a pulse pair inserted ([`pulse_pair_starts`], ranked by their robust
-/// residual; only the first [`PULSE_STARTS_INTERACTIVE`] with [`crate::Effort::Interactive`]).
-/// The stalls are folds where the branch followed from the frictionless profile ends (see
-/// the module docs); a robust profile of another shape, near the plain one, often exists at
-/// the full friction. The fastest that converges, or `None`.
+/// `plain` with a pulse pair inserted ([`pulse_pair_starts`] on the first of [`PULSE_GRIDS`],
+/// then on the second where none converged; ranked by their robust residual; with
+/// [`crate::Effort::Interactive`] only the first [`PULSE_STARTS_INTERACTIVE`] of the first
+/// grid). The stalls are folds where the branch followed from the frictionless profile ends
+/// (see the module docs); a robust profile of another shape, near the plain one, often exists
+/// at the full friction. The fastest that converges, or `None`.
 fn from_plain_with_pulse_pair(plant: &Plant, d: f64, plain: &Solution, iterations: &mut usize, effort: crate::Effort) -> Option<Vec<f64>> {
     let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
-    let mut ranked: Vec<(f64, Vec<f64>)> = pulse_pair_starts(&plain.profile().unknowns(), plant.system().masses())
-        .into_iter()
-        .filter_map(|g| residual(plant, d, &g, &narrow).map(|(r, _, _)| (r.amax(), g)))
-        .filter(|(r, _)| r.is_finite())
-        .collect();
-    ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let tried = match effort {
-        crate::Effort::Interactive => PULSE_STARTS_INTERACTIVE,
-        crate::Effort::Thorough => ranked.len(),
+    let grids = match effort {
+        crate::Effort::Interactive => &PULSE_GRIDS[..1],
+        crate::Effort::Thorough => &PULSE_GRIDS[..],
     };
-    let mut best: Option<Vec<f64>> = None;
-    for (_, g) in ranked.into_iter().take(tried) {
-        let out = newton_robust(plant, d, g);
-        *iterations += out.iterations;
-        if out.converged && best.as_ref().map_or(true, |b| out.theta[out.theta.len() - 1] < b[b.len() - 1] * (1.0 - 1e-9)) {
-            best = Some(out.theta);
+    for grid in grids {
+        let mut ranked: Vec<(f64, Vec<f64>)> = pulse_pair_starts(&plain.profile().unknowns(), plant.system().masses(), grid)
+            .into_iter()
+            .filter_map(|g| residual(plant, d, &g, &narrow).map(|(r, _, _)| (r.amax(), g)))
+            .filter(|(r, _)| r.is_finite())
+            .collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let tried = match effort {
+            crate::Effort::Interactive => PULSE_STARTS_INTERACTIVE,
+            crate::Effort::Thorough => ranked.len(),
+        };
+        let mut best: Option<Vec<f64>> = None;
+        for (_, g) in ranked.into_iter().take(tried) {
+            let out = newton_robust(plant, d, g);
+            *iterations += out.iterations;
+            if out.converged && best.as_ref().map_or(true, |b| out.theta[out.theta.len() - 1] < b[b.len() - 1] * (1.0 - 1e-9)) {
+                best = Some(out.theta);
+            }
+        }
+        if best.is_some() {
+            return best;
         }
     }
-    best
+    None
 }
 
 /// Displacements, as fractions of `d`, from which [`cold`] continues in `d` when the starts at
@@ -1158,22 +1174,23 @@ mod tests {
         // Three plain switches, five robust ones: every start keeps the plain switches (up to
         // the stretch) and adds two inside one arc, so the input still alternates.
         let plain = [2.0, 3.0, 3.5, 6.0];
-        let starts = pulse_pair_starts(&plain, 2);
+        let grid = &PULSE_GRIDS[0];
+        let starts = pulse_pair_starts(&plain, 2, grid);
         assert!(!starts.is_empty());
         for th in &starts {
             assert_eq!(th.len(), 6);
             assert!(crate::profile::admissible(th), "{th:?}");
             let stretch = th[5] / 6.0;
-            assert!(PULSE_STRETCHES.iter().any(|s| (s - stretch).abs() < 1e-12));
+            assert!(grid.stretches.iter().any(|s| (s - stretch).abs() < 1e-12));
             let kept = plain[..3].iter().filter(|t| th[..5].iter().any(|x| (x - *t * stretch).abs() < 1e-12)).count();
             assert_eq!(kept, 3, "{th:?}");
         }
         // No pulse covers a plain switch: with 15 centres, 2 widths and 2 stretches, those
         // near 2.0, 3.0 and 3.5 are skipped.
-        assert!(starts.len() < PULSE_CENTRES * PULSE_WIDTHS.len() * PULSE_STRETCHES.len());
+        assert!(starts.len() < PULSE_CENTRES * grid.widths.len() * grid.stretches.len());
         // Already the robust count: the plain profile itself; any other count: none.
-        assert_eq!(pulse_pair_starts(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], 2).len(), PULSE_STRETCHES.len());
-        assert!(pulse_pair_starts(&[1.0, 2.0], 2).is_empty());
+        assert_eq!(pulse_pair_starts(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], 2, grid).len(), grid.stretches.len());
+        assert!(pulse_pair_starts(&[1.0, 2.0], 2, grid).is_empty());
     }
 
     #[test]
