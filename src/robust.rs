@@ -751,12 +751,11 @@ const PULSE_STARTS_INTERACTIVE: usize = 12;
 /// Robust starts built from the plain time-optimal profile `plain` (switches, then `t_f`)
 /// with `n` switches: where `n` is two short of [`robust_switches`], a pulse pair (a pulse
 /// of the opposite sign inside an arc) centred at each of [`PULSE_CENTRES`] instants with
-/// each of the grid's widths, skipped where it would cover a plain switch; where `n` is the
-/// robust count already, the plain profile itself. Each stretched by each of the grid's
-/// stretches. Empty for any other count.
+/// each of the grid's widths, skipped where it would cover a plain switch or not fit in
+/// `(0, t_f)`; where `n` is the robust count already, the plain profile itself. Each
+/// stretched by each of the grid's stretches. Empty for any other count.
 fn pulse_pair_starts(plain: &[f64], masses: usize, grid: &PulseGrid) -> Vec<Vec<f64>> {
-    let (switches, tf) = plain.split_at(plain.len() - 1);
-    let tf = tf[0];
+    let Some((&tf, switches)) = plain.split_last() else { return Vec::new() };
     let want = robust_switches(masses);
     let mut bases: Vec<Vec<f64>> = Vec::new();
     if switches.len() == want {
@@ -766,7 +765,7 @@ fn pulse_pair_starts(plain: &[f64], masses: usize, grid: &PulseGrid) -> Vec<Vec<
             let centre = k as f64 / (PULSE_CENTRES + 1) as f64 * tf;
             for w in grid.widths {
                 let (a, b) = (centre - 0.5 * w * tf, centre + 0.5 * w * tf);
-                if switches.iter().any(|&t| t > a - 1e-3 * tf && t < b + 1e-3 * tf) {
+                if a <= 0.0 || b >= tf || switches.iter().any(|&t| t > a - 1e-3 * tf && t < b + 1e-3 * tf) {
                     continue;
                 }
                 let mut s: Vec<f64> = switches.iter().copied().chain([a, b]).collect();
@@ -1191,6 +1190,9 @@ mod tests {
         // Already the robust count: the plain profile itself; any other count: none.
         assert_eq!(pulse_pair_starts(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], 2, grid).len(), grid.stretches.len());
         assert!(pulse_pair_starts(&[1.0, 2.0], 2, grid).is_empty());
+        assert!(pulse_pair_starts(&[], 2, grid).is_empty());
+        // The wide pulses of the second grid stay inside the manoeuvre.
+        assert!(pulse_pair_starts(&plain, 2, &PULSE_GRIDS[1]).iter().all(|th| th[0] > 0.0 && crate::profile::admissible(th)));
     }
 
     #[test]
