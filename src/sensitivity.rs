@@ -56,8 +56,8 @@ pub const MAX_SALTATION_RATIO: f64 = 1e8;
 /// `traj` must be the simulation of `input` on this plant up to `t_f`, by
 /// [`Plant::simulate`] or [`Plant::simulate_sliding_after`] (the Jacobian is that of the
 /// simulation that produced `traj`: with `slide_after` the untaken velocity zeros simply do not
-/// appear among its segments). The sweep costs one `e^{M tau}` and one small matrix product per
-/// segment of positive length.
+/// appear among its segments). The sweep costs one `e^{M tau}` ([`Plant::transition`]: from the
+/// modes for an undamped chain) and one small matrix product per segment of positive length.
 ///
 /// Where the derivative does not exist the answer is the one-sided derivative named here, and
 /// it is always finite for finite input:
