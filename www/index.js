@@ -777,7 +777,10 @@ async function main() {
   wire();
   startBackground();
   sizeCanvases();
-  update();
+  // The quick solve first, as for a slider step: where it leaves no certified answer the
+  // thorough search runs in the worker (a page opened at a hard point, for example from a
+  // shared link, would otherwise freeze for as long as that search takes).
+  update('interactive');
 }
 
 main().catch((e) => {

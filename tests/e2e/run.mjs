@@ -427,10 +427,13 @@ test('the robust checkbox: more switches, a longer t_f with its price, both prof
   noProblems(again);
   await closePage(again);
 
-  // A point where no robust profile is found (`frictopt solve --robust stiffness --masses
-  // 0.88,3.23 --stiffness 1.54 --u-max 0.17 --friction 0.14 --displacement 4.13` fails too):
-  // named at the checkbox, and unticking it gives the plain answer.
-  const failing = await open(env, 'index.html?fc=0.14&k=1.54&d=4.13&U=0.17&m=0.88,3.23&robust=stiffness');
+  // A point where no robust profile is found (the one point of the 200-point robust coverage
+  // sample left, a light pushed mass on a stiff spring; `frictopt solve --robust stiffness
+  // --masses 0.1243,3.3559 --stiffness 4.188 --u-max 2.9011 --friction 0.5304 --displacement
+  // 8.2183` fails too, after 6 s of searching): named at the checkbox by the page's quick
+  // solve while the thorough one searches in the background, and unticking it gives the plain
+  // answer.
+  const failing = await open(env, 'index.html?fc=0.5304&k=4.188&d=8.2183&U=2.9011&m=0.1243,3.3559&robust=stiffness');
   await failing.waitForFunction(() => document.getElementById('robust-error').textContent !== '', null, { timeout: 30000 });
   const why = await text(failing, '#robust-error');
   check(why.includes('no profile robust to the stiffness was found here'), `robust error "${why}"`);
@@ -658,9 +661,11 @@ test('a point without a certified answer draws its best candidate, marked, and s
   for (const [name, url] of Object.entries(await canvasImages(page))) {
     if (name !== 'sweep') check(url.length > 5000 && url !== blank, `#plot-${name} is empty`);
   }
-  // The page opens with a thorough solve: it also found a slower extremal, which the note names
-  // (it meets Pontryagin's conditions, but the drawn candidate is faster, so it is not the optimum).
-  check(status.includes("meets Pontryagin's conditions exists"), `status "${status}" does not name the slower extremal`);
+  // The page opens with the quick solve, as for a slider step, and the thorough search then runs
+  // in the worker: it also finds a slower extremal, which the note names (it meets
+  // Pontryagin's conditions, but the drawn candidate is faster, so it is not the optimum).
+  await page.waitForFunction(() => document.getElementById('status').textContent.includes("meets Pontryagin's conditions exists"), null, { timeout: 30000 })
+    .catch(async () => check(false, `status "${await text(page, '#status')}" does not name the slower extremal`));
   await screenshot(page, 'uncertified');
   // A control being moved asks for a quick ("interactive") solve; once the controls rest and
   // the answer is still not certified, the page says so and searches further.
