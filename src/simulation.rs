@@ -169,13 +169,8 @@ impl Plant {
         let step = max_step(system.a()).min(max_step(system.a_stuck()));
         let zero = DVector::zeros(n);
         let modes = Modes::sliding(system).zip(Modes::stuck(system));
-        let (phi, gamma_b, phi_stuck) = match &modes {
-            Some((sliding, stuck)) => (sliding.transition(step), sliding.forced(system.b(), step), stuck.transition(step)),
-            None => {
-                let (phi, gamma_b) = augmented_exp(system.a(), system.b(), step);
-                (phi, gamma_b, augmented_exp(system.a_stuck(), &zero, step).0)
-            }
-        };
+        let (phi, gamma_b) = exact_step(modes.as_ref().map(|m| &m.0), system.a(), system.b(), step);
+        let phi_stuck = exact_step(modes.as_ref().map(|m| &m.1), system.a_stuck(), &zero, step).0;
         let mut eq = DVector::zeros(n);
         eq[q] = 1.0;
         let rows_velocity = EventRows::new(&eq, system.a());
@@ -183,25 +178,26 @@ impl Plant {
         Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, zero, modes }
     }
 
-    /// `x(tau)` in a mode from `x` under the mode's forcing `f` (see [`Plant::dynamics`]), into
-    /// `scratch.out`: from the modes for an undamped chain, else by the Taylor series (so
-    /// `tau` at most [`max_step`] of the mode's matrix).
-    pub fn advance_into(&self, mode: Mode, f: &DVector<f64>, x: &DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
-        match (&self.modes, mode) {
-            (Some((sliding, _)), Mode::Sliding(_)) => sliding.advance_into(x, f, tau, &mut scratch.out),
-            (Some((_, stuck)), Mode::Stuck) => stuck.advance_into(x, f, tau, &mut scratch.out),
-            (None, _) => taylor_into(self.dynamics_matrix(mode), f, x, tau, scratch),
+    /// The modes of a mode's flow matrix, for an undamped chain.
+    fn modes_of(&self, mode: Mode) -> Option<&Modes> {
+        self.modes.as_ref().map(|(sliding, stuck)| if mode == Mode::Stuck { stuck } else { sliding })
+    }
+
+    /// `x <- x(tau)` in a mode under the mode's forcing `f` (see [`Plant::dynamics`]), with
+    /// `scratch` as work space: from the modes for an undamped chain, else by the Taylor series
+    /// (so `tau` at most [`max_step`] of the mode's matrix).
+    pub fn advance(&self, mode: Mode, f: &DVector<f64>, x: &mut DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
+        match self.modes_of(mode) {
+            Some(modes) => modes.advance_into(x, f, tau, &mut scratch.out),
+            None => taylor_into(self.dynamics_matrix(mode), f, x, tau, scratch),
         }
+        std::mem::swap(x, &mut scratch.out);
     }
 
     /// `(e^{M tau}, int_0^tau e^{M (tau - s)} f ds)` of a mode (eq. (51)) under its forcing
     /// `f`: from the modes for an undamped chain, else by the augmented exponential.
     pub fn augmented(&self, mode: Mode, f: &DVector<f64>, tau: f64) -> (DMatrix<f64>, DVector<f64>) {
-        match (&self.modes, mode) {
-            (Some((sliding, _)), Mode::Sliding(_)) => (sliding.transition(tau), sliding.forced(f, tau)),
-            (Some((_, stuck)), Mode::Stuck) => (stuck.transition(tau), stuck.forced(f, tau)),
-            (None, _) => augmented_exp(self.dynamics_matrix(mode), f, tau),
-        }
+        exact_step(self.modes_of(mode), self.dynamics_matrix(mode), f, tau)
     }
 
     /// The flow of a mode under input `u` with its exact step `step` cached (from the modes
@@ -224,11 +220,9 @@ impl Plant {
     /// in closed form from the modes for an undamped chain ([`Modes`]), else by the matrix
     /// exponential.
     pub fn transition(&self, mode: Mode, tau: f64) -> DMatrix<f64> {
-        match (&self.modes, mode) {
-            (Some((sliding, _)), Mode::Sliding(_)) => sliding.transition(tau),
-            (Some((_, stuck)), Mode::Stuck) => stuck.transition(tau),
-            (None, Mode::Sliding(_)) => expm(&(self.system.a() * tau)),
-            (None, Mode::Stuck) => expm(&(self.system.a_stuck() * tau)),
+        match self.modes_of(mode) {
+            Some(modes) => modes.transition(tau),
+            None => expm(&(self.dynamics_matrix(mode) * tau)),
         }
     }
 
@@ -365,8 +359,7 @@ impl Plant {
                             slid_through = first_descent_root(&c, tau_max).map(|r| t + r);
                         }
                         if let Some(tau) = root {
-                            self.advance_into(mode, &f, &x, tau, &mut steps);
-                            std::mem::swap(&mut x, &mut steps.out);
+                            self.advance(mode, &f, &mut x, tau, &mut steps);
                             t = if tau >= tau_max && reached_stop { t_stop } else { t + tau };
                             x[q] = 0.0;
                             let force = self.applied_force(&x, u);
@@ -383,8 +376,7 @@ impl Plant {
                             tmp.gemv(1.0, &self.phi, &x, u - fc * sigma);
                             std::mem::swap(&mut x, &mut tmp);
                         } else {
-                            self.advance_into(mode, &f, &x, tau_max, &mut steps);
-                            std::mem::swap(&mut x, &mut steps.out);
+                            self.advance(mode, &f, &mut x, tau_max, &mut steps);
                         }
                     }
                     Mode::Stuck => {
@@ -405,8 +397,7 @@ impl Plant {
                             (None, None) => None,
                         };
                         if let Some((tau, sign)) = hit {
-                            self.advance_into(mode, &f, &x, tau, &mut steps);
-                            std::mem::swap(&mut x, &mut steps.out);
+                            self.advance(mode, &f, &mut x, tau, &mut steps);
                             t = if tau >= tau_max && reached_stop { t_stop } else { t + tau };
                             x[q] = 0.0;
                             event!(EventKind::Breakaway { by_switch: false }, Mode::Sliding(sign));
@@ -416,8 +407,7 @@ impl Plant {
                             tmp.gemv(1.0, &self.phi_stuck, &x, 0.0);
                             std::mem::swap(&mut x, &mut tmp);
                         } else {
-                            self.advance_into(mode, &f, &x, tau_max, &mut steps);
-                            std::mem::swap(&mut x, &mut steps.out);
+                            self.advance(mode, &f, &mut x, tau_max, &mut steps);
                         }
                         x[q] = 0.0;
                     }
@@ -451,6 +441,15 @@ impl Plant {
         seg.end = t;
         segments.push(seg);
         Ok(Trajectory { segments, events, final_state: x, end: t, slid_through })
+    }
+}
+
+/// `(e^{M tau}, int_0^tau e^{M (tau - s)} f ds)` for the flow matrix `a` with forcing `f`:
+/// from `modes` (the modes of `a`) when given, else by the augmented exponential.
+fn exact_step(modes: Option<&Modes>, a: &DMatrix<f64>, f: &DVector<f64>, tau: f64) -> (DMatrix<f64>, DVector<f64>) {
+    match modes {
+        Some(modes) => (modes.transition(tau), modes.forced(f, tau)),
+        None => augmented_exp(a, f, tau),
     }
 }
 

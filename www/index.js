@@ -143,7 +143,7 @@ function schedule() {
   scheduled = true;
   requestAnimationFrame(() => {
     scheduled = false;
-    update('interactive');
+    update();
   });
 }
 
@@ -158,21 +158,25 @@ function searchFurther() {
   solveJobs.request({ params: { ...params, effort: 'thorough' }, key: JSON.stringify(params) });
 }
 
-function update(effort = 'thorough', from = null) {
+// The page's own solve is always the quick one ("interactive": without the solver's slow last
+// resort); the thorough search runs in the worker (`searchFurther`), whose answer comes back as
+// `from` to warm-start it.
+function update(from = null) {
   const p = readParams();
   writeUrl(p);
   const t0 = performance.now();
   let r;
   try {
-    r = from ? explorer.solve_from({ ...request(p), effort }, from) : explorer.solve({ ...request(p), effort });
+    const params = { ...request(p), effort: 'interactive' };
+    r = from ? explorer.solve_from(params, from) : explorer.solve(params);
   } catch (e) {
     showError(e);
-    // A robust solve skips its slowest start while a control moves: try it once they rest.
-    if (effort === 'interactive' && !from && p.robust && e.parameter === 'robust') thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
+    // A robust solve skips its slowest start in the quick solve: try it in the worker.
+    if (!from && p.robust && e.parameter === 'robust') thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
     return;
   }
   // (a robust profile is never certified, see src/robust.rs: nothing further to search)
-  if (effort === 'interactive' && !from && (r.failure || (!r.solution.certificate.certified && !r.solution.robust))) {
+  if (!from && (r.failure || (!r.solution.certificate.certified && !r.solution.robust))) {
     thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
   }
   const t1 = performance.now();
@@ -423,7 +427,7 @@ function startBackground() {
     compute: (job) => solve(job.params, null),
     // Taken only if the controls still ask for what was searched for.
     receive: (value, job) => {
-      if (JSON.stringify(request(readParams())) === job.key) update('interactive', value);
+      if (JSON.stringify(request(readParams())) === job.key) update(value);
     },
     fail: (message, job) => {
       if (JSON.stringify(request(readParams())) !== job.key) return;
@@ -777,10 +781,10 @@ async function main() {
   wire();
   startBackground();
   sizeCanvases();
-  // The quick solve first, as for a slider step: where it leaves no certified answer the
-  // thorough search runs in the worker (a page opened at a hard point, for example from a
-  // shared link, would otherwise freeze for as long as that search takes).
-  update('interactive');
+  // The quick solve, as for a slider step: where it leaves no certified answer the thorough
+  // search runs in the worker (a page opened at a hard point, for example from a shared link,
+  // would otherwise freeze for as long as that search takes).
+  update();
 }
 
 main().catch((e) => {
