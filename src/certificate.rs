@@ -181,49 +181,71 @@ const WRONG_SIGN_SAMPLES: usize = 8;
 /// the certificate's margin). The minimum is found on the exact polynomial steps: sampled, then
 /// refined by golden-section search on the step's polynomial, so an interior dip is located,
 /// not only the first root.
+#[cfg(test)]
 pub(crate) fn worst_wrong_sign(plant: &Plant, traj: &Trajectory, certificate: &Certificate) -> Option<WrongSign> {
+    wrong_signs(plant, traj, certificate, 1).into_iter().next()
+}
+
+/// Up to `most` disjoint intervals on which `g = -sign(u) B^T lambda` has the wrong sign, most
+/// negative first, each with its minimum as in [`worst_wrong_sign`] (the first one is that).
+pub(crate) fn wrong_signs(plant: &Plant, traj: &Trajectory, certificate: &Certificate, most: usize) -> Vec<WrongSign> {
     let sys = plant.system();
     let n = sys.dim();
     if certificate.initial_costate.len() != n || certificate.initial_costate.iter().any(|v| !v.is_finite()) {
-        return None;
+        return Vec::new();
     }
     let arcs = arcs(plant, traj, &transitions(plant, traj), &certificate.initial_costate, &certificate.stuck_jumps);
     let scale = arcs.iter().fold(0.0_f64, |m, a| m.max(a.costate.amax())) * sys.b().amax();
     let margin = SIGN_MARGIN * scale.max(1e-300);
+    // The most negative sample of each exact step that has one below the margin:
     // (value, time, arc index, step polynomial, step start, step length)
-    let mut worst: Option<(f64, f64, usize, StepPolynomial, f64, f64)> = None;
+    let mut samples: Vec<(f64, f64, usize, StepPolynomial, f64, f64)> = Vec::new();
     sign_steps(plant, traj, &arcs, |k, start, step, c| {
+        let mut low: Option<(f64, f64)> = None;
         for j in 0..=WRONG_SIGN_SAMPLES {
             let r = step * j as f64 / WRONG_SIGN_SAMPLES as f64;
             let g = poly_eval(c, r).0;
-            if g < -margin && worst.as_ref().map_or(true, |w| g < w.0) {
-                worst = Some((g, start + r, k, *c, start, step));
+            if g < -margin && low.map_or(true, |(v, _)| g < v) {
+                low = Some((g, start + r));
             }
+        }
+        if let Some((g, t)) = low {
+            samples.push((g, t, k, *c, start, step));
         }
         ControlFlow::<()>::Continue(())
     });
-    let (_, t_sample, k, c, step_start, step) = worst?;
-    // Golden-section search for the minimum around the best sample.
-    let spacing = step / WRONG_SIGN_SAMPLES as f64;
-    let (mut a, mut b) = (((t_sample - step_start) - spacing).max(0.0), ((t_sample - step_start) + spacing).min(step));
-    let ratio = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..80 {
-        if b - a <= 4.0 * f64::EPSILON * (step_start + b).abs() {
+    samples.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out: Vec<WrongSign> = Vec::new();
+    for (_, t_sample, k, c, step_start, step) in samples {
+        if out.len() >= most {
             break;
         }
-        let x1 = b - ratio * (b - a);
-        let x2 = a + ratio * (b - a);
-        if poly_eval(&c, x1).0 <= poly_eval(&c, x2).0 {
-            b = x2;
-        } else {
-            a = x1;
+        if out.iter().any(|w| w.interval[0] <= t_sample && t_sample <= w.interval[1]) {
+            continue;
         }
+        // Golden-section search for the minimum around the best sample.
+        let spacing = step / WRONG_SIGN_SAMPLES as f64;
+        let (mut a, mut b) = (((t_sample - step_start) - spacing).max(0.0), ((t_sample - step_start) + spacing).min(step));
+        let ratio = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..80 {
+            if b - a <= 4.0 * f64::EPSILON * (step_start + b).abs() {
+                break;
+            }
+            let x1 = b - ratio * (b - a);
+            let x2 = a + ratio * (b - a);
+            if poly_eval(&c, x1).0 <= poly_eval(&c, x2).0 {
+                b = x2;
+            } else {
+                a = x1;
+            }
+        }
+        let r = 0.5 * (a + b);
+        let (value, time) = (poly_eval(&c, r).0, step_start + r);
+        let seg = &traj.segments[k];
+        let interval = [negative_end(plant, seg, &arcs[k].costate, time, -1.0), negative_end(plant, seg, &arcs[k].costate, time, 1.0)];
+        out.push(WrongSign { time, value, interval });
     }
-    let r = 0.5 * (a + b);
-    let (value, time) = (poly_eval(&c, r).0, step_start + r);
-    let seg = &traj.segments[k];
-    let interval = [negative_end(plant, seg, &arcs[k].costate, time, -1.0), negative_end(plant, seg, &arcs[k].costate, time, 1.0)];
-    Some(WrongSign { time, value, interval })
+    out
 }
 
 /// From an instant `t` of a sliding segment where `g = -sign(u) B^T lambda < 0`, the first instant

@@ -30,6 +30,7 @@ pub mod frictionless;
 pub mod ignored;
 pub mod modal;
 pub mod model;
+pub mod needle;
 pub mod newton;
 pub mod plot;
 pub mod problem;

@@ -88,9 +88,13 @@
 //! the doubled system, `4p - 3` switching conditions, `H = 0`, the sign of the switching
 //! function on every arc, sampled); a robust answer that passes is `certified` (a necessary
 //! condition, as for the plain solver). With friction the augmented costate would jump at the
-//! velocity zeros by terms with second derivatives in `r`; that is not derived here, so a
-//! robust answer with friction is a converged extremal (the fastest found from the starts
-//! above), never marked `certified`, and its note says so.
+//! velocity zeros by terms with second derivatives in `r`; those jumps are not derived here.
+//! Instead [`needle_certificate`] checks the same sign condition by needle variations
+//! ([`crate::needle`]): the first-order change of `t_f` when the input is flipped on a short
+//! interval and the profile is brought back to the robust conditions with its own switches,
+//! from simulations with and without such pulses at 12 instants of every sliding arc (a
+//! sampled check; where it passes the answer is `certified`, and the note says how it was
+//! checked).
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -655,6 +659,19 @@ pub fn augmented_certificate(system: &System, theta: &[f64]) -> Certificate {
     Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate: lambda0.iter().copied().collect(), stuck_jumps: vec![], note }
 }
 
+/// Pontryagin's sign condition for the robust problem with friction, by needle variations
+/// ([`crate::needle::certify`]) of the robust residual (final state and flexible part of `z`,
+/// with the slide-through window of the answer's last Newton run) and its Jacobian;
+/// `trajectory` is the plain run of `theta`.
+fn needle_certificate(plant: &Plant, d: f64, theta: &[f64], trajectory: &Trajectory) -> Certificate {
+    let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+    let Some((_, j)) = residual_and_jacobian(plant, d, theta, &narrow) else {
+        return Certificate { max_abs_hamiltonian: f64::NAN, note: Some("the needle check cannot be made: the robust residual cannot be evaluated".into()), ..Default::default() };
+    };
+    let r = |th: &[f64]| residual(plant, d, th, &narrow).map(|(r, _, traj)| (r, traj.events.len()));
+    crate::needle::certify(&r, theta, &j, trajectory, "the robust problem")
+}
+
 /// The switching function `h(t)` and Hamiltonian `H(t)` of the frictionless robust problem at
 /// `times`, from `lambda(0)` of [`augmented_certificate`] (`theta` the profile).
 fn augmented_series(system: &System, theta: &[f64], lambda0: &[f64], times: &[f64]) -> (Vec<f64>, Vec<f64>) {
@@ -705,7 +722,7 @@ fn cold(system: &System, plant: &Plant, d: f64, plain: Option<&Solution>, iterat
         Ok(found) => return Ok(found),
         Err(e) => e,
     };
-    if let Some(found) = plain.and_then(|p| from_plain_with_pulse_pair(plant, d, p, iterations, effort)) {
+    if let Some(found) = plain.and_then(|p| from_plain_with_pulse_pair(plant, d, p, iterations, effort).into_iter().next()) {
         return Ok((found, Origin::PlainWithPulsePair));
     }
     match effort {
@@ -785,14 +802,15 @@ fn pulse_pair_starts(plain: &[f64], masses: usize, grid: &PulseGrid) -> Vec<Vec<
     out
 }
 
-/// Where the friction continuation stalls: Newton on the real plant from the plain optimum
-/// `plain` with a pulse pair inserted ([`pulse_pair_starts`] on the first of [`PULSE_GRIDS`],
-/// then on the second where none converged; ranked by their robust residual; with
-/// [`crate::Effort::Interactive`] only the first [`PULSE_STARTS_INTERACTIVE`] of the first
-/// grid). The stalls are folds where the branch followed from the frictionless profile ends
-/// (see the module docs); a robust profile of another shape, near the plain one, often exists
-/// at the full friction. The fastest that converges, or `None`.
-fn from_plain_with_pulse_pair(plant: &Plant, d: f64, plain: &Solution, iterations: &mut usize, effort: crate::Effort) -> Option<Vec<f64>> {
+/// Newton on the real plant from the plain optimum `plain` with a pulse pair inserted
+/// ([`pulse_pair_starts`] on the first of [`PULSE_GRIDS`], then on the second where none
+/// converged; ranked by their robust residual; with [`crate::Effort::Interactive`] only the
+/// first [`PULSE_STARTS_INTERACTIVE`] of the first grid). Used where the friction continuation
+/// stalls (folds where the branch followed from the frictionless profile ends, see the module
+/// docs: a robust profile of another shape, near the plain one, often exists at the full
+/// friction) and where the answer fails the needle check (another branch may be faster). Every
+/// distinct profile that converges, fastest first.
+fn from_plain_with_pulse_pair(plant: &Plant, d: f64, plain: &Solution, iterations: &mut usize, effort: crate::Effort) -> Vec<Vec<f64>> {
     let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
     let grids = match effort {
         crate::Effort::Interactive => &PULSE_GRIDS[..1],
@@ -809,19 +827,20 @@ fn from_plain_with_pulse_pair(plant: &Plant, d: f64, plain: &Solution, iteration
             crate::Effort::Interactive => PULSE_STARTS_INTERACTIVE,
             crate::Effort::Thorough => ranked.len(),
         };
-        let mut best: Option<Vec<f64>> = None;
+        let mut found: Vec<Vec<f64>> = Vec::new();
         for (_, g) in ranked.into_iter().take(tried) {
             let out = newton_robust(plant, d, g);
             *iterations += out.iterations;
-            if out.converged && best.as_ref().map_or(true, |b| out.theta[out.theta.len() - 1] < b[b.len() - 1] * (1.0 - 1e-9)) {
-                best = Some(out.theta);
+            if out.converged && !found.iter().any(|f| crate::solver::same(f, &out.theta)) {
+                found.push(out.theta);
             }
         }
-        if best.is_some() {
-            return best;
+        if !found.is_empty() {
+            found.sort_by(|a, b| a[a.len() - 1].total_cmp(&b[b.len() - 1]));
+            return found;
         }
     }
-    None
+    Vec::new()
 }
 
 /// Displacements, as fractions of `d`, from which [`cold`] continues in `d` when the starts at
@@ -895,12 +914,99 @@ pub fn solve_robust_sampled(system: &System, d: f64, warm: Option<&Solution>, sa
         let (h, ham) = augmented_series(system, &solution.profile().unknowns(), &c.initial_costate, &series.time);
         series.switching_function = h;
         series.hamiltonian = ham;
+    } else {
+        // With friction no costate of the robust problem is propagated (its sign condition is
+        // checked by needle variations at a few instants): not plotted, rather than drawn as 0.
+        series.switching_function.fill(f64::NAN);
+        series.hamiltonian.fill(f64::NAN);
     }
     let ignored = match plain {
         Some(sampled) => sampled.ignored,
         None => crate::series::sample_ignored(system, &solution, samples)?,
     };
     Ok(Sampled { solution, series, ignored })
+}
+
+/// Most candidates a robust solution keeps (fastest first) for a warm start to track.
+const KEPT_CANDIDATES: usize = 4;
+
+/// The robust answer among its candidates, with its certificate and plain run.
+struct Chosen {
+    theta: Vec<f64>,
+    origin: Origin,
+    certificate: Certificate,
+    trajectory: Trajectory,
+    candidates: Vec<Candidate>,
+}
+
+/// Pontryagin's conditions for a robust profile: the doubled system's costate without
+/// friction ([`augmented_certificate`]), needle variations with it ([`needle_certificate`]).
+fn robust_certificate(plant: &Plant, d: f64, theta: &[f64], trajectory: &Trajectory) -> Certificate {
+    let system = plant.system();
+    if system.is_frictionless() {
+        augmented_certificate(system, theta)
+    } else {
+        needle_certificate(plant, d, theta, trajectory)
+    }
+}
+
+/// Several robust extremals coexist, as plain ones do: the candidates are the profile found
+/// (`first`), the other candidates of the warm start tracked by Newton, and, where the fastest
+/// of those fails its certificate (and a warm start lost a candidate, or there is none),
+/// every robust profile that converges from the plain optimum with a pulse pair inserted
+/// ([`from_plain_with_pulse_pair`]). The fastest exact one is the
+/// answer, with its certificate (a faster candidate is a feasible profile, so a slower one can
+/// never be the optimum); the list keeps the [`KEPT_CANDIDATES`] fastest, with the verdicts
+/// that were computed.
+fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Solution>, plain: Option<&Solution>, iterations: &mut usize, effort: crate::Effort) -> Result<Chosen, SolveError> {
+    let want = robust_switches(plant.system().masses());
+    let mut found = vec![first];
+    let push = |found: &mut Vec<(Vec<f64>, Origin)>, theta: Vec<f64>, origin: Origin| {
+        if !found.iter().any(|(f, _)| crate::solver::same(f, &theta)) {
+            found.push((theta, origin));
+        }
+    };
+    // Every candidate of the warm start tracked (then the pulse-pair search is not run again
+    // on a drag: it has nothing to add that the last solve did not see).
+    let mut all_tracked = warm.is_some();
+    for c in warm.map(|w| w.candidates.as_slice()).unwrap_or_default() {
+        if c.control_switches.len() != want || found.iter().any(|(f, _)| f[..want] == c.control_switches[..]) {
+            continue;
+        }
+        let mut start = c.control_switches.clone();
+        start.push(c.final_time);
+        let out = newton_robust(plant, d, start);
+        *iterations += out.iterations;
+        all_tracked &= out.converged;
+        if out.converged {
+            push(&mut found, out.theta, c.origin);
+        }
+    }
+    let by_time = |a: &(Vec<f64>, Origin), b: &(Vec<f64>, Origin)| a.0[want].total_cmp(&b.0[want]);
+    found.sort_by(by_time);
+    let mut trajectory = simulate_theta(plant, &found[0].0)?;
+    let mut certificate = robust_certificate(plant, d, &found[0].0, &trajectory);
+    if !certificate.certified && !all_tracked {
+        if let Some(p) = plain {
+            let fastest = found[0].0.clone();
+            for theta in from_plain_with_pulse_pair(plant, d, p, iterations, effort) {
+                push(&mut found, theta, Origin::PlainWithPulsePair);
+            }
+            found.sort_by(by_time);
+            if !crate::solver::same(&found[0].0, &fastest) {
+                trajectory = simulate_theta(plant, &found[0].0)?;
+                certificate = robust_certificate(plant, d, &found[0].0, &trajectory);
+            }
+        }
+    }
+    let candidates = found
+        .iter()
+        .take(KEPT_CANDIDATES)
+        .enumerate()
+        .map(|(i, (th, origin))| Candidate { origin: *origin, final_time: th[want], control_switches: th[..want].to_vec(), certified: (i == 0).then_some(certificate.certified) })
+        .collect();
+    let (theta, origin) = found.swap_remove(0);
+    Ok(Chosen { theta, origin, certificate, trajectory, candidates })
 }
 
 fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: Option<crate::Effort>) -> Result<(Solution, Option<Sampled>), SolveError> {
@@ -930,7 +1036,7 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
         None => cold(system, &plant, d, plain.as_ref(), &mut iterations, effort.unwrap_or_default())?,
     };
     let (theta, origin) = theta;
-    let trajectory = simulate_theta(&plant, &theta)?;
+    let Chosen { theta, origin, mut certificate, trajectory, candidates } = choose(&plant, d, (theta, origin), warm, plain.as_ref(), &mut iterations, effort.unwrap_or_default())?;
     let residual = (&trajectory.final_state - system.target(d)).amax();
     // z of the run that slides through a stop in the last SLIDE_WINDOW t_f, as Newton saw it:
     // the final stop sits at t_f, where z has one-sided values (see the module docs).
@@ -954,11 +1060,14 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
         rigid_sensitivity: rigid,
         exactly_robust,
     };
-    let mut certificate = if system.is_frictionless() { Some(augmented_certificate(system, &theta)) } else { None };
+    let frictionless = system.is_frictionless();
     let verdict = match &certificate {
-        Some(c) if c.certified => "Pontryagin's conditions of the augmented problem (state [x; dx/dk]) hold".to_string(),
-        Some(c) => format!("Pontryagin's conditions of the augmented problem fail: {}", c.note.clone().unwrap_or_default()),
-        None => "with friction, Pontryagin's conditions of the augmented problem not checked".into(),
+        c if c.certified && frictionless => "Pontryagin's conditions of the augmented problem (state [x; dx/dk]) hold".to_string(),
+        c if c.certified => format!(
+            "Pontryagin's sign condition of the robust problem holds by needle variations ({} instants per sliding arc: no pulse of the opposite input shortens t_f)",
+            crate::needle::SAMPLES_PER_SEGMENT
+        ),
+        c => format!("Pontryagin's conditions of the augmented problem fail: {}", c.note.clone().unwrap_or_default()),
     };
     let mut note = format!(
         "robust to the stiffness: t_f = {} against {} for the plain optimum; a converged extremal of the robust problem (final state and the flexible part of dx/dk zero, largest {:.1e}); {verdict}",
@@ -973,15 +1082,9 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
             crate::error::human(rigid[1])
         ));
     }
-    let certificate = match certificate.take() {
-        Some(mut c) => {
-            c.note = Some(note);
-            c
-        }
-        None => Certificate { certified: false, switching_function_ok: false, max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() },
-    };
+    certificate.note = Some(note);
     let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
-    let frictionless = plain.as_ref().map(|s| s.frictionless.clone()).unwrap_or_default();
+    let ignored_summary = plain.as_ref().map(|s| s.frictionless.clone()).unwrap_or_default();
     let solution = Solution {
         displacement: d,
         final_time: tf,
@@ -992,10 +1095,10 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
         net_input: net_input(&plant, &trajectory, 1e-9 * tf),
         residual,
         certificate,
-        frictionless,
+        frictionless: ignored_summary,
         iterations,
         origin,
-        candidates: vec![Candidate { origin, final_time: tf, control_switches: theta[..n].to_vec(), certified: Some(false) }],
+        candidates,
         jacobian: None,
         robust: Some(report),
     };
@@ -1107,7 +1210,7 @@ mod tests {
         assert!(report.flexible_sensitivity < 1e-8, "{report:?}");
         assert!((report.plain_final_time - 5.2298).abs() < 5e-5, "eq. (35): {report:?}");
         assert!(report.price > 0.0);
-        assert!(!sol.certificate.certified && sol.certificate.note.as_ref().unwrap().contains("with friction, Pontryagin's conditions of the augmented problem not checked"));
+        assert!(sol.certificate.certified && sol.certificate.note.as_ref().unwrap().contains("needle variations"), "{:?}", sol.certificate);
         let plain = crate::solve(&sys, 1.0, None).unwrap();
         let ratios = [0.9, 1.1];
         let r = crate::robustness::robustness_on(&sys, &sol, &ratios).unwrap();
@@ -1214,6 +1317,93 @@ mod tests {
     }
 
     #[test]
+    fn the_fastest_robust_candidate_wins_over_the_continuation_answer() {
+        // A point of the 200-point robust coverage sample (seed 7): the friction continuation
+        // from the frictionless robust profile converges (t_f = 9.88651) but fails the needle
+        // check, so the pulse-pair starts run as well, and a faster robust profile from the
+        // plain optimum with a pulse pair (9.83923) passes it and is the answer. The slower
+        // one stays in the candidate list.
+        let sys = System::new(SystemParams {
+            masses: vec![1.2644657937883692, 3.977414752841962],
+            stiffness: vec![3.0267698498431863],
+            u_max: 1.9732712890098014,
+            friction: 0.24100695890822318,
+            ..Default::default()
+        })
+        .unwrap();
+        let d = 7.942298892879194;
+        let sol = solve_robust(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+        assert_eq!(sol.origin, Origin::PlainWithPulsePair);
+        assert!((sol.final_time - 9.8392345).abs() < 1e-6, "{}", sol.final_time);
+        let slower = sol.candidates.iter().find(|c| c.origin == Origin::FrictionContinuation).expect("the continuation's profile is a candidate");
+        assert!((slower.final_time - 9.8865095).abs() < 1e-6, "{slower:?}");
+        let plant = Plant::new(&sys);
+        let mut theta = slower.control_switches.clone();
+        theta.push(slower.final_time);
+        let traj = simulate_theta(&plant, &theta).unwrap();
+        assert!(!needle_certificate(&plant, d, &theta, &traj).certified);
+        // A warm start from the answer keeps it.
+        let again = solve_robust(&sys, d, Some(&sol)).unwrap();
+        assert!((again.final_time - sol.final_time).abs() < 1e-9 && again.certificate.certified);
+    }
+
+    #[test]
+    fn where_the_needle_check_fails_a_faster_robust_profile_exists() {
+        // A point of the 200-point robust coverage sample (tests/coverage.rs, seed 7) where
+        // the robust answer (five switches) fails the needle check. Independent confirmation
+        // that the verdict means what it says: flip the input on a short interval (width eps)
+        // at the worst instant, keep that pulse fixed, and solve the robust conditions again
+        // with the five switches and t_f as unknowns (Newton with a forward-difference
+        // Jacobian, not the solver's code path). The seven-switch profile reached is exact and
+        // robust and faster, by about the first-order amount -2 u B^T lambda eps.
+        let sys = System::new(SystemParams {
+            masses: vec![0.18226264318796495, 4.513727334973729],
+            stiffness: vec![2.9563584358375827],
+            u_max: 2.0101657671172304,
+            friction: 0.4479174760613537,
+            ..Default::default()
+        })
+        .unwrap();
+        let d = 4.065961204295619;
+        let sol = solve_robust(&sys, d, None).unwrap();
+        assert!(!sol.certificate.certified && sol.certificate.note.as_ref().unwrap().contains("needle"), "{:?}", sol.certificate.note);
+        let plant = Plant::new(&sys);
+        let theta = sol.profile().unknowns();
+        let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+        let (_, j) = residual_and_jacobian(&plant, d, &theta, &narrow).unwrap();
+        let r = |th: &[f64]| residual(&plant, d, th, &narrow).map(|(r, _, traj)| (r, traj.events.len()));
+        let input = crate::simulation::Input::bang_bang(sys.u_max(), &theta[..5]);
+        let traj = simulate_theta(&plant, &theta).unwrap();
+        let taus = crate::needle::sample_instants(&traj, theta[5]);
+        let g = crate::needle::switching_function(&r, &theta, &j, &|t| input.level_at(t), &taus);
+        let (tau, gain_rate) = taus.iter().zip(&g).filter_map(|(&t, v)| v.map(|v| (t, input.level_at(t) * v))).max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+        assert!(gain_rate > 0.0, "u B^T lambda > 0 somewhere (the wrong sign)");
+        let eps = 1e-4 * theta[5];
+        let with_pulse = |th: &[f64]| -> Vec<f64> {
+            let i = th[..5].partition_point(|&s| s < tau);
+            let mut out = th[..i].to_vec();
+            out.extend([tau - 0.5 * eps, tau + 0.5 * eps]);
+            out.extend_from_slice(&th[i..]);
+            out
+        };
+        let eval = |th: &[f64], jac: bool| {
+            let (r0, _, _) = residual(&plant, d, &with_pulse(th), &narrow)?;
+            let j = if jac { crate::newton::forward_jacobian(|p| residual(&plant, d, &with_pulse(p), &narrow).map(|x| x.0), th, &r0, 1e-7) } else { None };
+            Some((r0, j))
+        };
+        let out = newton(eval, theta.clone(), RESIDUAL_TOLERANCE * d, MAX_NEWTON_ITERATIONS, false, None);
+        assert!(out.converged, "{out:?}");
+        let faster = with_pulse(&out.theta);
+        assert!(crate::profile::admissible(&faster));
+        assert!(exact(&plant, d, &faster), "the seven-switch profile reaches the target at rest");
+        let tf = out.theta[5];
+        let predicted = 2.0 * gain_rate * eps;
+        assert!(tf < theta[5], "{tf} vs {}", theta[5]);
+        assert!(((theta[5] - tf) - predicted).abs() < 0.2 * predicted, "gain {} vs first-order {predicted}", theta[5] - tf);
+    }
+
+    #[test]
     fn frictionless_robust_profile_passes_the_augmented_certificate_and_a_non_extremal_does_not() {
         // The TDF reference profile (see the test above): the switching function of the
         // augmented problem vanishes at the five switches and has the sign opposite to u on
@@ -1237,5 +1427,28 @@ mod tests {
         // The solver's answer carries it.
         let sol = solve_robust(&sys, 1.0, None).unwrap();
         assert!(sol.certificate.certified && sol.certificate.note.as_ref().unwrap().contains("hold"), "{:?}", sol.certificate);
+        // The needle variations of crate::needle (simulations with short pulses, no costate)
+        // give the same switching function as this costate of the doubled system, and the
+        // same verdicts.
+        let plant = Plant::new(&sys);
+        let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+        let (_, j) = residual_and_jacobian(&plant, 1.0, &theta, &narrow).unwrap();
+        let r = |th: &[f64]| residual(&plant, 1.0, th, &narrow).map(|(r, _, traj)| (r, traj.events.len()));
+        let input = crate::simulation::Input::bang_bang(sys.u_max(), &theta[..5]);
+        let taus: Vec<f64> = (1..60).map(|k| 6.8975 * k as f64 / 60.0).filter(|t| theta.iter().all(|s| (s - t).abs() > 1e-3)).collect();
+        let needle = crate::needle::switching_function(&r, &theta, &j, &|t| input.level_at(t), &taus);
+        let (h, _) = augmented_series(&sys, &theta, &c.initial_costate, &taus);
+        let scale = h.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for ((t, got), want) in taus.iter().zip(&needle).zip(&h) {
+            assert!((got.unwrap() - want).abs() < 1e-5 * scale, "t = {t}: needle {got:?} vs costate {want}");
+        }
+        let traj = simulate_theta(&plant, &theta).unwrap();
+        assert!(needle_certificate(&plant, 1.0, &theta, &traj).certified);
+        // (the sign check reads only the residual's first-order changes, so the profile need
+        // not reach the target)
+        let wrong = [5.0, 10.0, 15.0, 20.0, 25.0, 30.0];
+        let traj = simulate_theta(&plant, &wrong).unwrap();
+        let c = needle_certificate(&plant, 1.0, &wrong, &traj);
+        assert!(!c.certified && c.note.as_ref().unwrap().contains("wrong sign"), "{c:?}");
     }
 }

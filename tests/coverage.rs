@@ -198,6 +198,13 @@ struct RobustTally {
     converged: usize,
     /// ... and the rigid-body part zero too (the pushed mass never stops).
     exactly_robust: usize,
+    /// Converged and certified (Pontryagin's sign condition: the costate of the doubled system
+    /// without friction, needle variations with it).
+    certified: usize,
+    /// Why converged answers were not certified.
+    uncertified: Vec<String>,
+    /// Certified answers by the start they came from.
+    certified_by_origin: BTreeMap<String, usize>,
     /// ... and at 10% stiffness error the vibration left is below the plain profile's.
     gain: usize,
     failed: Vec<String>,
@@ -232,6 +239,15 @@ fn run_robust(points: usize, seed: u64) -> RobustTally {
         }
         t.converged += 1;
         t.exactly_robust += report.exactly_robust as usize;
+        if sol.certificate.certified {
+            t.certified += 1;
+            *t.certified_by_origin.entry(format!("{:?}", sol.origin)).or_default() += 1;
+            if std::env::var_os("COVERAGE_ALL").is_some() {
+                println!("certified {:?} {p:?} t_f {}", sol.origin, sol.final_time);
+            }
+        } else {
+            t.uncertified.push(format!("{p:?}: {}", sol.certificate.note.as_deref().unwrap_or("")));
+        }
         t.price.push(report.price);
         if let Ok(r) = robustness_on(&sys, &sol, &[1.1]) {
             let plain = r.plain.as_ref().map_or(f64::NAN, |pl| pl.stiffness.points[0].residual_vibration);
@@ -244,15 +260,18 @@ fn run_robust(points: usize, seed: u64) -> RobustTally {
 fn report_robust(t: &mut RobustTally) -> String {
     let pc = |n: usize| 100.0 * n as f64 / t.points as f64;
     let mut s = format!(
-        "robust: {} points: {} converged ({:.1}%), {} exactly robust ({:.1}%), {} with less vibration than the plain profile at 10% stiffness error ({:.1}%), {} failed\nprice in t_f: median {:.1}%, max {:.1}%\ncold robust solve ms: median {:.1}, p99 {:.1}, max {:.1}\n",
+        "robust: {} points: {} converged ({:.1}%), {} certified ({:.1}%), {} exactly robust ({:.1}%), {} with less vibration than the plain profile at 10% stiffness error ({:.1}%), {} failed\ncertified by start: {:?}\nprice in t_f: median {:.1}%, max {:.1}%\ncold robust solve ms: median {:.1}, p99 {:.1}, max {:.1}\n",
         t.points,
         t.converged,
         pc(t.converged),
+        t.certified,
+        pc(t.certified),
         t.exactly_robust,
         pc(t.exactly_robust),
         t.gain,
         pc(t.gain),
         t.failed.len(),
+        t.certified_by_origin,
         if t.price.is_empty() { f64::NAN } else { 100.0 * percentile(&mut t.price, 0.5) },
         if t.price.is_empty() { f64::NAN } else { 100.0 * percentile(&mut t.price, 1.0) },
         percentile(&mut t.cold_ms, 0.5),
@@ -262,6 +281,9 @@ fn report_robust(t: &mut RobustTally) -> String {
     let limit = if std::env::var_os("COVERAGE_ALL").is_some() { usize::MAX } else { 12 };
     for line in t.failed.iter().take(limit) {
         s.push_str(&format!("  failed: {line}\n"));
+    }
+    for line in t.uncertified.iter().take(limit) {
+        s.push_str(&format!("  not certified: {line}\n"));
     }
     s
 }

@@ -19,6 +19,11 @@ use super::{PlotError, PlotFrame, PlotOptions};
 
 // Palette (Okabe-Ito, readable for colour-blind readers) and sizes.
 
+/// What the switching-function and Hamiltonian charts say when the series has no costate
+/// values (a robust profile with friction: its sign condition is checked by needle
+/// variations, [`crate::needle`], and no costate is propagated).
+pub(super) const NOT_PROPAGATED: &str = "not propagated for a robust profile with friction (checked by needle variations)";
+
 pub(super) const BLUE: RGBColor = RGBColor(0, 114, 178);
 pub(super) const ORANGE: RGBColor = RGBColor(230, 159, 0);
 pub(super) const GREEN: RGBColor = RGBColor(0, 158, 115);

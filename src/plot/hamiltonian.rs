@@ -2,7 +2,7 @@
 
 use plotters::prelude::*;
 
-use super::common::{BLUE, GREY, INK, STUCK_ALPHA, STUCK_FILL, Sizes, Swatch, blank, chart, check_lengths, entry, final_time, finish, frame, headline, hline, legend, lines, shade, time_range, vlines};
+use super::common::{BLUE, GREY, INK, NOT_PROPAGATED, STUCK_ALPHA, STUCK_FILL, Sizes, Swatch, blank, chart, check_lengths, entry, final_time, finish, frame, headline, hline, legend, lines, shade, time_range, vlines};
 use super::readout::{nearest, value, Readout};
 use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::solution::{Solution, TimeSeries};
@@ -26,6 +26,9 @@ fn readout(data: &PlotData<'_>, _opts: &PlotOptions, t: f64) -> Result<Readout, 
 /// The largest `|H|` on the plotted samples and whether it is rounding noise, and `t_f`.
 fn summary(data: &PlotData<'_>, _opts: &PlotOptions) -> Result<String, PlotError> {
     let s = data.solved("Hamiltonian")?;
+    if !s.series.hamiltonian.iter().any(|h| h.is_finite()) {
+        return Ok(format!("No Hamiltonian is drawn: {NOT_PROPAGATED}."));
+    }
     let max_abs = s.series.hamiltonian.iter().filter(|h| h.is_finite()).fold(0.0f64, |m, h| m.max(h.abs()));
     let noise = if max_abs <= HAMILTONIAN_FLOOR { ", zero to rounding" } else { "" };
     Ok(format!(
@@ -92,7 +95,7 @@ pub fn draw_hamiltonian<DB: DrawingBackend>(
             ],
             z,
         )?;
-        let mut text = vec![format!("max |H| = {max_abs:.1e}{noise}")];
+        let mut text = if series.hamiltonian.iter().any(|h| h.is_finite()) { vec![format!("max |H| = {max_abs:.1e}{noise}")] } else { vec![NOT_PROPAGATED.to_string()] };
         if certificate.is_finite() && certificate != max_abs {
             text.push(format!("certificate: max |H| = {certificate:.1e}"));
         }

@@ -2,7 +2,7 @@
 
 use plotters::prelude::*;
 
-use super::common::{BLUE, GREY, INK, STUCK_ALPHA, STUCK_FILL, Sizes, Swatch, at_times, blank, chart, check_lengths, entry, final_time, finish, finite_range, frame, headline, hline, legend, lines, padded, shade, time_range, vlines};
+use super::common::{BLUE, GREY, INK, NOT_PROPAGATED, STUCK_ALPHA, STUCK_FILL, Sizes, Swatch, at_times, blank, chart, check_lengths, entry, final_time, finish, finite_range, frame, headline, hline, legend, lines, padded, shade, time_range, vlines};
 use super::readout::{nearest, value, Readout};
 use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::solution::{Solution, TimeSeries};
@@ -25,8 +25,12 @@ fn readout(data: &PlotData<'_>, _opts: &PlotOptions, t: f64) -> Result<Readout, 
 
 /// The control switches, `t_f` and the certificate's sign check.
 fn summary(data: &PlotData<'_>, _opts: &PlotOptions) -> Result<String, PlotError> {
-    let sol = &data.solved("switching function")?.solution;
+    let s = data.solved("switching function")?;
+    let sol = &s.solution;
     let ok = if sol.certificate.switching_function_ok { "yes" } else { "no" };
+    if !s.series.switching_function.iter().any(|v| v.is_finite()) {
+        return Ok(format!("No switching function is drawn: {NOT_PROPAGATED}. The sign condition of Pontryagin's principle holds: {ok}."));
+    }
     Ok(format!(
         "The switching function B^T λ from t = 0 to t_f = {tf}, with the control switches {switches}. \
          It changes sign only at the control switches, as Pontryagin's principle requires: {ok}.",
@@ -64,7 +68,12 @@ pub fn draw_switching<DB: DrawingBackend>(
             ],
             z,
         )?;
-        let rest = headline(&rest, &[format!("changes sign only at the control switches: {ok}")], z)?;
+        let text = if series.switching_function.iter().any(|v| v.is_finite()) {
+            format!("changes sign only at the control switches: {ok}")
+        } else {
+            format!("{NOT_PROPAGATED}; sign condition holds: {ok}")
+        };
+        let rest = headline(&rest, &[text], z)?;
         let mut c = chart(&rest, x, y, "time t", "switching function B^T λ", false, z)?;
         shade(&mut c, &solution.stuck_intervals, STUCK_FILL, STUCK_ALPHA)?;
         vlines(&mut c, &solution.control_switches, GREY.stroke_width(z.upx(1.5)), false, z)?;

@@ -26,7 +26,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{newton_friction, residual_run, simulate_theta, MAX_NEWTON_ITERATIONS, RESIDUAL_TOLERANCE};
-use crate::certificate::{certify, worst_wrong_sign};
+use crate::certificate::{certify, WrongSign};
 use crate::costate::{normalise, null_vector, tagged_conditions, Condition};
 use crate::newton::{forward_jacobian, newton, NewtonOutcome};
 use crate::profile::admissible;
@@ -511,20 +511,20 @@ fn solve_from(plant: &Plant, d: f64, start: Vec<f64>, residual: Option<Vec<usize
 }
 
 /// Inserts a pulse of the opposite input where the switching function of the exact extremal
-/// `theta` (plain simulation `traj`, certificate `certificate`) is most on the wrong side, and
+/// `theta` (plain simulation `traj`) is on the wrong side (`wrong`, from
+/// [`crate::certificate::wrong_signs`]), and
 /// solves the augmented problem from a few starts ([`STARTS`]). Returns every distinct
 /// profile that converged and is exact on re-simulation (final-state error at most
 /// `10 RESIDUAL_TOLERANCE max(d, 1)`), with its verdict ([`certify_profile`]: Pontryagin's
 /// conditions and the second-order check); it stops at the first certified one.
 /// `iterations` counts the Newton iterations and descent steps.
-pub(crate) fn insert_pair(plant: &Plant, d: f64, theta: &[f64], traj: &Trajectory, certificate: &Certificate, iterations: &mut usize) -> Vec<Inserted> {
+pub(crate) fn insert_pair(plant: &Plant, d: f64, theta: &[f64], wrong: &WrongSign, iterations: &mut usize) -> Vec<Inserted> {
     let mut out: Vec<Inserted> = Vec::new();
     if theta.len() < 2 || theta.len() + 1 > max_switches(plant) || !admissible(theta) {
         return out;
     }
     let n = theta.len() - 1;
     let dim = plant.system().dim();
-    let Some(wrong) = worst_wrong_sign(plant, traj, certificate) else { return out };
     let t_star = wrong.time;
     // The pulse goes between the switches (or 0, t_f) around t*.
     let i = theta[..n].partition_point(|&s| s < t_star);
@@ -562,7 +562,7 @@ pub(crate) fn insert_pair(plant: &Plant, d: f64, theta: &[f64], traj: &Trajector
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::certificate::WrongSign;
+    use crate::certificate::{worst_wrong_sign, WrongSign};
     use crate::model::{System, SystemParams};
     use crate::solution::Origin;
 
@@ -697,12 +697,12 @@ mod tests {
     fn malformed_profiles_are_refused_without_panicking() {
         let (sys, d) = saddle_point();
         let plant = Plant::new(&sys);
-        let traj = simulate_theta(&plant, &[1.0, 2.0, 3.0, 4.0]).unwrap();
         for theta in [vec![], vec![1.0], vec![3.0, 2.0, 4.0, 5.0, 6.0, 7.0], vec![1.0, 2.0, 3.0, 4.0, 5.0, f64::NAN], (1..=12).map(f64::from).collect()] {
             let out = newton_augmented(&plant, d, theta.clone(), None);
             assert!(!out.converged, "{theta:?}");
             let mut it = 0;
-            assert!(insert_pair(&plant, d, &theta, &traj, &Certificate::default(), &mut it).is_empty());
+            let wrong = WrongSign { time: 2.5, value: -1.0, interval: [2.2, 2.8] };
+            assert!(insert_pair(&plant, d, &theta, &wrong, &mut it).is_empty());
             if theta.len() > 4 {
                 assert_eq!(second_order(&plant, d, &theta), SecondOrder::Unknown, "{theta:?}");
             }
@@ -712,3 +712,4 @@ mod tests {
         assert!(!out.converged);
     }
 }
+

@@ -28,7 +28,7 @@ mod insertion;
 
 use nalgebra::DMatrix;
 
-use crate::certificate::certify;
+use crate::certificate::{certify, wrong_signs};
 use crate::error::SolveError;
 use crate::filter::net_input;
 use crate::frictionless::{frictionless_optimum, polish};
@@ -407,12 +407,19 @@ const INSERTION_CANDIDATES: usize = 2;
 /// uncertified profile of the round before).
 const INSERTION_ROUNDS: usize = 2;
 
+/// Wrong-sign intervals of one profile into which a pair is inserted in turn (most negative
+/// switching function first). Measured on the 5,000-point coverage run: three sites instead of
+/// one certified no more points (the same 4,943) and doubled the 99th percentile of the cold
+/// solve time (89 -> 165 ms), so one.
+const INSERTION_SITES: usize = 1;
+
 /// Inserts switch pairs ([`insertion::insert_pair`]) into the fastest uncertified exact
 /// candidates of `chosen` (at most [`INSERTION_CANDIDATES`] of them, at most
-/// [`INSERTION_ROUNDS`] pairs each) and adds what converges to the search. Stops at the first
-/// certified profile at least as fast as every candidate (any exact candidate is a feasible
-/// profile, so the optimum is no slower than the fastest one). Returns true when something
-/// was added.
+/// [`INSERTION_ROUNDS`] pairs each, each pair tried in up to [`INSERTION_SITES`] of the
+/// intervals where the switching function has the wrong sign) and adds what converges to the
+/// search. Stops at the first certified profile at least as fast as every candidate (any exact
+/// candidate is a feasible profile, so the optimum is no slower than the fastest one). Returns
+/// true when something was added.
 fn insert_switch_pairs(search: &mut Search, chosen: &Chosen) -> bool {
     let plant = search.plant;
     let d = search.d;
@@ -429,7 +436,15 @@ fn insert_switch_pairs(search: &mut Search, chosen: &Chosen) -> bool {
             if certificate.certified {
                 break;
             }
-            let results = insertion::insert_pair(plant, d, &theta, &traj, &certificate, &mut search.iterations);
+            let mut results = Vec::new();
+            for wrong in wrong_signs(plant, &traj, &certificate, INSERTION_SITES) {
+                let found = insertion::insert_pair(plant, d, &theta, &wrong, &mut search.iterations);
+                let certified = found.iter().any(|r| r.certified);
+                results.extend(found);
+                if certified {
+                    break;
+                }
+            }
             for r in &results {
                 if !search.knows(&r.theta) {
                     search.found.push(Found { theta: r.theta.clone(), origin: Origin::SwitchPairInserted, jacobian: None, plain: None });
