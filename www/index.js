@@ -175,8 +175,7 @@ function update(from = null) {
     if (!from && p.robust && e.parameter === 'robust') thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
     return;
   }
-  // (a robust profile is never certified, see src/robust.rs: nothing further to search)
-  if (!from && (r.failure || (!r.solution.certificate.certified && !r.solution.robust))) {
+  if (!from && (r.failure || !r.solution.certificate.certified)) {
     thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
   }
   const t1 = performance.now();
@@ -284,15 +283,16 @@ const label = (id) => LABELS[id] || chainLabel(id) || 'displacement';
 // marked, with the reason and the slider to move.
 function showVerdict(r) {
   const cert = r.solution.certificate;
-  if (!r.failure && cert.certified) return;
   if (!r.failure && r.solution.robust) {
     const exact = r.solution.robust.exactly_robust ? 'exactly robust' : 'not exactly robust: the pushed mass stops, so its stops move with the springs (rigid-body part of dx/dk left)';
-    const checked = Number.isFinite(cert.max_abs_hamiltonian); // checked without friction only
-    const why = checked ? 'its Pontryagin conditions fail (see the certificate)' : "with friction, Pontryagin's conditions of the robust problem are not checked";
-    out.status.textContent = `robust profile, ${exact}; a converged extremal, not certified (${why})`;
+    const how = Number.isFinite(cert.max_abs_hamiltonian) ? 'costate of the doubled system' : 'needle variations, with friction';
+    out.status.textContent = cert.certified
+      ? `robust profile, ${exact}; certified: Pontryagin's conditions hold (${how})`
+      : `robust profile, ${exact}; a converged extremal, not certified: its Pontryagin conditions fail (${how}), so a faster robust profile exists`;
     out.status.className = 'ok';
     return;
   }
+  if (!r.failure && cert.certified) return;
   const why = r.failure || `the fastest manoeuvre found is not certified optimal: ${cert.note}`;
   out.status.textContent = `${why}. The plots show this best candidate; try moving the ${label(lastChanged)} slider a little.`;
   out.status.className = 'warning';

@@ -189,7 +189,7 @@ mod cli {
              stuck intervals   {stuck}\n\
              net input         {g}\n\
              residual          {res:.2e} (largest final-state error of the exact simulation)\n\
-             certificate       certified optimal (Pontryagin): {ok}; max |H| = {h:.2e}{note}\n\
+             certificate       certified optimal (Pontryagin): {ok}; {h}{note}\n\
              friction ignored  frictionless optimum t_f = {ftf:.6}, switches {fsw}: final position error {pe:.4e}, residual vibration {rv:.4e}\n",
             d = sol.displacement,
             tf = sol.final_time,
@@ -200,7 +200,7 @@ mod cli {
             g = transfer_function(&sol.net_input),
             res = sol.residual,
             ok = if c.certified { "yes" } else { "no" },
-            h = c.max_abs_hamiltonian,
+            h = if c.max_abs_hamiltonian.is_finite() { format!("max |H| = {:.2e}", c.max_abs_hamiltonian) } else { "H not propagated".into() },
             note = c.note.as_ref().map(|n| format!(" ({n})")).unwrap_or_default(),
             ftf = f.final_time,
             fsw = list(&f.control_switches),

@@ -395,8 +395,10 @@ test('the robust checkbox: more switches, a longer t_f with its price, both prof
   await chartsDrawn(page);
   const price = await text(page, '#robust-price');
   check(price === 'robust: t_f = 7.1002, plain 5.2298 (+35.8%)', `price "${price}"`);
+  // Certified with friction by needle variations (`frictopt solve --robust stiffness`:
+  // "Pontryagin's sign condition of the robust problem holds by needle variations").
   const status = await text(page, '#status');
-  check(status.startsWith('robust profile') && status.includes('not certified'), `status "${status}"`);
+  check(status.startsWith('robust profile') && status.includes('certified: Pontryagin') && status.includes('needle'), `status "${status}"`);
   const after = await images();
   for (const id of Object.keys(before)) check(after[id] !== before[id], `#${id} did not change with the robust checkbox`);
   const summary = await text(page, '#plot-sensitivity-summary');
