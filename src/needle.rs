@@ -69,20 +69,43 @@ fn with_pulse(theta: &[f64], tau: f64, h: f64) -> Option<Vec<f64>> {
     Some(out)
 }
 
-/// The multiplier `nu` of the square problem: `J^T nu = -e` (`e` the unit vector of `t_f`).
-fn multiplier(jacobian: &DMatrix<f64>) -> Option<DVector<f64>> {
+/// Largest `|J^T nu + e|` (`e` has size 1) at which a profile with more unknowns than
+/// equations counts as stationary.
+pub const STATIONARITY: f64 = 1e-6;
+
+/// The multiplier `nu`: `J^T nu = -e` (`e` the unit vector of `t_f`), exactly for a square
+/// problem; with more unknowns than equations in the least-squares sense, and then only where
+/// the profile is stationary ([`STATIONARITY`]: the final time cannot be shortened to first
+/// order by moving the switches along `R = 0`). `Err` says why not.
+fn multiplier(jacobian: &DMatrix<f64>) -> Result<DVector<f64>, String> {
     let (rows, cols) = jacobian.shape();
-    if rows != cols || rows == 0 {
-        return None;
+    if rows == 0 || rows > cols {
+        return Err(format!("it has {rows} equations for {cols} unknowns"));
     }
     let mut e = DVector::zeros(cols);
     e[cols - 1] = -1.0;
-    let nu = jacobian.transpose().lu().solve(&e)?;
-    nu.iter().all(|v| v.is_finite()).then_some(nu)
+    let nu = if rows == cols {
+        jacobian.transpose().lu().solve(&e).ok_or("its Jacobian is singular")?
+    } else {
+        let svd = jacobian.transpose().svd(true, true);
+        let smax = svd.singular_values.max();
+        let nu = svd.solve(&e, 1e-13 * smax).map_err(|_| "its Jacobian is singular")?;
+        let off = (jacobian.transpose() * &nu - &e).amax();
+        if !(off <= STATIONARITY) {
+            return Err(format!("it is not stationary (the switches can still move along the conditions to shorten t_f: |J^T nu + e| = {off:.1e})"));
+        }
+        nu
+    };
+    if nu.iter().all(|v| v.is_finite()) {
+        Ok(nu)
+    } else {
+        Err("its Jacobian is singular".into())
+    }
 }
 
 /// `B^T lambda(tau)` at each of `taus` from needle variations of the profile `theta` of the
-/// square problem `residual(theta) = 0` with Jacobian `jacobian` (see the module docs);
+/// problem `residual(theta) = 0` with Jacobian `jacobian` (square, or with more unknowns at a
+/// stationary profile; see the module docs);
 /// `level(tau)` is the input there. `None` for an instant where a pulse does not fit between
 /// the profile's times, a perturbed run fails or every width tried changes the friction
 /// structure, and for all of them when `J` is singular.
@@ -98,7 +121,7 @@ fn needle_values(residual: Residual, theta: &[f64], jacobian: &DMatrix<f64>, lev
     if theta.len() < 2 {
         return none;
     }
-    let (Some(nu), Some((r0, events))) = (multiplier(jacobian), residual(theta)) else { return none };
+    let (Ok(nu), Some((r0, events))) = (multiplier(jacobian), residual(theta)) else { return none };
     let difference = |tau: f64, width: f64| -> Option<DVector<f64>> {
         let (r, e) = residual(&with_pulse(theta, tau, width)?)?;
         (e == events + 2).then(|| (r - &r0) / width)
@@ -143,8 +166,8 @@ pub fn sample_instants(traj: &Trajectory, final_time: f64) -> Vec<f64> {
 /// note.
 pub fn certify(residual: Residual, theta: &[f64], jacobian: &DMatrix<f64>, traj: &Trajectory, what: &str) -> Certificate {
     let fail = |note: String| Certificate { certified: false, switching_function_ok: false, max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() };
-    if multiplier(jacobian).is_none() {
-        return fail(format!("the needle check of {what} cannot be made: its Jacobian is singular"));
+    if let Err(why) = multiplier(jacobian) {
+        return fail(format!("the needle check of {what} cannot be made: {why}"));
     }
     let n = theta.len() - 1;
     let input = crate::simulation::Input::bang_bang(1.0, &theta[..n]);

@@ -94,7 +94,10 @@
 //! interval and the profile is brought back to the robust conditions with its own switches,
 //! from simulations with and without such pulses at 12 instants of every sliding arc (a
 //! sampled check; where it passes the answer is `certified`, and the note says how it was
-//! checked).
+//! checked). Where every five-switch candidate fails it, two switches more are tried
+//! ([`with_inserted_pulse`]: a pulse where the check fails, then a quasi-Newton descent on
+//! `t_f` among the profiles that meet the robust conditions); a stationary end point is
+//! checked the same way (no second-order check: it is reached going down).
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -927,6 +930,62 @@ pub fn solve_robust_sampled(system: &System, d: f64, warm: Option<&Solution>, sa
     Ok(Sampled { solution, series, ignored })
 }
 
+/// Width of the pulse [`with_inserted_pulse`] starts from, as a fraction of the sliding
+/// segment it goes into.
+const INSERTED_PULSE: f64 = 0.002;
+
+/// Where a robust profile with friction fails its needle check, a faster robust profile
+/// exists with a pulse of the opposite input where the check fails (the first-order gain of
+/// the test `where_the_needle_check_fails_a_faster_robust_profile_exists`): two switches more
+/// (`4p - 1`), two unknowns more than conditions. From a pulse at the worst sampled instant,
+/// [`crate::solver::descend_quasi_newton`] descends on `t_f` among the profiles that meet the
+/// robust conditions, to where it cannot go further down (stationary, or a kink where the
+/// friction structure changes); then [`crate::solver::restore_on`] brings the end point to the
+/// solver's tolerance. The profile reached, if it is exact and faster than `theta`.
+fn with_inserted_pulse(plant: &Plant, d: f64, theta: &[f64], trajectory: &Trajectory, iterations: &mut usize) -> Option<Vec<f64>> {
+    let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+    let n = theta.len() - 1;
+    let (_, j) = residual_and_jacobian(plant, d, theta, &narrow)?;
+    let r = |th: &[f64]| residual(plant, d, th, &narrow).map(|(r, _, traj)| (r, traj.events.len()));
+    let input = crate::simulation::Input::bang_bang(plant.system().u_max(), &theta[..n]);
+    let taus = crate::needle::sample_instants(trajectory, theta[n]);
+    let g = crate::needle::switching_function(&r, theta, &j, &|t| input.level_at(t), &taus);
+    // The most wrong instant: u B^T lambda > 0 there.
+    let (tau, wrong) = taus.iter().zip(&g).filter_map(|(&t, v)| v.map(|v| (t, input.level_at(t) * v))).max_by(|a, b| a.1.total_cmp(&b.1))?;
+    if !(wrong > 0.0) {
+        return None;
+    }
+    let seg = trajectory.segments.iter().find(|s| s.start <= tau && tau < s.end)?;
+    let half = 0.5 * INSERTED_PULSE * (seg.end - seg.start);
+    let i = theta[..n].partition_point(|&s| s < tau);
+    let mut start = theta[..i].to_vec();
+    start.extend([tau - half, tau + half]);
+    start.extend_from_slice(&theta[i..]);
+    if !crate::profile::admissible(&start) {
+        return None;
+    }
+    track_inserted(plant, d, start, iterations).filter(|end| end[end.len() - 1] < theta[n])
+}
+
+/// The descent of [`with_inserted_pulse`] from `start` (`4p - 1` switches), then restored
+/// to the solver's tolerance: the profile reached, if it is exact (also how a warm start
+/// with that many switches is followed).
+fn track_inserted(plant: &Plant, d: f64, start: Vec<f64>, iterations: &mut usize) -> Option<Vec<f64>> {
+    let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+    let mut eval = |th: &[f64], jac: bool| {
+        if jac {
+            residual_and_jacobian(plant, d, th, &narrow).map(|(r, j)| (r, Some(j)))
+        } else {
+            residual(plant, d, th, &narrow).map(|(r, _, _)| (r, None))
+        }
+    };
+    let tol = RESIDUAL_TOLERANCE * d.max(1.0);
+    let (end, _) = crate::solver::descend_quasi_newton(&mut eval, start, 1e3 * tol, iterations)?;
+    let mut budget = 40;
+    let (end, _) = crate::solver::restore_on(&mut eval, end, tol, &mut budget)?;
+    (crate::profile::admissible(&end) && exact(plant, d, &end)).then_some(end)
+}
+
 /// Most candidates a robust solution keeps (fastest first) for a warm start to track.
 const KEPT_CANDIDATES: usize = 4;
 
@@ -982,7 +1041,8 @@ fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Soluti
             push(&mut found, out.theta, c.origin);
         }
     }
-    let by_time = |a: &(Vec<f64>, Origin), b: &(Vec<f64>, Origin)| a.0[want].total_cmp(&b.0[want]);
+    let last = |t: &[f64]| t[t.len() - 1];
+    let by_time = |a: &(Vec<f64>, Origin), b: &(Vec<f64>, Origin)| last(&a.0).total_cmp(&last(&b.0));
     found.sort_by(by_time);
     let mut trajectory = simulate_theta(plant, &found[0].0)?;
     let mut certificate = robust_certificate(plant, d, &found[0].0, &trajectory);
@@ -998,12 +1058,21 @@ fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Soluti
                 certificate = robust_certificate(plant, d, &found[0].0, &trajectory);
             }
         }
+        // Still not certified: two switches more where the needle check fails.
+        if !certificate.certified && effort == crate::Effort::Thorough && !plant.system().is_frictionless() && found[0].0.len() == want + 1 {
+            if let Some(theta) = with_inserted_pulse(plant, d, &found[0].0, &trajectory, iterations) {
+                let t = simulate_theta(plant, &theta)?;
+                let c = robust_certificate(plant, d, &theta, &t);
+                found.insert(0, (theta, Origin::SwitchPairInserted));
+                (trajectory, certificate) = (t, c);
+            }
+        }
     }
     let candidates = found
         .iter()
         .take(KEPT_CANDIDATES)
         .enumerate()
-        .map(|(i, (th, origin))| Candidate { origin: *origin, final_time: th[want], control_switches: th[..want].to_vec(), certified: (i == 0).then_some(certificate.certified) })
+        .map(|(i, (th, origin))| Candidate { origin: *origin, final_time: last(th), control_switches: th[..th.len() - 1].to_vec(), certified: (i == 0).then_some(certificate.certified) })
         .collect();
     let (theta, origin) = found.swap_remove(0);
     Ok(Chosen { theta, origin, certificate, trajectory, candidates })
@@ -1030,6 +1099,11 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
         if out.converged {
             theta = Some((out.theta, w.origin));
         }
+    }
+    // A warm start with two switches more (from [`with_inserted_pulse`]) is followed by the
+    // same descent.
+    if let Some(w) = warm.filter(|w| w.control_switches.len() == robust_switches(p) + 2) {
+        theta = track_inserted(&plant, d, w.profile().unknowns(), &mut iterations).map(|t| (t, w.origin));
     }
     let theta = match theta {
         Some(t) => t,
@@ -1064,8 +1138,9 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
     let verdict = match &certificate {
         c if c.certified && frictionless => "Pontryagin's conditions of the augmented problem (state [x; dx/dk]) hold".to_string(),
         c if c.certified => format!(
-            "Pontryagin's sign condition of the robust problem holds by needle variations ({} instants per sliding arc: no pulse of the opposite input shortens t_f)",
-            crate::needle::SAMPLES_PER_SEGMENT
+            "Pontryagin's sign condition of the robust problem holds by needle variations ({} instants per sliding arc: no pulse of the opposite input shortens t_f){}",
+            crate::needle::SAMPLES_PER_SEGMENT,
+            if n > robust_switches(p) { "; with two switches more than the conditions, a stationary profile reached by descent on t_f (no second-order check)" } else { "" }
         ),
         c => format!("Pontryagin's conditions of the augmented problem fail: {}", c.note.clone().unwrap_or_default()),
     };
@@ -1349,9 +1424,41 @@ mod tests {
     }
 
     #[test]
+    fn where_every_five_switch_candidate_fails_two_switches_more_give_a_certified_profile() {
+        // A point of the 200-point robust coverage sample (seed 7) where the five-switch robust
+        // profiles found (the friction continuation's, t_f = 6.8974) fail the needle check: a
+        // pulse where it fails and a quasi-Newton descent on t_f among the seven-switch
+        // profiles that meet the robust conditions reach a stationary one, 6.8035914, which
+        // passes it. Checked independently of the solver's residual: the plain simulation
+        // ends at the target at rest, the flexible part of dx/dk (analytic, re-measured) is
+        // zero, and a warm start from it at the same point stays on it.
+        let sys = System::new(SystemParams {
+            masses: vec![4.8056121397327, 0.47573815720130386],
+            stiffness: vec![2.0945157710348306],
+            u_max: 4.522444348057172,
+            friction: 0.8928267055457378,
+            ..Default::default()
+        })
+        .unwrap();
+        let d = 6.698999527190585;
+        let sol = solve_robust(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+        assert_eq!(sol.origin, Origin::SwitchPairInserted);
+        assert_eq!(sol.control_switches.len(), robust_switches(2) + 2);
+        assert!((sol.final_time - 6.8035914).abs() < 1e-6, "{}", sol.final_time);
+        assert!(sol.candidates.iter().any(|c| c.control_switches.len() == 5 && c.final_time > sol.final_time + 0.05), "{:?}", sol.candidates);
+        let plant = Plant::new(&sys);
+        assert!(exact(&plant, d, &sol.profile().unknowns()));
+        let report = sol.robust.as_ref().unwrap();
+        assert!(report.flexible_sensitivity < 1e-8, "{report:?}");
+        let again = solve_robust(&sys, d, Some(&sol)).unwrap();
+        assert!((again.final_time - sol.final_time).abs() < 1e-9 && again.certificate.certified, "{again:?}");
+    }
+
+    #[test]
     fn where_the_needle_check_fails_a_faster_robust_profile_exists() {
         // A point of the 200-point robust coverage sample (tests/coverage.rs, seed 7) where
-        // the robust answer (five switches) fails the needle check. Independent confirmation
+        // the five-switch robust profiles fail the needle check. Independent confirmation
         // that the verdict means what it says: flip the input on a short interval (width eps)
         // at the worst instant, keep that pulse fixed, and solve the robust conditions again
         // with the five switches and t_f as unknowns (Newton with a forward-difference
@@ -1367,9 +1474,14 @@ mod tests {
         .unwrap();
         let d = 4.065961204295619;
         let sol = solve_robust(&sys, d, None).unwrap();
-        assert!(!sol.certificate.certified && sol.certificate.note.as_ref().unwrap().contains("needle"), "{:?}", sol.certificate.note);
         let plant = Plant::new(&sys);
-        let theta = sol.profile().unknowns();
+        // (the fastest five-switch candidate: the answer itself has two switches more, from
+        // the descent this test justifies)
+        let five = sol.candidates.iter().filter(|c| c.control_switches.len() == 5).min_by(|a, b| a.final_time.total_cmp(&b.final_time)).unwrap();
+        let mut theta = five.control_switches.clone();
+        theta.push(five.final_time);
+        let c = needle_certificate(&plant, d, &theta, &simulate_theta(&plant, &theta).unwrap());
+        assert!(!c.certified && c.note.as_ref().unwrap().contains("needle"), "{:?}", c.note);
         let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
         let (_, j) = residual_and_jacobian(&plant, d, &theta, &narrow).unwrap();
         let r = |th: &[f64]| residual(&plant, d, th, &narrow).map(|(r, _, traj)| (r, traj.events.len()));

@@ -189,19 +189,53 @@ const DESCENT_SIMULATIONS: usize = 400;
 /// Most Gauss-Newton iterations of one [`restore`].
 const RESTORE_ITERATIONS: usize = 8;
 
-/// Brings `theta` back to the target (final state within `tol`) by minimum-norm Gauss-Newton
-/// steps with the exact final-state Jacobian; returns the point and its Jacobian. Each
-/// simulation spends one of `budget`.
-fn restore(plant: &Plant, d: f64, mut theta: Vec<f64>, tol: f64, budget: &mut usize) -> Option<(Vec<f64>, DMatrix<f64>)> {
+/// Equations that hold on a manifold of profiles: `R(theta)`, and its Jacobian when asked (the
+/// evaluation of [`crate::newton::newton`]): the final state minus the target for the plain
+/// problem ([`plain_constraints`]), with the flexible part of `dx/dk` for the robust one.
+pub(crate) type Constraints<'a> = &'a mut dyn FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>;
+
+/// The plain problem's [`Constraints`]: final state minus target, exact Jacobian
+/// ([`final_state_jacobian`]); the run of the last evaluation is kept, so that its Jacobian
+/// costs no second simulation.
+fn plain_constraints<'a>(plant: &'a Plant, d: f64) -> impl FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> + 'a {
     let target = plant.system().target(d);
-    let mut run = |th: &[f64]| -> Option<(Input, Trajectory)> {
-        *budget = budget.checked_sub(1)?;
-        residual_run(plant, th)
-    };
-    let (mut input, mut traj) = run(&theta)?;
-    let mut r = &traj.final_state - &target;
+    let mut last: Option<(Vec<f64>, Input, Trajectory)> = None;
+    move |th: &[f64], jac: bool| {
+        let (input, traj) = match last.take() {
+            Some((t, input, traj)) if t == th => (input, traj),
+            _ => residual_run(plant, th)?,
+        };
+        let r = &traj.final_state - &target;
+        let j = jac.then(|| final_state_jacobian(plant, &input, &traj));
+        last = Some((th.to_vec(), input, traj));
+        Some((r, j))
+    }
+}
+
+/// [`restore_on`] for the plain problem.
+fn restore(plant: &Plant, d: f64, theta: Vec<f64>, tol: f64, budget: &mut usize) -> Option<(Vec<f64>, DMatrix<f64>)> {
+    restore_on(&mut plain_constraints(plant, d), theta, tol, budget)
+}
+
+/// `R(theta)` without its Jacobian, spending one of `budget`.
+fn value(eval: Constraints, theta: &[f64], budget: &mut usize) -> Option<DVector<f64>> {
+    *budget = budget.checked_sub(1)?;
+    eval(theta, false).map(|(r, _)| r)
+}
+
+/// The Jacobian of `eval` at `theta` (not counted in any budget: the plain problem's comes
+/// from the run just made).
+fn jacobian_at(eval: Constraints, theta: &[f64]) -> Option<DMatrix<f64>> {
+    eval(theta, true).and_then(|(_, j)| j)
+}
+
+/// Brings `theta` back to `R = 0` (every residual within `tol`) by minimum-norm Gauss-Newton
+/// steps with the Jacobian of `eval`; returns the point and its Jacobian. Each evaluation of
+/// `R` spends one of `budget`.
+pub(crate) fn restore_on(eval: Constraints, mut theta: Vec<f64>, tol: f64, budget: &mut usize) -> Option<(Vec<f64>, DMatrix<f64>)> {
+    let mut r = value(eval, &theta, budget)?;
     for _ in 0..RESTORE_ITERATIONS {
-        let j = final_state_jacobian(plant, &input, &traj);
+        let j = jacobian_at(eval, &theta)?;
         if r.amax() <= tol {
             return Some((theta, j));
         }
@@ -212,10 +246,9 @@ fn restore(plant: &Plant, d: f64, mut theta: Vec<f64>, tol: f64, budget: &mut us
         let mut alpha = 1.0;
         for _ in 0..6 {
             let trial: Vec<f64> = theta.iter().zip(delta.iter()).map(|(t, s)| t + alpha * s).collect();
-            if let Some((i, t)) = run(&trial) {
-                let rt = &t.final_state - &target;
+            if let Some(rt) = value(eval, &trial, budget) {
                 if rt.amax() < r.amax() {
-                    (theta, input, traj, r) = (trial, i, t, rt);
+                    (theta, r) = (trial, rt);
                     accepted = true;
                     break;
                 }
@@ -226,33 +259,39 @@ fn restore(plant: &Plant, d: f64, mut theta: Vec<f64>, tol: f64, budget: &mut us
             return None;
         }
     }
-    (r.amax() <= tol).then(|| (theta, final_state_jacobian(plant, &input, &traj)))
+    if r.amax() > tol {
+        return None;
+    }
+    let j = jacobian_at(eval, &theta)?;
+    Some((theta, j))
 }
 
-/// Descends on `t_f` along the manifold of profiles that reach the target (projected gradient:
-/// the step is minus the final-time direction projected on the null space of the final-state
-/// Jacobian, then [`restore`] brings the point back to the target). A wrong-sign switching
+/// [`descend_on`] for the plain problem (restored to `1e3` times the solver's tolerance:
+/// Newton polishes the end point).
+fn descend(plant: &Plant, d: f64, theta0: Vec<f64>, iterations: &mut usize) -> Option<Vec<f64>> {
+    descend_on(&mut plain_constraints(plant, d), theta0, 1e3 * RESIDUAL_TOLERANCE * d.max(1.0), iterations)
+}
+
+/// Descends on `t_f` along the manifold `R = 0` of `eval` (for the plain problem, the profiles
+/// that reach the target) by projected gradient: the step is minus the final-time direction
+/// projected on the null space of the Jacobian, then [`restore_on`] brings the point back to
+/// `R = 0` within `tol`. A wrong-sign switching
 /// function means that a needle variation there shortens `t_f` to first order, so from a thin
 /// inserted pulse this widens it and moves the other switches accordingly, towards an
 /// extremal with these switches (where the projected gradient vanishes); Newton then
 /// polishes. Bounded by [`DESCENT_STEPS`] and [`DESCENT_SIMULATIONS`]; it stops early where
 /// `t_f` is not smooth (a grazing event), returning the last point. `None` when the start
 /// cannot be brought to the target.
-fn descend(plant: &Plant, d: f64, theta0: Vec<f64>, iterations: &mut usize) -> Option<Vec<f64>> {
+fn descend_on(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &mut usize) -> Option<Vec<f64>> {
     let mut budget = DESCENT_SIMULATIONS;
-    // Loose: Newton polishes the end point.
-    let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
-    let (mut theta, mut j) = restore(plant, d, theta0, tol, &mut budget)?;
+    let (mut theta, mut j) = restore_on(eval, theta0, tol, &mut budget)?;
     let n = theta.len() - 1;
     let mut alpha = f64::NAN;
     for _ in 0..DESCENT_STEPS {
         *iterations += 1;
         let mut e = DVector::zeros(n + 1);
         e[n] = 1.0;
-        let svd = j.clone().svd(true, true);
-        let smax = svd.singular_values.max();
-        let Ok(along) = svd.solve(&(&j * &e), 1e-13 * smax) else { break };
-        let g = -(e - along);
+        let Some(g) = project(&j, &e).map(|p| -p) else { break };
         let gmax = g.amax();
         if !(gmax > 1e-10) {
             break;
@@ -266,7 +305,7 @@ fn descend(plant: &Plant, d: f64, theta0: Vec<f64>, iterations: &mut usize) -> O
         for _ in 0..8 {
             let trial: Vec<f64> = theta.iter().zip(g.iter()).map(|(t, s)| t + alpha * s).collect();
             if admissible(&trial) {
-                if let Some((t, jt)) = restore(plant, d, trial, tol, &mut budget) {
+                if let Some((t, jt)) = restore_on(eval, trial, tol, &mut budget) {
                     if t[n] < theta[n] - 1e-4 * alpha * g.norm_squared() {
                         (theta, j) = (t, jt);
                         accepted = true;
@@ -285,6 +324,81 @@ fn descend(plant: &Plant, d: f64, theta0: Vec<f64>, iterations: &mut usize) -> O
         alpha *= 2.0;
     }
     Some(theta)
+}
+
+/// `v` projected on the null space of `j` (the directions that keep `R = 0` to first order).
+fn project(j: &DMatrix<f64>, v: &DVector<f64>) -> Option<DVector<f64>> {
+    let svd = j.clone().svd(true, true);
+    let smax = svd.singular_values.max();
+    let along = svd.solve(&(j * v), 1e-13 * smax).ok()?;
+    Some(v - along)
+}
+
+/// [`descend_on`] with quasi-Newton steps: the projected gradient scaled by a BFGS estimate
+/// of the inverse reduced Hessian (reset to a short gradient step when it stops pointing
+/// downhill), so that it reaches a stationary point in tens of steps where the plain descent
+/// zig-zags down a curved valley. Stops when the projected gradient falls below `1e-10`, a
+/// line search fails (a kink of `t_f`: a change of the friction structure) or the budgets run
+/// out; returns the last point and its projected gradient's largest component.
+pub(crate) fn descend_quasi_newton(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &mut usize) -> Option<(Vec<f64>, f64)> {
+    let mut budget = DESCENT_SIMULATIONS;
+    let (mut theta, mut j) = restore_on(eval, theta0, tol, &mut budget)?;
+    let n = theta.len() - 1;
+    let mut e = DVector::zeros(n + 1);
+    e[n] = 1.0;
+    let Some(mut g) = project(&j, &e) else { return Some((theta, f64::INFINITY)) };
+    let gap = theta.windows(2).map(|w| w[1] - w[0]).fold(theta[0], f64::min);
+    // First step: move the times by at most a fiftieth of the smallest gap.
+    let first = 0.02 * gap.max(1e-6 * theta[n]) / g.amax().max(1e-300);
+    let identity = DMatrix::<f64>::identity(n + 1, n + 1);
+    let mut hinv = &identity * first;
+    let mut fresh = true;
+    for _ in 0..DESCENT_STEPS {
+        *iterations += 1;
+        if !(g.amax() > 1e-10) {
+            break;
+        }
+        let mut p = match project(&j, &(-(&hinv * &g))) {
+            Some(p) if p.dot(&g) < 0.0 => p,
+            _ => {
+                (hinv, fresh) = (&identity * first, true);
+                -(&g * first)
+            }
+        };
+        let mut accepted = None;
+        for _ in 0..8 {
+            let trial: Vec<f64> = theta.iter().zip(p.iter()).map(|(t, s)| t + s).collect();
+            if admissible(&trial) {
+                if let Some((t, jt)) = restore_on(eval, trial, tol, &mut budget) {
+                    if t[n] < theta[n] + 1e-4 * p.dot(&g) {
+                        accepted = Some((t, jt));
+                        break;
+                    }
+                }
+            }
+            if budget == 0 {
+                break;
+            }
+            p *= 0.5;
+        }
+        let Some((t, jt)) = accepted else { break };
+        let Some(g_new) = project(&jt, &e) else { break };
+        let step = DVector::from_iterator(n + 1, t.iter().zip(&theta).map(|(a, b)| a - b));
+        let y = &g_new - &g;
+        let sy = step.dot(&y);
+        if sy > 1e-12 * step.norm() * y.norm() {
+            if fresh {
+                // Shanno's scaling before the first update.
+                (hinv, fresh) = (&identity * (sy / y.norm_squared()), false);
+            }
+            let rho = 1.0 / sy;
+            let hy = &hinv * &y;
+            hinv += (&step * step.transpose()) * (rho * (1.0 + rho * y.dot(&hy))) - (&hy * step.transpose() + &step * hy.transpose()) * rho;
+        }
+        (theta, j, g) = (t, jt, g_new);
+    }
+    let gmax = g.amax();
+    Some((theta, gmax))
 }
 
 /// Relative step of the second differences in [`reduced_hessian`].
