@@ -8,6 +8,8 @@
 // Drags `#d` from 0.2 to 15 in 150 moves, one frame apart, at 1280 x 900. Needs www/pkg (bash
 // scripts/wasm-env.sh build). The wasm functions show as `wasm-function[N]` (the page build
 // keeps no names); "(program)" is the browser's own work (style, layout, paint).
+// PROFILE_FILTER=REGEX keeps only the functions whose name matches (e.g. '\.js:' for the page's
+// JavaScript), PROFILE_TOP=N prints N of them (default 30).
 import { start, open, closePage, drag, sweepSettled, frames } from '../tests/e2e/lib.mjs';
 
 const masses = Number(process.argv[2] || 2);
@@ -52,7 +54,7 @@ try {
   });
   const print = (title, m) => {
     console.log(`--- ${title} (ms over the drag)`);
-    for (const [k, v] of [...m.entries()].sort((a, b) => b[1] - a[1]).slice(0, 30)) console.log(`${(v / 1000).toFixed(1).padStart(9)}  ${k}`);
+    for (const [k, v] of [...m.entries()].sort((a, b) => b[1] - a[1]).filter(([k]) => !process.env.PROFILE_FILTER || new RegExp(process.env.PROFILE_FILTER).test(k)).slice(0, Number(process.env.PROFILE_TOP || 30))) console.log(`${(v / 1000).toFixed(1).padStart(9)}  ${k}`);
   };
   console.log(`${masses} masses, CPU ${throttle}x, #d dragged 0.2 -> 15 in 150 moves`);
   print('inclusive', inclusive);

@@ -86,26 +86,39 @@ function setControls(p) {
 
 // Keeps each slider inside what the library accepts for the current model (`limits()`: for
 // example the friction stays below the input bound), within the page's own slider range; an
-// exclusive bound keeps the slider one step inside.
+// exclusive bound keeps the slider one step inside. The limits are the model's
+// (`Limits::for_params` takes no displacement), so they are asked for again only when the
+// model changed, and a bound is written only when it moved (each write restyles the slider).
+let limitsKey = null;
+const limitedSliders = [...document.querySelectorAll('.control[data-param]')]
+  .map((control) => ({ param: control.dataset.param, slider: control.querySelector('input[type="range"]') }))
+  .filter((c) => c.slider)
+  .map((c) => ({ ...c, pageMin: Number(c.slider.min), pageMax: Number(c.slider.max), step: Number(c.slider.step) || 0 }));
+
 function syncLimits() {
+  const params = request(readParams());
+  const key = JSON.stringify({ ...params, displacement: null });
+  if (key === limitsKey) return;
   let bounds;
   try {
-    bounds = limits(request(readParams()));
+    bounds = limits(params);
   } catch {
     return; // a malformed value: the solve reports it
   }
-  for (const control of document.querySelectorAll('.control[data-param]')) {
-    const b = bounds[control.dataset.param];
-    const slider = control.querySelector('input[type="range"]');
-    if (!b || !slider) continue;
-    slider.dataset.pageMin ??= slider.min;
-    slider.dataset.pageMax ??= slider.max;
-    const step = Number(slider.step) || 0;
+  limitsKey = key;
+  for (const { param, slider, pageMin, pageMax, step } of limitedSliders) {
+    const b = bounds[param];
+    if (!b) continue;
     const lo = b.min_inclusive ? b.min : b.min + step;
     const hi = b.max_inclusive ? b.max : b.max - step;
-    if (Number.isFinite(lo)) slider.min = String(Math.max(Number(slider.dataset.pageMin), lo));
-    if (Number.isFinite(hi)) slider.max = String(Math.min(Number(slider.dataset.pageMax), hi));
+    if (Number.isFinite(lo)) setProperty(slider, 'min', String(Math.max(pageMin, lo)));
+    if (Number.isFinite(hi)) setProperty(slider, 'max', String(Math.min(pageMax, hi)));
   }
+}
+
+/** Sets `el[name]` to `value` unless it already is (a DOM write invalidates style or layout). */
+function setProperty(el, name, value) {
+  if (el[name] !== value) el[name] = value;
 }
 
 function paramsFromUrl() {
@@ -196,12 +209,13 @@ function update(from = null) {
   showReadouts(r, t1 - t0, performance.now() - t0);
 }
 
-// Draws every chart drawn from `source` ('solve' or 'sweep', from the registry), keeps the
-// frames of those with a time axis for the cursor, and writes each chart's text summary.
-// A chart on or near the screen is redrawn with every result; one further away is only marked
-// stale (`data-stale`) and drawn when it comes near the screen or when the sliders have been
-// still for a moment, so a drag costs the solve and the charts a person can see. The text
-// summaries are always kept current.
+// Draws every chart drawn from `source` ('solve' or 'sweep', from the registry) and keeps the
+// frames of those with a time axis for the cursor. A chart on or near the screen is redrawn
+// with every result; one further away is only marked stale (`data-stale`) and drawn when it
+// comes near the screen or when the sliders have been still for a moment, so a drag costs the
+// solve and the charts a person can see. The text summaries (for screen readers, which read a
+// chart's description when it gets the focus, not while a slider moves) are written once the
+// sliders rest: until then the canvas is marked `data-summary-stale`.
 const LAZY_DELAY_MS = 150;
 let lazyTimer = 0;
 
@@ -217,17 +231,24 @@ function drawCharts(source) {
     if (c.info.source !== source) continue;
     if (c.near) drawChart(c);
     else c.canvas.dataset.stale = '';
-    if (c.summary) c.summary.textContent = explorer.summary(c.name);
+    if (c.summary) c.canvas.dataset.summaryStale = '';
   }
   if (source === 'solve') setTime(Math.min(player.t, result.solution.final_time));
   clearTimeout(lazyTimer);
   lazyTimer = setTimeout(drawStale, LAZY_DELAY_MS);
 }
 
-/** Draws the charts marked stale (all of them, or only those near the screen). */
+/**
+ * Draws the charts marked stale (all of them, or only those near the screen); with all of
+ * them (the sliders rest) also writes the summaries marked stale.
+ */
 function drawStale(nearOnly = false) {
   try {
     for (const c of charts) {
+      if (!nearOnly && 'summaryStale' in c.canvas.dataset) {
+        c.summary.textContent = explorer.summary(c.name);
+        delete c.canvas.dataset.summaryStale;
+      }
       if (!('stale' in c.canvas.dataset) || (nearOnly && !c.near)) continue;
       drawChart(c);
       if (c.cursor && result) placeCursor(c.cursor, c.canvas, c.frame, player.t);
@@ -256,17 +277,22 @@ function drawSweep() {
 
 function showReadouts(r, solveMs, totalMs) {
   const s = r.solution;
-  out.tf.textContent = s.final_time.toFixed(4);
-  out.region.textContent = s.region;
-  out.regionText.textContent = REGION_TEXT[s.region] || '';
-  out.certOk.textContent = s.certificate.certified ? 'yes' : `no${s.certificate.note ? ` (${s.certificate.note})` : ''}`;
-  out.certH.textContent = s.certificate.max_abs_hamiltonian.toExponential(1);
-  out.residual.textContent = s.residual.toExponential(1);
-  out.gs.textContent = r.transfer_function;
-  out.solveMs.textContent = solveMs.toFixed(2);
-  out.totalMs.textContent = totalMs.toFixed(1);
-  out.time.max = String(s.final_time);
-  out.robustPrice.textContent = s.robust ? robustPrice(s) : 'off';
+  setText(out.tf, s.final_time.toFixed(4));
+  setText(out.region, s.region);
+  setText(out.regionText, REGION_TEXT[s.region] || '');
+  setText(out.certOk, s.certificate.certified ? 'yes' : `no${s.certificate.note ? ` (${s.certificate.note})` : ''}`);
+  setText(out.certH, s.certificate.max_abs_hamiltonian.toExponential(1));
+  setText(out.residual, s.residual.toExponential(1));
+  setText(out.gs, r.transfer_function);
+  setText(out.solveMs, solveMs.toFixed(2));
+  setText(out.totalMs, totalMs.toFixed(1));
+  setProperty(out.time, 'max', String(s.final_time));
+  setText(out.robustPrice, s.robust ? robustPrice(s) : 'off');
+}
+
+/** Sets `el`'s text unless it already is that (an unchanged text need not be laid out again). */
+function setText(el, text) {
+  if (el.textContent !== text) el.textContent = text;
 }
 
 /** `robust: t_f = X, plain Y (+Z%)`, as the sensitivity chart heads it. */
@@ -319,8 +345,11 @@ function controlFor(err) {
   return { slot: `${id}-error`, field: id };
 }
 
+let errorShown = false; // an error text or mark is on a control (showError)
+
 function showError(err) {
   clearError();
+  errorShown = true;
   const message = err.message || String(err);
   const { slot, field } = controlFor(err);
   $(slot).textContent = message;
@@ -332,11 +361,14 @@ function showError(err) {
 }
 
 function clearError() {
-  for (const el of document.querySelectorAll('#controls .error')) el.textContent = '';
-  for (const el of document.querySelectorAll('#controls [aria-invalid]')) el.removeAttribute('aria-invalid');
-  out.status.textContent = 'ok';
-  out.status.className = 'ok';
-  document.body.classList.remove('stale', 'uncertified');
+  if (errorShown) {
+    for (const el of document.querySelectorAll('#controls .error')) el.textContent = '';
+    for (const el of document.querySelectorAll('#controls [aria-invalid]')) el.removeAttribute('aria-invalid');
+    errorShown = false;
+  }
+  setText(out.status, 'ok');
+  setProperty(out.status, 'className', 'ok');
+  for (const mark of ['stale', 'uncertified']) if (document.body.classList.contains(mark)) document.body.classList.remove(mark);
 }
 
 // ---- background jobs: the sweep (Figure 10) and the robustness curves, each in its own worker -----
@@ -472,7 +504,8 @@ function setTime(t) {
   out.time.value = String(t);
   out.timeValue.textContent = t.toFixed(2);
   showEventName(t);
-  for (const c of charts) if (c.cursor) placeCursor(c.cursor, c.canvas, c.frame, t);
+  // a stale chart gets its cursor when it is drawn (drawStale)
+  for (const c of charts) if (c.cursor && !('stale' in c.canvas.dataset)) placeCursor(c.cursor, c.canvas, c.frame, t);
   if (result) {
     const s = result.series;
     drawMasses(anim, {

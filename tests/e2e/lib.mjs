@@ -76,9 +76,12 @@ export async function frames(page, n = 2) {
   }), n);
 }
 
-/** Waits until every chart shows the current result (none marked `data-stale`, see index.js). */
+/**
+ * Waits until every chart shows the current result and says so in its summary (none marked
+ * `data-stale` or `data-summary-stale`, see index.js).
+ */
 export async function chartsDrawn(page) {
-  await page.waitForFunction(() => !document.querySelector('canvas[data-chart][data-stale]'), null, { timeout: 20000 });
+  await page.waitForFunction(() => !document.querySelector('canvas[data-chart][data-stale], canvas[data-chart][data-summary-stale]'), null, { timeout: 20000 });
   await frames(page);
 }
 
