@@ -352,15 +352,35 @@ impl Solved {
     /// `{solution, series, ignored, transfer_function, failure}`; the series' columns are
     /// `Float64Array`s.
     fn to_js(&self) -> Result<JsValue, PageError> {
-        let s = &self.sampled;
-        let o = js_sys::Object::new();
-        set(&o, "solution", &to_value(&s.solution)?)?;
-        set(&o, "series", &series_to_js(&s.series)?)?;
-        set(&o, "ignored", &ignored_to_js(&s.ignored)?)?;
-        set(&o, "transfer_function", &JsValue::from_str(&transfer_function(&s.solution.net_input)))?;
-        let failure = self.failure.as_deref().map_or(JsValue::NULL, JsValue::from_str);
-        set(&o, "failure", &failure)?;
+        let o = self.head()?;
+        set(&o, "series", &series_to_js(&self.sampled.series)?)?;
+        set(&o, "ignored", &ignored_to_js(&self.sampled.ignored)?)?;
         Ok(o.into())
+    }
+
+    /// What [`Explorer::solve`] returns: `{solution, series, transfer_function, failure}` with
+    /// only the series' columns the page animates the chain with, `{time, input, positions,
+    /// velocities}` (the charts, read-outs and CSV come from the kept series, in wasm).
+    fn to_js_for_page(&self) -> Result<JsValue, PageError> {
+        let o = self.head()?;
+        let s = &self.sampled.series;
+        let series = js_sys::Object::new();
+        set(&series, "time", &column(&s.time))?;
+        set(&series, "input", &column(&s.input))?;
+        set(&series, "positions", &per_mass(&s.positions))?;
+        set(&series, "velocities", &per_mass(&s.velocities))?;
+        set(&o, "series", &series.into())?;
+        Ok(o.into())
+    }
+
+    /// `{solution, transfer_function, failure}`.
+    fn head(&self) -> Result<js_sys::Object, PageError> {
+        let solution = &self.sampled.solution;
+        let o = js_sys::Object::new();
+        set(&o, "solution", &to_value(solution)?)?;
+        set(&o, "transfer_function", &JsValue::from_str(&transfer_function(&solution.net_input)))?;
+        set(&o, "failure", &self.failure.as_deref().map_or(JsValue::NULL, JsValue::from_str))?;
+        Ok(o)
     }
 }
 
@@ -503,9 +523,10 @@ pub struct Explorer {
 }
 
 impl Explorer {
-    /// Keeps `solved` for drawing and warm starts, and returns it for the page.
+    /// Keeps `solved` for drawing and warm starts, and returns it for the page
+    /// ([`Solved::to_js_for_page`]).
     fn keep(&mut self, solved: Solved) -> Result<JsValue, PageError> {
-        let out = solved.to_js();
+        let out = solved.to_js_for_page();
         self.solved = Some(solved);
         out
     }
@@ -526,7 +547,11 @@ impl Explorer {
     }
 
     /// Like the free [`solve`], warm-started from this explorer's last solution when the model
-    /// has the same number of masses. Keeps the result for drawing.
+    /// has the same number of masses. Keeps the result for drawing. Returns `{solution, series,
+    /// transfer_function, failure}` as the free [`solve`] does, but without `ignored` and with
+    /// only the series' columns `time`, `input`, `positions` and `velocities` (what the page
+    /// animates the chain with): this runs on every slider step, and the charts, their
+    /// read-outs and [`Explorer::series_csv`] use the kept series in full.
     pub fn solve(&mut self, params: JsValue) -> Result<JsValue, PageError> {
         let request = Request::from_js(&params)?;
         let warm = self
@@ -540,7 +565,8 @@ impl Explorer {
 
     /// [`Explorer::solve`] warm-started from `previous` (a result of the free [`solve`], for
     /// example one a worker found with a thorough search while the page stayed responsive)
-    /// instead of the kept solution. Keeps the result for drawing.
+    /// instead of the kept solution. Keeps the result for drawing and returns what
+    /// [`Explorer::solve`] returns.
     pub fn solve_from(&mut self, params: JsValue, previous: JsValue) -> Result<JsValue, PageError> {
         let request = Request::from_js(&params)?;
         let warm = previous_solution(&previous)?;

@@ -594,7 +594,18 @@ fn readouts_are_the_native_samples_of_the_same_solve() {
     assert_eq!(property(&err, "chart").as_string().as_deref(), Some("input"));
     // d = 3.6: region II (Figures 8, 9), with a stuck interval.
     let r = ex.solve(with(r#""displacement":3.6"#)).unwrap_or_else(|e| panic!("{}", error_message(e)));
-    let series = get(&r, "series");
+    // The explorer hands the page only the columns it animates with; the free `solve` of the
+    // same request (cold, as this first solve of the explorer) has them all, the same numbers.
+    let lean = get(&r, "series");
+    assert!(property(&r, "ignored").is_undefined() && property(&lean, "net_input").is_undefined(), "the explorer's result is not lean");
+    let full = solve(&with(r#""displacement":3.6"#));
+    let series = get(&full, "series");
+    for column in ["time", "input"] {
+        assert_eq!(nums(&lean, column), nums(&series, column), "{column}: explorer vs free solve");
+    }
+    for column in ["positions", "velocities"] {
+        assert_eq!(rows(&lean, column), rows(&series, column), "{column}: explorer vs free solve");
+    }
     let time = nums(&series, "time");
     // The same solve natively, and the library's own `sample` of its solution.
     let system = frictopt::System::benchmark();
@@ -631,7 +642,7 @@ fn readouts_are_the_native_samples_of_the_same_solve() {
             }
             for (label, value, text) in readout_values(&ro) {
                 let (page, lib) = cols(&label);
-                assert_eq!(value, page[k], "{name} {label}: the series the page got");
+                assert_eq!(value, page[k], "{name} {label}: the series of the same solve");
                 assert_close(&format!("{name} {label} vs native sample"), value, lib[k], 1e-9);
                 assert_eq!(text, frictopt::error::significant(value));
             }

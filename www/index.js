@@ -44,7 +44,7 @@ const out = {
 const anim = $('anim');
 
 let explorer;
-let result = null; // last good solve: {solution, series, ignored, transfer_function}
+let result = null; // last good solve: {solution, series (the animated columns), transfer_function, failure}
 let resultParams = null;
 let lastChanged = 'd';
 let scheduled = false;
