@@ -9,8 +9,8 @@
 #   bash scripts/wasm-env.sh e2e            node tests/e2e/run.mjs (skipped if it does not exist)
 #   bash scripts/wasm-env.sh exec CMD...    any command, e.g. `exec cargo build --target wasm32-unknown-unknown`
 #
-# Environment: WASM_RUST_OPT_LEVEL (rustc opt-level of the page build, default z),
-# WASM_OPT_LEVEL (wasm-opt level, default -Oz), WASM_SIZE_LIMIT_KB (default 550; over it only
+# Environment: WASM_RUST_OPT_LEVEL (rustc opt-level of the page build, default s),
+# WASM_OPT_LEVEL (wasm-opt level, default -Os), WASM_SIZE_LIMIT_KB (default 660; over it only
 # warns unless WASM_SIZE_STRICT=1).
 set -euo pipefail
 
@@ -40,20 +40,25 @@ cmd="${1:-}"
 case "$cmd" in
   build)
     say "toolchain: ${RUSTUP_TOOLCHAIN:-default} ($(rustc --version))"
-    # The page build uses opt-level "z" (smaller than the native release profile's "s":
-    # about 350 KB instead of 395 KB after wasm-opt, solves ~20% slower, ~10 ms each).
-    rust_level="${WASM_RUST_OPT_LEVEL:-z}"
+    # The page build uses opt-level "s", as the native release profile: measured with both
+    # builds loaded in one page and run in turn (a drag's warm solves, least of 9 runs), "s"
+    # solves 25-33% faster than "z" for 97 KB more (641 KB, 266 KB gzipped, against 544 KB,
+    # 235 KB); "3" with wasm-opt -O3 is no faster than "s" and 770 KB. Under LTO the crate's
+    # own level decides: "s" for frictopt and nalgebra alone, "z" elsewhere, gives the same.
+    rust_level="${WASM_RUST_OPT_LEVEL:-s}"
+    # cargo takes the letters as strings and the numbers as integers
+    case "$rust_level" in [0-3]) level_toml="$rust_level" ;; *) level_toml="\"$rust_level\"" ;; esac
     wasm-pack build --release --target web --out-dir www/pkg --no-typescript "$@" \
-      -- --config "profile.release.opt-level=\"$rust_level\""
+      -- --config "profile.release.opt-level=$level_toml"
     wasm="www/pkg/frictopt_bg.wasm"
     [ -f "$wasm" ] || die "$wasm not produced"
     before=$(stat -c %s "$wasm")
-    level="${WASM_OPT_LEVEL:--Oz}"
+    level="${WASM_OPT_LEVEL:--Os}"
     wasm-opt "$level" "${WASM_OPT_FEATURES[@]}" "$wasm" -o "$wasm.opt"
     mv "$wasm.opt" "$wasm"
     after=$(stat -c %s "$wasm")
     say "wasm-opt $level: $wasm $(kb "$before") KB -> $(kb "$after") KB"
-    limit="${WASM_SIZE_LIMIT_KB:-550}"
+    limit="${WASM_SIZE_LIMIT_KB:-660}"
     if [ "$after" -gt $((limit * 1024)) ]; then
       msg="$wasm is $(kb "$after") KB, over the ${limit} KB budget"
       if [ "${WASM_SIZE_STRICT:-0}" = 1 ]; then die "$msg"; else say "WARNING: $msg"; fi
