@@ -14,8 +14,8 @@
 // --throttle R: Chromium's CPU slowed R times (DevTools Emulation.setCPUThrottlingRate; 4 is a
 // mid-range phone). --viewport desktop|tall|phone: 1280 x 900 (the default: sliders and the
 // animation on screen, the charts below), 1280 x 4000 (every chart on screen: the page redraws
-// all of them on every step, the worst case) or 390 x 844. The page redraws the charts on or
-// near the screen with every solve and the others once the sliders rest (index.js), so the
+// all of them on every step, the worst case) or 390 x 844. The page redraws the charts on
+// screen with every solve and the others once the sliders rest (index.js), so the
 // viewport decides how many charts a step redraws; each run prints that number.
 // --matrix: the configurations of the targets, with fewer steps per drag (default 40),
 // one table row each.
@@ -108,10 +108,10 @@ async function measure(env, { chain, throttle, steps, viewport = 'desktop', soak
       await cdp.send('Emulation.setCPUThrottlingRate', { rate: throttle });
     }
     await sweepSettled(page);
-    // charts the page redraws on every step: those within a quarter screen of the viewport
+    // charts the page redraws on every step: those on screen
     redrawn = await page.evaluate(() => [...document.querySelectorAll('canvas[data-chart]')].filter((c) => {
       const r = c.getBoundingClientRect();
-      return r.bottom > -0.25 * innerHeight && r.top < 1.25 * innerHeight;
+      return r.bottom > 0 && r.top < innerHeight;
     }).length);
     for (const [id, from, to] of SWEEPS) {
       await drag(page, id, from, { steps: 4 });

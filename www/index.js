@@ -33,7 +33,7 @@ const REGION_TEXT = {
 // (`charts()`), with its text summary in the element its `aria-describedby` names.
 const charts = [...document.querySelectorAll('canvas[data-chart]')].map((canvas) => ({
   name: canvas.dataset.chart, canvas, summary: $(canvas.getAttribute('aria-describedby')),
-  info: null, cursor: null, frame: null, box: null,
+  info: null, cursor: null, frame: null, box: null, visible: false,
 }));
 const out = {
   status: $('status'), tf: $('tf'), region: $('region'), certOk: $('cert-ok'), certH: $('cert-h'),
@@ -210,10 +210,10 @@ function update(from = null) {
 }
 
 // Draws every chart drawn from `source` ('solve' or 'sweep', from the registry) and keeps the
-// frames of those with a time axis for the cursor. A chart on or near the screen is redrawn
-// with every result; one further away is only marked stale (`data-stale`) and drawn when it
-// comes near the screen or when the sliders have been still for a moment, so a drag costs the
-// solve and the charts a person can see. The text summaries (for screen readers, which read a
+// frames of those with a time axis for the cursor. A chart on screen is redrawn with every
+// result; one off screen is only marked stale (`data-stale`) and drawn as soon as it scrolls
+// into view or when the sliders have been still for a moment, so a drag costs the solve and
+// the charts a person can see (a chart just below the fold is not one of them). The text summaries (for screen readers, which read a
 // chart's description when it gets the focus, not while a slider moves) are written once the
 // sliders rest: until then the canvas is marked `data-summary-stale`.
 const LAZY_DELAY_MS = 150;
@@ -229,7 +229,7 @@ function drawChart(c) {
 function drawCharts(source) {
   for (const c of charts) {
     if (c.info.source !== source) continue;
-    if (c.near) drawChart(c);
+    if (c.visible) drawChart(c);
     else c.canvas.dataset.stale = '';
     if (c.summary) c.canvas.dataset.summaryStale = '';
   }
@@ -239,17 +239,17 @@ function drawCharts(source) {
 }
 
 /**
- * Draws the charts marked stale (all of them, or only those near the screen); with all of
+ * Draws the charts marked stale (all of them, or only those on screen); with all of
  * them (the sliders rest) also writes the summaries marked stale.
  */
-function drawStale(nearOnly = false) {
+function drawStale(visibleOnly = false) {
   try {
     for (const c of charts) {
-      if (!nearOnly && 'summaryStale' in c.canvas.dataset) {
+      if (!visibleOnly && 'summaryStale' in c.canvas.dataset) {
         c.summary.textContent = explorer.summary(c.name);
         delete c.canvas.dataset.summaryStale;
       }
-      if (!('stale' in c.canvas.dataset) || (nearOnly && !c.near)) continue;
+      if (!('stale' in c.canvas.dataset) || (visibleOnly && !c.visible)) continue;
       drawChart(c);
       if (c.cursor && result) placeCursor(c.cursor, c.canvas, c.frame, player.t);
     }
@@ -260,14 +260,14 @@ function drawStale(nearOnly = false) {
 
 function watchCharts() {
   if (!('IntersectionObserver' in window)) {
-    for (const c of charts) c.near = true;
+    for (const c of charts) c.visible = true;
     return;
   }
   const byCanvas = new Map(charts.map((c) => [c.canvas, c]));
   const seen = new IntersectionObserver((entries) => {
-    for (const e of entries) byCanvas.get(e.target).near = e.isIntersecting;
+    for (const e of entries) byCanvas.get(e.target).visible = e.isIntersecting;
     drawStale(true);
-  }, { rootMargin: '25% 0px' });
+  });
   for (const c of charts) seen.observe(c.canvas);
 }
 
