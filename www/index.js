@@ -280,7 +280,8 @@ function showReadouts(r, solveMs, totalMs) {
   setText(out.region, s.region);
   setText(out.regionText, REGION_TEXT[s.region] || '');
   setText(out.certOk, s.certificate.certified ? 'yes' : `no${s.certificate.note ? ` (${s.certificate.note})` : ''}`);
-  setText(out.certH, s.certificate.max_abs_hamiltonian.toExponential(1));
+  const h = s.certificate.max_abs_hamiltonian;
+  setText(out.certH, Number.isFinite(h) ? h.toExponential(1) : 'not propagated');
   setText(out.residual, s.residual.toExponential(1));
   setText(out.gs, r.transfer_function);
   setText(out.solveMs, solveMs.toFixed(2));

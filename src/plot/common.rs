@@ -22,7 +22,7 @@ use super::{PlotError, PlotFrame, PlotOptions};
 /// What the switching-function and Hamiltonian charts say when the series has no costate
 /// values (a robust profile with friction: its sign condition is checked by needle
 /// variations, [`crate::needle`], and no costate is propagated).
-pub(super) const NOT_PROPAGATED: &str = "not propagated for a robust profile with friction (checked by needle variations)";
+pub(super) const NOT_PROPAGATED: &str = "not propagated (robust, with friction: needle check)";
 
 pub(super) const BLUE: RGBColor = RGBColor(0, 114, 178);
 pub(super) const ORANGE: RGBColor = RGBColor(230, 159, 0);

@@ -69,11 +69,11 @@ pub fn draw_switching<DB: DrawingBackend>(
             z,
         )?;
         let text = if series.switching_function.iter().any(|v| v.is_finite()) {
-            format!("changes sign only at the control switches: {ok}")
+            vec![format!("changes sign only at the control switches: {ok}")]
         } else {
-            format!("{NOT_PROPAGATED}; sign condition holds: {ok}")
+            vec![NOT_PROPAGATED.to_string(), format!("sign condition holds: {ok}")]
         };
-        let rest = headline(&rest, &[text], z)?;
+        let rest = headline(&rest, &text, z)?;
         let mut c = chart(&rest, x, y, "time t", "switching function B^T λ", false, z)?;
         shade(&mut c, &solution.stuck_intervals, STUCK_FILL, STUCK_ALPHA)?;
         vlines(&mut c, &solution.control_switches, GREY.stroke_width(z.upx(1.5)), false, z)?;

@@ -251,3 +251,22 @@ fn sensitivity_chart_shows_the_plain_profile_beside_a_robust_one() {
     assert!(csv.lines().next().unwrap().ends_with(",plain_friction_position_error"), "{csv}");
     assert_eq!(csv.lines().nth(1).unwrap().split(',').count(), 9);
 }
+
+#[test]
+fn charts_without_costate_values_say_so_instead_of_drawing_zeros() {
+    // A robust profile with friction: its sign condition is checked by needle variations and
+    // no costate is propagated, so the series carry NaN (crate::robust::solve_robust_sampled).
+    let mut sampled = synthetic_sampled(0.0);
+    sampled.series.switching_function.fill(f64::NAN);
+    sampled.series.hamiltonian.fill(f64::NAN);
+    sampled.solution.certificate.max_abs_hamiltonian = f64::NAN;
+    let o = PlotOptions::default();
+    let (out, _) = svg(|b| draw_switching(b, &sampled.solution, &sampled.series, &o));
+    has_labels(&out, &["not propagated (robust, with friction: needle check)", "sign condition holds: yes"]);
+    let (out, _) = svg(|b| draw_hamiltonian(b, &sampled.solution, &sampled.series, &o));
+    has_labels(&out, &["not propagated (robust, with friction: needle check)"]);
+    assert!(!out.contains("max |H|"), "no max |H| of NaN values");
+    let data = PlotData { solved: Some(&sampled), ..Default::default() };
+    assert!(summary("switching", &data, &o).unwrap().starts_with("No switching function is drawn: not propagated"));
+    assert!(summary("hamiltonian", &data, &o).unwrap().starts_with("No Hamiltonian is drawn: not propagated"));
+}
