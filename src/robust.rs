@@ -1313,14 +1313,7 @@ mod tests {
         // in the stiffness error, against linearly for the plain profile (at 10% the
         // second-order terms win on the soft side: 0.068 against 0.037 at 0.9, 0.045
         // against 0.129 at 1.1).
-        let sys = System::new(SystemParams {
-            masses: vec![0.9659456407910172, 3.4641970679374015],
-            stiffness: vec![4.2978584548687415],
-            u_max: 2.5933289857084034,
-            friction: 0.8676819377429895,
-            ..Default::default()
-        })
-        .unwrap();
+        let sys = two_masses(0.9659456407910172, 3.4641970679374015, 4.2978584548687415, 2.5933289857084034, 0.8676819377429895);
         let d = 8.704544185522622;
         let sol = solve_robust(&sys, d, None).unwrap();
         assert_eq!(sol.origin, Origin::PlainWithPulsePair);
@@ -1391,6 +1384,12 @@ mod tests {
         }
     }
 
+    /// Two masses `m1`, `m2` on a spring `k`, input bound `u`, friction `fc` (a point of the
+    /// slider box).
+    fn two_masses(m1: f64, m2: f64, k: f64, u: f64, fc: f64) -> System {
+        System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap()
+    }
+
     #[test]
     fn the_fastest_robust_candidate_wins_over_the_continuation_answer() {
         // A point of the 200-point robust coverage sample (seed 7): the friction continuation
@@ -1398,14 +1397,7 @@ mod tests {
         // check, so the pulse-pair starts run as well, and a faster robust profile from the
         // plain optimum with a pulse pair (9.83923) passes it and is the answer. The slower
         // one stays in the candidate list.
-        let sys = System::new(SystemParams {
-            masses: vec![1.2644657937883692, 3.977414752841962],
-            stiffness: vec![3.0267698498431863],
-            u_max: 1.9732712890098014,
-            friction: 0.24100695890822318,
-            ..Default::default()
-        })
-        .unwrap();
+        let sys = two_masses(1.2644657937883692, 3.977414752841962, 3.0267698498431863, 1.9732712890098014, 0.24100695890822318);
         let d = 7.942298892879194;
         let sol = solve_robust(&sys, d, None).unwrap();
         assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
@@ -1432,14 +1424,7 @@ mod tests {
         // passes it. Checked independently of the solver's residual: the plain simulation
         // ends at the target at rest, the flexible part of dx/dk (analytic, re-measured) is
         // zero, and a warm start from it at the same point stays on it.
-        let sys = System::new(SystemParams {
-            masses: vec![4.8056121397327, 0.47573815720130386],
-            stiffness: vec![2.0945157710348306],
-            u_max: 4.522444348057172,
-            friction: 0.8928267055457378,
-            ..Default::default()
-        })
-        .unwrap();
+        let sys = two_masses(4.8056121397327, 0.47573815720130386, 2.0945157710348306, 4.522444348057172, 0.8928267055457378);
         let d = 6.698999527190585;
         let sol = solve_robust(&sys, d, None).unwrap();
         assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
@@ -1464,14 +1449,7 @@ mod tests {
         // with the five switches and t_f as unknowns (Newton with a forward-difference
         // Jacobian, not the solver's code path). The seven-switch profile reached is exact and
         // robust and faster, by about the first-order amount -2 u B^T lambda eps.
-        let sys = System::new(SystemParams {
-            masses: vec![0.18226264318796495, 4.513727334973729],
-            stiffness: vec![2.9563584358375827],
-            u_max: 2.0101657671172304,
-            friction: 0.4479174760613537,
-            ..Default::default()
-        })
-        .unwrap();
+        let sys = two_masses(0.18226264318796495, 4.513727334973729, 2.9563584358375827, 2.0101657671172304, 0.4479174760613537);
         let d = 4.065961204295619;
         let sol = solve_robust(&sys, d, None).unwrap();
         let plant = Plant::new(&sys);
