@@ -110,18 +110,21 @@ fn multiplier(jacobian: &DMatrix<f64>) -> Result<DVector<f64>, String> {
 /// the profile's times, a perturbed run fails or every width tried changes the friction
 /// structure, and for all of them when `J` is singular.
 pub fn switching_function(residual: Residual, theta: &[f64], jacobian: &DMatrix<f64>, level: &dyn Fn(f64) -> f64, taus: &[f64]) -> Vec<Option<f64>> {
-    needle_values(residual, theta, jacobian, level, taus, false)
+    match multiplier(jacobian) {
+        Ok(nu) => needle_values(residual, theta, &nu, level, taus, false),
+        Err(_) => vec![None; taus.len()],
+    }
 }
 
-/// [`switching_function`]; with `extrapolated`, from pulses of width `h` and `2h`,
-/// `w = 2 D(h) - D(2h)` (second order in `h`, one more run per instant: for the tests that
-/// compare it with the derived costates).
-fn needle_values(residual: Residual, theta: &[f64], jacobian: &DMatrix<f64>, level: &dyn Fn(f64) -> f64, taus: &[f64], extrapolated: bool) -> Vec<Option<f64>> {
+/// [`switching_function`] with the multiplier `nu` ([`multiplier`]); with `extrapolated`, from
+/// pulses of width `h` and `2h`, `w = 2 D(h) - D(2h)` (second order in `h`, one more run per
+/// instant: for the tests that compare it with the derived costates).
+fn needle_values(residual: Residual, theta: &[f64], nu: &DVector<f64>, level: &dyn Fn(f64) -> f64, taus: &[f64], extrapolated: bool) -> Vec<Option<f64>> {
     let none = vec![None; taus.len()];
     if theta.len() < 2 {
         return none;
     }
-    let (Ok(nu), Some((r0, events))) = (multiplier(jacobian), residual(theta)) else { return none };
+    let Some((r0, events)) = residual(theta) else { return none };
     let difference = |tau: f64, width: f64| -> Option<DVector<f64>> {
         let (r, e) = residual(&with_pulse(theta, tau, width)?)?;
         (e == events + 2).then(|| (r - &r0) / width)
@@ -166,14 +169,15 @@ pub fn sample_instants(traj: &Trajectory, final_time: f64) -> Vec<f64> {
 /// note.
 pub fn certify(residual: Residual, theta: &[f64], jacobian: &DMatrix<f64>, traj: &Trajectory, what: &str) -> Certificate {
     let fail = |note: String| Certificate { certified: false, switching_function_ok: false, max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() };
-    if let Err(why) = multiplier(jacobian) {
-        return fail(format!("the needle check of {what} cannot be made: {why}"));
-    }
+    let nu = match multiplier(jacobian) {
+        Ok(nu) => nu,
+        Err(why) => return fail(format!("the needle check of {what} cannot be made: {why}")),
+    };
     let n = theta.len() - 1;
     let input = crate::simulation::Input::bang_bang(1.0, &theta[..n]);
     let level = |t: f64| input.level_at(t);
     let taus = sample_instants(traj, theta[n]);
-    let values = switching_function(residual, theta, jacobian, &level, &taus);
+    let values = needle_values(residual, theta, &nu, &level, &taus, false);
     // (instants where no pulse width kept the friction structure are skipped; all of them is a
     // failure)
     let g: Vec<(f64, f64)> = taus.iter().zip(&values).filter_map(|(&t, v)| v.map(|v| (t, v))).collect();
@@ -229,7 +233,7 @@ mod tests {
         let scale = picked.iter().fold(0.0_f64, |m, p| m.max(p.1.abs()));
         // The extrapolated values to 1e-7 of the scale (second order in the pulse width),
         // the certificate's own to 1e-4 (first order: the margin of its sign check).
-        let sharp = needle_values(&residual, &theta, &j, &level, &taus, true);
+        let sharp = needle_values(&residual, &theta, &multiplier(&j).unwrap(), &level, &taus, true);
         let plain = switching_function(&residual, &theta, &j, &level, &taus);
         for (((t, exact), got), rough) in picked.iter().zip(&sharp).zip(&plain) {
             let got = got.unwrap_or_else(|| panic!("no needle value at {t}"));

@@ -662,6 +662,13 @@ pub fn augmented_certificate(system: &System, theta: &[f64]) -> Certificate {
     Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate: lambda0.iter().copied().collect(), stuck_jumps: vec![], note }
 }
 
+/// The robust residual as the needle check reads it ([`crate::needle::Residual`]): `R` with
+/// the narrow slide-through window of the answer's last Newton run, and the number of events
+/// of its run.
+fn needle_residual<'a>(plant: &'a Plant, d: f64) -> impl Fn(&[f64]) -> Option<(DVector<f64>, usize)> + 'a {
+    move |th: &[f64]| residual(plant, d, th, &|t: &[f64]| SLIDE_WINDOW * t[t.len() - 1]).map(|(r, _, traj)| (r, traj.events.len()))
+}
+
 /// Pontryagin's sign condition for the robust problem with friction, by needle variations
 /// ([`crate::needle::certify`]) of the robust residual (final state and flexible part of `z`,
 /// with the slide-through window of the answer's last Newton run) and its Jacobian;
@@ -671,7 +678,7 @@ fn needle_certificate(plant: &Plant, d: f64, theta: &[f64], trajectory: &Traject
     let Some((_, j)) = residual_and_jacobian(plant, d, theta, &narrow) else {
         return Certificate { max_abs_hamiltonian: f64::NAN, note: Some("the needle check cannot be made: the robust residual cannot be evaluated".into()), ..Default::default() };
     };
-    let r = |th: &[f64]| residual(plant, d, th, &narrow).map(|(r, _, traj)| (r, traj.events.len()));
+    let r = needle_residual(plant, d);
     crate::needle::certify(&r, theta, &j, trajectory, "the robust problem")
 }
 
@@ -946,7 +953,7 @@ fn with_inserted_pulse(plant: &Plant, d: f64, theta: &[f64], trajectory: &Trajec
     let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
     let n = theta.len() - 1;
     let (_, j) = residual_and_jacobian(plant, d, theta, &narrow)?;
-    let r = |th: &[f64]| residual(plant, d, th, &narrow).map(|(r, _, traj)| (r, traj.events.len()));
+    let r = needle_residual(plant, d);
     let input = crate::simulation::Input::bang_bang(plant.system().u_max(), &theta[..n]);
     let taus = crate::needle::sample_instants(trajectory, theta[n]);
     let g = crate::needle::switching_function(&r, theta, &j, &|t| input.level_at(t), &taus);
@@ -1462,7 +1469,7 @@ mod tests {
         assert!(!c.certified && c.note.as_ref().unwrap().contains("needle"), "{:?}", c.note);
         let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
         let (_, j) = residual_and_jacobian(&plant, d, &theta, &narrow).unwrap();
-        let r = |th: &[f64]| residual(&plant, d, th, &narrow).map(|(r, _, traj)| (r, traj.events.len()));
+        let r = needle_residual(&plant, d);
         let input = crate::simulation::Input::bang_bang(sys.u_max(), &theta[..5]);
         let traj = simulate_theta(&plant, &theta).unwrap();
         let taus = crate::needle::sample_instants(&traj, theta[5]);
@@ -1523,7 +1530,7 @@ mod tests {
         let plant = Plant::new(&sys);
         let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
         let (_, j) = residual_and_jacobian(&plant, 1.0, &theta, &narrow).unwrap();
-        let r = |th: &[f64]| residual(&plant, 1.0, th, &narrow).map(|(r, _, traj)| (r, traj.events.len()));
+        let r = needle_residual(&plant, 1.0);
         let input = crate::simulation::Input::bang_bang(sys.u_max(), &theta[..5]);
         let taus: Vec<f64> = (1..60).map(|k| 6.8975 * k as f64 / 60.0).filter(|t| theta.iter().all(|s| (s - t).abs() > 1e-3)).collect();
         let needle = crate::needle::switching_function(&r, &theta, &j, &|t| input.level_at(t), &taus);
