@@ -653,7 +653,13 @@ test('playback speed 0.1x to 2x; events stepped with the buttons and the arrow k
 
 test('a point without a certified answer draws its best candidate, marked, and says what to do', async (env) => {
   const page = await open(env, `index.html?${UNCERTIFIED}`);
-  const status = await text(page, '#status');
+  // (300 ms after the quick answer the page starts the further search and says so; on a loaded
+  // machine that can happen before this first look, so read the verdict outside that search)
+  const outside = () => {
+    const t = document.getElementById('status').textContent;
+    return !t.includes('searching further') && t;
+  };
+  const status = await (await page.waitForFunction(outside, null, { timeout: 30000 })).jsonValue();
   check(/not certified|no manoeuvre/.test(status), `status "${status}" does not say the answer is not certified`);
   check(status.includes('slider'), `status "${status}" does not say which slider to move`);
   check(await page.evaluate(() => document.body.classList.contains('uncertified')), 'plots not marked "not certified"');
