@@ -156,9 +156,11 @@ fn invalid(name: &'static str, why: impl Into<String>) -> PageError {
     ParameterError::new(name, why).into()
 }
 
-/// `params[name]`, or `None` when it is missing, `null` or `undefined`.
+/// `params[name]`, or `None` when it is missing, `null` or `undefined`. Keys here and in
+/// [`set`] are interned (wasm-bindgen's `enable-interning`): each is decoded into a JS string
+/// once per page instead of on every slider step (which measured a tenth of a page solve).
 fn get(params: &JsValue, name: &'static str) -> Result<Option<JsValue>, PageError> {
-    let value = js_sys::Reflect::get(params, &JsValue::from_str(name)).map_err(|_| invalid(name, "cannot be read"))?;
+    let value = js_sys::Reflect::get(params, &JsValue::from_str(wasm_bindgen::intern(name))).map_err(|_| invalid(name, "cannot be read"))?;
     Ok(if value.is_null() || value.is_undefined() { None } else { Some(value) })
 }
 
@@ -279,7 +281,7 @@ fn to_value<T: Serialize + ?Sized>(value: &T) -> Result<JsValue, PageError> {
 }
 
 fn set(obj: &js_sys::Object, key: &str, value: &JsValue) -> Result<(), PageError> {
-    js_sys::Reflect::set(obj, &JsValue::from_str(key), value).map(|_| ()).map_err(|_| PageError::other("cannot build the result object"))
+    js_sys::Reflect::set(obj, &JsValue::from_str(wasm_bindgen::intern(key)), value).map(|_| ()).map_err(|_| PageError::other("cannot build the result object"))
 }
 
 /// A column of samples as a `Float64Array` (one copy out of wasm memory; serialising each
@@ -343,26 +345,75 @@ fn readout_to_js(r: &plot::Readout) -> Result<JsValue, PageError> {
 /// A solve with everything the page shows.
 struct Solved {
     system: System,
+    /// The solution and its series; its friction-ignored series is empty while `ignored_run`
+    /// holds the run to sample it from ([`Solved::sample_ignored`]).
     sampled: Sampled,
+    /// The friction-ignored run, until its series is sampled into `sampled.ignored`.
+    ignored_run: Option<crate::simulation::Trajectory>,
+    /// The number of samples the request asked for.
+    samples: usize,
     /// Why this is only the closest candidate, not a solution (`None` for a solution).
     failure: Option<String>,
 }
 
+/// What [`Explorer::solve`] returns as `solution` on every slider step: the fields the page
+/// reads (readouts, verdict, animation), not the candidates, Jacobian, net input and
+/// friction-ignored summary of the whole [`Solution`] ([`Explorer::solution`] has those),
+/// whose conversion to JS cost about as much as the solve's own sampling.
+#[derive(Serialize)]
+struct StepSolution<'a> {
+    displacement: f64,
+    final_time: f64,
+    control_switches: &'a [f64],
+    velocity_zeros: &'a [f64],
+    stuck_intervals: &'a [[f64; 2]],
+    region: crate::Region,
+    residual: f64,
+    certificate: &'a crate::Certificate,
+    robust: &'a Option<crate::robust::RobustReport>,
+}
+
+impl<'a> From<&'a Solution> for StepSolution<'a> {
+    fn from(s: &'a Solution) -> Self {
+        StepSolution {
+            displacement: s.displacement,
+            final_time: s.final_time,
+            control_switches: &s.control_switches,
+            velocity_zeros: &s.velocity_zeros,
+            stuck_intervals: &s.stuck_intervals,
+            region: s.region,
+            residual: s.residual,
+            certificate: &s.certificate,
+            robust: &s.robust,
+        }
+    }
+}
+
 impl Solved {
+    /// Samples the friction-ignored series if it is still pending.
+    fn sample_ignored(&mut self) {
+        if let Some(run) = self.ignored_run.take() {
+            let plant = crate::simulation::Plant::new(&self.system);
+            self.sampled.ignored = crate::ignored::series(&plant, &run, self.sampled.solution.frictionless.final_time, self.samples);
+        }
+    }
+
     /// `{solution, series, ignored, transfer_function, failure}`; the series' columns are
     /// `Float64Array`s.
-    fn to_js(&self) -> Result<JsValue, PageError> {
-        let o = self.head()?;
+    fn to_js(mut self) -> Result<JsValue, PageError> {
+        self.sample_ignored();
+        let o = self.head(to_value(&self.sampled.solution)?)?;
         set(&o, "series", &series_to_js(&self.sampled.series)?)?;
         set(&o, "ignored", &ignored_to_js(&self.sampled.ignored)?)?;
         Ok(o.into())
     }
 
     /// What [`Explorer::solve`] returns: `{solution, series, transfer_function, failure}` with
-    /// only the series' columns the page animates the chain with, `{time, input, positions,
-    /// velocities}` (the charts, read-outs and CSV come from the kept series, in wasm).
+    /// the [`StepSolution`] fields of the solution and only the series' columns the page
+    /// animates the chain with, `{time, input, positions, velocities}` (the charts, read-outs
+    /// and CSV come from the kept series, in wasm).
     fn to_js_for_page(&self) -> Result<JsValue, PageError> {
-        let o = self.head()?;
+        let o = self.head(to_value(&StepSolution::from(&self.sampled.solution))?)?;
         let s = &self.sampled.series;
         let series = js_sys::Object::new();
         set(&series, "time", &column(&s.time))?;
@@ -373,12 +424,11 @@ impl Solved {
         Ok(o.into())
     }
 
-    /// `{solution, transfer_function, failure}`.
-    fn head(&self) -> Result<js_sys::Object, PageError> {
-        let solution = &self.sampled.solution;
+    /// `{solution, transfer_function, failure}` with `solution` already converted.
+    fn head(&self, solution: JsValue) -> Result<js_sys::Object, PageError> {
         let o = js_sys::Object::new();
-        set(&o, "solution", &to_value(solution)?)?;
-        set(&o, "transfer_function", &JsValue::from_str(&transfer_function(&solution.net_input)))?;
+        set(&o, "solution", &solution)?;
+        set(&o, "transfer_function", &JsValue::from_str(&transfer_function(&self.sampled.solution.net_input)))?;
         set(&o, "failure", &self.failure.as_deref().map_or(JsValue::NULL, JsValue::from_str))?;
         Ok(o)
     }
@@ -397,20 +447,20 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
     // checkbox was toggled).
     let warm = warm.filter(|w| w.robust.is_some() == (robust == crate::Robust::Stiffness));
     let run = |warm: Option<&Solution>| match robust {
-        crate::Robust::None => crate::solve_sampled_with(&system, d, warm, n, effort),
-        crate::Robust::Stiffness => crate::robust::solve_robust_sampled(&system, d, warm, n, effort),
+        crate::Robust::None => crate::solver::solve_sampled_later(&system, d, warm, n, effort).map(|(s, run)| (s, Some(run))),
+        crate::Robust::Stiffness => crate::robust::solve_robust_sampled(&system, d, warm, n, effort).map(|s| (s, None)),
     };
     let result = match run(warm) {
         Err(_) if warm.is_some() => run(None),
         other => other,
     };
     match result {
-        Ok(sampled) => Ok(Solved { system, sampled, failure: None }),
+        Ok((sampled, ignored_run)) => Ok(Solved { system, sampled, ignored_run, samples: n, failure: None }),
         Err(SolveError::NoSolution { iterations, residual, best: Some(best) }) => {
             let failure = SolveError::NoSolution { iterations, residual, best: Some(best.clone()) }.to_string();
             let series = crate::sample(&system, &best, n)?;
             let ignored = crate::sample_ignored(&system, &best, n)?;
-            Ok(Solved { system, sampled: Sampled { solution: *best, series, ignored }, failure: Some(failure) })
+            Ok(Solved { system, sampled: Sampled { solution: *best, series, ignored }, ignored_run: None, samples: n, failure: Some(failure) })
         }
         // A robust solve that finds nothing is named at the robust checkbox.
         Err(e) if robust == crate::Robust::Stiffness && !matches!(e, SolveError::Parameter(_)) => Err(PageError {
@@ -548,10 +598,12 @@ impl Explorer {
 
     /// Like the free [`solve`], warm-started from this explorer's last solution when the model
     /// has the same number of masses. Keeps the result for drawing. Returns `{solution, series,
-    /// transfer_function, failure}` as the free [`solve`] does, but without `ignored` and with
-    /// only the series' columns `time`, `input`, `positions` and `velocities` (what the page
+    /// transfer_function, failure}` as the free [`solve`] does, but without `ignored`, with the
+    /// solution's fields the page reads ([`StepSolution`]; [`Explorer::solution`] has it all)
+    /// and only the series' columns `time`, `input`, `positions` and `velocities` (what the page
     /// animates the chain with): this runs on every slider step, and the charts, their
-    /// read-outs and [`Explorer::series_csv`] use the kept series in full.
+    /// read-outs and [`Explorer::series_csv`] use the kept series in full. The friction-ignored
+    /// series is sampled only when a chart drawn from it is drawn, summarised or read.
     pub fn solve(&mut self, params: JsValue) -> Result<JsValue, PageError> {
         let request = Request::from_js(&params)?;
         let warm = self
@@ -612,6 +664,13 @@ impl Explorer {
         self.robustness.as_ref().map(|r| r.to_csv()).ok_or_else(|| PageError::other("no robustness curves yet"))
     }
 
+    /// The whole serialised [`Solution`] of the last good solve (as the free [`solve`] returns
+    /// it, with its candidates, Jacobian, net input and friction-ignored summary): what a
+    /// result of [`Explorer::solve`] carries only in part. `Err` before any solve.
+    pub fn solution(&self) -> Result<JsValue, PageError> {
+        to_value(&self.last()?.sampled.solution)
+    }
+
     /// The time series of the last good solve as CSV ([`crate::TimeSeries::to_csv`]): `t, u,
     /// u_net, switching_function, hamiltonian, x_1 .. x_p, v_1 .. v_p`, one row per sample.
     pub fn series_csv(&self) -> Result<String, PageError> {
@@ -623,7 +682,7 @@ impl Explorer {
     /// `Err` is a `PlotError` for an unknown name, for a chart whose data is not there yet
     /// (the sweep before one was kept, any chart before a solve) or that cannot be drawn.
     pub fn draw(&mut self, name: &str, canvas: HtmlCanvasElement) -> Result<(), PageError> {
-        let info = plot::chart(name).map_err(|e| PageError::plot(name, e))?;
+        let info = self.prepare(name)?;
         let drawn = plot::draw(info.name, backend(canvas)?, &self.data(), &self.options()).map_err(|e| PageError::plot(name, e))?;
         match self.frames.iter_mut().find(|(n, _)| *n == info.name) {
             Some(kept) => kept.1 = drawn,
@@ -646,7 +705,8 @@ impl Explorer {
     /// What the chart called `name` shows, in a sentence or two for screen readers (switch
     /// times, `t_f`, the largest `|H|`, region boundaries, ...; [`plot::summary`]). `Err` (a
     /// `PlotError`) for an unknown name or a chart whose data is not there yet.
-    pub fn summary(&self, name: &str) -> Result<String, PageError> {
+    pub fn summary(&mut self, name: &str) -> Result<String, PageError> {
+        self.prepare(name)?;
         plot::summary(name, &self.data(), &self.options()).map_err(|e| PageError::plot(name, e))
     }
 
@@ -657,13 +717,26 @@ impl Explorer {
     /// on the main series' charts), `x` clamped into the axis, labels as in the chart's legend
     /// and `text`s formatted with four significant digits. `Err` (a `PlotError`) for an unknown
     /// name, a chart without a read-out, before its data is there, or an `x` that is `NaN`.
-    pub fn readout(&self, name: &str, x: f64) -> Result<JsValue, PageError> {
+    pub fn readout(&mut self, name: &str, x: f64) -> Result<JsValue, PageError> {
+        self.prepare(name)?;
         let r = plot::readout(name, &self.data(), &self.options(), x).map_err(|e| PageError::plot(name, e))?;
         readout_to_js(&r)
     }
 }
 
 impl Explorer {
+    /// The registered chart called `name`, with the kept solve's friction-ignored series
+    /// sampled first when the chart is drawn from it.
+    fn prepare(&mut self, name: &str) -> Result<&'static plot::ChartInfo, PageError> {
+        let info = plot::chart(name).map_err(|e| PageError::plot(name, e))?;
+        if info.ignored {
+            if let Some(solved) = self.solved.as_mut() {
+                solved.sample_ignored();
+            }
+        }
+        Ok(info)
+    }
+
     fn last(&self) -> Result<&Solved, PageError> {
         self.solved.as_ref().ok_or_else(|| PageError::other("nothing solved yet"))
     }

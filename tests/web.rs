@@ -364,7 +364,15 @@ fn warm_start_equals_cold_start() {
 fn explorer_solve_equals_cold_solve() {
     let mut ex = Explorer::new();
     let first = ex.solve(params(BENCHMARK)).unwrap_or_else(|e| panic!("{}", error_message(e)));
-    check_benchmark(&first);
+    // A slider step gets the fields the page reads; the whole solution is one call away.
+    let step = get(&first, "solution");
+    for lean in ["candidates", "jacobian", "net_input", "frictionless"] {
+        assert!(property(&step, lean).is_undefined(), "the explorer's step result carries {lean}");
+    }
+    let whole = js_sys::Object::new();
+    js_sys::Reflect::set(&whole, &"solution".into(), &ex.solution().unwrap_or_else(|e| panic!("{}", error_message(e)))).unwrap();
+    check_benchmark(&whole);
+    assert_same_solution("Explorer step vs whole solution", &first, &whole);
     // Second call is warm-started from the first.
     let again = ex.solve(params(BENCHMARK)).unwrap_or_else(|e| panic!("{}", error_message(e)));
     assert_same_solution("Explorer re-solve", &again, &first);

@@ -201,7 +201,7 @@ function update(from = null) {
     const key = modelKey(p);
     if (key !== sweepKey) requestSweep(p, key);
     else drawSweep();
-    requestRobustness(p, r);
+    requestRobustness(p);
   } catch (e) {
     showError({ message: `drawing failed: ${e.message || e}` });
   }
@@ -489,11 +489,12 @@ function requestSweep(p, key) {
  * for once the sliders rest: each costs dozens of simulations, which a drag need not wait for.
  */
 let robustnessTimer = 0;
-function requestRobustness(p, r) {
+function requestRobustness(p) {
   $('fig-sensitivity').classList.add('pending');
   clearTimeout(robustnessTimer);
   robustnessTimer = setTimeout(() => {
-    robustnessJobs.request({ params: request(p), solution: r.solution, points: ROBUSTNESS_POINTS });
+    // the whole solution (a slider step's result carries only what the page reads)
+    robustnessJobs.request({ params: request(p), solution: explorer.solution(), points: ROBUSTNESS_POINTS });
   }, LAZY_DELAY_MS);
 }
 
@@ -699,7 +700,7 @@ function download(name, type, text) {
 function exportJson() {
   if (!result) return;
   const doc = {
-    parameters: request(resultParams), solution: result.solution, transfer_function: result.transfer_function,
+    parameters: request(resultParams), solution: explorer.solution(), transfer_function: result.transfer_function,
     robustness: robustnessCurves && robustnessCurves.final_time === result.solution.final_time ? robustnessCurves : null,
   };
   download('frictopt-solution.json', 'application/json', JSON.stringify(doc, null, 2));

@@ -7,7 +7,7 @@ use super::readout::{nearest, value, Readout};
 use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::solution::{Solution, TimeSeries};
 
-pub(super) const INFO: ChartInfo = ChartInfo { name: "hamiltonian", source: Source::Solve, time_axis: true, summary, readout: Some(readout) };
+pub(super) const INFO: ChartInfo = ChartInfo { name: "hamiltonian", source: Source::Solve, time_axis: true, ignored: false, summary, readout: Some(readout) };
 
 pub(super) fn draw<DB: DrawingBackend>(backend: DB, data: &PlotData<'_>, opts: &PlotOptions) -> Result<PlotFrame, PlotError> {
     let s = data.solved("Hamiltonian")?;

@@ -7,7 +7,7 @@ use super::readout::{nearest, sample, value, Readout};
 use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::solution::{IgnoredSeries, Solution};
 
-pub(super) const INFO: ChartInfo = ChartInfo { name: "ignored", source: Source::Solve, time_axis: true, summary, readout: Some(readout) };
+pub(super) const INFO: ChartInfo = ChartInfo { name: "ignored", source: Source::Solve, time_axis: true, ignored: true, summary, readout: Some(readout) };
 
 pub(super) fn draw<DB: DrawingBackend>(backend: DB, data: &PlotData<'_>, opts: &PlotOptions) -> Result<PlotFrame, PlotError> {
     let s = data.solved("friction-ignored")?;

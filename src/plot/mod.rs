@@ -153,6 +153,9 @@ pub struct ChartInfo {
     pub source: Source,
     /// True when its x axis is the time `t` of the manoeuvre.
     pub time_axis: bool,
+    /// True when it is drawn from the friction-ignored series ([`Sampled::ignored`]), which a
+    /// page that samples that series only on demand must sample first.
+    pub ignored: bool,
     /// What it shows, in words, for screen readers (see [`summary`]).
     pub summary: fn(&PlotData<'_>, &PlotOptions) -> Result<String, PlotError>,
     /// Its values at a point of its x axis, for a crosshair (see [`readout`]); `None` for a

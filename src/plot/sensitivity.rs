@@ -8,7 +8,7 @@ use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::error::human;
 use crate::robustness::{Robustness, RobustnessCurve};
 
-pub(super) const INFO: ChartInfo = ChartInfo { name: "sensitivity", source: Source::Robustness, time_axis: false, summary, readout: None };
+pub(super) const INFO: ChartInfo = ChartInfo { name: "sensitivity", source: Source::Robustness, time_axis: false, ignored: false, summary, readout: None };
 
 /// Half-width of the band of ratios the headline and the summary report (`1 ± 0.1`).
 const BAND: f64 = 0.1;

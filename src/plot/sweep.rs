@@ -8,7 +8,7 @@ use super::readout::{value, Readout};
 use super::{ChartInfo, PlotData, PlotError, PlotFrame, PlotOptions, Source};
 use crate::solution::{Region, Sweep};
 
-pub(super) const INFO: ChartInfo = ChartInfo { name: "sweep", source: Source::Sweep, time_axis: false, summary, readout: Some(readout) };
+pub(super) const INFO: ChartInfo = ChartInfo { name: "sweep", source: Source::Sweep, time_axis: false, ignored: false, summary, readout: Some(readout) };
 
 pub(super) fn draw<DB: DrawingBackend>(backend: DB, data: &PlotData<'_>, opts: &PlotOptions) -> Result<PlotFrame, PlotError> {
     let sweep = data.sweep("sweep")?;

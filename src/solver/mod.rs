@@ -38,7 +38,7 @@ use crate::sensitivity::final_state_jacobian;
 use crate::profile::admissible;
 use crate::series::{check_samples, sample_trajectory};
 use crate::simulation::{Input, Plant, Trajectory};
-use crate::solution::{Candidate, Certificate, FrictionIgnored, Origin, Sampled, Solution};
+use crate::solution::{Candidate, Certificate, FrictionIgnored, IgnoredSeries, Origin, Sampled, Solution};
 use crate::structure::{structure, Structure};
 use candidates::{Found, Search};
 pub(crate) use insertion::{descend_quasi_newton, restore_on};
@@ -247,6 +247,16 @@ pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: 
 /// [`solve_sampled`] with the given [`Effort`] (the same answer wherever a start other than the
 /// last resort gives a certified one).
 pub fn solve_sampled_with(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<Sampled, SolveError> {
+    let (mut sampled, run) = solve_sampled_later(system, d, warm, samples, effort)?;
+    sampled.ignored = crate::ignored::series(&Plant::new(system), &run, sampled.solution.frictionless.final_time, samples);
+    Ok(sampled)
+}
+
+/// [`solve_sampled_with`] with the friction-ignored series left to sample later: its `ignored`
+/// is empty, and the friction-ignored run it would be sampled from is returned beside it (for
+/// [`crate::ignored::series`] with the frictionless final time). The page samples it only when
+/// its chart is drawn, which a drag with that chart off screen never asks for.
+pub(crate) fn solve_sampled_later(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<(Sampled, Trajectory), SolveError> {
     check_samples(samples)?;
     let plant = Plant::new(system);
     let core = solve_core(&plant, d, warm, true, effort == Effort::Thorough)?;
@@ -258,8 +268,7 @@ pub fn solve_sampled_with(system: &System, d: f64, warm: Option<&Solution>, samp
         Some(run) => run,
         None => crate::ignored::run(&plant, &f.control_switches, f.final_time)?,
     };
-    let ignored = crate::ignored::series(&plant, &run, f.final_time, samples);
-    Ok(Sampled { solution: core.solution, series, ignored })
+    Ok((Sampled { solution: core.solution, series, ignored: IgnoredSeries::default() }, run))
 }
 
 /// A solution with the trajectories it was built from.
