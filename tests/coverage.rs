@@ -27,6 +27,10 @@ struct Tally {
     path_mismatch: Vec<String>,
     /// Paths ending on a different uncertified candidate than the cold solve.
     uncertified_paths: usize,
+    /// Path mismatches where one route returned a faster exact but uncertified profile and
+    /// the other a certified one that the first also has among its candidates: the same
+    /// certified extremal on both routes, beaten by a feasible profile only one route found.
+    faster_on_one_route: usize,
     winners: BTreeMap<String, usize>,
     /// Cold solves where an inserted switch pair converged to an exact candidate.
     inserted: usize,
@@ -97,7 +101,13 @@ fn run(points: usize, seed: u64, path_steps: usize, static_seed: Option<u64>) ->
         match warm {
             Some(w) if (w.final_time - cold.final_time).abs() <= 1e-9 * cold.final_time && w.displacement == p.d => {}
             Some(w) if !cold.certificate.certified && !w.certificate.certified => t.uncertified_paths += 1,
-            Some(w) => t.path_mismatch.push(format!(
+            Some(w) => {
+                let (fast, slow) = if w.final_time < cold.final_time { (&w, &cold) } else { (&cold, &w) };
+                let shared = fast.candidates.iter().any(|c| c.certified == Some(true) && (c.final_time - slow.final_time).abs() <= 1e-9 * slow.final_time);
+                if !fast.certificate.certified && slow.certificate.certified && shared {
+                    t.faster_on_one_route += 1;
+                }
+                t.path_mismatch.push(format!(
                 "{p:?}: cold t_f {:.10} ({:?}, certified {}), warm {:.10} ({:?}, certified {}, d = {}); cold candidates {}; warm candidates {}",
                 cold.final_time,
                 cold.origin,
@@ -108,7 +118,8 @@ fn run(points: usize, seed: u64, path_steps: usize, static_seed: Option<u64>) ->
                 w.displacement,
                 candidates(&cold),
                 candidates(&w)
-            )),
+            ))
+            }
             None => t.path_mismatch.push(format!("{p:?}: no warm answer along the path")),
         }
     }
@@ -129,7 +140,7 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
 fn report(t: &mut Tally) -> String {
     let frac = t.certified as f64 / t.points as f64;
     let mut s = format!(
-        "{} points: {} certified ({:.2}%), {} not certified, {} failed, {} inexact, {} path mismatches ({} more between uncertified candidates)\nwinners: {:?}\nswitch pairs inserted and converged in {} cold solves\ncold solve ms: median {:.3}, p99 {:.3}, max {:.3} (at {})\n",
+        "{} points: {} certified ({:.2}%), {} not certified, {} failed, {} inexact, {} path mismatches ({} of them a faster exact, uncertified profile found on one route only, the other route's certified answer being among its candidates; {} more between uncertified candidates)\nwinners: {:?}\nswitch pairs inserted and converged in {} cold solves\ncold solve ms: median {:.3}, p99 {:.3}, max {:.3} (at {})\n",
         t.points,
         t.certified,
         100.0 * frac,
@@ -137,6 +148,7 @@ fn report(t: &mut Tally) -> String {
         t.failed.len(),
         t.inexact.len(),
         t.path_mismatch.len(),
+        t.faster_on_one_route,
         t.uncertified_paths,
         t.winners,
         t.inserted,
