@@ -135,6 +135,11 @@ pub enum Origin {
     /// A robust solve ([`crate::robust`]): Newton from the plain time-optimal profile with a
     /// pulse pair inserted, where the continuation in friction stalls.
     PlainWithPulsePair,
+    /// A descent on `t_f` that crosses its kinks (a compass search on the profiles that reach
+    /// the target), from the fastest candidate when nothing else was certified (thorough
+    /// solves): a faster profile, polished into an extremal by Newton where one is there, else
+    /// the feasible profile where the descent stopped (not certified).
+    KinkDescent,
 }
 
 /// Another extremal the solver found for the same problem (kept so that a warm start can track

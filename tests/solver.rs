@@ -519,3 +519,66 @@ fn a_chain_symmetric_about_the_pushed_mass_is_checked_with_non_unique_costates()
         assert!(note.contains("costates are not unique"), "{note}");
     }
 }
+
+/// The two-mass plant with Coulomb friction on the pushed mass 1, under the bang-bang input
+/// starting at `sign U` with `switches`, simulated to `tf` by semi-implicit Euler steps of
+/// `dt` with its own stick-slip logic (stuck while `|u - k (x1 - x2)| <= f_c` at `v1 = 0`; a
+/// step that reverses `v1` while sliding ends it at 0): an independent check of the exact
+/// simulation, first order in `dt`. Returns `[x1, x2, v1, v2]`.
+fn euler_stick_slip(m: [f64; 2], k: f64, u: f64, fc: f64, sign: f64, switches: &[f64], tf: f64, dt: f64) -> [f64; 4] {
+    let (mut x1, mut x2, mut v1, mut v2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let steps = (tf / dt).ceil() as usize;
+    let h = tf / steps as f64;
+    for i in 0..steps {
+        let t = (i as f64 + 0.5) * h;
+        let level = sign * u * if switches.iter().filter(|&&s| s <= t).count() % 2 == 0 { 1.0 } else { -1.0 };
+        let spring = k * (x1 - x2);
+        let force = level - spring;
+        if v1 == 0.0 && force.abs() <= fc {
+            // stuck
+        } else {
+            let dir = if v1 != 0.0 { v1.signum() } else { force.signum() };
+            let next = v1 + h * (force - fc * dir) / m[0];
+            v1 = if v1 != 0.0 && next.signum() != v1.signum() { 0.0 } else { next };
+        }
+        v2 += h * spring / m[1];
+        x1 += h * v1;
+        x2 += h * v2;
+    }
+    [x1, x2, v1, v2]
+}
+
+#[test]
+fn where_no_extremal_is_certified_a_descent_across_the_kinks_of_t_f_finds_a_faster_feasible_profile() {
+    // Issue #7's stick-slip corner (light pushed mass, heavy load, strong friction): every
+    // extremal the starts, insertions and lower-friction continuation find fails its
+    // certificate; the fastest, 11.8068180781 (continuation in f_c), has B^T lambda of the
+    // wrong sign. A compass search on the profiles that reach the target, from a pulse there,
+    // crosses the kinks of t_f (stops of the pushed mass appearing and vanishing) and stops
+    // 4% faster, where no smooth extremal is: a feasible profile, not certified.
+    let (m1, m2, k, u, fc, d) = (0.5553971767181186, 2.5761220593887764, 2.9277889772117214, 1.2853454781160514, 0.7454461432411834, 8.648332894235537);
+    let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
+    let sol = solve(&sys, d, None).unwrap();
+    assert_eq!(sol.origin, frictopt::Origin::KinkDescent, "{:?}", sol.candidates);
+    assert!(!sol.certificate.certified);
+    let extremal = sol.candidates.iter().filter(|c| c.origin != frictopt::Origin::KinkDescent).map(|c| c.final_time).fold(f64::INFINITY, f64::min);
+    assert!(close(extremal, 11.8068180781, 1e-9), "{:?}", sol.candidates);
+    assert!(sol.final_time < 0.97 * extremal, "{} vs {extremal}", sol.final_time);
+    // The quick solve of a dragged slider (no last resorts) returns the extremal.
+    let quick = frictopt::solve_sampled_with(&sys, d, None, 2, frictopt::Effort::Interactive).unwrap().solution;
+    assert!(close(quick.final_time, 11.8068180781, 1e-9), "{}", quick.final_time);
+
+    // Independently of the solver: the exact simulation of that input ends at the target at
+    // rest, and so does a crude Euler simulation with its own stick-slip logic (to its first-
+    // order error; the 4% gain in t_f is 0.5 s).
+    let plant = Plant::new(&sys);
+    let traj = plant.simulate(&sol.profile().input(u), sol.final_time).unwrap();
+    assert!((&traj.final_state - sys.target(d)).amax() <= 1e-9 * d, "{}", traj.final_state);
+    let end = euler_stick_slip([m1, m2], k, u, fc, sol.profile().initial_sign, &sol.control_switches, sol.final_time, 2e-6);
+    let miss = |end: [f64; 4]| [end[0] - d, end[1] - d, end[2], end[3]].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(miss(end) <= 1e-4 * d, "Euler ends at {end:?}");
+    // The check can tell: the same input stopped 1% early misses by far more.
+    let early = euler_stick_slip([m1, m2], k, u, fc, sol.profile().initial_sign, &sol.control_switches, 0.99 * sol.final_time, 2e-6);
+    println!("Euler miss {:.2e}, stopped 1% early {:.2e}", miss(end), miss(early));
+    assert!(miss(early) > 10.0 * miss(end), "{early:?}");
+}

@@ -4,7 +4,7 @@
 
 use nalgebra::DMatrix;
 
-use super::insertion::newton_augmented;
+use super::insertion::{exact_profile, newton_augmented};
 use super::{newton_friction, newton_friction_plain, same, simulate_theta, MAX_CONTINUATION_STEPS};
 use crate::error::SolveError;
 use crate::frictionless::{biased_branches, biased_optimum};
@@ -53,12 +53,23 @@ impl<'a> Search<'a> {
         }
         // A profile with more switches than 2p - 1 (a warm start from an inserted pair) needs
         // the extra Pontryagin conditions to make its equations square.
+        // A profile where a kink-crossing descent stopped is no extremal for Newton to track:
+        // a warm start brings it back to the target as it is.
+        let kept = (origin == Origin::KinkDescent).then(|| start.clone());
         let (out, plain) = if start.len() > self.plant.system().dim() {
             (newton_augmented(self.plant, self.d, start, None), None)
         } else {
             newton_friction_plain(self.plant, self.d, start, jacobian)
         };
         self.iterations += out.iterations;
+        if let (false, Some(theta)) = (out.converged, kept) {
+            if let Some(exact) = exact_profile(self.plant, self.d, theta) {
+                if !self.knows(&exact) {
+                    self.found.push(Found { theta: exact, origin, jacobian: None, plain: None });
+                }
+                return true;
+            }
+        }
         if !out.converged {
             if out.residual.is_finite() && self.closest.as_ref().map_or(true, |(r, _)| out.residual < *r) {
                 self.closest = Some((out.residual, Found { theta: out.theta, origin, jacobian: None, plain: None }));

@@ -26,7 +26,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{newton_friction, residual_run, simulate_theta, MAX_NEWTON_ITERATIONS, RESIDUAL_TOLERANCE};
-use crate::certificate::{certify, WrongSign};
+use crate::certificate::{certify, wrong_signs, WrongSign};
 use crate::costate::{normalise, null_vector, tagged_conditions, Condition};
 use crate::newton::{forward_jacobian, newton, NewtonOutcome};
 use crate::profile::admissible;
@@ -322,6 +322,63 @@ fn descend_on(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &mut us
             break;
         }
         alpha *= 2.0;
+    }
+    Some(theta)
+}
+
+/// Most simulations one [`descend_compass`] may run (its restorations included).
+const COMPASS_SIMULATIONS: usize = 1500;
+
+/// First and smallest step of [`descend_compass`], relative to `t_f`.
+const COMPASS_STEPS: (f64, f64) = (0.02, 1e-7);
+
+/// Descends on `t_f` along the manifold `R = 0` of `eval` by a compass search: from the
+/// current profile it tries steps of length `h` along the downhill direction (minus the
+/// final-time direction projected on the null space of the Jacobian) and along both signs of
+/// every null-space direction ([`null_basis`]), each brought back to `R = 0` by
+/// [`restore_on`], and moves to the first that shortens `t_f`; where none does, `h` halves.
+/// Unlike [`descend_on`], which stops at the first kink of `t_f` (a change of the friction
+/// structure: a stop that appears, a stuck interval that ends), a step here only has to land
+/// on a shorter profile, so it crosses kinks. Stops when `h` falls below
+/// [`COMPASS_STEPS`]`.1 t_f` or after [`COMPASS_SIMULATIONS`]; returns the last point.
+fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &mut usize) -> Option<Vec<f64>> {
+    let mut budget = COMPASS_SIMULATIONS;
+    let (mut theta, mut j) = restore_on(eval, theta0, tol, &mut budget)?;
+    let n = theta.len() - 1;
+    let (first, last) = COMPASS_STEPS;
+    let mut h = first * theta[n];
+    while h > last * theta[n] && budget > 0 {
+        *iterations += 1;
+        let Some(basis) = null_basis(&j) else { break };
+        let mut e = DVector::zeros(n + 1);
+        e[n] = 1.0;
+        let mut directions: Vec<DVector<f64>> = Vec::with_capacity(1 + 2 * basis.ncols());
+        if let Some(g) = project(&j, &e).filter(|g| g.norm() > 1e-12) {
+            directions.push(-g.normalize());
+        }
+        for c in basis.column_iter() {
+            let c = c.normalize();
+            directions.push(-&c);
+            directions.push(c);
+        }
+        let mut moved = false;
+        for v in &directions {
+            let trial: Vec<f64> = theta.iter().zip(v.iter()).map(|(t, s)| t + h * s).collect();
+            if !admissible(&trial) {
+                continue;
+            }
+            if let Some((t, jt)) = restore_on(eval, trial, tol, &mut budget) {
+                if admissible(&t) && t[n] < theta[n] * (1.0 - 1e-12) {
+                    (theta, j) = (t, jt);
+                    moved = true;
+                    break;
+                }
+            }
+            if budget == 0 {
+                break;
+            }
+        }
+        h = if moved { (2.0 * h).min(first * theta[n]) } else { 0.5 * h };
     }
     Some(theta)
 }
@@ -670,6 +727,77 @@ pub(crate) fn insert_pair(plant: &Plant, d: f64, theta: &[f64], wrong: &WrongSig
             break;
         }
     }
+    out
+}
+
+/// Wrong-sign sites of one profile from which [`kink_descent`] starts a pulse.
+const KINK_SITES: usize = 2;
+
+/// `theta` brought to the target to the solver's tolerance by [`restore`] and checked on an
+/// exact re-simulation (final-state error at most `10 RESIDUAL_TOLERANCE max(d, 1)`), with no
+/// two times closer than [`MIN_PULSE`]` t_f`: a feasible profile, not necessarily an extremal.
+pub(crate) fn exact_profile(plant: &Plant, d: f64, theta: Vec<f64>) -> Option<Vec<f64>> {
+    let mut budget = 8 * RESTORE_ITERATIONS;
+    let (exact, _) = restore(plant, d, theta, RESIDUAL_TOLERANCE * d.max(1.0), &mut budget)?;
+    let tf = exact[exact.len() - 1];
+    if !admissible(&exact) || exact.windows(2).any(|w| w[1] - w[0] < MIN_PULSE * tf) {
+        return None;
+    }
+    let run = simulate_theta(plant, &exact).ok()?;
+    ((&run.final_state - plant.system().target(d)).amax() <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0)).then_some(exact)
+}
+
+/// A descent that crosses the kinks of `t_f`, from an exact profile `theta` (plain run
+/// `traj`) whose certificate failed: a thin pulse where its switching function has the wrong
+/// sign (at most [`KINK_SITES`] sites; and `theta` itself when it already has more than
+/// `2p - 1` switches), then [`descend_compass`] on the profiles that reach the target, then
+/// Newton with the extra Pontryagin conditions from where it stopped. Where Newton finds no
+/// extremal there (in the stick-slip corner the search mostly stops where a stop of the pushed
+/// mass appears or vanishes, a kink where no smooth extremal is), the end point itself is
+/// returned: a feasible profile, not certified. Returns every distinct profile found that is
+/// faster than `theta`, and stops at the first certified one.
+pub(crate) fn kink_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajectory, certificate: &Certificate, iterations: &mut usize) -> Vec<Inserted> {
+    let mut out: Vec<Inserted> = Vec::new();
+    if theta.len() < 2 || !admissible(theta) {
+        return out;
+    }
+    let n = theta.len() - 1;
+    let tf0 = theta[n];
+    let mut starts: Vec<Vec<f64>> = Vec::new();
+    if theta.len() > plant.system().dim() {
+        starts.push(theta.to_vec());
+    }
+    if theta.len() + 1 <= max_switches(plant) {
+        let room = 1e-6 * tf0;
+        for wrong in wrong_signs(plant, traj, certificate, KINK_SITES) {
+            let i = theta[..n].partition_point(|&s| s < wrong.time);
+            let lo = if i > 0 { theta[i - 1] } else { 0.0 };
+            let half = 0.5 * STARTS[0].0 * (wrong.interval[1] - wrong.interval[0]);
+            let (p0, p1) = ((wrong.time - half).max(lo + room), (wrong.time + half).min(theta[i] - room));
+            if p0 < p1 {
+                starts.push([&theta[..i], &[p0, p1], &theta[i..]].concat());
+            }
+        }
+    }
+    let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
+    let faster = |out: &mut Vec<Inserted>| out.retain(|o| o.theta[o.theta.len() - 1] < tf0);
+    for start in starts {
+        let Some(t) = descend_compass(&mut plain_constraints(plant, d), start, tol, iterations) else { continue };
+        let short = without_collapsed_pulses(&t);
+        let known = out.len();
+        if solve_from(plant, d, short.clone(), None, false, false, &mut out, iterations) {
+            faster(&mut out);
+            return out;
+        }
+        if out.len() == known {
+            if let Some(exact) = exact_profile(plant, d, short) {
+                if !out.iter().any(|o| super::same(&o.theta, &exact)) {
+                    out.push(Inserted { theta: exact, certified: false });
+                }
+            }
+        }
+    }
+    faster(&mut out);
     out
 }
 

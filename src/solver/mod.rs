@@ -360,6 +360,12 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // (warm solves too, so that they give the cold answer).
     let certified = chosen.as_ref().is_some_and(|c| c.certificate.certified);
     let chosen = if fallback && !certified && from_lower_friction(&mut search) { choose(plant, d, search.found.clone()).or(chosen) } else { chosen };
+    // Still nothing certified (thorough effort): a descent that crosses the kinks of t_f, from
+    // the fastest candidate.
+    let chosen = match chosen {
+        Some(c) if fallback && !c.certificate.certified && kink_descent(&mut search, &c) => Some(choose(plant, d, search.found.clone()).unwrap_or(c)),
+        other => other,
+    };
     let Some(chosen) = chosen else { return Err(no_solution(plant, d, &search)) };
     let iterations = search.iterations;
     let Chosen { theta, origin, jacobian, trajectory, certificate, residual, candidates } = chosen;
@@ -513,6 +519,20 @@ fn track(search: &mut Search, warm: &Solution) -> bool {
         all &= search.newton_from(t, None, c.origin) && search.found.len() > before;
     }
     all
+}
+
+/// [`insertion::kink_descent`] from the chosen candidate; what it finds joins the search
+/// (origin [`Origin::KinkDescent`]). Returns true when something new was found.
+fn kink_descent(search: &mut Search, chosen: &Chosen) -> bool {
+    let found = insertion::kink_descent(search.plant, search.d, &chosen.theta, &chosen.trajectory, &chosen.certificate, &mut search.iterations);
+    let mut added = false;
+    for r in found {
+        if !search.knows(&r.theta) {
+            search.found.push(Found { theta: r.theta, origin: Origin::KinkDescent, jacobian: None, plain: None });
+            added = true;
+        }
+    }
+    added
 }
 
 /// The error when no start converged, with the closest iterate as a (not certified) solution.
