@@ -51,25 +51,19 @@ impl<'a> Search<'a> {
         if !admissible(&start) {
             return false;
         }
-        // A profile with more switches than 2p - 1 (a warm start from an inserted pair) needs
-        // the extra Pontryagin conditions to make its equations square.
         // A profile where a kink-crossing descent stopped is no extremal for Newton to track:
         // a warm start brings it back to the target as it is.
-        let kept = (origin == Origin::KinkDescent).then(|| start.clone());
+        if origin == Origin::KinkDescent {
+            return self.keep_feasible(start, origin);
+        }
+        // A profile with more switches than 2p - 1 (a warm start from an inserted pair) needs
+        // the extra Pontryagin conditions to make its equations square.
         let (out, plain) = if start.len() > self.plant.system().dim() {
             (newton_augmented(self.plant, self.d, start, None), None)
         } else {
             newton_friction_plain(self.plant, self.d, start, jacobian)
         };
         self.iterations += out.iterations;
-        if let (false, Some(theta)) = (out.converged, kept) {
-            if let Some(exact) = exact_profile(self.plant, self.d, theta) {
-                if !self.knows(&exact) {
-                    self.found.push(Found { theta: exact, origin, jacobian: None, plain: None });
-                }
-                return true;
-            }
-        }
         if !out.converged {
             if out.residual.is_finite() && self.closest.as_ref().map_or(true, |(r, _)| out.residual < *r) {
                 self.closest = Some((out.residual, Found { theta: out.theta, origin, jacobian: None, plain: None }));
@@ -78,6 +72,18 @@ impl<'a> Search<'a> {
         }
         if !self.knows(&out.theta) {
             self.found.push(Found { theta: out.theta, origin, jacobian: out.jacobian, plain });
+        }
+        true
+    }
+
+    /// `theta` (where a kink-crossing descent stopped: a feasible profile, no extremal)
+    /// brought back to the target as it is ([`exact_profile`]) and kept; true when it could be.
+    #[cold]
+    #[inline(never)]
+    fn keep_feasible(&mut self, theta: Vec<f64>, origin: Origin) -> bool {
+        let Some(exact) = exact_profile(self.plant, self.d, theta) else { return false };
+        if !self.knows(&exact) {
+            self.found.push(Found { theta: exact, origin, jacobian: None, plain: None });
         }
         true
     }

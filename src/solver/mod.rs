@@ -208,16 +208,19 @@ fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DM
 /// extremal found, or, when none is certified, the fastest exact one with the reason.
 pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
     let plant = Plant::new(system);
-    solve_core(&plant, d, warm, true, true).map(|c| c.solution)
+    solve_core(&plant, d, warm, true, true, true).map(|c| c.solution)
 }
 
 /// [`solve`] without the friction-ignored comparison (its `frictionless` field has the
 /// frictionless optimum's times, and NaN for the position error and residual vibration): for
 /// the sweep, whose points do not read it. The same answer as [`solve`] otherwise (except
-/// where only the friction-ignored run cannot be simulated, which fails [`solve`]).
+/// where only the friction-ignored run cannot be simulated, which fails [`solve`]), but without
+/// the kink-crossing descent ([`Origin::KinkDescent`]): where nothing is certified, a sweep
+/// point is the fastest extremal found, not the descent's faster feasible profile (the descent
+/// costs up to a second a point in the stick-slip corner, where a sweep has dozens of them).
 pub(crate) fn solve_without_comparison(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
     let plant = Plant::new(system);
-    solve_core(&plant, d, warm, false, true).map(|c| c.solution)
+    solve_core(&plant, d, warm, false, true, false).map(|c| c.solution)
 }
 
 /// How hard a solve tries where none of its starts gives a certified answer.
@@ -259,7 +262,8 @@ pub fn solve_sampled_with(system: &System, d: f64, warm: Option<&Solution>, samp
 pub(crate) fn solve_sampled_later(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<(Sampled, Trajectory), SolveError> {
     check_samples(samples)?;
     let plant = Plant::new(system);
-    let core = solve_core(&plant, d, warm, true, effort == Effort::Thorough)?;
+    let thorough = effort == Effort::Thorough;
+    let core = solve_core(&plant, d, warm, true, thorough, thorough)?;
     let c = &core.solution.certificate;
     let costate = (c.initial_costate.len() == system.dim()).then_some((&c.initial_costate[..], &c.stuck_jumps[..]));
     let series = sample_trajectory(&plant, &core.trajectory, costate, samples);
@@ -307,7 +311,7 @@ fn from_lower_friction(search: &mut Search) -> bool {
     for j in 0..LOWER_FRICTION_STEPS {
         let f = fc * (LOWER_FRICTION + (1.0 - LOWER_FRICTION) * j as f64 / LOWER_FRICTION_STEPS as f64);
         let Ok(lower) = sys.with_friction(f) else { return false };
-        match solve_core(&Plant::new(&lower), search.d, warm.as_ref(), false, false) {
+        match solve_core(&Plant::new(&lower), search.d, warm.as_ref(), false, false, false) {
             Ok(core) => {
                 search.iterations += core.solution.iterations;
                 warm = Some(core.solution);
@@ -325,7 +329,10 @@ fn from_lower_friction(search: &mut Search) -> bool {
     search.found.len() > before
 }
 
-fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, fallback: bool) -> Result<Core, SolveError> {
+/// The solve: every start, then (with `fallback`) the lower-friction last resort, then (with
+/// `descent`) the kink-crossing descent where nothing is certified; with `comparison`, the
+/// friction-ignored run as well.
+fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, fallback: bool, descent: bool) -> Result<Core, SolveError> {
     validate_displacement(d)?;
     let system = plant.system();
     let mut search = Search::new(plant, d);
@@ -363,7 +370,7 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // Still nothing certified (thorough effort): a descent that crosses the kinks of t_f, from
     // the fastest candidate.
     let chosen = match chosen {
-        Some(c) if fallback && !c.certificate.certified && kink_descent(&mut search, &c) => Some(choose(plant, d, search.found.clone()).unwrap_or(c)),
+        Some(c) if descent && !c.certificate.certified && kink_descent(&mut search, &c) => Some(choose(plant, d, search.found.clone()).unwrap_or(c)),
         other => other,
     };
     let Some(chosen) = chosen else { return Err(no_solution(plant, d, &search)) };
@@ -523,6 +530,8 @@ fn track(search: &mut Search, warm: &Solution) -> bool {
 
 /// [`insertion::kink_descent`] from the chosen candidate; what it finds joins the search
 /// (origin [`Origin::KinkDescent`]). Returns true when something new was found.
+#[cold]
+#[inline(never)]
 fn kink_descent(search: &mut Search, chosen: &Chosen) -> bool {
     let found = insertion::kink_descent(search.plant, search.d, &chosen.theta, &chosen.trajectory, &chosen.certificate, &mut search.iterations);
     let mut added = false;
