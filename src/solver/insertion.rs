@@ -658,13 +658,7 @@ fn solve_from(plant: &Plant, d: f64, start: Vec<f64>, residual: Option<Vec<usize
     // A pulse that collapsed onto a zero of the switching function is the old profile
     // again, not a new extremal.
     let tf = theta[theta.len() - 1];
-    if theta.windows(2).any(|w| w[1] - w[0] < MIN_PULSE * tf) {
-        return false;
-    }
-    let Ok(exact) = simulate_theta(plant, &theta) else { return false };
-    if !((&exact.final_state - plant.system().target(d)).amax() <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0)) {
-        return false;
-    }
+    let Some(exact) = exact_run(plant, d, &theta) else { return false };
     let (certificate, order) = certify_profile(plant, d, &theta, &exact);
     out.push(Inserted { theta: theta.clone(), certified: certificate.certified });
     if certificate.certified {
@@ -739,12 +733,18 @@ const KINK_SITES: usize = 2;
 pub(crate) fn exact_profile(plant: &Plant, d: f64, theta: Vec<f64>) -> Option<Vec<f64>> {
     let mut budget = 8 * RESTORE_ITERATIONS;
     let (exact, _) = restore(plant, d, theta, RESIDUAL_TOLERANCE * d.max(1.0), &mut budget)?;
-    let tf = exact[exact.len() - 1];
-    if !admissible(&exact) || exact.windows(2).any(|w| w[1] - w[0] < MIN_PULSE * tf) {
+    (admissible(&exact) && exact_run(plant, d, &exact).is_some()).then_some(exact)
+}
+
+/// The plain simulation of `theta` when it is an exact profile: no two times closer than
+/// [`MIN_PULSE`]` t_f`, and the final state at the target to `10 RESIDUAL_TOLERANCE max(d, 1)`.
+fn exact_run(plant: &Plant, d: f64, theta: &[f64]) -> Option<Trajectory> {
+    let tf = theta[theta.len() - 1];
+    if theta.windows(2).any(|w| w[1] - w[0] < MIN_PULSE * tf) {
         return None;
     }
-    let run = simulate_theta(plant, &exact).ok()?;
-    ((&run.final_state - plant.system().target(d)).amax() <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0)).then_some(exact)
+    let run = simulate_theta(plant, theta).ok()?;
+    ((&run.final_state - plant.system().target(d)).amax() <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0)).then_some(run)
 }
 
 /// A descent that crosses the kinks of `t_f`, from an exact profile `theta` (plain run
