@@ -14,7 +14,7 @@ use nalgebra::DVector;
 
 use nalgebra::DMatrix;
 
-use crate::costate::{costate_matrix, initial_costate_with, jump, transitions};
+use crate::costate::{costate_matrix, initial_costate_with, jump_in, transitions};
 use crate::propagation::{augmented_exp, first_descent_root, max_step, poly_eval, taylor_into, EventRows, TaylorScratch, TAYLOR_TERMS};
 use crate::simulation::{Mode, Plant, Trajectory};
 use crate::solution::Certificate;
@@ -30,7 +30,75 @@ const SIGN_MARGIN: f64 = 1e-9;
 /// space ([`initial_costate_with`]), then on every sliding arc `u = -U sign(B^T lambda)` (away from
 /// the zeros at the control switches) and `|H| <= HAMILTONIAN_TOLERANCE` at both ends of every
 /// arc. Stuck arcs constrain neither (the friction absorbs the input there).
+///
+/// Where that fails and the run grazes ([`crate::graze::windows`]: `v_s` touches zero on a
+/// sliding arc), the conditions are checked again on the branch that slides through the grazes,
+/// with a free jump of the costate of `v_s` at each and `lambda_q(t_c^-) = rho lambda_q(t_c^+)`,
+/// `rho` in `[0, 1]` (the condition at a kink of `t_f`, derived in [`crate::graze`]); a pass
+/// there lists the grazes in [`Certificate::grazes`].
 pub fn certify(plant: &Plant, traj: &Trajectory) -> Certificate {
+    let plain = certify_run(plant, traj);
+    if plain.certified || !traj.grazes.is_empty() {
+        return plain;
+    }
+    match certify_grazing(plant, traj) {
+        Some(c) if c.certified => c,
+        _ => plain,
+    }
+}
+
+/// Largest depth `|min sigma v_s|` at a graze, relative to the largest `|v_s|` at the run's
+/// segment starts, for the certificate at a kink: the solver solves for the graze to rounding.
+const GRAZE_TOLERANCE: f64 = 1e-9;
+
+/// Relative margin of the check `rho` in `[0, 1]` at a graze.
+const RATIO_MARGIN: f64 = 1e-7;
+
+/// [`certify`] on the branch of `traj` that slides through its grazes; `None` when it has none
+/// or they are not touched to [`GRAZE_TOLERANCE`].
+fn certify_grazing(plant: &Plant, traj: &Trajectory) -> Option<Certificate> {
+    let windows = crate::graze::windows(plant, traj);
+    if windows.is_empty() {
+        return None;
+    }
+    let (run, depths) = crate::graze::split(plant, &crate::graze::input_of(traj), traj.end, f64::INFINITY, &windows)?;
+    let q = plant.system().velocity_index();
+    let vmax = traj.segments.iter().fold(0.0_f64, |m, s| m.max(s.x0[q].abs()));
+    if depths.iter().any(|d| !(d.abs() <= GRAZE_TOLERANCE * vmax)) {
+        return None;
+    }
+    let mut c = certify_run(plant, &run);
+    if c.certified {
+        let arcs = arcs(plant, &run, &transitions(plant, &run), &c.initial_costate, &c.stuck_jumps);
+        let mut free = 0;
+        for k in 1..run.segments.len() {
+            let j = jump_in(plant, &run, k);
+            if j == crate::costate::Jump::Graze {
+                let after = arcs[k].costate[q];
+                let before = after - c.stuck_jumps.get(free).copied().unwrap_or(f64::NAN);
+                let margin = RATIO_MARGIN * after.abs().max(1e-300);
+                if !(before * after.signum() >= -margin && before.abs() <= after.abs() + margin) {
+                    c.certified = false;
+                    c.note = Some(format!(
+                        "at the grazing stop at t = {:.4} the costate of the pushed mass's velocity is {} before and {} after: the condition at a graze needs it between 0 and its value after",
+                        run.segments[k].start,
+                        crate::error::human(before),
+                        crate::error::human(after)
+                    ));
+                    break;
+                }
+            }
+            if matches!(j, crate::costate::Jump::Stick | crate::costate::Jump::Graze) {
+                free += 1;
+            }
+        }
+    }
+    c.grazes = windows;
+    Some(c)
+}
+
+/// [`certify`] on the run as it is (no graze looked for).
+fn certify_run(plant: &Plant, traj: &Trajectory) -> Certificate {
     let sys = plant.system();
     let n = sys.dim();
     let phis = transitions(plant, traj);
@@ -56,7 +124,7 @@ pub fn certify(plant: &Plant, traj: &Trajectory) -> Certificate {
             ));
         }
     }
-    Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate, stuck_jumps, note }
+    Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate, stuck_jumps, grazes: Vec::new(), note }
 }
 
 /// The costate at the start of one arc (after its jump) and the largest `|H|` at its two ends.
@@ -72,7 +140,7 @@ fn arcs(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>], lambda0
     let mut out = Vec::with_capacity(traj.segments.len());
     for (k, seg) in traj.segments.iter().enumerate() {
         if k > 0 {
-            jump(plant, &traj.segments[k - 1], seg).apply(plant, &mut lambda, nu, &mut stick);
+            jump_in(plant, traj, k).apply(plant, &mut lambda, nu, &mut stick);
         }
         let (a, f) = plant.dynamics(seg.mode, seg.u);
         let h = |l: &DVector<f64>, x: &DVector<f64>| 1.0 + l.dot(&(a * x + &f));

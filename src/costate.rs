@@ -35,6 +35,8 @@ pub(crate) enum Jump {
     /// `gain = (f_s - f_c) sigma / (m_s grad(g)^T f^+)`, the adjoint of the saltation matrix of
     /// [`crate::sensitivity`] (it keeps `H` continuous: `lambda^+ f^+ = lambda^- f^-`).
     Breakaway { gain: f64 },
+    /// A grazing stop ([`crate::graze`]): a free jump, with no condition at the instant.
+    Graze,
 }
 
 impl Jump {
@@ -48,12 +50,22 @@ impl Jump {
                 let lq = lambda[q];
                 lambda.axpy(-gain * lq, &plant.system().force_gradient(), 1.0);
             }
-            Jump::Stick => {
+            Jump::Stick | Jump::Graze => {
                 lambda[q] += nu.get(*stick).copied().unwrap_or(0.0);
                 *stick += 1;
             }
             Jump::None => {}
         }
+    }
+}
+
+/// The costate jump into segment `k` of `traj`: [`Jump::Graze`] at its grazes, else [`jump`].
+pub(crate) fn jump_in(plant: &Plant, traj: &Trajectory, k: usize) -> Jump {
+    let seg = &traj.segments[k];
+    if traj.grazes.contains(&seg.start) {
+        Jump::Graze
+    } else {
+        jump(plant, &traj.segments[k - 1], seg)
     }
 }
 
@@ -96,9 +108,9 @@ pub(crate) fn costate_matrix(plant: &Plant, mode: Mode) -> DMatrix<f64> {
     }
 }
 
-/// Number of stuck starts (free costate jumps) in a trajectory.
+/// Number of free costate jumps (stuck starts and grazes) in a trajectory.
 pub(crate) fn stick_count(plant: &Plant, traj: &Trajectory) -> usize {
-    traj.segments.windows(2).filter(|w| jump(plant, &w[0], &w[1]) == Jump::Stick).count()
+    (1..traj.segments.len()).filter(|&k| matches!(jump_in(plant, traj, k), Jump::Stick | Jump::Graze)).count()
 }
 
 /// What one row of the costate conditions says.
@@ -139,7 +151,7 @@ pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[O
     for (k, seg) in traj.segments.iter().enumerate() {
         if k > 0 {
             let prev = &traj.segments[k - 1];
-            match jump(plant, prev, seg) {
+            match jump_in(plant, traj, k) {
                 Jump::Reversal { factor } => {
                     let row = l.row(q) * factor;
                     l.set_row(q, &row);
@@ -151,6 +163,10 @@ pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[O
                 Jump::Stick => {
                     rows.push(l.row(q).transpose());
                     tags.push(Condition::Stick(stick));
+                    l[(q, n + stick)] += 1.0;
+                    stick += 1;
+                }
+                Jump::Graze => {
                     l[(q, n + stick)] += 1.0;
                     stick += 1;
                 }

@@ -27,6 +27,7 @@ pub mod csv;
 pub mod error;
 pub mod filter;
 pub mod frictionless;
+pub mod graze;
 pub mod ignored;
 pub mod modal;
 pub mod model;

@@ -4,7 +4,7 @@
 
 use nalgebra::DVector;
 
-use crate::costate::{costate_matrix, jump};
+use crate::costate::{costate_matrix, jump_in};
 use crate::error::SolveError;
 use crate::model::System;
 use crate::propagation::Flow;
@@ -36,7 +36,7 @@ pub fn sample(system: &System, solution: &Solution, n: usize) -> Result<TimeSeri
     let traj = plant.simulate(&Input::bang_bang(system.u_max(), &solution.control_switches), solution.final_time)?;
     let c = &solution.certificate;
     let costate = (c.initial_costate.len() == system.dim()).then_some((&c.initial_costate[..], &c.stuck_jumps[..]));
-    Ok(sample_trajectory(&plant, &traj, costate, n))
+    Ok(sample_trajectory(&plant, &crate::graze::costate_run(&plant, &traj, c), costate, n))
 }
 
 /// The friction-ignored run (Figure 5, top): the frictionless optimum's input applied to the
@@ -74,7 +74,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
     let mut drift = zero.clone();
     for (k, seg) in traj.segments.iter().enumerate() {
         if let (Some(l), true) = (lambda.as_mut(), k > 0) {
-            jump(plant, &traj.segments[k - 1], seg).apply(plant, l, jumps, &mut stick);
+            jump_in(plant, traj, k).apply(plant, l, jumps, &mut stick);
         }
         // Zero-length segments carry only jumps; slivers at rounding level (a stop found a hair
         // before t_f) are not sampled either, so the last sample shows the motion's own input.

@@ -100,6 +100,10 @@ pub struct Trajectory {
     /// would have found `v_s` reach zero where this run slid through (`None`: this run is
     /// exactly, bit for bit, what [`Plant::simulate`] gives for the same input).
     pub slid_through: Option<f64>,
+    /// Instants of grazing stops (see [`crate::graze`]): a sliding segment is split there,
+    /// with no change of mode, and the costate has a free jump. Empty for every run but
+    /// [`crate::graze::split`]'s.
+    pub grazes: Vec<f64>,
 }
 
 impl Trajectory {
@@ -290,6 +294,14 @@ impl Plant {
     /// solution, and Newton's method would lose its quadratic convergence. Solutions are
     /// always re-checked with the plain simulation.
     pub fn simulate_sliding_after(&self, input: &Input, t_end: f64, slide_after: f64) -> Result<Trajectory, SolveError> {
+        self.simulate_sliding_through(input, t_end, slide_after, &[])
+    }
+
+    /// [`Plant::simulate_sliding_after`], and a sliding mass also keeps its friction direction
+    /// inside each of `windows` (increasing, disjoint `[start, end]`): the grazing stops of
+    /// [`crate::graze`] are slid through, so the run is the smooth branch on which `v_s` just
+    /// touches zero there.
+    pub fn simulate_sliding_through(&self, input: &Input, t_end: f64, slide_after: f64, windows: &[[f64; 2]]) -> Result<Trajectory, SolveError> {
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(SolveError::Infeasible { reason: format!("final time must be positive, got {}", crate::error::human(t_end)) });
         }
@@ -345,13 +357,19 @@ impl Plant {
                 Mode::Stuck => [0.0; TAYLOR_TERMS + 1],
             };
             'advance: while t < t_stop {
-                let tau_max = (t_stop - t).min(self.step);
+                let mut tau_max = (t_stop - t).min(self.step);
+                // A step ends at the edges of a window of sliding through.
+                let window = windows.iter().find(|w| t < w[1]).filter(|_| matches!(mode, Mode::Sliding(_)));
+                let inside = window.is_some_and(|w| t >= w[0]);
+                if let Some(w) = window {
+                    tau_max = tau_max.min(if inside { w[1] - t } else { w[0] - t });
+                }
                 let reached_stop = tau_max >= t_stop - t;
                 match mode {
                     Mode::Sliding(sigma) => {
                         let mut c = self.rows_velocity.coefficients(&forcing, &x);
                         c.iter_mut().for_each(|ci| *ci *= sigma);
-                        let root = if t >= slide_after { None } else { first_descent_root(&c, tau_max.min(slide_after - t)) };
+                        let root = if t >= slide_after || inside { None } else { first_descent_root(&c, tau_max.min(slide_after - t)) };
                         if root.is_none() && slid_through.is_none() && t + tau_max > slide_after {
                             // Would the plain simulation stop on this step? (The same search
                             // on the whole step: when it finds nothing either, the two runs
@@ -440,7 +458,7 @@ impl Plant {
         }
         seg.end = t;
         segments.push(seg);
-        Ok(Trajectory { segments, events, final_state: x, end: t, slid_through })
+        Ok(Trajectory { segments, events, final_state: x, end: t, slid_through, grazes: Vec::new() })
     }
 }
 

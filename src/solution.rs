@@ -91,6 +91,12 @@ pub struct Certificate {
     /// Free jumps `nu` of the costate of `v_s` at the start of each stuck interval (eq. (59):
     /// `lambda_{p+s}(T^-) = 0` and a finite jump of undetermined size).
     pub stuck_jumps: Vec<f64>,
+    /// Windows around the grazing stops ([`crate::graze`]) of a certificate passed on the
+    /// branch that slides through them (the velocity of the pushed mass touches zero at the
+    /// minimum inside each); their free jumps are in `stuck_jumps`, in the order of time with
+    /// the stuck starts. Empty for an ordinary certificate.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub grazes: Vec<[f64; 2]>,
     /// Why the check failed, if it did.
     pub note: Option<String>,
 }

@@ -549,21 +549,50 @@ fn euler_stick_slip(m: [f64; 2], k: f64, u: f64, fc: f64, sign: f64, switches: &
 }
 
 #[test]
-fn where_no_extremal_is_certified_a_descent_across_the_kinks_of_t_f_finds_a_faster_feasible_profile() {
+fn where_no_smooth_extremal_is_certified_the_descent_across_kinks_ends_on_a_certified_graze() {
     // Issue #7's stick-slip corner (light pushed mass, heavy load, strong friction): every
-    // extremal the starts, insertions and lower-friction continuation find fails its
+    // smooth extremal the starts, insertions and lower-friction continuation find fails its
     // certificate; the fastest, 11.8068180781 (continuation in f_c), has B^T lambda of the
     // wrong sign. A compass search on the profiles that reach the target, from a pulse there,
-    // crosses the kinks of t_f (stops of the pushed mass appearing and vanishing) and stops
-    // 4% faster, where no smooth extremal is: a feasible profile, not certified.
+    // crosses the kinks of t_f (stops of the pushed mass appearing and vanishing) and stops 4%
+    // faster where the velocity of the pushed mass just touches zero between two switches (a
+    // grazing stop, crate::graze). Newton on the kink (final state, depth 0, one costate
+    // condition) lands on a profile that passes Pontryagin's conditions with the costate jump
+    // of a graze, rho in [0, 1], and is a minimum along the kink.
     let (m1, m2, k, u, fc, d) = (0.5553971767181186, 2.5761220593887764, 2.9277889772117214, 1.2853454781160514, 0.7454461432411834, 8.648332894235537);
     let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
     let sol = solve(&sys, d, None).unwrap();
     assert_eq!(sol.origin, frictopt::Origin::KinkDescent, "{:?}", sol.candidates);
-    assert!(!sol.certificate.certified);
+    assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+    assert_eq!(sol.certificate.grazes.len(), 1, "{:?}", sol.certificate);
     let extremal = sol.candidates.iter().filter(|c| c.origin != frictopt::Origin::KinkDescent).map(|c| c.final_time).fold(f64::INFINITY, f64::min);
     assert!(close(extremal, 11.8068180781, 1e-9), "{:?}", sol.candidates);
     assert!(sol.final_time < 0.97 * extremal, "{} vs {extremal}", sol.final_time);
+    // Independently: an Euler run of the sliding dynamics (no events) from the exact state at
+    // the window's start shows the velocity of the pushed mass dipping to zero inside it, and
+    // not below (to the Euler error): it touches zero.
+    let plant = Plant::new(&sys);
+    let [a, b] = sol.certificate.grazes[0];
+    let traj = plant.simulate(&sol.profile().input(u), sol.final_time).unwrap();
+    let x = frictopt::simulation::state_at(&plant, &traj, a);
+    let level = sol.profile().input(u).level_at(0.5 * (a + b));
+    let (mut p1, mut p2, mut v1, mut v2) = (x[0], x[1], x[2], x[3]);
+    let steps = 200_000;
+    let h = (b - a) / steps as f64;
+    let mut low = f64::INFINITY;
+    for _ in 0..steps {
+        let spring = k * (p1 - p2);
+        let (a1, a2) = ((level - fc - spring) / m1, spring / m2);
+        p1 += h * v1 + 0.5 * h * h * a1;
+        p2 += h * v2 + 0.5 * h * h * a2;
+        v1 += h * a1;
+        v2 += h * a2;
+        low = low.min(v1);
+    }
+    let vmax = traj.segments.iter().fold(0.0f64, |m, s| m.max(s.x0[2].abs()));
+    println!("graze window [{a:.6}, {b:.6}]: lowest v1 {low:.3e} (largest |v1| {vmax:.3})");
+    assert!(low.abs() <= 1e-6 * vmax, "the pushed mass does not touch zero: {low}");
+
     // The quick solve of a dragged slider (no last resorts) returns the extremal.
     let quick = frictopt::solve_sampled_with(&sys, d, None, 2, frictopt::Effort::Interactive).unwrap().solution;
     assert!(close(quick.final_time, 11.8068180781, 1e-9), "{}", quick.final_time);

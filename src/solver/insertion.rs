@@ -489,8 +489,12 @@ fn null_basis(j: &DMatrix<f64>) -> Option<DMatrix<f64>> {
 /// an extremal that passes them can still be a saddle, with a faster profile next to it.)
 /// Returns the Hessian and the basis, or `None` when a restoration fails.
 pub(crate) fn reduced_hessian(plant: &Plant, d: f64, theta: &[f64]) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
-    let (input, traj) = residual_run(plant, theta)?;
-    let basis = null_basis(&final_state_jacobian(plant, &input, &traj))?;
+    reduced_hessian_on(&mut plain_constraints(plant, d), theta, RESIDUAL_TOLERANCE * d.max(1.0))
+}
+
+/// [`reduced_hessian`] on the manifold `R = 0` of `eval`, restored to `tol`.
+fn reduced_hessian_on(eval: Constraints, theta: &[f64], tol: f64) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    let basis = null_basis(&jacobian_at(eval, theta)?)?;
     let e = basis.ncols();
     let n = theta.len() - 1;
     // (smaller than a quarter of the shortest interval, so that a thin pulse keeps its order)
@@ -499,14 +503,13 @@ pub(crate) fn reduced_hessian(plant: &Plant, d: f64, theta: &[f64]) -> Option<(D
     if !(eps >= 1e-7 * theta[n]) {
         return None;
     }
-    let tol = RESIDUAL_TOLERANCE * d.max(1.0);
     let mut budget = 4 * (e * e + e) * RESTORE_ITERATIONS;
     let mut phi = |v: &DVector<f64>| -> Option<f64> {
         let trial: Vec<f64> = theta.iter().zip(v.iter()).map(|(t, s)| t + eps * s).collect();
         if !admissible(&trial) {
             return None;
         }
-        restore(plant, d, trial, tol, &mut budget).map(|(t, _)| t[n])
+        restore_on(eval, trial, tol, &mut budget).map(|(t, _)| t[n])
     };
     let phi0 = theta[n];
     // second(v) = v^T H v from phi(+v) + phi(-v) - 2 phi(0).
@@ -550,7 +553,12 @@ pub(crate) fn second_order(plant: &Plant, d: f64, theta: &[f64]) -> SecondOrder 
     if theta.len() <= plant.system().dim() {
         return SecondOrder::Minimum;
     }
-    let Some((h, basis)) = reduced_hessian(plant, d, theta) else { return SecondOrder::Unknown };
+    classify(reduced_hessian(plant, d, theta), theta)
+}
+
+/// The verdict of a reduced Hessian and its basis ([`reduced_hessian`]).
+fn classify(hessian: Option<(DMatrix<f64>, DMatrix<f64>)>, theta: &[f64]) -> SecondOrder {
+    let Some((h, basis)) = hessian else { return SecondOrder::Unknown };
     // (all zero: the steps were below the resolution of the restored t_f)
     if h.iter().any(|v| !v.is_finite()) || h.iter().all(|v| *v == 0.0) {
         return SecondOrder::Unknown;
@@ -575,7 +583,13 @@ pub(crate) fn certify_profile(plant: &Plant, d: f64, theta: &[f64], traj: &Traje
     if !c.certified || theta.len() <= plant.system().dim() {
         return (c, SecondOrder::Minimum);
     }
-    let order = second_order(plant, d, theta);
+    let order = if c.grazes.is_empty() {
+        second_order(plant, d, theta)
+    } else {
+        // Along the kink: branch A's profiles that reach the target with the grazes touched.
+        let tol = RESIDUAL_TOLERANCE * d.max(1.0);
+        classify(reduced_hessian_on(&mut graze_equations(plant, d, &c.grazes, None), theta, tol), theta)
+    };
     match &order {
         SecondOrder::Minimum => {}
         SecondOrder::Saddle { eigenvalue, .. } => {
@@ -724,6 +738,88 @@ pub(crate) fn insert_pair(plant: &Plant, d: f64, theta: &[f64], wrong: &WrongSig
     out
 }
 
+/// The equations of a minimum of `t_f` on the kink of the grazing stop in `window`
+/// ([`crate::graze`]): branch A's final state minus the target (the dip slid through), the depth
+/// `min sigma v_s` in the window, and with `residual` switches the costate conditions
+/// ([`extra_conditions`] on branch A's run, with the graze's free jump). Jacobian by forward
+/// differences (a fallback, run rarely).
+fn graze_equations<'a>(plant: &'a Plant, d: f64, windows: &'a [[f64; 2]], residual: Option<Vec<usize>>) -> impl FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> + 'a {
+    let target = plant.system().target(d);
+    let dim = plant.system().dim();
+    let value = move |th: &[f64]| -> Option<DVector<f64>> {
+        if th.len() < 2 || !admissible(th) {
+            return None;
+        }
+        let n = th.len() - 1;
+        let input = Input::bang_bang(plant.system().u_max(), &th[..n]);
+        let (run, depth) = crate::graze::split(plant, &input, th[n], th[n] * (1.0 - super::SLIDE_WINDOW), windows)?;
+        let costate = match &residual {
+            Some(r) if !r.is_empty() => Some(extra_conditions(plant, d, &run, r)?.0),
+            _ => None,
+        };
+        let extra = costate.as_ref().map_or(0, |c| c.len());
+        let g = depth.len();
+        let mut out = DVector::zeros(dim + g + extra);
+        out.rows_mut(0, dim).copy_from(&(&run.final_state - &target));
+        out.rows_mut(dim, g).copy_from_slice(&depth);
+        if let Some(c) = costate {
+            out.rows_mut(dim + g, extra).copy_from(&c);
+        }
+        Some(out)
+    };
+    move |th: &[f64], jac: bool| {
+        let r = value(th)?;
+        let j = if jac { forward_jacobian(&value, th, &r, FD_STEP) } else { None };
+        Some((r, j))
+    }
+}
+
+/// Newton for a minimum of `t_f` on the kink of a grazing stop near `theta` (an end point of
+/// the kink descent, which stops there): for each graze window of its run, the square system
+/// of [`graze_equations`] (`n - 2p` costate conditions, the depth and the final state for the
+/// `n + 1` unknowns). A solution counts when it is exact on the plain simulation, passes the
+/// certificate at a graze ([`certify`]) and is a local minimum along the kink (the reduced
+/// Hessian on branch A's profiles that reach the target with the depth 0; across the kink
+/// `t_f` grows at first order wherever `rho` is inside `(0, 1)`).
+fn graze_solve(plant: &Plant, d: f64, theta: &[f64], iterations: &mut usize) -> Option<Inserted> {
+    let dim = plant.system().dim();
+    let n = theta.len().checked_sub(1)?;
+    if n < dim || n > max_switches(plant) || !admissible(theta) {
+        return None;
+    }
+    let extra = n - dim;
+    // (the costate rows of branch A's split run are noisy at ~1e-9 of their scale, so Newton
+    // stops at 1e3 times the solver's tolerance; what counts is checked after it: the final
+    // state on the plain simulation by `exact_run`, the depth and the signs by the certificate)
+    let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
+    let traj = simulate_theta(plant, theta).ok()?;
+    for window in crate::graze::windows(plant, &traj) {
+        let Some((run, _)) = crate::graze::split(plant, &Input::bang_bang(plant.system().u_max(), &theta[..n]), theta[n], f64::INFINITY, &[window]) else { continue };
+        let residual = if extra == 0 {
+            None
+        } else {
+            match residual_switches_by_conditioning(plant, &run, n, extra) {
+                Some(r) => Some(r),
+                None => continue,
+            }
+        };
+        let windows = [window];
+        let outcome = newton(graze_equations(plant, d, &windows, residual), theta.to_vec(), tol, MAX_NEWTON_ITERATIONS, false, None);
+        *iterations += outcome.iterations;
+        if !outcome.converged {
+            continue;
+        }
+        // The final state and the depth to the solver's tolerance (a minimum-norm step).
+        let mut budget = 4 * RESTORE_ITERATIONS;
+        let Some((found, _)) = restore_on(&mut graze_equations(plant, d, &windows, None), outcome.theta, RESIDUAL_TOLERANCE * d.max(1.0), &mut budget) else { continue };
+        let Some(exact) = exact_run(plant, d, &found) else { continue };
+        if certify_profile(plant, d, &found, &exact).0.certified {
+            return Some(Inserted { theta: found, certified: true });
+        }
+    }
+    None
+}
+
 /// Wrong-sign sites of one profile from which [`kink_descent`] starts a pulse.
 const KINK_SITES: usize = 2;
 
@@ -790,6 +886,11 @@ pub(crate) fn kink_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajecto
             return out;
         }
         if out.len() == known {
+            if let Some(found) = graze_solve(plant, d, &short, iterations) {
+                out.push(found);
+                faster(&mut out);
+                return out;
+            }
             if let Some(exact) = exact_profile(plant, d, short) {
                 if !out.iter().any(|o| super::same(&o.theta, &exact)) {
                     out.push(Inserted { theta: exact, certified: false });

@@ -266,7 +266,7 @@ pub(crate) fn solve_sampled_later(system: &System, d: f64, warm: Option<&Solutio
     let core = solve_core(&plant, d, warm, true, thorough, thorough)?;
     let c = &core.solution.certificate;
     let costate = (c.initial_costate.len() == system.dim()).then_some((&c.initial_costate[..], &c.stuck_jumps[..]));
-    let series = sample_trajectory(&plant, &core.trajectory, costate, samples);
+    let series = sample_trajectory(&plant, &crate::graze::costate_run(&plant, &core.trajectory, c), costate, samples);
     let f = &core.solution.frictionless;
     let run = match core.ignored {
         Some(run) => run,

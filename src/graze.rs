@@ -1,0 +1,198 @@
+//! Grazing stops: instants where the velocity of the pushed mass touches zero on a sliding arc
+//! without changing sign (`v_s = 0` and `v_s' = 0` together), and the optimality condition
+//! there.
+//!
+//! Near such an instant `t_c` the profiles split into two branches. On branch A the mass just
+//! misses stopping (`min sigma v_s > 0`) and the final state is a smooth function of the switch
+//! times. On branch B it stops, sticks for an instant and breaks free when the force on it
+//! reaches `f_c` again (with `f_s = f_c`, at about `t_c`), so compared with A's formula slid
+//! through the dip it gains the velocity `-min sigma v_s`: branch B's final state is branch A's
+//! plus that depth times the response to a velocity kick at `t_c`, a kink of first order along
+//! the surface `g = min sigma v_s = 0`. The kink descent of the solver
+//! ([`crate::solver`]'s `kink_descent`) stops on that surface where `t_f` is smallest.
+//!
+//! A minimum on the kink satisfies the first-order conditions of both branches with a
+//! multiplier for `g` (B-stationarity of the complementarity problem `s >= 0`, `s + g >= 0`,
+//! `s (s + g) = 0`): `grad t_f = J_A^T nu + c grad g` with `0 <= c <= -nu^T W`, `W` the kick
+//! response. In costate terms (Clarke's generalised gradient is the convex hull of the
+//! branches' linearisations) the costate of `v_s` has a free jump at `t_c`,
+//! `lambda_q(t_c^-) = rho lambda_q(t_c^+)` with `rho` in `[0, 1]`: `rho = 1` is branch A's
+//! continuous costate, `rho = 0` branch B's stick condition `lambda_q(T^-) = 0` (eq. (59)). The
+//! jump keeps `H` continuous since `v_s' = 0` there. So the certificate checks Pontryagin's
+//! conditions on branch A's run (the dip slid through, the segment split at `t_c`) with one
+//! more free jump per graze, and `rho` in `[0, 1]` ([`crate::certificate`]).
+//!
+//! With `f_s > f_c` a stop at a graze sticks until the force reaches `f_s`, a finite time:
+//! `t_f` jumps across the surface instead of kinking, and grazes are not looked for.
+
+use nalgebra::DVector;
+
+use crate::simulation::{Input, Mode, Plant, Segment, Trajectory};
+
+/// Deepest dip of `sigma v_s`, relative to the largest `|v_s|` of the run, taken for a graze.
+pub(crate) const DEPTH: f64 = 1e-2;
+
+/// Samples of `v_s` per sliding segment in the search for dips.
+const SAMPLES: usize = 64;
+
+/// Least half-width of a window around a graze seen as an event, relative to `t_f` (room for
+/// the dip to move while the solver perturbs the switch times).
+const WIDTH: f64 = 1e-3;
+
+/// Longest stuck interval, relative to `t_f`, taken for the stick of a graze on branch B.
+const SHORT_STICK: f64 = 1e-3;
+
+/// `sigma v_s` at `t` on the sliding segment `seg`.
+fn speed(plant: &Plant, seg: &Segment, t: f64) -> f64 {
+    let Mode::Sliding(sigma) = seg.mode else { return 0.0 };
+    sigma * state(plant, seg, t)[plant.system().velocity_index()]
+}
+
+/// The exact state at `t` of the segment `seg`.
+fn state(plant: &Plant, seg: &Segment, t: f64) -> DVector<f64> {
+    let f = plant.dynamics(seg.mode, seg.u).1;
+    let (phi, gamma) = plant.augmented(seg.mode, &f, t - seg.start);
+    phi * &seg.x0 + gamma
+}
+
+/// The minimum of `sigma v_s` over `[a, b]` within the sliding segment `seg`, by golden-section
+/// search: `(instant, value)`.
+fn minimum(plant: &Plant, seg: &Segment, [mut a, mut b]: [f64; 2]) -> (f64, f64) {
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..100 {
+        if b - a <= 4.0 * f64::EPSILON * b.abs() {
+            break;
+        }
+        let (x1, x2) = (b - ratio * (b - a), a + ratio * (b - a));
+        if speed(plant, seg, x1) <= speed(plant, seg, x2) {
+            b = x2;
+        } else {
+            a = x1;
+        }
+    }
+    // Golden section leaves the instant to the square root of rounding (the minimum is flat);
+    // Newton on `v_s' = 0` (exact derivatives of the linear flow) finishes it, so that the
+    // instant of the costate's jump is smooth in the switch times.
+    let (m, f) = plant.dynamics(seg.mode, seg.u);
+    let q = plant.system().velocity_index();
+    let mut t = 0.5 * (a + b);
+    let (lo, hi) = (a.min(t), b.max(t));
+    for _ in 0..4 {
+        let x = state(plant, seg, t);
+        let rate = m * &x + &f;
+        let curvature = (m * &rate)[q];
+        if !(curvature.abs() > 0.0) {
+            break;
+        }
+        let next = t - rate[q] / curvature;
+        if !(lo <= next && next <= hi) {
+            break;
+        }
+        t = next;
+    }
+    (t, speed(plant, seg, t))
+}
+
+/// Windows around the near-grazes of the run `traj` (`f_s = f_c` only): short stuck intervals
+/// entered and left sliding the same way (branch B), velocity zeros after which the mass moves
+/// on the same way, and interior dips of `sigma v_s` below [`DEPTH`] of the largest `|v_s|`
+/// (branch A). Each window is clear of the run's control switches.
+pub(crate) fn windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
+    let sys = plant.system();
+    if sys.static_friction() != sys.friction() || sys.friction() == 0.0 {
+        return Vec::new();
+    }
+    let tf = traj.end;
+    let segs = &traj.segments;
+    let mut samples: Vec<(usize, Vec<(f64, f64)>)> = Vec::new();
+    let mut vmax = 0.0_f64;
+    for (k, seg) in segs.iter().enumerate() {
+        if seg.mode == Mode::Stuck || seg.end - seg.start <= 1e-9 * tf {
+            continue;
+        }
+        let s: Vec<(f64, f64)> = (0..=SAMPLES).map(|j| seg.start + (seg.end - seg.start) * j as f64 / SAMPLES as f64).map(|t| (t, speed(plant, seg, t))).collect();
+        vmax = s.iter().fold(vmax, |m, p| m.max(p.1.abs()));
+        samples.push((k, s));
+    }
+    let level = DEPTH * vmax;
+    let mut out: Vec<[f64; 2]> = Vec::new();
+    // Branch B: a short stick, or a stop the mass passes on the same way.
+    for k in 1..segs.len().saturating_sub(1) {
+        let (prev, seg, next) = (&segs[k - 1], &segs[k], &segs[k + 1]);
+        let same_way = matches!((prev.mode, next.mode), (Mode::Sliding(a), Mode::Sliding(b)) if a == b);
+        if seg.mode == Mode::Stuck && same_way && prev.u == seg.u && seg.u == next.u && seg.end - seg.start <= SHORT_STICK * tf {
+            let w = (seg.end - seg.start).max(WIDTH * tf);
+            out.push([seg.start - w, seg.end + 2.0 * w]);
+        }
+    }
+    for w in segs.windows(2) {
+        if matches!((w[0].mode, w[1].mode), (Mode::Sliding(a), Mode::Sliding(b)) if a == b) && w[0].u == w[1].u && w[1].x0[sys.velocity_index()] == 0.0 {
+            let h = WIDTH * tf;
+            out.push([w[1].start - h, w[1].start + h]);
+        }
+    }
+    // Branch A: interior local minima of sigma v_s below the level.
+    for (_, s) in &samples {
+        for j in 1..s.len() - 1 {
+            if s[j].1 < level && s[j].1 <= s[j - 1].1 && s[j].1 <= s[j + 1].1 {
+                out.push([s[j - 1].0, s[j + 1].0]);
+            }
+        }
+    }
+    // Clear of the control switches (a window straddling one is dropped), sorted, disjoint.
+    let switches: Vec<f64> = segs.windows(2).filter(|w| w[0].u != w[1].u).map(|w| w[1].start).collect();
+    out.retain(|w| w[0] > 0.0 && w[1] < tf && !switches.iter().any(|&s| w[0] <= s && s <= w[1]));
+    out.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    out.dedup_by(|b, a| b[0] <= a[1]);
+    out
+}
+
+/// Branch A's run of `input` to `t_end` with the dips in `windows` slid through
+/// (`slide_after` as in [`Plant::simulate_sliding_after`]), its sliding segments split at the
+/// minimum of `sigma v_s` in each window, listed in [`Trajectory::grazes`]; with the depth
+/// `min sigma v_s` of each. `None` when a window is not inside one sliding segment, or its
+/// minimum lies at the window's edge (no dip there).
+pub(crate) fn split(plant: &Plant, input: &Input, t_end: f64, slide_after: f64, windows: &[[f64; 2]]) -> Option<(Trajectory, Vec<f64>)> {
+    let mut traj = plant.simulate_sliding_through(input, t_end, slide_after, windows).ok()?;
+    let mut depths = Vec::with_capacity(windows.len());
+    for w in windows {
+        let k = traj.segments.iter().position(|s| s.start <= w[0] && w[1] <= s.end && matches!(s.mode, Mode::Sliding(_)))?;
+        let seg = traj.segments[k].clone();
+        let (t, value) = minimum(plant, &seg, *w);
+        let edge = 1e-6 * (w[1] - w[0]);
+        if !(w[0] + edge < t && t < w[1] - edge) {
+            return None;
+        }
+        let second = Segment { start: t, end: seg.end, x0: state(plant, &seg, t), u: seg.u, mode: seg.mode };
+        traj.segments[k].end = t;
+        traj.segments.insert(k + 1, second);
+        traj.grazes.push(t);
+        depths.push(value);
+    }
+    Some((traj, depths))
+}
+
+/// The input a run was simulated with (its segments' levels).
+pub(crate) fn input_of(traj: &Trajectory) -> Input {
+    let mut times = Vec::new();
+    let mut levels = vec![traj.segments.first().map_or(0.0, |s| s.u)];
+    for w in traj.segments.windows(2) {
+        if w[1].u != w[0].u {
+            times.push(w[1].start);
+            levels.push(w[1].u);
+        }
+    }
+    Input { times, levels }
+}
+
+/// The run on which the costates of `certificate` live: `traj` itself, or for a certificate
+/// passed at grazes, branch A's run of the same input split at them ([`split`]).
+pub(crate) fn costate_run<'a>(plant: &Plant, traj: &'a Trajectory, certificate: &crate::solution::Certificate) -> std::borrow::Cow<'a, Trajectory> {
+    if certificate.grazes.is_empty() {
+        return std::borrow::Cow::Borrowed(traj);
+    }
+    match split(plant, &input_of(traj), traj.end, f64::INFINITY, &certificate.grazes) {
+        Some((run, _)) => std::borrow::Cow::Owned(run),
+        None => std::borrow::Cow::Borrowed(traj),
+    }
+}
