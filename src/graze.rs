@@ -196,3 +196,28 @@ pub(crate) fn costate_run<'a>(plant: &Plant, traj: &'a Trajectory, certificate: 
         None => std::borrow::Cow::Borrowed(traj),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{System, SystemParams};
+
+    #[test]
+    fn a_window_without_a_dip_is_refused_and_a_run_gives_back_its_input() {
+        // The benchmark pushed for 1 s from rest: v_1 grows on [0.2, 0.4] (no dip there).
+        let sys = System::new(SystemParams::default()).unwrap();
+        let plant = Plant::new(&sys);
+        let input = Input { times: vec![1.0, 2.0], levels: vec![1.0, -1.0, 1.0] };
+        let traj = plant.simulate(&input, 3.0).unwrap();
+        assert_eq!(input_of(&traj), input);
+        assert!(split(&plant, &input, 3.0, f64::INFINITY, &[[0.2, 0.4]]).is_none());
+        // No window: the plain run, bit for bit, with no graze.
+        let (run, depths) = split(&plant, &input, 3.0, f64::INFINITY, &[]).unwrap();
+        assert_eq!(run, traj);
+        assert!(depths.is_empty() && run.grazes.is_empty());
+        // A friction-free system has no grazes to look for.
+        let free = System::new(SystemParams { friction: 0.0, ..Default::default() }).unwrap();
+        let free_plant = Plant::new(&free);
+        assert!(windows(&free_plant, &free_plant.simulate(&input, 3.0).unwrap()).is_empty());
+    }
+}
