@@ -57,16 +57,16 @@ const RATIO_MARGIN: f64 = 1e-7;
 /// [`certify`] on the branch of `traj` that slides through its grazes; `None` when it has none
 /// or they are not touched to [`GRAZE_TOLERANCE`].
 fn certify_grazing(plant: &Plant, traj: &Trajectory) -> Option<Certificate> {
-    let windows = crate::graze::windows(plant, traj);
+    let input = crate::graze::input_of(traj);
+    let q = plant.system().velocity_index();
+    let vmax = traj.segments.iter().fold(0.0_f64, |m, s| m.max(s.x0[q].abs()));
+    // The windows where the dip touches zero (the others are ordinary stops).
+    let touched = |w: &[f64; 2]| crate::graze::split(plant, &input, traj.end, f64::INFINITY, &[*w]).is_some_and(|(_, d)| d[0].abs() <= GRAZE_TOLERANCE * vmax);
+    let windows: Vec<[f64; 2]> = crate::graze::windows(plant, traj).into_iter().filter(touched).collect();
     if windows.is_empty() {
         return None;
     }
-    let (run, depths) = crate::graze::split(plant, &crate::graze::input_of(traj), traj.end, f64::INFINITY, &windows)?;
-    let q = plant.system().velocity_index();
-    let vmax = traj.segments.iter().fold(0.0_f64, |m, s| m.max(s.x0[q].abs()));
-    if depths.iter().any(|d| !(d.abs() <= GRAZE_TOLERANCE * vmax)) {
-        return None;
-    }
+    let (run, _) = crate::graze::split(plant, &input, traj.end, f64::INFINITY, &windows)?;
     let mut c = certify_run(plant, &run);
     if c.certified {
         let arcs = arcs(plant, &run, &transitions(plant, &run), &c.initial_costate, &c.stuck_jumps);

@@ -40,7 +40,7 @@ const SAMPLES: usize = 64;
 const WIDTH: f64 = 1e-3;
 
 /// Longest stuck interval, relative to `t_f`, taken for the stick of a graze on branch B.
-const SHORT_STICK: f64 = 1e-3;
+const SHORT_STICK: f64 = 1e-2;
 
 /// `sigma v_s` at `t` on the sliding segment `seg`.
 fn speed(plant: &Plant, seg: &Segment, t: f64) -> f64 {
