@@ -51,7 +51,7 @@ pub fn certify(plant: &Plant, traj: &Trajectory) -> Certificate {
 /// segment starts, for the certificate at a kink: the solver solves for the graze to rounding.
 const GRAZE_TOLERANCE: f64 = 1e-9;
 
-/// Relative margin of the check `rho` in `[0, 1]` at a graze.
+/// Margin of the check `rho` in `[0, 1]` at a graze.
 const RATIO_MARGIN: f64 = 1e-7;
 
 /// [`certify`] on the branch of `traj` that slides through its grazes; `None` when it has none
@@ -69,32 +69,40 @@ fn certify_grazing(plant: &Plant, traj: &Trajectory) -> Option<Certificate> {
     let (run, _) = crate::graze::split(plant, &input, traj.end, f64::INFINITY, &windows)?;
     let mut c = certify_run(plant, &run);
     if c.certified {
-        let arcs = arcs(plant, &run, &transitions(plant, &run), &c.initial_costate, &c.stuck_jumps);
-        let mut free = 0;
-        for k in 1..run.segments.len() {
-            let j = jump_in(plant, &run, k);
-            if j == crate::costate::Jump::Graze {
-                let after = arcs[k].costate[q];
-                let before = after - c.stuck_jumps.get(free).copied().unwrap_or(f64::NAN);
-                let margin = RATIO_MARGIN * after.abs().max(1e-300);
-                if !(before * after.signum() >= -margin && before.abs() <= after.abs() + margin) {
-                    c.certified = false;
-                    c.note = Some(format!(
-                        "at the grazing stop at t = {:.4} the costate of the pushed mass's velocity is {} before and {} after: the condition at a graze needs it between 0 and its value after",
-                        run.segments[k].start,
-                        crate::error::human(before),
-                        crate::error::human(after)
-                    ));
-                    break;
-                }
-            }
-            if matches!(j, crate::costate::Jump::Stick | crate::costate::Jump::Graze) {
-                free += 1;
+        for (t, rho) in graze_ratios(plant, &run, &c) {
+            if !(rho >= -RATIO_MARGIN && rho <= 1.0 + RATIO_MARGIN) {
+                c.certified = false;
+                c.note = Some(format!(
+                    "at the grazing stop at t = {t:.4} the costate of the pushed mass's velocity just before is {} times its value just after: the condition at a graze needs a factor between 0 and 1",
+                    crate::error::human(rho)
+                ));
+                break;
             }
         }
     }
     c.grazes = windows;
     Some(c)
+}
+
+/// At each graze of `run` (a run split at its grazes, [`crate::graze::split`]) with the
+/// costates of `certificate`: its instant and `rho = lambda_q(t_c^-) / lambda_q(t_c^+)`.
+pub(crate) fn graze_ratios(plant: &Plant, run: &Trajectory, certificate: &Certificate) -> Vec<(f64, f64)> {
+    let q = plant.system().velocity_index();
+    let arcs = arcs(plant, run, &transitions(plant, run), &certificate.initial_costate, &certificate.stuck_jumps);
+    let mut free = 0;
+    let mut out = Vec::new();
+    for k in 1..run.segments.len() {
+        let j = jump_in(plant, run, k);
+        if j == crate::costate::Jump::Graze {
+            let after = arcs[k].costate[q];
+            let before = after - certificate.stuck_jumps.get(free).copied().unwrap_or(f64::NAN);
+            out.push((run.segments[k].start, before / after));
+        }
+        if matches!(j, crate::costate::Jump::Stick | crate::costate::Jump::Graze) {
+            free += 1;
+        }
+    }
+    out
 }
 
 /// [`certify`] on the run as it is (no graze looked for).

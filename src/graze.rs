@@ -220,4 +220,80 @@ mod tests {
         let free_plant = Plant::new(&free);
         assert!(windows(&free_plant, &free_plant.simulate(&input, 3.0).unwrap()).is_empty());
     }
+
+    #[test]
+    fn the_stick_slip_corner_answer_is_a_minimum_on_the_kink_of_a_graze() {
+        // The point of tests/solver.rs's graze test. The certificate's factor rho is strictly
+        // inside (0, 1), so t_f grows at first order on both sides of the kink; checked
+        // independently: random moves of the switch times by a fifth of their smallest gap, each brought back to
+        // the target by Gauss-Newton on the plain simulation with a central-difference
+        // Jacobian (none of the solver's machinery), never give a shorter t_f.
+        let sys = System::new(SystemParams { masses: vec![0.5553971767181186, 2.5761220593887764], stiffness: vec![2.9277889772117214], u_max: 1.2853454781160514, friction: 0.7454461432411834, ..Default::default() }).unwrap();
+        let d = 8.648332894235537;
+        let plant = Plant::new(&sys);
+        let sol = crate::solve(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified && sol.certificate.grazes.len() == 1, "{:?}", sol.certificate);
+        let u = sys.u_max();
+        let traj = plant.simulate(&sol.profile().input(u), sol.final_time).unwrap();
+        let run = costate_run(&plant, &traj, &sol.certificate);
+        let rhos = crate::certificate::graze_ratios(&plant, &run, &sol.certificate);
+        assert_eq!(rhos.len(), 1);
+        let rho = rhos[0].1;
+        println!("graze at t = {:.4}: rho = {rho:.4}", rhos[0].0);
+        assert!(0.01 < rho && rho < 0.99, "rho = {rho}");
+
+        let target = sys.target(d);
+        let theta0 = sol.profile().unknowns();
+        let n = theta0.len();
+        let residual = |th: &[f64]| -> Option<DVector<f64>> {
+            let input = Input::bang_bang(u, &th[..n - 1]);
+            Some(plant.simulate_sliding_after(&input, th[n - 1], th[n - 1] * (1.0 - 1e-4)).ok()?.final_state - &target)
+        };
+        let mut seed = 12345u64;
+        let gap = theta0.windows(2).map(|w| w[1] - w[0]).fold(theta0[0], f64::min);
+        let mut random = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (mut restored, mut shorter, mut least) = (0, 0, f64::INFINITY);
+        for _ in 0..24 {
+            let mut th: Vec<f64> = theta0.iter().map(|t| t + 0.2 * gap * random()).collect();
+            let mut ok = false;
+            for _ in 0..60 {
+                let Some(r) = residual(&th) else { break };
+                if r.amax() <= 1e-9 * d {
+                    ok = true;
+                    break;
+                }
+                let h = 1e-7 * sol.final_time;
+                let mut j = nalgebra::DMatrix::zeros(r.len(), n);
+                for i in 0..n {
+                    let (mut a, mut b) = (th.clone(), th.clone());
+                    a[i] += h;
+                    b[i] -= h;
+                    let (Some(ra), Some(rb)) = (residual(&a), residual(&b)) else { break };
+                    j.set_column(i, &((ra - rb) / (2.0 * h)));
+                }
+                let Ok(step) = j.svd(true, true).solve(&(-&r), 1e-12) else { break };
+                // (backtracking: across the kink a full step can overshoot)
+                let mut alpha = 1.0;
+                for _ in 0..10 {
+                    let trial: Vec<f64> = th.iter().zip(step.iter()).map(|(t, s)| t + alpha * s).collect();
+                    if residual(&trial).is_some_and(|rt| rt.amax() < r.amax()) {
+                        th = trial;
+                        break;
+                    }
+                    alpha *= 0.5;
+                }
+            }
+            if ok && th.windows(2).all(|w| w[0] < w[1]) {
+                restored += 1;
+                shorter += (th[n - 1] < sol.final_time * (1.0 - 1e-7)) as usize;
+                least = least.min(th[n - 1] - sol.final_time);
+            }
+        }
+        println!("{restored} of 24 moves restored, {shorter} shorter, smallest change of t_f {least:.3e}");
+        assert!(restored >= 12, "{restored}");
+        assert_eq!(shorter, 0);
+    }
 }
