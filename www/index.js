@@ -274,12 +274,21 @@ function drawSweep() {
   if (sweepKey !== null) drawCharts('sweep');
 }
 
+// A certificate passed at grazing stops (the velocity of the pushed mass just touches zero
+// between two switches, the optimum sits on the kink between two friction structures) says where.
+function certifiedText(c) {
+  const grazes = c.grazes || [];
+  if (!grazes.length) return 'yes';
+  const at = grazes.map((w) => (0.5 * (w[0] + w[1])).toFixed(2)).join(', ');
+  return `yes, at a grazing stop: the pushed mass's velocity just touches zero near t = ${at}`;
+}
+
 function showReadouts(r, solveMs, totalMs) {
   const s = r.solution;
   setText(out.tf, s.final_time.toFixed(4));
   setText(out.region, s.region);
   setText(out.regionText, REGION_TEXT[s.region] || '');
-  setText(out.certOk, s.certificate.certified ? 'yes' : `no${s.certificate.note ? ` (${s.certificate.note})` : ''}`);
+  setText(out.certOk, s.certificate.certified ? certifiedText(s.certificate) : `no${s.certificate.note ? ` (${s.certificate.note})` : ''}`);
   const h = s.certificate.max_abs_hamiltonian;
   setText(out.certH, Number.isFinite(h) ? h.toExponential(1) : 'not propagated');
   setText(out.residual, s.residual.toExponential(1));

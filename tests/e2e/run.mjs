@@ -602,6 +602,22 @@ test('hover read-outs equal the exported CSV at that instant; the cursor and the
 // long coverage run, tests/coverage.rs): light pushed mass, heavy load, strong friction.
 const UNCERTIFIED = 'm1=0.1842538814970801&m2=4.5037742000710095&k=1.1139484015983292&U=0.8227707682216371&fc=0.3995608691941383&d=8.060966843058775';
 
+// A point of the stick-slip corner whose fastest manoeuvre is certified at a grazing stop
+// (tests/solver.rs, rounded as a shared link rounds it; 11.3071 natively).
+const GRAZING = 'm1=0.5554&m2=2.5761&k=2.9278&U=1.2853&fc=0.7454&d=8.6483';
+
+test('a point certified at a grazing stop says so, after the further search', async (env) => {
+  const page = await open(env, `index.html?${GRAZING}`);
+  await page.waitForFunction(() => document.getElementById('cert-ok').textContent.startsWith('yes'), null, { timeout: 30000 })
+    .catch(async () => check(false, `#cert-ok is "${await text(page, '#cert-ok')}", status "${await text(page, '#status')}"`));
+  const cert = await text(page, '#cert-ok');
+  check(/grazing stop.*near t = 9\.5/.test(cert), `#cert-ok "${cert}" does not name the grazing stop near t = 9.5`);
+  check(await text(page, '#tf') === '11.3071', `t_f ${await text(page, '#tf')}, expected 11.3071`);
+  check(!(await page.evaluate(() => document.body.classList.contains('uncertified'))), 'plots marked "not certified"');
+  noProblems(page);
+  await closePage(page);
+});
+
 test('playback speed 0.1x to 2x; events stepped with the buttons and the arrow keys', async (env) => {
   const page = await open(env);
   // model time per wall-clock second while playing at `speed`
