@@ -301,7 +301,9 @@ mod tests {
         let d = 9.281550430873983;
         let plant = Plant::new(&sys);
         let sol = crate::solve(&sys, d, None).unwrap();
-        let c = sol.candidates.iter().find(|c| c.certified == Some(false) && c.control_switches.len() == 3).expect("an uncertified three-switch candidate");
+        // (the answer itself is now a faster five-switch profile certified at a grazing stop;
+        // the three-switch candidate is still there, not certified)
+        let c = sol.candidates.iter().find(|c| c.certified != Some(true) && c.control_switches.len() == 3).expect("an uncertified three-switch candidate");
         let mut theta = c.control_switches.clone();
         theta.push(c.final_time);
         let traj = simulate_theta(&plant, &theta).unwrap();
