@@ -199,7 +199,11 @@ mod cli {
             stuck = if stuck.is_empty() { "none".into() } else { stuck },
             g = transfer_function(&sol.net_input),
             res = sol.residual,
-            ok = if c.certified { "yes" } else { "no" },
+            ok = match (c.certified, c.grazes.is_empty()) {
+                (false, _) => "no".to_string(),
+                (true, true) => "yes".to_string(),
+                (true, false) => format!("yes, at a grazing stop (the pushed mass's velocity just touches zero near t = {})", list(&c.grazes.iter().map(|w| 0.5 * (w[0] + w[1])).collect::<Vec<_>>())),
+            },
             h = if c.max_abs_hamiltonian.is_finite() { format!("max |H| = {:.2e}", c.max_abs_hamiltonian) } else { "H not propagated".into() },
             note = c.note.as_ref().map(|n| format!(" ({n})")).unwrap_or_default(),
             ftf = f.final_time,
