@@ -60,13 +60,18 @@ fn certify_grazing(plant: &Plant, traj: &Trajectory) -> Option<Certificate> {
     let input = crate::graze::input_of(traj);
     let q = plant.system().velocity_index();
     let vmax = traj.segments.iter().fold(0.0_f64, |m, s| m.max(s.x0[q].abs()));
-    // The windows where the dip touches zero (the others are ordinary stops).
-    let touched = |w: &[f64; 2]| crate::graze::split(plant, &input, traj.end, f64::INFINITY, &[*w]).is_some_and(|(_, d)| d[0].abs() <= GRAZE_TOLERANCE * vmax);
-    let windows: Vec<[f64; 2]> = crate::graze::windows(plant, traj).into_iter().filter(touched).collect();
-    if windows.is_empty() {
-        return None;
-    }
-    let (run, _) = crate::graze::split(plant, &input, traj.end, f64::INFINITY, &windows)?;
+    // The windows where the dip touches zero (the others are ordinary stops), each with its
+    // run split there.
+    let mut touched: Vec<([f64; 2], Trajectory)> = crate::graze::windows(plant, traj)
+        .into_iter()
+        .filter_map(|w| crate::graze::split(plant, &input, traj.end, f64::INFINITY, &[w]).filter(|(_, d)| d[0].abs() <= GRAZE_TOLERANCE * vmax).map(|(run, _)| (w, run)))
+        .collect();
+    let windows: Vec<[f64; 2]> = touched.iter().map(|(w, _)| *w).collect();
+    let run = match touched.len() {
+        0 => return None,
+        1 => touched.pop().map(|(_, run)| run)?,
+        _ => crate::graze::split(plant, &input, traj.end, f64::INFINITY, &windows)?.0,
+    };
     let mut c = certify_run(plant, &run);
     if c.certified {
         for (t, rho) in graze_ratios(plant, &run, &c) {

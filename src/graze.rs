@@ -104,15 +104,25 @@ pub(crate) fn windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
     }
     let tf = traj.end;
     let segs = &traj.segments;
-    let mut samples: Vec<(usize, Vec<(f64, f64)>)> = Vec::new();
+    let q = sys.velocity_index();
+    let mut samples: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut vmax = 0.0_f64;
-    for (k, seg) in segs.iter().enumerate() {
-        if seg.mode == Mode::Stuck || seg.end - seg.start <= 1e-9 * tf {
+    for seg in segs {
+        let Mode::Sliding(sigma) = seg.mode else { continue };
+        if seg.end - seg.start <= 1e-9 * tf {
             continue;
         }
-        let s: Vec<(f64, f64)> = (0..=SAMPLES).map(|j| seg.start + (seg.end - seg.start) * j as f64 / SAMPLES as f64).map(|t| (t, speed(plant, seg, t))).collect();
+        // One exact step matrix per segment, applied SAMPLES times.
+        let dt = (seg.end - seg.start) / SAMPLES as f64;
+        let (phi, gamma) = plant.augmented(seg.mode, &plant.dynamics(seg.mode, seg.u).1, dt);
+        let mut x = seg.x0.clone();
+        let mut s: Vec<(f64, f64)> = Vec::with_capacity(SAMPLES + 1);
+        for j in 0..=SAMPLES {
+            s.push((seg.start + dt * j as f64, sigma * x[q]));
+            x = &phi * &x + &gamma;
+        }
         vmax = s.iter().fold(vmax, |m, p| m.max(p.1.abs()));
-        samples.push((k, s));
+        samples.push(s);
     }
     let level = DEPTH * vmax;
     let mut out: Vec<[f64; 2]> = Vec::new();
@@ -132,7 +142,7 @@ pub(crate) fn windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
         }
     }
     // Branch A: interior local minima of sigma v_s below the level.
-    for (_, s) in &samples {
+    for s in &samples {
         for j in 1..s.len() - 1 {
             if s[j].1 < level && s[j].1 <= s[j - 1].1 && s[j].1 <= s[j + 1].1 {
                 out.push([s[j - 1].0, s[j + 1].0]);
