@@ -34,8 +34,10 @@ const SIGN_MARGIN: f64 = 1e-9;
 /// Where that fails and the run grazes ([`crate::graze::windows`]: `v_s` touches zero on a
 /// sliding arc), the conditions are checked again on the branch that slides through the grazes,
 /// with a free jump of the costate of `v_s` at each and `lambda_q(t_c^-) = rho lambda_q(t_c^+)`,
-/// `rho` in `[0, 1]` (the condition at a kink of `t_f`, derived in [`crate::graze`]); a pass
-/// there lists the grazes in [`Certificate::grazes`].
+/// `rho` in `[0, 1]` (the condition at a kink of `t_f`, derived in [`crate::graze`]); with
+/// `f_s > f_c`, on the run stopped at the bottom of a tangential stop, with a free jump there
+/// and `sigma lambda_q(t_c^-) >= 0` (the multiplier of the stop's depth). A pass there lists
+/// the grazes in [`Certificate::grazes`].
 pub fn certify(plant: &Plant, traj: &Trajectory) -> Certificate {
     let plain = certify_run(plant, traj);
     if plain.certified || !traj.grazes.is_empty() {
@@ -64,16 +66,28 @@ fn certify_grazing(plant: &Plant, traj: &Trajectory) -> Option<Certificate> {
     // run split there.
     let mut touched: Vec<([f64; 2], Trajectory)> = crate::graze::windows(plant, traj)
         .into_iter()
-        .filter_map(|w| crate::graze::split(plant, &input, traj.end, f64::INFINITY, &[w]).filter(|(_, d)| d[0].abs() <= GRAZE_TOLERANCE * vmax).map(|(run, _)| (w, run)))
+        .filter_map(|w| crate::graze::branch_run(plant, &input, traj.end, f64::INFINITY, &[w]).filter(|(_, d)| d[0].abs() <= GRAZE_TOLERANCE * vmax).map(|(run, _)| (w, run)))
         .collect();
     let windows: Vec<[f64; 2]> = touched.iter().map(|(w, _)| *w).collect();
     let run = match touched.len() {
         0 => return None,
         1 => touched.pop().map(|(_, run)| run)?,
-        _ => crate::graze::split(plant, &input, traj.end, f64::INFINITY, &windows)?.0,
+        _ => crate::graze::branch_run(plant, &input, traj.end, f64::INFINITY, &windows)?.0,
     };
     let mut c = certify_run(plant, &run);
-    if c.certified {
+    if c.certified && plant.system().has_static_excess() {
+        // The multiplier of the stop's depth: sigma lambda_q(t_c^-) = nu >= 0 (crate::graze).
+        for (t, sigma, before, after) in graze_costates(plant, &run, &c) {
+            if !(sigma * before >= -RATIO_MARGIN * after.abs()) {
+                c.certified = false;
+                c.note = Some(format!(
+                    "at the tangential stop at t = {t:.4} the costate of the pushed mass's velocity just before has the wrong sign ({}): a deeper stop would give a shorter manoeuvre",
+                    crate::error::human(before)
+                ));
+                break;
+            }
+        }
+    } else if c.certified {
         for (t, rho) in graze_ratios(plant, &run, &c) {
             if !(rho >= -RATIO_MARGIN && rho <= 1.0 + RATIO_MARGIN) {
                 c.certified = false;
@@ -92,6 +106,12 @@ fn certify_grazing(plant: &Plant, traj: &Trajectory) -> Option<Certificate> {
 /// At each graze of `run` (a run split at its grazes, [`crate::graze::split`]) with the
 /// costates of `certificate`: its instant and `rho = lambda_q(t_c^-) / lambda_q(t_c^+)`.
 pub(crate) fn graze_ratios(plant: &Plant, run: &Trajectory, certificate: &Certificate) -> Vec<(f64, f64)> {
+    graze_costates(plant, run, certificate).into_iter().map(|(t, _, before, after)| (t, before / after)).collect()
+}
+
+/// At each graze of `run` with the costates of `certificate`: its instant, the sliding
+/// direction `sigma` before it, `lambda_q(t_c^-)` and `lambda_q(t_c^+)`.
+pub(crate) fn graze_costates(plant: &Plant, run: &Trajectory, certificate: &Certificate) -> Vec<(f64, f64, f64, f64)> {
     let q = plant.system().velocity_index();
     let arcs = arcs(plant, run, &transitions(plant, run), &certificate.initial_costate, &certificate.stuck_jumps);
     let mut free = 0;
@@ -101,7 +121,11 @@ pub(crate) fn graze_ratios(plant: &Plant, run: &Trajectory, certificate: &Certif
         if j == crate::costate::Jump::Graze {
             let after = arcs[k].costate[q];
             let before = after - certificate.stuck_jumps.get(free).copied().unwrap_or(f64::NAN);
-            out.push((run.segments[k].start, before / after));
+            let sigma = match run.segments[k - 1].mode {
+                crate::simulation::Mode::Sliding(s) => s,
+                crate::simulation::Mode::Stuck => 0.0,
+            };
+            out.push((run.segments[k].start, sigma, before, after));
         }
         if matches!(j, crate::costate::Jump::Stick | crate::costate::Jump::Graze) {
             free += 1;

@@ -69,8 +69,8 @@ fn trim(v: f64, decimals: usize) -> String {
 pub fn transfer_function(net: &NetInput) -> String {
     let mut out = String::from("G(s) =");
     // A zero amplitude (a boundary where the net input is continuous, such as a breakaway by
-    // the springs) is not written.
-    let terms = net.amplitudes.iter().zip(&net.delays).filter(|(a, _)| a.abs() > 1e-12);
+    // the springs or a tangential stop) is not written, nor one that rounds to 0.
+    let terms = net.amplitudes.iter().zip(&net.delays).filter(|(a, _)| a.abs() > 1e-12 && trim(a.abs(), 4) != "0");
     for (i, (&a, &t)) in terms.enumerate() {
         let mag = trim(a.abs(), 4);
         let sign = if a < 0.0 { "-" } else { "+" };

@@ -22,8 +22,24 @@
 //! conditions on branch A's run (the dip slid through, the segment split at `t_c`) with one
 //! more free jump per graze, and `rho` in `[0, 1]` ([`crate::certificate`]).
 //!
-//! With `f_s > f_c` a stop at a graze sticks until the force reaches `f_s`, a finite time:
-//! `t_f` jumps across the surface instead of kinking, and grazes are not looked for.
+//! With `f_s > f_c` a stop at a graze sticks until the force reaches `f_s`, a finite time, so
+//! the final state jumps across the surface: the profiles near `t_c` that just miss stopping
+//! (branch A) end far from those that stop (branch B), and only B's side is feasible near a
+//! profile of B. There the stop instant `t_c` moves as the square root of the depth, but the
+//! final state stays continuously differentiable up to the surface: the stop only zeroes the
+//! variation of `v_s` (the saltation `I - e_q e_q^T`, whatever the deceleration before it),
+//! and the difference between sliding with `v_s ~ 0` and sticking is of higher order. The
+//! kink descent stops at B's edge, the *tangential stop* (`v_s = 0` with `v_s' = 0`, so
+//! `u + F = sigma f_c`, then a stick until `|u + F|` reaches `f_s`): a minimum of `t_f` over B
+//! with the constraint `g = min sigma v_s <= 0` active. Its KKT condition is
+//! `grad t_f = J_B^T mu - nu grad g` with `nu >= 0`, and in costate terms (`lambda` the
+//! gradient of the cost with `H = 1 + lambda^T f = 0`) the term `nu grad g = nu sigma e_q` at
+//! `t_c` replaces eq. (59)'s `lambda_q(t_c^-) = 0` by `lambda_q(t_c^-) = nu sigma`: a free jump
+//! with no condition (`H` stays continuous since `v_s' = 0` there), and
+//! `sigma lambda_q(t_c^-) >= 0`. Deepening the stop by `|g|` on the profiles that reach the
+//! target lengthens `t_f` by `nu |g|` (tested against an independent Gauss-Newton). The
+//! conditions are written on the run stopped at the bottom of the dip ([`stop_split`]), which
+//! is the plain run where the dip touches zero and, unlike it, smooth in the switch times.
 
 use nalgebra::DVector;
 
@@ -93,15 +109,75 @@ fn minimum(plant: &Plant, seg: &Segment, [mut a, mut b]: [f64; 2]) -> (f64, f64)
     (t, speed(plant, seg, t))
 }
 
-/// Windows around the near-grazes of the run `traj` (`f_s = f_c` only): short stuck intervals
+/// Windows around the near-grazes of the run `traj`: with `f_s > f_c` those of
+/// [`tangential_windows`]; with `f_s = f_c` short stuck intervals
 /// entered and left sliding the same way (branch B), velocity zeros after which the mass moves
 /// on the same way, and interior dips of `sigma v_s` below [`DEPTH`] of the largest `|v_s|`
 /// (branch A). Each window is clear of the run's control switches.
 pub(crate) fn windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
     let sys = plant.system();
-    if sys.static_friction() != sys.friction() || sys.friction() == 0.0 {
+    if sys.friction() == 0.0 {
         return Vec::new();
     }
+    if sys.has_static_excess() {
+        return tangential_windows(plant, traj);
+    }
+    let tf = traj.end;
+    let segs = &traj.segments;
+    let mut out = dips(plant, traj);
+    // Branch B: a short stick, or a stop the mass passes on the same way.
+    for k in 1..segs.len().saturating_sub(1) {
+        let (prev, seg, next) = (&segs[k - 1], &segs[k], &segs[k + 1]);
+        let same_way = matches!((prev.mode, next.mode), (Mode::Sliding(a), Mode::Sliding(b)) if a == b);
+        if seg.mode == Mode::Stuck && same_way && prev.u == seg.u && seg.u == next.u && seg.end - seg.start <= SHORT_STICK * tf {
+            let w = (seg.end - seg.start).max(WIDTH * tf);
+            out.push([seg.start - w, seg.end + 2.0 * w]);
+        }
+    }
+    for w in segs.windows(2) {
+        if matches!((w[0].mode, w[1].mode), (Mode::Sliding(a), Mode::Sliding(b)) if a == b) && w[0].u == w[1].u && w[1].x0[sys.velocity_index()] == 0.0 {
+            let h = WIDTH * tf;
+            out.push([w[1].start - h, w[1].start + h]);
+        }
+    }
+    tidy(out, traj)
+}
+
+/// Windows around the near-tangential stops of `traj` with `f_s > f_c`: stops into a stuck
+/// interval where the pushed mass's deceleration just before is below [`TANGENT`]` f_c / m_s`
+/// (each window wide enough to hold the bottom of the dip that the run sliding through would
+/// make), and the dips of [`windows`] (runs that just miss stopping).
+fn tangential_windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
+    let sys = plant.system();
+    let (q, fc, tf) = (sys.velocity_index(), sys.friction(), traj.end);
+    let mut out = dips(plant, traj);
+    for w in traj.segments.windows(2) {
+        let (prev, seg) = (&w[0], &w[1]);
+        let Mode::Sliding(sigma) = prev.mode else { continue };
+        if seg.mode != Mode::Stuck || prev.u != seg.u {
+            continue;
+        }
+        // m_s v_s' just before the stop, and v_s'' there: the bottom of the dip slid through
+        // is about -v_s' / v_s'' later.
+        let (m, f) = plant.dynamics(prev.mode, prev.u);
+        let rate = m * &seg.x0 + &f;
+        let (accel, curvature) = (rate[q], (m * &rate)[q]);
+        if !((sys.coupling_force(&seg.x0) + seg.u - sigma * fc).abs() <= TANGENT * fc) || !(sigma * curvature > 0.0) {
+            continue;
+        }
+        let h = (WIDTH * tf).max(3.0 * (accel / curvature).abs());
+        out.push([seg.start - h, seg.start + h]);
+    }
+    tidy(out, traj)
+}
+
+/// Largest `|m_s v_s'|` just before a stop, relative to `f_c`, for a tangential stop.
+const TANGENT: f64 = 1e-2;
+
+/// Windows around the interior local minima of `sigma v_s` on the sliding arcs of `traj` below
+/// [`DEPTH`] of the largest `|v_s|` (sampled, [`SAMPLES`] per segment).
+fn dips(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
+    let sys = plant.system();
     let tf = traj.end;
     let segs = &traj.segments;
     let q = sys.velocity_index();
@@ -126,22 +202,6 @@ pub(crate) fn windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
     }
     let level = DEPTH * vmax;
     let mut out: Vec<[f64; 2]> = Vec::new();
-    // Branch B: a short stick, or a stop the mass passes on the same way.
-    for k in 1..segs.len().saturating_sub(1) {
-        let (prev, seg, next) = (&segs[k - 1], &segs[k], &segs[k + 1]);
-        let same_way = matches!((prev.mode, next.mode), (Mode::Sliding(a), Mode::Sliding(b)) if a == b);
-        if seg.mode == Mode::Stuck && same_way && prev.u == seg.u && seg.u == next.u && seg.end - seg.start <= SHORT_STICK * tf {
-            let w = (seg.end - seg.start).max(WIDTH * tf);
-            out.push([seg.start - w, seg.end + 2.0 * w]);
-        }
-    }
-    for w in segs.windows(2) {
-        if matches!((w[0].mode, w[1].mode), (Mode::Sliding(a), Mode::Sliding(b)) if a == b) && w[0].u == w[1].u && w[1].x0[sys.velocity_index()] == 0.0 {
-            let h = WIDTH * tf;
-            out.push([w[1].start - h, w[1].start + h]);
-        }
-    }
-    // Branch A: interior local minima of sigma v_s below the level.
     for s in &samples {
         for j in 1..s.len() - 1 {
             if s[j].1 < level && s[j].1 <= s[j - 1].1 && s[j].1 <= s[j + 1].1 {
@@ -149,7 +209,13 @@ pub(crate) fn windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
             }
         }
     }
-    // Clear of the control switches (a window straddling one is dropped), sorted, disjoint.
+    out
+}
+
+/// `out` clear of the control switches of `traj` (a window straddling one is dropped) and of
+/// its ends, sorted, disjoint.
+fn tidy(mut out: Vec<[f64; 2]>, traj: &Trajectory) -> Vec<[f64; 2]> {
+    let (segs, tf) = (&traj.segments, traj.end);
     let switches: Vec<f64> = segs.windows(2).filter(|w| w[0].u != w[1].u).map(|w| w[1].start).collect();
     out.retain(|w| w[0] > 0.0 && w[1] < tf && !switches.iter().any(|&s| w[0] <= s && s <= w[1]));
     out.sort_by(|a, b| a[0].total_cmp(&b[0]));
@@ -182,6 +248,42 @@ pub(crate) fn split(plant: &Plant, input: &Input, t_end: f64, slide_after: f64, 
     Some((traj, depths))
 }
 
+/// With `f_s > f_c`, the run of `input` that stops at the bottom of the dip of `v_s` in
+/// `window` ([`tangential_windows`]): it slides through the window to the bottom `t_c` of the
+/// dip and is stopped there ([`Plant::simulate_with`]), whatever the sign of the depth. On the
+/// profiles whose dip touches zero this is the plain run, and unlike the plain run (whose
+/// stop instant moves as the square root of the depth) it is smooth in the switch times, so
+/// Newton can solve on it. Its stop is listed in [`Trajectory::grazes`] (where the costate
+/// gets a free jump with no condition, [`crate::costate::Jump::Graze`]). With the depth
+/// `min sigma v_s` ([`split`]). `None` when there is no dip in the window or the mass does not
+/// stick at its bottom.
+pub(crate) fn stop_split(plant: &Plant, input: &Input, t_end: f64, slide_after: f64, window: [f64; 2]) -> Option<(Trajectory, f64)> {
+    let (through, depths) = split(plant, input, t_end, slide_after, &[window])?;
+    let bottom = *through.grazes.first()?;
+    let mut run = plant.simulate_with(input, t_end, slide_after, &[[window[0], bottom]], &[bottom]).ok()?;
+    let k = (1..run.segments.len()).find(|&k| {
+        let seg = &run.segments[k];
+        seg.mode == Mode::Stuck && matches!(run.segments[k - 1].mode, Mode::Sliding(_)) && window[0] <= seg.start && seg.start <= window[1]
+    })?;
+    let stop = run.segments[k].start;
+    run.grazes.push(stop);
+    Some((run, depths[0]))
+}
+
+/// The run on which the conditions at the grazes in `windows` are written, with the depth of
+/// each: with `f_s = f_c` the run sliding through them ([`split`]); with `f_s > f_c` the run
+/// that stops at its one tangential stop ([`stop_split`]; `None` for more windows).
+pub(crate) fn branch_run(plant: &Plant, input: &Input, t_end: f64, slide_after: f64, windows: &[[f64; 2]]) -> Option<(Trajectory, Vec<f64>)> {
+    if !plant.system().has_static_excess() {
+        return split(plant, input, t_end, slide_after, windows);
+    }
+    match windows {
+        [] => split(plant, input, t_end, slide_after, windows),
+        [w] => stop_split(plant, input, t_end, slide_after, *w).map(|(run, depth)| (run, vec![depth])),
+        _ => None,
+    }
+}
+
 /// The input a run was simulated with (its segments' levels).
 pub(crate) fn input_of(traj: &Trajectory) -> Input {
     let mut times = Vec::new();
@@ -201,7 +303,7 @@ pub(crate) fn costate_run<'a>(plant: &Plant, traj: &'a Trajectory, certificate: 
     if certificate.grazes.is_empty() {
         return std::borrow::Cow::Borrowed(traj);
     }
-    match split(plant, &input_of(traj), traj.end, f64::INFINITY, &certificate.grazes) {
+    match branch_run(plant, &input_of(traj), traj.end, f64::INFINITY, &certificate.grazes) {
         Some((run, _)) => std::borrow::Cow::Owned(run),
         None => std::borrow::Cow::Borrowed(traj),
     }
@@ -305,5 +407,106 @@ mod tests {
         println!("{restored} of 24 moves restored, {shorter} shorter, smallest change of t_f {least:.3e}");
         assert!(restored >= 12, "{restored}");
         assert_eq!(shorter, 0);
+    }
+
+    #[test]
+    fn with_static_friction_the_corner_answer_is_a_minimum_at_a_tangential_stop() {
+        // The point of the test above with f_s = 1.1585 f_c: the descent ends where the pushed
+        // mass comes to rest with no deceleration and sticks (a stop at the bottom of a dip of
+        // v_1 that just reaches zero). The certificate passes with the costate of v_1 free
+        // there, and its value just before, sigma lambda_q(t_c^-) = nu, is the multiplier of
+        // the depth: deepening the stop by |g| while keeping the target lengthens t_f by
+        // nu |g|. Checked independently: Gauss-Newton of the test's own (plain simulation for
+        // the final state, the depth from dense samples of the run slid through the window,
+        // differences of its own) to depths 1e-6 and 1e-5 below zero.
+        let sys = System::new(SystemParams { masses: vec![0.5553971767181186, 2.5761220593887764], stiffness: vec![2.9277889772117214], u_max: 1.2853454781160514, friction: 0.7454461432411834, static_friction: Some(1.1584950672495973 * 0.7454461432411834), ..Default::default() }).unwrap();
+        let d = 8.648332894235537;
+        let plant = Plant::new(&sys);
+        let sol = crate::solve(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified && sol.certificate.grazes.len() == 1, "{:?}", sol.certificate);
+        let u = sys.u_max();
+        let traj = plant.simulate(&sol.profile().input(u), sol.final_time).unwrap();
+        let run = costate_run(&plant, &traj, &sol.certificate);
+        let costates = crate::certificate::graze_costates(&plant, &run, &sol.certificate);
+        assert_eq!(costates.len(), 1);
+        let (t_c, sigma, before, _) = costates[0];
+        let nu = sigma * before;
+        // The plain run sticks there, with u + F within 1e-4 of f_c.
+        let stick = traj.segments.iter().find(|s| s.mode == Mode::Stuck && (s.start - t_c).abs() < 1e-3).expect("a stick at the stop");
+        let force = sys.coupling_force(&stick.x0) + stick.u;
+        assert!((force - sys.friction()).abs() <= 1e-4 * sys.friction(), "u + F = {force}");
+        assert!(nu > 0.0, "nu = {nu}");
+
+        let w = sol.certificate.grazes[0];
+        let q = sys.velocity_index();
+        let target = sys.target(d);
+        let depth = |th: &[f64]| -> Option<f64> {
+            let n = th.len() - 1;
+            let run = plant.simulate_sliding_through(&Input::bang_bang(u, &th[..n]), th[n], f64::INFINITY, &[w]).ok()?;
+            let m = 400;
+            let v: Vec<f64> = (0..=m).map(|j| crate::simulation::state_at(&plant, &run, w[0] + (w[1] - w[0]) * j as f64 / m as f64)[q]).collect();
+            let j = (1..m).min_by(|&a, &b| v[a].total_cmp(&v[b]))?;
+            Some(v[j] - (v[j + 1] - v[j - 1]).powi(2) / (8.0 * (v[j + 1] - 2.0 * v[j] + v[j - 1])))
+        };
+        // Final state and depth minus the goal; None off the branch that stops.
+        let eval = |th: &[f64], goal: f64| -> Option<DVector<f64>> {
+            let n = th.len() - 1;
+            let g = depth(th).filter(|g| *g <= 0.0)?;
+            let end = plant.simulate(&Input::bang_bang(u, &th[..n]), th[n]).ok()?.final_state;
+            let mut r = DVector::zeros(5);
+            r.rows_mut(0, 4).copy_from(&(end - &target));
+            r[4] = g - goal;
+            Some(r)
+        };
+        let theta0 = sol.profile().unknowns();
+        let n = theta0.len();
+        let mut slopes = Vec::new();
+        for eta in [1e-6, 1e-5] {
+            let mut th = theta0.clone();
+            let mut done = false;
+            for _ in 0..30 {
+                let Some(r) = eval(&th, -eta) else { break };
+                if r.amax() <= 1e-12 {
+                    done = true;
+                    break;
+                }
+                let h = 1e-9 * th[n - 1];
+                let mut j = nalgebra::DMatrix::zeros(5, n);
+                for i in 0..n {
+                    let (mut a, mut b) = (th.clone(), th.clone());
+                    a[i] += h;
+                    b[i] -= h;
+                    // (one-sided where a step leaves the branch)
+                    let col = match (eval(&a, -eta), eval(&b, -eta)) {
+                        (Some(ra), Some(rb)) => (ra - rb) / (2.0 * h),
+                        (Some(ra), None) => (ra - &r) / h,
+                        (None, Some(rb)) => (&r - rb) / h,
+                        (None, None) => DVector::zeros(5),
+                    };
+                    j.set_column(i, &col);
+                }
+                let step = j.svd(true, true).solve(&(-&r), 1e-14).unwrap();
+                let mut alpha = 1.0;
+                let mut moved = false;
+                for _ in 0..30 {
+                    let trial: Vec<f64> = th.iter().zip(step.iter()).map(|(t, s)| t + alpha * s).collect();
+                    if eval(&trial, -eta).is_some_and(|rt| rt.amax() < r.amax()) {
+                        th = trial;
+                        moved = true;
+                        break;
+                    }
+                    alpha *= 0.5;
+                }
+                if !moved {
+                    break;
+                }
+            }
+            assert!(done, "depth {eta}: not restored");
+            slopes.push((th[n - 1] - sol.final_time) / eta);
+        }
+        println!("tangential stop at t = {t_c:.4}: nu = {nu:.5}, t_f grows by {:.5} and {:.5} per unit depth", slopes[0], slopes[1]);
+        for s in &slopes {
+            assert!((s - nu).abs() <= 0.02 * nu, "slope {s} vs nu {nu}");
+        }
     }
 }

@@ -302,6 +302,15 @@ impl Plant {
     /// [`crate::graze`] are slid through, so the run is the smooth branch on which `v_s` just
     /// touches zero there.
     pub fn simulate_sliding_through(&self, input: &Input, t_end: f64, slide_after: f64, windows: &[[f64; 2]]) -> Result<Trajectory, SolveError> {
+        self.simulate_with(input, t_end, slide_after, windows, &[])
+    }
+
+    /// [`Plant::simulate_sliding_through`], and a mass still sliding at one of the instants
+    /// `stops` (increasing, clear of the input's switches) is stopped there: `v_s` is set to 0
+    /// and the mass takes the mode the forces at rest give it. The stops at the tangential
+    /// stops of [`crate::graze`] with `f_s > f_c`: where the dip of `v_s` no longer reaches
+    /// zero, the run stops at its bottom, the smooth continuation of the runs that do stop.
+    pub(crate) fn simulate_with(&self, input: &Input, t_end: f64, slide_after: f64, windows: &[[f64; 2]], stops: &[f64]) -> Result<Trajectory, SolveError> {
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(SolveError::Infeasible { reason: format!("final time must be positive, got {}", crate::error::human(t_end)) });
         }
@@ -365,6 +374,11 @@ impl Plant {
                     tau_max = tau_max.min(if inside { w[1] - t } else { w[0] - t });
                 }
                 let reached_stop = tau_max >= t_stop - t;
+                // A forced stop ends the step at its instant.
+                let forced = stops.iter().copied().find(|&s| s > t && s < t_stop).filter(|&s| matches!(mode, Mode::Sliding(_)) && s - t <= tau_max);
+                if let Some(s) = forced {
+                    tau_max = s - t;
+                }
                 match mode {
                     Mode::Sliding(sigma) => {
                         let mut c = self.rows_velocity.coefficients(&forcing, &x);
@@ -387,6 +401,14 @@ impl Plant {
                                 sticks: new_mode == Mode::Stuck,
                             };
                             event!(kind, new_mode);
+                            break 'advance;
+                        }
+                        if let Some(s) = forced {
+                            self.advance(mode, &f, &mut x, tau_max, &mut steps);
+                            t = s;
+                            x[q] = 0.0;
+                            let new_mode = self.mode_at_rest(self.applied_force(&x, u));
+                            event!(EventKind::VelocityZero { reversal: new_mode == Mode::Sliding(-sigma), sticks: new_mode == Mode::Stuck }, new_mode);
                             break 'advance;
                         }
                         if tau_max == self.step {

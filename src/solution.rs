@@ -93,8 +93,10 @@ pub struct Certificate {
     pub stuck_jumps: Vec<f64>,
     /// Windows around the grazing stops ([`crate::graze`]) of a certificate passed on the
     /// branch that slides through them (the velocity of the pushed mass touches zero at the
-    /// minimum inside each); their free jumps are in `stuck_jumps`, in the order of time with
-    /// the stuck starts. Empty for an ordinary certificate.
+    /// minimum inside each), or with static friction above sliding around the tangential stop
+    /// (the mass comes to rest there with no deceleration and sticks); their free jumps are in
+    /// `stuck_jumps`, in the order of time with the stuck starts. Empty for an ordinary
+    /// certificate.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub grazes: Vec<[f64; 2]>,
     /// Why the check failed, if it did.

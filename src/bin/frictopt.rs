@@ -202,7 +202,11 @@ mod cli {
             ok = match (c.certified, c.grazes.is_empty()) {
                 (false, _) => "no".to_string(),
                 (true, true) => "yes".to_string(),
-                (true, false) => format!("yes, at a grazing stop (the pushed mass's velocity just touches zero near t = {})", list(&c.grazes.iter().map(|w| 0.5 * (w[0] + w[1])).collect::<Vec<_>>())),
+                (true, false) => format!(
+                    "yes, at a grazing stop (the pushed mass's velocity just touches zero near t = {}{})",
+                    list(&c.grazes.iter().map(|w| 0.5 * (w[0] + w[1])).collect::<Vec<_>>()),
+                    if sol.stuck_intervals.iter().any(|s| c.grazes.iter().any(|w| w[0] <= s[0] && s[0] <= w[1])) { " and it sticks there" } else { "" }
+                ),
             },
             h = if c.max_abs_hamiltonian.is_finite() { format!("max |H| = {:.2e}", c.max_abs_hamiltonian) } else { "H not propagated".into() },
             note = c.note.as_ref().map(|n| format!(" ({n})")).unwrap_or_default(),

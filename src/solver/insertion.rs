@@ -588,7 +588,7 @@ pub(crate) fn certify_profile(plant: &Plant, d: f64, theta: &[f64], traj: &Traje
     } else {
         // Along the kink: branch A's profiles that reach the target with the grazes touched.
         let tol = RESIDUAL_TOLERANCE * d.max(1.0);
-        classify(reduced_hessian_on(&mut graze_equations(plant, d, &c.grazes, None), theta, tol), theta)
+        classify(reduced_hessian_on(&mut graze_equations(plant, d, &c.grazes, None, stop_margin(plant, traj)), theta, tol), theta)
     };
     match &order {
         SecondOrder::Minimum => {}
@@ -743,7 +743,7 @@ pub(crate) fn insert_pair(plant: &Plant, d: f64, theta: &[f64], wrong: &WrongSig
 /// `min sigma v_s` in the window, and with `residual` switches the costate conditions
 /// ([`extra_conditions`] on branch A's run, with the graze's free jump). Jacobian by forward
 /// differences (a fallback, run rarely).
-fn graze_equations<'a>(plant: &'a Plant, d: f64, windows: &'a [[f64; 2]], residual: Option<Vec<usize>>) -> impl FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> + 'a {
+fn graze_equations<'a>(plant: &'a Plant, d: f64, windows: &'a [[f64; 2]], residual: Option<Vec<usize>>, offset: f64) -> impl FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> + 'a {
     let target = plant.system().target(d);
     let dim = plant.system().dim();
     let value = move |th: &[f64]| -> Option<DVector<f64>> {
@@ -752,7 +752,7 @@ fn graze_equations<'a>(plant: &'a Plant, d: f64, windows: &'a [[f64; 2]], residu
         }
         let n = th.len() - 1;
         let input = Input::bang_bang(plant.system().u_max(), &th[..n]);
-        let (run, depth) = crate::graze::split(plant, &input, th[n], th[n] * (1.0 - super::SLIDE_WINDOW), windows)?;
+        let (run, depth) = crate::graze::branch_run(plant, &input, th[n], th[n] * (1.0 - super::SLIDE_WINDOW), windows)?;
         let costate = match &residual {
             Some(r) if !r.is_empty() => Some(extra_conditions(plant, d, &run, r)?.0),
             _ => None,
@@ -761,7 +761,7 @@ fn graze_equations<'a>(plant: &'a Plant, d: f64, windows: &'a [[f64; 2]], residu
         let g = depth.len();
         let mut out = DVector::zeros(dim + g + extra);
         out.rows_mut(0, dim).copy_from(&(&run.final_state - &target));
-        out.rows_mut(dim, g).copy_from_slice(&depth);
+        out.rows_mut(dim, g).iter_mut().zip(&depth).for_each(|(o, v)| *o = v - offset);
         if let Some(c) = costate {
             out.rows_mut(dim + g, extra).copy_from(&c);
         }
@@ -793,8 +793,9 @@ fn graze_solve(plant: &Plant, d: f64, theta: &[f64], iterations: &mut usize) -> 
     // state on the plain simulation by `exact_run`, the depth and the signs by the certificate)
     let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
     let traj = simulate_theta(plant, theta).ok()?;
+    let offset = stop_margin(plant, &traj);
     for window in crate::graze::windows(plant, &traj) {
-        let Some((run, _)) = crate::graze::split(plant, &Input::bang_bang(plant.system().u_max(), &theta[..n]), theta[n], f64::INFINITY, &[window]) else { continue };
+        let Some((run, _)) = crate::graze::branch_run(plant, &Input::bang_bang(plant.system().u_max(), &theta[..n]), theta[n], f64::INFINITY, &[window]) else { continue };
         let residual = if extra == 0 {
             None
         } else {
@@ -804,20 +805,35 @@ fn graze_solve(plant: &Plant, d: f64, theta: &[f64], iterations: &mut usize) -> 
             }
         };
         let windows = [window];
-        let outcome = newton(graze_equations(plant, d, &windows, residual), theta.to_vec(), tol, MAX_NEWTON_ITERATIONS, false, None);
+        let outcome = newton(graze_equations(plant, d, &windows, residual, offset), theta.to_vec(), tol, MAX_NEWTON_ITERATIONS, false, None);
         *iterations += outcome.iterations;
         if !outcome.converged {
             continue;
         }
         // The final state and the depth to the solver's tolerance (a minimum-norm step).
         let mut budget = 4 * RESTORE_ITERATIONS;
-        let Some((found, _)) = restore_on(&mut graze_equations(plant, d, &windows, None), outcome.theta, RESIDUAL_TOLERANCE * d.max(1.0), &mut budget) else { continue };
+        let Some((found, _)) = restore_on(&mut graze_equations(plant, d, &windows, None, offset), outcome.theta, RESIDUAL_TOLERANCE * d.max(1.0), &mut budget) else { continue };
         let Some(exact) = exact_run(plant, d, &found) else { continue };
         if certify_profile(plant, d, &found, &exact).0.certified {
             return Some(Inserted { theta: found, certified: true });
         }
     }
     None
+}
+
+/// Depth below zero, relative to the largest `|v_s|`, at which [`graze_solve`] puts a
+/// tangential stop with `f_s > f_c`: the plain simulation must see the stop (a dip that ends a
+/// rounding error above zero is slid through, and the stick of finite length is lost).
+const STOP_MARGIN: f64 = 1e-12;
+
+/// The depth [`graze_equations`] solves for on the run `traj`: 0 with `f_s = f_c`, else
+/// [`STOP_MARGIN`] below zero.
+fn stop_margin(plant: &Plant, traj: &Trajectory) -> f64 {
+    if !plant.system().has_static_excess() {
+        return 0.0;
+    }
+    let q = plant.system().velocity_index();
+    -STOP_MARGIN * traj.segments.iter().fold(0.0_f64, |m, s| m.max(s.x0[q].abs()))
 }
 
 /// Wrong-sign sites of one profile from which [`kink_descent`] starts a pulse.

@@ -618,6 +618,20 @@ test('a point certified at a grazing stop says so, after the further search', as
   await closePage(page);
 });
 
+// The same point with static friction 0.8636 (1.1585 f_c): the fastest manoeuvre stops the
+// pushed mass with no deceleration near t = 9.54 and it sticks there until the spring pulls
+// it free (a tangential stop, crate::graze; 11.3151 natively, `frictopt solve`).
+test('a point certified at a tangential stop with static friction says so', async (env) => {
+  const page = await open(env, `index.html?${GRAZING}&fs=0.8636`);
+  await page.waitForFunction(() => document.getElementById('cert-ok').textContent.startsWith('yes'), null, { timeout: 30000 })
+    .catch(async () => check(false, `#cert-ok is "${await text(page, '#cert-ok')}", status "${await text(page, '#status')}"`));
+  const cert = await text(page, '#cert-ok');
+  check(/grazing stop.*near t = 9\.54 and it sticks there/.test(cert), `#cert-ok "${cert}" does not name the tangential stop near t = 9.54`);
+  check(await text(page, '#tf') === '11.3151', `t_f ${await text(page, '#tf')}, expected 11.3151`);
+  noProblems(page);
+  await closePage(page);
+});
+
 test('playback speed 0.1x to 2x; events stepped with the buttons and the arrow keys', async (env) => {
   const page = await open(env);
   // model time per wall-clock second while playing at `speed`
