@@ -171,8 +171,12 @@ fn tangential_windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
     tidy(out, traj)
 }
 
-/// Largest `|m_s v_s'|` just before a stop, relative to `f_c`, for a tangential stop.
-const TANGENT: f64 = 1e-2;
+/// Largest `|m_s v_s'|` just before a stop, relative to `f_c`, for a stop taken as a near-
+/// tangential one (Newton on the equations of [`stop_split`] then moves it to tangency).
+/// Measured on the 5,000-point static-friction coverage run: 1e-2 certified 98.96%, 0.5
+/// 99.20% (the descent often ends well short of tangency); on the 42 points uncertified with
+/// 1e-2, 1.0 certified one more than 0.5.
+const TANGENT: f64 = 0.5;
 
 /// Windows around the interior local minima of `sigma v_s` on the sliding arcs of `traj` below
 /// [`DEPTH`] of the largest `|v_s|` (sampled, [`SAMPLES`] per segment).
