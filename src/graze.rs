@@ -53,7 +53,9 @@ const SAMPLES: usize = 64;
 
 /// Least half-width of a window around a graze seen as an event, relative to `t_f` (room for
 /// the dip to move while the solver perturbs the switch times).
-const WIDTH: f64 = 1e-3;
+/// Measured on the 20 points of the 5,000-point coverage run that 1e-3 left uncertified:
+/// 2e-3 and 3e-3 certified 5 of them, 5e-3 9 (every one that any of these widths did), 1e-2 6.
+const WIDTH: f64 = 5e-3;
 
 /// Longest stuck interval, relative to `t_f`, taken for the stick of a graze on branch B.
 const SHORT_STICK: f64 = 1e-2;
@@ -145,31 +147,38 @@ pub(crate) fn windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
 
 /// Windows around the near-tangential stops of `traj` with `f_s > f_c`: stops into a stuck
 /// interval where the pushed mass's deceleration just before is below [`TANGENT`]` f_c / m_s`
-/// (each window wide enough to hold the bottom of the dip that the run sliding through would
-/// make), and the dips of [`windows`] (runs that just miss stopping).
+/// and the run sliding through would come back up (each window [`STOP_WINDOW`] wide, to hold
+/// the bottom of that dip), and the dips of [`windows`] (runs that just miss stopping).
 fn tangential_windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
     let sys = plant.system();
     let (q, fc, tf) = (sys.velocity_index(), sys.friction(), traj.end);
     let mut out = dips(plant, traj);
-    for w in traj.segments.windows(2) {
+    let room = 1e-6 * tf;
+    for (k, w) in traj.segments.windows(2).enumerate() {
         let (prev, seg) = (&w[0], &w[1]);
         let Mode::Sliding(sigma) = prev.mode else { continue };
         if seg.mode != Mode::Stuck || prev.u != seg.u {
             continue;
         }
-        // m_s v_s' just before the stop, and v_s'' there: the bottom of the dip slid through
-        // is about -v_s' / v_s'' later.
+        // A dip: v_s'' > 0 at the stop (the run slid through comes back up).
         let (m, f) = plant.dynamics(prev.mode, prev.u);
         let rate = m * &seg.x0 + &f;
-        let (accel, curvature) = (rate[q], (m * &rate)[q]);
-        if !((sys.coupling_force(&seg.x0) + seg.u - sigma * fc).abs() <= TANGENT * fc) || !(sigma * curvature > 0.0) {
+        if !((sys.coupling_force(&seg.x0) + seg.u - sigma * fc).abs() <= TANGENT * fc) || !(sigma * (m * &rate)[q] > 0.0) {
             continue;
         }
-        let h = (WIDTH * tf).max(3.0 * (accel / curvature).abs());
-        out.push([seg.start - h, seg.start + h]);
+        // Room for the bottom of the dip to move while Newton moves the switch times, inside
+        // the sliding arc before the stop and before the next control switch.
+        let next_switch = traj.segments[k + 1..].windows(2).find(|p| p[0].u != p[1].u).map_or(tf, |p| p[1].start);
+        out.push([(seg.start - STOP_WINDOW * tf).max(prev.start + room), (seg.start + STOP_WINDOW * tf).min(next_switch - room)]);
     }
     tidy(out, traj)
 }
+
+/// Half-width of the window around a near-tangential stop, relative to `t_f` (clipped to the
+/// sliding arc before the stop and the next control switch). Measured on the 30 points of the
+/// 5,000-point static-friction run that 1e-3 left uncertified: 5e-3 certified 12 of them,
+/// 1e-2 15, 2e-2 11, 5e-2 10 (a wide window can hold a second dip).
+const STOP_WINDOW: f64 = 1e-2;
 
 /// Largest `|m_s v_s'|` just before a stop, relative to `f_c`, for a stop taken as a near-
 /// tangential one (Newton on the equations of [`stop_split`] then moves it to tangency).
