@@ -122,7 +122,7 @@ pub(crate) fn windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
         return Vec::new();
     }
     if sys.has_static_excess() {
-        return tangential_windows(plant, traj);
+        return tangential_windows(plant, traj, STOP_WINDOWS[0]);
     }
     let tf = traj.end;
     let segs = &traj.segments;
@@ -147,9 +147,9 @@ pub(crate) fn windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
 
 /// Windows around the near-tangential stops of `traj` with `f_s > f_c`: stops into a stuck
 /// interval where the pushed mass's deceleration just before is below [`TANGENT`]` f_c / m_s`
-/// and the run sliding through would come back up (each window [`STOP_WINDOW`] wide, to hold
-/// the bottom of that dip), and the dips of [`windows`] (runs that just miss stopping).
-fn tangential_windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
+/// and the run sliding through would come back up (each window `width t_f` to each side, to
+/// hold the bottom of that dip), and the dips of [`windows`] (runs that just miss stopping).
+fn tangential_windows(plant: &Plant, traj: &Trajectory, width: f64) -> Vec<[f64; 2]> {
     let sys = plant.system();
     let (q, fc, tf) = (sys.velocity_index(), sys.friction(), traj.end);
     let mut out = dips(plant, traj);
@@ -169,16 +169,28 @@ fn tangential_windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
         // Room for the bottom of the dip to move while Newton moves the switch times, inside
         // the sliding arc before the stop and before the next control switch.
         let next_switch = traj.segments[k + 1..].windows(2).find(|p| p[0].u != p[1].u).map_or(tf, |p| p[1].start);
-        out.push([(seg.start - STOP_WINDOW * tf).max(prev.start + room), (seg.start + STOP_WINDOW * tf).min(next_switch - room)]);
+        out.push([(seg.start - width * tf).max(prev.start + room), (seg.start + width * tf).min(next_switch - room)]);
     }
     tidy(out, traj)
 }
 
-/// Half-width of the window around a near-tangential stop, relative to `t_f` (clipped to the
-/// sliding arc before the stop and the next control switch). Measured on the 30 points of the
-/// 5,000-point static-friction run that 1e-3 left uncertified: 5e-3 certified 12 of them,
-/// 1e-2 15, 2e-2 11, 5e-2 10 (a wide window can hold a second dip).
-const STOP_WINDOW: f64 = 1e-2;
+/// Half-widths of the window around a near-tangential stop, relative to `t_f` (clipped to the
+/// sliding arc before the stop and the next control switch): the first for the certificate,
+/// all in turn for Newton ([`window_sets`]). Measured on the 30 points of the 5,000-point
+/// static-friction run that 1e-3 left uncertified: 5e-3 alone certified 12 of them, 1e-2 15,
+/// 2e-2 11, 5e-2 10 (a wide window can hold a second dip, a narrow one loses the bottom as
+/// Newton moves the times); of the 19 that 1e-2 left, other widths certified 4.
+const STOP_WINDOWS: [f64; 3] = [1e-2, 5e-3, 2e-2];
+
+/// The windows of [`windows`], and with `f_s > f_c` the same at each width of
+/// [`STOP_WINDOWS`] in turn: the sets Newton on a graze tries one after the other.
+pub(crate) fn window_sets(plant: &Plant, traj: &Trajectory) -> Vec<Vec<[f64; 2]>> {
+    let sys = plant.system();
+    if !sys.has_static_excess() || sys.friction() == 0.0 {
+        return vec![windows(plant, traj)];
+    }
+    STOP_WINDOWS.iter().map(|&w| tangential_windows(plant, traj, w)).collect()
+}
 
 /// Largest `|m_s v_s'|` just before a stop, relative to `f_c`, for a stop taken as a near-
 /// tangential one (Newton on the equations of [`stop_split`] then moves it to tangency).

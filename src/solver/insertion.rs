@@ -794,7 +794,12 @@ fn graze_solve(plant: &Plant, d: f64, theta: &[f64], iterations: &mut usize) -> 
     let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
     let traj = simulate_theta(plant, theta).ok()?;
     let offset = stop_margin(plant, &traj);
-    for window in crate::graze::windows(plant, &traj) {
+    let mut tried: Vec<[f64; 2]> = Vec::new();
+    for window in crate::graze::window_sets(plant, &traj).into_iter().flatten() {
+        if tried.contains(&window) {
+            continue;
+        }
+        tried.push(window);
         let Some((run, _)) = crate::graze::branch_run(plant, &Input::bang_bang(plant.system().u_max(), &theta[..n]), theta[n], f64::INFINITY, &[window]) else { continue };
         let residual = if extra == 0 {
             None
