@@ -358,6 +358,18 @@ mod tests {
         assert!(windows(&free_plant, &free_plant.simulate(&input, 3.0).unwrap()).is_empty());
     }
 
+    /// The stick-slip corner point of tests/solver.rs's graze test (with a static friction when
+    /// given): the system, `d`, the plant, the solution (certified at one graze) and its run.
+    fn corner(static_friction: Option<f64>) -> (System, f64, Plant, crate::Solution, Trajectory) {
+        let sys = System::new(SystemParams { masses: vec![0.5553971767181186, 2.5761220593887764], stiffness: vec![2.9277889772117214], u_max: 1.2853454781160514, friction: 0.7454461432411834, static_friction, ..Default::default() }).unwrap();
+        let d = 8.648332894235537;
+        let plant = Plant::new(&sys);
+        let sol = crate::solve(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified && sol.certificate.grazes.len() == 1, "{:?}", sol.certificate);
+        let traj = plant.simulate(&sol.profile().input(sys.u_max()), sol.final_time).unwrap();
+        (sys, d, plant, sol, traj)
+    }
+
     #[test]
     fn the_stick_slip_corner_answer_is_a_minimum_on_the_kink_of_a_graze() {
         // The point of tests/solver.rs's graze test. The certificate's factor rho is strictly
@@ -365,13 +377,8 @@ mod tests {
         // independently: random moves of the switch times by a fifth of their smallest gap, each brought back to
         // the target by Gauss-Newton on the plain simulation with a central-difference
         // Jacobian (none of the solver's machinery), never give a shorter t_f.
-        let sys = System::new(SystemParams { masses: vec![0.5553971767181186, 2.5761220593887764], stiffness: vec![2.9277889772117214], u_max: 1.2853454781160514, friction: 0.7454461432411834, ..Default::default() }).unwrap();
-        let d = 8.648332894235537;
-        let plant = Plant::new(&sys);
-        let sol = crate::solve(&sys, d, None).unwrap();
-        assert!(sol.certificate.certified && sol.certificate.grazes.len() == 1, "{:?}", sol.certificate);
+        let (sys, d, plant, sol, traj) = corner(None);
         let u = sys.u_max();
-        let traj = plant.simulate(&sol.profile().input(u), sol.final_time).unwrap();
         let run = costate_run(&plant, &traj, &sol.certificate);
         let rhos = crate::certificate::graze_ratios(&plant, &run, &sol.certificate);
         assert_eq!(rhos.len(), 1);
@@ -444,13 +451,8 @@ mod tests {
         // nu |g|. Checked independently: Gauss-Newton of the test's own (plain simulation for
         // the final state, the depth from dense samples of the run slid through the window,
         // differences of its own) to depths 1e-6 and 1e-5 below zero.
-        let sys = System::new(SystemParams { masses: vec![0.5553971767181186, 2.5761220593887764], stiffness: vec![2.9277889772117214], u_max: 1.2853454781160514, friction: 0.7454461432411834, static_friction: Some(1.1584950672495973 * 0.7454461432411834), ..Default::default() }).unwrap();
-        let d = 8.648332894235537;
-        let plant = Plant::new(&sys);
-        let sol = crate::solve(&sys, d, None).unwrap();
-        assert!(sol.certificate.certified && sol.certificate.grazes.len() == 1, "{:?}", sol.certificate);
+        let (sys, d, plant, sol, traj) = corner(Some(1.1584950672495973 * 0.7454461432411834));
         let u = sys.u_max();
-        let traj = plant.simulate(&sol.profile().input(u), sol.final_time).unwrap();
         let run = costate_run(&plant, &traj, &sol.certificate);
         let costates = crate::certificate::graze_costates(&plant, &run, &sol.certificate);
         assert_eq!(costates.len(), 1);
