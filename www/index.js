@@ -276,12 +276,13 @@ function drawSweep() {
 
 // A certificate passed at grazing stops (the velocity of the pushed mass just touches zero
 // between two switches, the optimum sits on the kink between two friction structures) says where.
-// With static friction above sliding the mass sticks at that stop (a tangential stop).
-function certifiedText(c, stuck) {
+// With static friction above sliding the mass sticks at that stop (a tangential stop; with
+// f_s = f_c a stick there lasts an instant and is not named).
+function certifiedText(c, stuck, staticExcess) {
   const grazes = c.grazes || [];
   if (!grazes.length) return 'yes';
   const at = grazes.map((w) => (0.5 * (w[0] + w[1])).toFixed(2)).join(', ');
-  const sticks = (stuck || []).some(([a]) => grazes.some(([w0, w1]) => w0 <= a && a <= w1));
+  const sticks = staticExcess && (stuck || []).some(([a]) => grazes.some(([w0, w1]) => w0 <= a && a <= w1));
   return `yes, at a grazing stop: the pushed mass's velocity just touches zero near t = ${at}${sticks ? ' and it sticks there' : ''}`;
 }
 
@@ -290,7 +291,7 @@ function showReadouts(r, solveMs, totalMs) {
   setText(out.tf, s.final_time.toFixed(4));
   setText(out.region, s.region);
   setText(out.regionText, REGION_TEXT[s.region] || '');
-  setText(out.certOk, s.certificate.certified ? certifiedText(s.certificate, s.stuck_intervals) : `no${s.certificate.note ? ` (${s.certificate.note})` : ''}`);
+  setText(out.certOk, s.certificate.certified ? certifiedText(s.certificate, s.stuck_intervals, resultParams && resultParams.fs > resultParams.fc) : `no${s.certificate.note ? ` (${s.certificate.note})` : ''}`);
   const h = s.certificate.max_abs_hamiltonian;
   setText(out.certH, Number.isFinite(h) ? h.toExponential(1) : 'not propagated');
   setText(out.residual, s.residual.toExponential(1));

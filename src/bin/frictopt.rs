@@ -176,7 +176,9 @@ mod cli {
         Robust::parse(s).map_err(|e| e.reason)
     }
 
-    fn summary(sol: &Solution) -> String {
+    /// `static_excess`: static friction above sliding (a graze then is a tangential stop, where
+    /// the mass sticks).
+    fn summary(sol: &Solution, static_excess: bool) -> String {
         let c = &sol.certificate;
         let f = &sol.frictionless;
         let stuck = sol.stuck_intervals.iter().map(|iv| format!("[{:.6}, {:.6}]", iv[0], iv[1])).collect::<Vec<_>>().join(", ");
@@ -205,7 +207,7 @@ mod cli {
                 (true, false) => format!(
                     "yes, at a grazing stop (the pushed mass's velocity just touches zero near t = {}{})",
                     list(&c.grazes.iter().map(|w| 0.5 * (w[0] + w[1])).collect::<Vec<_>>()),
-                    if sol.stuck_intervals.iter().any(|s| c.grazes.iter().any(|w| w[0] <= s[0] && s[0] <= w[1])) { " and it sticks there" } else { "" }
+                    if static_excess && sol.stuck_intervals.iter().any(|s| c.grazes.iter().any(|w| w[0] <= s[0] && s[0] <= w[1])) { " and it sticks there" } else { "" }
                 ),
             },
             h = if c.max_abs_hamiltonian.is_finite() { format!("max |H| = {:.2e}", c.max_abs_hamiltonian) } else { "H not propagated".into() },
@@ -321,7 +323,8 @@ mod cli {
                         ExitCode::SUCCESS
                     }
                     Ok(sol) => {
-                        print!("{}", summary(&sol));
+                        let sticks = problem.system().is_ok_and(|sys| sys.has_static_excess());
+                        print!("{}", summary(&sol, sticks));
                         ExitCode::SUCCESS
                     }
                     Err(e) => fail(e),

@@ -718,7 +718,7 @@ test('a point without a certified answer draws its best candidate, marked, and s
       else if (window.searchStarted && !window.searchEnded) window.searchEnded = performance.now();
     }).observe(document.getElementById('status'), { childList: true, characterData: true, subtree: true });
   });
-  await type(page, 'd', '8.06');
+  await type(page, 'd', '8.05'); // (8.06 is certified at a graze since session 10's wider windows)
   await page.waitForFunction(() => window.statusLog.some((t) => t.includes('searching further'))
     && document.getElementById('status').textContent.includes("meets Pontryagin's conditions exists"), null, { timeout: 30000 });
   // The further search (about a second here) runs in a worker: the page's own timer kept
