@@ -199,6 +199,12 @@ pub(crate) fn window_sets(plant: &Plant, traj: &Trajectory) -> Vec<Vec<[f64; 2]>
 /// 1e-2, 1.0 certified one more than 0.5.
 const TANGENT: f64 = 0.5;
 
+/// Least half-width of the window around a dip, relative to `t_f` (within its segment).
+/// Measured on the 5,000-point coverage run: the two samples either side alone certified
+/// 99.72%, 1e-2 99.74% (on the 11 points left uncertified, 1e-2 certified 2 and 5e-3 1), with
+/// one path mismatch fewer; the static-friction run unchanged.
+const DIP_WIDTH: f64 = 1e-2;
+
 /// Windows around the interior local minima of `sigma v_s` on the sliding arcs of `traj` below
 /// [`DEPTH`] of the largest `|v_s|` (sampled, [`SAMPLES`] per segment).
 fn dips(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
@@ -230,7 +236,9 @@ fn dips(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
     for s in &samples {
         for j in 1..s.len() - 1 {
             if s[j].1 < level && s[j].1 <= s[j - 1].1 && s[j].1 <= s[j + 1].1 {
-                out.push([s[j - 1].0, s[j + 1].0]);
+                // At least DIP_WIDTH t_f to each side, inside the segment.
+                let (h, a, b, room) = (DIP_WIDTH * tf, s[0].0, s[s.len() - 1].0, 1e-6 * tf);
+                out.push([(s[j].0 - h).max(a + room).min(s[j - 1].0), (s[j].0 + h).min(b - room).max(s[j + 1].0)]);
             }
         }
     }

@@ -576,7 +576,7 @@ fn a_result_says_whether_it_is_a_certified_answer() {
     let cert = get(&get(&r, "solution"), "certificate");
     assert_eq!(get(&cert, "certified").as_bool(), Some(true));
     let r = solve(&with(
-        r#""masses":[0.1842538814970801,4.5037742000710095],"stiffness":[1.1139484015983292],"u_max":0.8227707682216371,"friction":0.3995608691941383,"displacement":8.060966843058775"#,
+        r#""masses":[0.23182287064376925,4.0838591141530145],"stiffness":[3.7181726099760173],"u_max":2.1333001506812197,"friction":0.8591414750774191,"displacement":15.546183486148838"#,
     ));
     let cert = get(&get(&r, "solution"), "certificate");
     assert_eq!(get(&cert, "certified").as_bool(), Some(false));

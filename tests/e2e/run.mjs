@@ -600,7 +600,7 @@ test('hover read-outs equal the exported CSV at that instant; the cursor and the
 
 // A point of the slider box where no candidate passes Pontryagin's conditions (found by the
 // long coverage run, tests/coverage.rs): light pushed mass, heavy load, strong friction.
-const UNCERTIFIED = 'm1=0.1842538814970801&m2=4.5037742000710095&k=1.1139484015983292&U=0.8227707682216371&fc=0.3995608691941383&d=8.060966843058775';
+const UNCERTIFIED = 'm1=0.23182287064376925&m2=4.0838591141530145&k=3.7181726099760173&U=2.1333001506812197&fc=0.8591414750774191&d=15.546183486148838';
 
 // A point of the stick-slip corner whose fastest manoeuvre is certified at a grazing stop
 // (tests/solver.rs, rounded as a shared link rounds it; 11.3071 natively).
@@ -718,7 +718,7 @@ test('a point without a certified answer draws its best candidate, marked, and s
       else if (window.searchStarted && !window.searchEnded) window.searchEnded = performance.now();
     }).observe(document.getElementById('status'), { childList: true, characterData: true, subtree: true });
   });
-  await type(page, 'd', '8.05'); // (8.06 is certified at a graze since session 10's wider windows)
+  await type(page, 'd', '15.55');
   await page.waitForFunction(() => window.statusLog.some((t) => t.includes('searching further'))
     && document.getElementById('status').textContent.includes("meets Pontryagin's conditions exists"), null, { timeout: 30000 });
   // The further search (about a second here) runs in a worker: the page's own timer kept
