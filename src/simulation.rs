@@ -307,9 +307,9 @@ impl Plant {
 
     /// [`Plant::simulate_sliding_through`], and a mass still sliding at one of the instants
     /// `stops` (increasing, clear of the input's switches) is stopped there: `v_s` is set to 0
-    /// and the mass takes the mode the forces at rest give it. The stops at the tangential
-    /// stops of [`crate::graze`] with `f_s > f_c`: where the dip of `v_s` no longer reaches
-    /// zero, the run stops at its bottom, the smooth continuation of the runs that do stop.
+    /// and the mass takes the mode the forces at rest give it. Used at the tangential stops of
+    /// [`crate::graze`] with `f_s > f_c`: where the dip of `v_s` no longer reaches zero, the run
+    /// stops at its bottom, the smooth continuation of the runs that do stop.
     pub(crate) fn simulate_with(&self, input: &Input, t_end: f64, slide_after: f64, windows: &[[f64; 2]], stops: &[f64]) -> Result<Trajectory, SolveError> {
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(SolveError::Infeasible { reason: format!("final time must be positive, got {}", crate::error::human(t_end)) });

@@ -739,10 +739,11 @@ pub(crate) fn insert_pair(plant: &Plant, d: f64, theta: &[f64], wrong: &WrongSig
 }
 
 /// The equations of a minimum of `t_f` on the kink of the grazing stop in `window`
-/// ([`crate::graze`]): branch A's final state minus the target (the dip slid through), the depth
-/// `min sigma v_s` in the window, and with `residual` switches the costate conditions
-/// ([`extra_conditions`] on branch A's run, with the graze's free jump). Jacobian by forward
-/// differences (a fallback, run rarely).
+/// ([`crate::graze`]): the final state of [`crate::graze::branch_run`] minus the target
+/// (branch A's, the dip slid through; with `f_s > f_c` the run stopped at the dip's bottom),
+/// the depth `min sigma v_s` in the window minus `offset` ([`stop_margin`]), and with
+/// `residual` switches the costate conditions ([`extra_conditions`] on that run, with the
+/// graze's free jump). Jacobian by forward differences (a fallback, run rarely).
 fn graze_equations<'a>(plant: &'a Plant, d: f64, windows: &'a [[f64; 2]], residual: Option<Vec<usize>>, offset: f64) -> impl FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> + 'a {
     let target = plant.system().target(d);
     let dim = plant.system().dim();
