@@ -122,7 +122,7 @@ pub(crate) fn windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
         return Vec::new();
     }
     if sys.has_static_excess() {
-        return tangential_windows(plant, traj, STOP_WINDOWS[0]);
+        return tangential_windows(plant, traj, dips(plant, traj), STOP_WINDOWS[0]);
     }
     let tf = traj.end;
     let segs = &traj.segments;
@@ -148,11 +148,10 @@ pub(crate) fn windows(plant: &Plant, traj: &Trajectory) -> Vec<[f64; 2]> {
 /// Windows around the near-tangential stops of `traj` with `f_s > f_c`: stops into a stuck
 /// interval where the pushed mass's deceleration just before is below [`TANGENT`]` f_c / m_s`
 /// and the run sliding through would come back up (each window `width t_f` to each side, to
-/// hold the bottom of that dip), and the dips of [`windows`] (runs that just miss stopping).
-fn tangential_windows(plant: &Plant, traj: &Trajectory, width: f64) -> Vec<[f64; 2]> {
+/// hold the bottom of that dip), added to `dips` (the runs that just miss stopping, [`dips`]), tidied.
+fn tangential_windows(plant: &Plant, traj: &Trajectory, mut out: Vec<[f64; 2]>, width: f64) -> Vec<[f64; 2]> {
     let sys = plant.system();
     let (q, fc, tf) = (sys.velocity_index(), sys.friction(), traj.end);
-    let mut out = dips(plant, traj);
     let room = 1e-6 * tf;
     for (k, w) in traj.segments.windows(2).enumerate() {
         let (prev, seg) = (&w[0], &w[1]);
@@ -189,7 +188,9 @@ pub(crate) fn window_sets(plant: &Plant, traj: &Trajectory) -> Vec<Vec<[f64; 2]>
     if !sys.has_static_excess() || sys.friction() == 0.0 {
         return vec![windows(plant, traj)];
     }
-    STOP_WINDOWS.iter().map(|&w| tangential_windows(plant, traj, w)).collect()
+    // (the dips do not depend on the width: sampled once)
+    let dips = dips(plant, traj);
+    STOP_WINDOWS.iter().map(|&w| tangential_windows(plant, traj, dips.clone(), w)).collect()
 }
 
 /// Largest `|m_s v_s'|` just before a stop, relative to `f_c`, for a stop taken as a near-
