@@ -611,3 +611,25 @@ fn where_no_smooth_extremal_is_certified_the_descent_across_kinks_ends_on_a_cert
     println!("Euler miss {:.2e}, stopped 1% early {:.2e}", miss(end), miss(early));
     assert!(miss(early) > 10.0 * miss(end), "{early:?}");
 }
+
+#[test]
+fn a_certified_graze_is_the_same_answer_cold_and_along_a_slider_path() {
+    // A path mismatch of the 5,000-point coverage run (issue #7): the slider path ends on a
+    // descent end point 1.3e-4 slower than the cold answer, a certified minimum at a grazing
+    // stop. Newton on the kink's equations from that end point, once brought to the target,
+    // lands on the cold answer; before, it was tried only from the end as the descent left it.
+    let two = |m1: f64, m2: f64, k: f64, u: f64, fc: f64| System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
+    let p = [0.3954697059070079, 4.859068312082068, 2.313283257409059, 0.628126030096838, 0.3647881022855675, 11.637779387521686];
+    let start = [0.7712927603698859, 5.0, 1.8540254932989986, 0.25445031837979065, 0.25190581519599275, 11.615891752133706];
+    let cold = solve(&two(p[0], p[1], p[2], p[3], p[4]), p[5], None).unwrap();
+    assert!(cold.certificate.certified, "{:?}", cold.certificate.note);
+    assert_eq!(cold.certificate.grazes.len(), 1, "{:?}", cold.certificate);
+    let mut warm = solve(&two(start[0], start[1], start[2], start[3], start[4]), start[5], None).ok();
+    for k in 1..=3 {
+        let q: Vec<f64> = (0..6).map(|i| if k == 3 { p[i] } else { start[i] + (p[i] - start[i]) * k as f64 / 3.0 }).collect();
+        warm = solve(&two(q[0], q[1], q[2], q[3], q[4]), q[5], warm.as_ref()).ok().or(warm);
+    }
+    let warm = warm.unwrap();
+    assert!(warm.certificate.certified, "{:?}", warm.certificate.note);
+    assert!(close(warm.final_time, cold.final_time, 1e-9 * cold.final_time), "warm {} cold {}", warm.final_time, cold.final_time);
+}

@@ -4,7 +4,7 @@
 
 use nalgebra::DMatrix;
 
-use super::insertion::{exact_profile, newton_augmented};
+use super::insertion::{exact_profile, graze_solve, newton_augmented};
 use super::{newton_friction, newton_friction_plain, same, simulate_theta, MAX_CONTINUATION_STEPS};
 use crate::error::SolveError;
 use crate::frictionless::{biased_branches, biased_optimum};
@@ -82,8 +82,14 @@ impl<'a> Search<'a> {
     #[inline(never)]
     fn keep_feasible(&mut self, theta: Vec<f64>, origin: Origin) -> bool {
         let Some(exact) = exact_profile(self.plant, self.d, theta) else { return false };
-        if !self.knows(&exact) {
-            self.found.push(Found { theta: exact, origin, jacobian: None, plain: None });
+        // A certified minimum at a grazing stop is a solution of the kink's equations: Newton
+        // on them, from the profile brought to the target, tracks it.
+        let theta = match graze_solve(self.plant, self.d, &exact, &mut self.iterations) {
+            Some(found) => found.theta,
+            None => exact,
+        };
+        if !self.knows(&theta) {
+            self.found.push(Found { theta, origin, jacobian: None, plain: None });
         }
         true
     }

@@ -782,7 +782,7 @@ fn graze_equations<'a>(plant: &'a Plant, d: f64, windows: &'a [[f64; 2]], residu
 /// certificate at a graze ([`certify`]) and is a local minimum along the kink (the reduced
 /// Hessian on branch A's profiles that reach the target with the depth 0; across the kink
 /// `t_f` grows at first order wherever `rho` is inside `(0, 1)`).
-fn graze_solve(plant: &Plant, d: f64, theta: &[f64], iterations: &mut usize) -> Option<Inserted> {
+pub(crate) fn graze_solve(plant: &Plant, d: f64, theta: &[f64], iterations: &mut usize) -> Option<Inserted> {
     let dim = plant.system().dim();
     let n = theta.len().checked_sub(1)?;
     if n < dim || n > max_switches(plant) || !admissible(theta) {
@@ -914,6 +914,12 @@ pub(crate) fn kink_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajecto
                 return out;
             }
             if let Some(exact) = exact_profile(plant, d, short) {
+                // (from the end brought to the target, Newton on the kink converges more often)
+                if let Some(found) = graze_solve(plant, d, &exact, iterations) {
+                    out.push(found);
+                    faster(&mut out);
+                    return out;
+                }
                 if !out.iter().any(|o| super::same(&o.theta, &exact)) {
                     out.push(Inserted { theta: exact, certified: false });
                 }
