@@ -53,6 +53,13 @@ pub fn certify(plant: &Plant, traj: &Trajectory) -> Certificate {
 /// segment starts, for the certificate at a kink: the solver solves for the graze to rounding.
 const GRAZE_TOLERANCE: f64 = 1e-9;
 
+/// Largest `|H|` at a graze. The kink's equations are solved to `1e3` times the solver's
+/// tolerance (their costate rows are noisy at about `1e-9` of their scale), and on the run
+/// split at the graze `H` then comes out at 2e-8 to 1.2e-7 for one and the same minimum
+/// reached from profiles `1e-9` apart (a path mismatch of the 5,000-point coverage run): at
+/// [`HAMILTONIAN_TOLERANCE`] the verdict there was decided by rounding.
+const GRAZE_HAMILTONIAN_TOLERANCE: f64 = 1e-6;
+
 /// Margin of the check `rho` in `[0, 1]` at a graze.
 const RATIO_MARGIN: f64 = 1e-7;
 
@@ -75,6 +82,10 @@ fn certify_grazing(plant: &Plant, traj: &Trajectory) -> Option<Certificate> {
         _ => crate::graze::branch_run(plant, &input, traj.end, f64::INFINITY, &windows)?.0,
     };
     let mut c = certify_run(plant, &run);
+    if !c.certified && c.switching_function_ok && c.max_abs_hamiltonian <= GRAZE_HAMILTONIAN_TOLERANCE && c.note.as_deref().is_some_and(|n| n.starts_with("the Hamiltonian")) {
+        c.certified = true;
+        c.note = None;
+    }
     if c.certified && plant.system().has_static_excess() {
         // The multiplier of the stop's depth: sigma lambda_q(t_c^-) = nu >= 0 (crate::graze).
         for (t, sigma, before, after) in graze_costates(plant, &run, &c) {

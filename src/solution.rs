@@ -73,7 +73,8 @@ pub struct NetInput {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
     /// The verdict: the switching function is consistent with the input and `|H|` stays
-    /// below [`crate::certificate::HAMILTONIAN_TOLERANCE`]; with more than `2p - 1` switches
+    /// below [`crate::certificate::HAMILTONIAN_TOLERANCE`] (`1e-6` on the run split at a
+    /// grazing stop, whose equations are solved less tightly); with more than `2p - 1` switches
     /// the solver also requires a local minimum of `t_f` among the profiles with as many
     /// switches that reach the target (a saddle passes Pontryagin's conditions; the note then
     /// says so). Pontryagin's conditions are necessary, not sufficient: the solver compares

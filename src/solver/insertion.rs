@@ -476,10 +476,37 @@ fn null_basis(j: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let sv = &svd.singular_values;
     let mut order: Vec<usize> = (0..cols).collect();
     order.sort_by(|&a, &b| sv[a].total_cmp(&sv[b]));
-    let basis: Vec<DVector<f64>> = order[..cols - rows].iter().map(|&k| v_t.row(k).transpose()).collect();
     // Full rank: the smallest of the kept singular values must be clearly non-zero.
-    (sv[order[cols - rows]] > 1e-10 * sv.max()).then(|| DMatrix::from_columns(&basis))
+    if !(sv[order[cols - rows]] > 1e-10 * sv.max()) {
+        return None;
+    }
+    // The singular vectors of a null space of dimension two or more are any orthonormal basis
+    // of it, chosen by rounding (a change of `j` in the last digit rotates them), and a search
+    // along them would go where rounding says. The basis returned is canonical instead: Gram-
+    // Schmidt on the projections `P e_k` of the unit vectors, in order, onto the null space
+    // (`P = N N^T` does not depend on the choice of `N`).
+    let n = DMatrix::from_columns(&order[..cols - rows].iter().map(|&k| v_t.row(k).transpose()).collect::<Vec<_>>());
+    let projector = &n * n.transpose();
+    let mut basis: Vec<DVector<f64>> = Vec::with_capacity(cols - rows);
+    for k in 0..cols {
+        if basis.len() == cols - rows {
+            break;
+        }
+        let mut v = projector.column(k).into_owned();
+        for b in &basis {
+            v -= b * b.dot(&v);
+        }
+        if v.norm() > CANONICAL_PIVOT {
+            basis.push(v.normalize());
+        }
+    }
+    (basis.len() == cols - rows).then(|| DMatrix::from_columns(&basis))
 }
+
+/// Least norm of a projected unit vector, orthogonalised against those before it, taken into
+/// the canonical basis of [`null_basis`] (the projections have norm at most 1, and their
+/// squares sum to the null space's dimension).
+const CANONICAL_PIVOT: f64 = 0.1;
 
 /// Second-order check of an extremal with more than `2p - 1` switches: the Hessian of
 /// `t_f` restricted to the profiles that reach the target, in the coordinates of
@@ -1082,5 +1109,20 @@ mod tests {
         let out = newton_augmented(&plant, d, vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0], Some(vec![7, 9]));
         assert!(!out.converged);
     }
-}
 
+    #[test]
+    fn the_null_basis_depends_on_the_null_space_only() {
+        // A 4 x 7 Jacobian (a three-dimensional null space, as for seven switches): the basis
+        // spans the null space and is orthonormal; and the rows mixed by an invertible matrix
+        // (the same null space, other singular vectors) give the same basis, where the SVD's
+        // own vectors of the null space turn with the matrix (and with its rounding).
+        let j = DMatrix::from_fn(4, 7, |r, c| ((r * 7 + c) as f64 * 0.37).sin() + if r == c { 2.0 } else { 0.0 });
+        let n = null_basis(&j).unwrap();
+        assert_eq!(n.shape(), (7, 3));
+        assert!((&j * &n).amax() < 1e-12, "{}", &j * &n);
+        assert!((n.transpose() * &n - DMatrix::identity(3, 3)).amax() < 1e-12);
+        let mix = DMatrix::from_fn(4, 4, |r, c| if r == c { 1.0 } else { 0.3 * (r as f64 - c as f64) });
+        let m = null_basis(&(mix * &j)).unwrap();
+        assert!((&m - &n).amax() < 1e-10, "{n} vs {m}");
+    }
+}
