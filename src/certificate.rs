@@ -39,7 +39,7 @@ const SIGN_MARGIN: f64 = 1e-9;
 /// and `sigma lambda_q(t_c^-) >= 0` (the multiplier of the stop's depth). A pass there lists
 /// the grazes in [`Certificate::grazes`].
 pub fn certify(plant: &Plant, traj: &Trajectory) -> Certificate {
-    let plain = certify_run(plant, traj);
+    let plain = certify_run(plant, traj, HAMILTONIAN_TOLERANCE);
     if plain.certified || !traj.grazes.is_empty() {
         return plain;
     }
@@ -81,11 +81,7 @@ fn certify_grazing(plant: &Plant, traj: &Trajectory) -> Option<Certificate> {
         1 => touched.pop().map(|(_, run)| run)?,
         _ => crate::graze::branch_run(plant, &input, traj.end, f64::INFINITY, &windows)?.0,
     };
-    let mut c = certify_run(plant, &run);
-    if !c.certified && c.switching_function_ok && c.max_abs_hamiltonian <= GRAZE_HAMILTONIAN_TOLERANCE && c.note.as_deref().is_some_and(|n| n.starts_with("the Hamiltonian")) {
-        c.certified = true;
-        c.note = None;
-    }
+    let mut c = certify_run(plant, &run, GRAZE_HAMILTONIAN_TOLERANCE);
     if c.certified && plant.system().has_static_excess() {
         // The multiplier of the stop's depth: sigma lambda_q(t_c^-) = nu >= 0 (crate::graze).
         for (t, sigma, before, after) in graze_costates(plant, &run, &c) {
@@ -145,8 +141,8 @@ pub(crate) fn graze_costates(plant: &Plant, run: &Trajectory, certificate: &Cert
     out
 }
 
-/// [`certify`] on the run as it is (no graze looked for).
-fn certify_run(plant: &Plant, traj: &Trajectory) -> Certificate {
+/// [`certify`] on the run as it is (no graze looked for), with `|H|` up to `hamiltonian_tolerance`.
+fn certify_run(plant: &Plant, traj: &Trajectory, hamiltonian_tolerance: f64) -> Certificate {
     let sys = plant.system();
     let n = sys.dim();
     let phis = transitions(plant, traj);
@@ -160,7 +156,7 @@ fn certify_run(plant: &Plant, traj: &Trajectory) -> Certificate {
     let max_abs_hamiltonian = arcs.iter().fold(0.0_f64, |m, a| m.max(a.hamiltonian.abs()));
     let scale = arcs.iter().fold(0.0_f64, |m, a| m.max(a.costate.amax())) * sys.b().amax();
     let mut note = switching_check(plant, traj, &arcs, scale);
-    if note.is_none() && !(max_abs_hamiltonian <= HAMILTONIAN_TOLERANCE) {
+    if note.is_none() && !(max_abs_hamiltonian <= hamiltonian_tolerance) {
         note = Some(format!("the Hamiltonian reaches {max_abs_hamiltonian:.2e} instead of staying 0"));
     }
     let switching_function_ok = note.as_ref().map_or(true, |n| !n.starts_with("B^T"));
