@@ -940,12 +940,15 @@ pub(crate) fn kink_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajecto
                 faster(&mut out);
                 return out;
             }
-            if let Some(exact) = exact_profile(plant, d, short) {
-                // (from the end brought to the target, Newton on the kink converges more often)
-                if let Some(found) = graze_solve(plant, d, &exact, iterations) {
-                    out.push(found);
-                    faster(&mut out);
-                    return out;
+            if let Some(exact) = exact_profile(plant, d, short.clone()) {
+                // (from the end brought to the target, Newton on the kink converges more often;
+                // an end already there was tried above)
+                if exact != short {
+                    if let Some(found) = graze_solve(plant, d, &exact, iterations) {
+                        out.push(found);
+                        faster(&mut out);
+                        return out;
+                    }
                 }
                 if !out.iter().any(|o| super::same(&o.theta, &exact)) {
                     out.push(Inserted { theta: exact, certified: false });
