@@ -54,7 +54,7 @@ const SIGN_MARGIN: f64 = 1e-4;
 
 /// `theta` with the input flipped on `[tau - h / 2, tau + h / 2]` (two switch times inserted),
 /// or `None` when that interval is not strictly between two of its times.
-fn with_pulse(theta: &[f64], tau: f64, h: f64) -> Option<Vec<f64>> {
+pub(crate) fn with_pulse(theta: &[f64], tau: f64, h: f64) -> Option<Vec<f64>> {
     let n = theta.len() - 1;
     let (a, b) = (tau - 0.5 * h, tau + 0.5 * h);
     let i = theta[..n].partition_point(|&s| s < tau);

@@ -97,7 +97,8 @@
 //! checked). Where every five-switch candidate fails it, two switches more are tried
 //! ([`with_inserted_pulse`]: a pulse where the check fails, then a quasi-Newton descent on
 //! `t_f` among the profiles that meet the robust conditions); a stationary end point is
-//! checked the same way (no second-order check: it is reached going down).
+//! checked the same way (no second-order check: it is reached going down), and where it
+//! fails too, one more pulse is inserted the same way (`4p + 1` switches at most).
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -937,14 +938,14 @@ pub fn solve_robust_sampled(system: &System, d: f64, warm: Option<&Solution>, sa
     Ok(Sampled { solution, series, ignored })
 }
 
-/// Width of the pulse [`with_inserted_pulse`] starts from, as a fraction of the sliding
-/// segment it goes into.
-const INSERTED_PULSE: f64 = 0.002;
+/// Widths of the pulse [`with_inserted_pulse`] starts from, as fractions of the sliding
+/// segment it goes into, tried in turn until a descent from one ends faster.
+const INSERTED_PULSES: [f64; 3] = [2e-3, 2e-4, 2e-5];
 
 /// Where a robust profile with friction fails its needle check, a faster robust profile
 /// exists with a pulse of the opposite input where the check fails (the first-order gain of
-/// the test `where_the_needle_check_fails_a_faster_robust_profile_exists`): two switches more
-/// (`4p - 1`), two unknowns more than conditions. From a pulse at the worst sampled instant,
+/// the test `where_the_needle_check_fails_a_faster_robust_profile_exists`): two switches more,
+/// two unknowns more than `theta` has. From a pulse at the worst sampled instant,
 /// [`crate::solver::descend_quasi_newton`] descends on `t_f` among the profiles that meet the
 /// robust conditions, to where it cannot go further down (stationary, or a kink where the
 /// friction structure changes); then [`crate::solver::restore_on`] brings the end point to the
@@ -963,18 +964,16 @@ fn with_inserted_pulse(plant: &Plant, d: f64, theta: &[f64], trajectory: &Trajec
         return None;
     }
     let seg = trajectory.segments.iter().find(|s| s.start <= tau && tau < s.end)?;
-    let half = 0.5 * INSERTED_PULSE * (seg.end - seg.start);
-    let i = theta[..n].partition_point(|&s| s < tau);
-    let mut start = theta[..i].to_vec();
-    start.extend([tau - half, tau + half]);
-    start.extend_from_slice(&theta[i..]);
-    if !crate::profile::admissible(&start) {
-        return None;
-    }
-    track_inserted(plant, d, start, iterations).filter(|end| end[end.len() - 1] < theta[n])
+    // A pulse that changes the friction structure (stops the mass, or moves a stop) starts
+    // the descent off the branch the needle check measured, where the restoration can fail:
+    // narrower pulses then.
+    INSERTED_PULSES.iter().find_map(|&width| {
+        let start = crate::needle::with_pulse(theta, tau, width * (seg.end - seg.start)).filter(|s| crate::profile::admissible(s))?;
+        track_inserted(plant, d, start, iterations).filter(|end| end[end.len() - 1] < theta[n])
+    })
 }
 
-/// The descent of [`with_inserted_pulse`] from `start` (`4p - 1` switches), then restored
+/// The descent of [`with_inserted_pulse`] from `start` (`4p - 1` switches or more), then restored
 /// to the solver's tolerance: the profile reached, if it is exact (also how a warm start
 /// with that many switches is followed).
 fn track_inserted(plant: &Plant, d: f64, start: Vec<f64>, iterations: &mut usize) -> Option<Vec<f64>> {
@@ -987,11 +986,18 @@ fn track_inserted(plant: &Plant, d: f64, start: Vec<f64>, iterations: &mut usize
         }
     };
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
-    let (end, _) = crate::solver::descend_quasi_newton(&mut eval, start, 1e3 * tol, iterations)?;
-    let mut budget = 40;
-    let (end, _) = crate::solver::restore_on(&mut eval, end, tol, &mut budget)?;
-    (crate::profile::admissible(&end) && exact(plant, d, &end)).then_some(end)
+    let (trail, _) = crate::solver::descend_quasi_newton(&mut eval, start, 1e3 * tol, iterations)?;
+    // The last point that restores to the solver's tolerance and is exact (the very last can
+    // sit at a kink, where the restoration fails).
+    trail.into_iter().rev().find_map(|end| {
+        let mut budget = 40;
+        let (end, _) = crate::solver::restore_on(&mut eval, end, tol, &mut budget)?;
+        (crate::profile::admissible(&end) && exact(plant, d, &end)).then_some(end)
+    })
 }
+
+/// Most pulse pairs [`choose`] inserts one after the other (`4p + 1` switches at most).
+const PULSE_INSERTIONS: usize = 2;
 
 /// Most candidates a robust solution keeps (fastest first) for a warm start to track.
 const KEPT_CANDIDATES: usize = 4;
@@ -1065,14 +1071,17 @@ fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Soluti
                 certificate = robust_certificate(plant, d, &found[0].0, &trajectory);
             }
         }
-        // Still not certified: two switches more where the needle check fails.
-        if !certificate.certified && effort == crate::Effort::Thorough && !plant.system().is_frictionless() && found[0].0.len() == want + 1 {
-            if let Some(theta) = with_inserted_pulse(plant, d, &found[0].0, &trajectory, iterations) {
-                let t = simulate_theta(plant, &theta)?;
-                let c = robust_certificate(plant, d, &theta, &t);
-                found.insert(0, (theta, Origin::SwitchPairInserted));
-                (trajectory, certificate) = (t, c);
+        // Still not certified: two switches more where the needle check fails, and again
+        // where the stationary profile reached fails it too.
+        for _ in 0..PULSE_INSERTIONS {
+            if certificate.certified || effort != crate::Effort::Thorough || plant.system().is_frictionless() {
+                break;
             }
+            let Some(theta) = with_inserted_pulse(plant, d, &found[0].0, &trajectory, iterations) else { break };
+            let t = simulate_theta(plant, &theta)?;
+            let c = robust_certificate(plant, d, &theta, &t);
+            found.insert(0, (theta, Origin::SwitchPairInserted));
+            (trajectory, certificate) = (t, c);
         }
     }
     let candidates = found
@@ -1109,7 +1118,7 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
     }
     // A warm start with two switches more (from [`with_inserted_pulse`]) is followed by the
     // same descent.
-    if let Some(w) = warm.filter(|w| w.control_switches.len() == robust_switches(p) + 2) {
+    if let Some(w) = warm.filter(|w| w.control_switches.len() > robust_switches(p)) {
         theta = track_inserted(&plant, d, w.profile().unknowns(), &mut iterations).map(|t| (t, w.origin));
     }
     let theta = match theta {
@@ -1147,7 +1156,7 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
         c if c.certified => format!(
             "Pontryagin's sign condition of the robust problem holds by needle variations ({} instants per sliding arc: no pulse of the opposite input shortens t_f){}",
             crate::needle::SAMPLES_PER_SEGMENT,
-            if n > robust_switches(p) { "; with two switches more than the conditions, a stationary profile reached by descent on t_f (no second-order check)" } else { "" }
+            if n > robust_switches(p) { format!("; with {} switches more than the conditions, a stationary profile reached by descent on t_f (no second-order check)", n - robust_switches(p)) } else { String::new() }
         ),
         c => format!("Pontryagin's conditions of the augmented problem fail: {}", c.note.clone().unwrap_or_default()),
     };
@@ -1314,8 +1323,10 @@ mod tests {
         // the second switch (the robust residual has a kink there and the two solutions on
         // either side vanish together); the other starts and the continuation in d fail too.
         // The plain optimum (three switches) with a braking pulse inserted into its first
-        // arc converges. The checks are independent of the solver's own bookkeeping: the
-        // exact simulation of the answer ends at the target at rest, and the exact
+        // arc converges (t_f = 9.18945); it fails the needle check, and a pulse inserted where
+        // it fails, then the descent on t_f, give a faster certified profile with two switches
+        // more (8.95849), the answer. The checks are independent of the solver's own
+        // bookkeeping: the exact simulation of the answer ends at the target at rest, and the exact
         // robustness curve (src/robustness.rs) shows the vibration left growing quadratically
         // in the stiffness error, against linearly for the plain profile (at 10% the
         // second-order terms win on the soft side: 0.068 against 0.037 at 0.9, 0.045
@@ -1323,8 +1334,9 @@ mod tests {
         let sys = two_masses(0.9659456407910172, 3.4641970679374015, 4.2978584548687415, 2.5933289857084034, 0.8676819377429895);
         let d = 8.704544185522622;
         let sol = solve_robust(&sys, d, None).unwrap();
-        assert_eq!(sol.origin, Origin::PlainWithPulsePair);
-        assert_eq!(sol.control_switches.len(), 5);
+        assert!(sol.candidates.iter().any(|c| c.origin == Origin::PlainWithPulsePair && c.control_switches.len() == 5 && c.final_time > sol.final_time + 0.1), "{:?}", sol.candidates);
+        assert_eq!((sol.origin, sol.control_switches.len()), (Origin::SwitchPairInserted, 7));
+        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
         let plant = Plant::new(&sys);
         let traj = simulate_theta(&plant, &sol.profile().unknowns()).unwrap();
         assert!((&traj.final_state - sys.target(d)).amax() < 1e-9 * d, "{}", traj.final_state);

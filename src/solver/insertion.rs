@@ -396,20 +396,26 @@ fn project(j: &DMatrix<f64>, v: &DVector<f64>) -> Option<DVector<f64>> {
 /// downhill), so that it reaches a stationary point in tens of steps where the plain descent
 /// zig-zags down a curved valley. Stops when the projected gradient falls below `1e-10`, a
 /// line search fails (a kink of `t_f`: a change of the friction structure) or the budgets run
-/// out; returns the last point and its projected gradient's largest component.
-pub(crate) fn descend_quasi_newton(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &mut usize) -> Option<(Vec<f64>, f64)> {
+/// out; returns the last [`TRAIL`] points reached (the last one last: near a kink the last
+/// one can be where the restoration to a tighter tolerance fails) and the last one's
+/// projected gradient's largest component.
+pub(crate) fn descend_quasi_newton(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &mut usize) -> Option<(Vec<Vec<f64>>, f64)> {
     let mut budget = DESCENT_SIMULATIONS;
     let (mut theta, mut j) = restore_on(eval, theta0, tol, &mut budget)?;
     let n = theta.len() - 1;
     let mut e = DVector::zeros(n + 1);
     e[n] = 1.0;
-    let Some(mut g) = project(&j, &e) else { return Some((theta, f64::INFINITY)) };
+    let Some(mut g) = project(&j, &e) else { return Some((vec![theta], f64::INFINITY)) };
     let gap = theta.windows(2).map(|w| w[1] - w[0]).fold(theta[0], f64::min);
-    // First step: move the times by at most a fiftieth of the smallest gap.
-    let first = 0.02 * gap.max(1e-6 * theta[n]) / g.amax().max(1e-300);
+    // First step: move the times by at most a fiftieth of the smallest gap. The length of the
+    // gradient steps (`scale`) then doubles after every one taken whole and halves with every
+    // halving of the line search: a first step sized by a narrow pulse's gap would otherwise
+    // stay that short wherever no curvature is measured (`s^T y <= 0`, no BFGS update).
+    let mut scale = 0.02 * gap.max(1e-6 * theta[n]) / g.amax().max(1e-300);
     let identity = DMatrix::<f64>::identity(n + 1, n + 1);
-    let mut hinv = &identity * first;
+    let mut hinv = &identity * scale;
     let mut fresh = true;
+    let mut trail = vec![theta.clone()];
     for _ in 0..DESCENT_STEPS {
         *iterations += 1;
         if !(g.amax() > 1e-10) {
@@ -418,11 +424,12 @@ pub(crate) fn descend_quasi_newton(eval: Constraints, theta0: Vec<f64>, tol: f64
         let mut p = match project(&j, &(-(&hinv * &g))) {
             Some(p) if p.dot(&g) < 0.0 => p,
             _ => {
-                (hinv, fresh) = (&identity * first, true);
-                -(&g * first)
+                (hinv, fresh) = (&identity * scale, true);
+                -(&g * scale)
             }
         };
         let mut accepted = None;
+        let mut halvings = 0;
         for _ in 0..8 {
             let trial: Vec<f64> = theta.iter().zip(p.iter()).map(|(t, s)| t + s).collect();
             if admissible(&trial) {
@@ -437,8 +444,19 @@ pub(crate) fn descend_quasi_newton(eval: Constraints, theta0: Vec<f64>, tol: f64
                 break;
             }
             p *= 0.5;
+            halvings += 1;
         }
-        let Some((t, jt)) = accepted else { break };
+        let Some((t, jt)) = accepted else {
+            if fresh || budget == 0 {
+                break;
+            }
+            // The quasi-Newton step failed: a gradient step from the same point before giving up.
+            (hinv, fresh) = (&identity * scale, true);
+            continue;
+        };
+        if fresh {
+            scale *= if halvings == 0 { 2.0 } else { 0.5f64.powi(halvings) };
+        }
         let Some(g_new) = project(&jt, &e) else { break };
         let step = DVector::from_iterator(n + 1, t.iter().zip(&theta).map(|(a, b)| a - b));
         let y = &g_new - &g;
@@ -451,12 +469,21 @@ pub(crate) fn descend_quasi_newton(eval: Constraints, theta0: Vec<f64>, tol: f64
             let rho = 1.0 / sy;
             let hy = &hinv * &y;
             hinv += (&step * step.transpose()) * (rho * (1.0 + rho * y.dot(&hy))) - (&hy * step.transpose() + &step * hy.transpose()) * rho;
+        } else if fresh {
+            hinv = &identity * scale;
         }
+        if trail.len() == TRAIL {
+            trail.remove(0);
+        }
+        trail.push(t.clone());
         (theta, j, g) = (t, jt, g_new);
     }
     let gmax = g.amax();
-    Some((theta, gmax))
+    Some((trail, gmax))
 }
+
+/// Points of its path [`descend_quasi_newton`] returns.
+const TRAIL: usize = 6;
 
 /// Relative step of the second differences in [`reduced_hessian`].
 const HESSIAN_STEP: f64 = 1e-4;
