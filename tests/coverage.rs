@@ -217,6 +217,9 @@ struct RobustTally {
     uncertified: Vec<String>,
     /// Certified answers by the start they came from.
     certified_by_origin: BTreeMap<String, usize>,
+    /// ... and by their number of switches (five for two masses, more where pulses were
+    /// inserted).
+    certified_by_switches: BTreeMap<usize, usize>,
     /// ... and at 10% stiffness error the vibration left is below the plain profile's.
     gain: usize,
     failed: Vec<String>,
@@ -254,8 +257,9 @@ fn run_robust(points: usize, seed: u64) -> RobustTally {
         if sol.certificate.certified {
             t.certified += 1;
             *t.certified_by_origin.entry(format!("{:?}", sol.origin)).or_default() += 1;
+            *t.certified_by_switches.entry(sol.control_switches.len()).or_default() += 1;
             if std::env::var_os("COVERAGE_ALL").is_some() {
-                println!("certified {:?} {p:?} t_f {}", sol.origin, sol.final_time);
+                println!("certified {:?} ({} switches) {p:?} t_f {}", sol.origin, sol.control_switches.len(), sol.final_time);
             }
         } else {
             t.uncertified.push(format!("{p:?}: {}", sol.certificate.note.as_deref().unwrap_or("")));
@@ -272,7 +276,7 @@ fn run_robust(points: usize, seed: u64) -> RobustTally {
 fn report_robust(t: &mut RobustTally) -> String {
     let pc = |n: usize| 100.0 * n as f64 / t.points as f64;
     let mut s = format!(
-        "robust: {} points: {} converged ({:.1}%), {} certified ({:.1}%), {} exactly robust ({:.1}%), {} with less vibration than the plain profile at 10% stiffness error ({:.1}%), {} failed\ncertified by start: {:?}\nprice in t_f: median {:.1}%, max {:.1}%\ncold robust solve ms: median {:.1}, p99 {:.1}, max {:.1}\n",
+        "robust: {} points: {} converged ({:.1}%), {} certified ({:.1}%), {} exactly robust ({:.1}%), {} with less vibration than the plain profile at 10% stiffness error ({:.1}%), {} failed\ncertified by start: {:?}\ncertified by number of switches: {:?}\nprice in t_f: median {:.1}%, max {:.1}%\ncold robust solve ms: median {:.1}, p99 {:.1}, max {:.1}\n",
         t.points,
         t.converged,
         pc(t.converged),
@@ -284,6 +288,7 @@ fn report_robust(t: &mut RobustTally) -> String {
         pc(t.gain),
         t.failed.len(),
         t.certified_by_origin,
+        t.certified_by_switches,
         if t.price.is_empty() { f64::NAN } else { 100.0 * percentile(&mut t.price, 0.5) },
         if t.price.is_empty() { f64::NAN } else { 100.0 * percentile(&mut t.price, 1.0) },
         percentile(&mut t.cold_ms, 0.5),
@@ -312,11 +317,13 @@ fn robust_coverage_of_the_slider_box() {
 fn robust_coverage_of_the_first_points() {
     // The first 30 points of the 200-point sample above (seed 7): all 30 converge (point 28
     // only from the plain profile with a pulse pair inserted; 28 of 30 before those starts),
-    // 27 leave less vibration than the plain profile at 10% stiffness error. On all 200: see
-    // the README.
+    // 27 leave less vibration than the plain profile at 10% stiffness error; 23 are certified
+    // (11 with five switches, 10 with seven, 2 with nine; 16 before the descent's steps could
+    // grow and a second pulse could be inserted). On all 200: see the README.
     let mut t = run_robust(30, 7);
     let r = report_robust(&mut t);
     println!("{r}");
     assert!(t.converged as f64 >= 0.95 * t.points as f64, "{r}");
+    assert!(t.certified >= 22, "{r}");
     assert!(t.gain as f64 >= 0.9 * t.converged as f64, "{r}");
 }
