@@ -986,7 +986,7 @@ fn track_inserted(plant: &Plant, d: f64, start: Vec<f64>, iterations: &mut usize
         }
     };
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
-    let (trail, _) = crate::solver::descend_quasi_newton(&mut eval, start, 1e3 * tol, iterations)?;
+    let trail = crate::solver::descend_quasi_newton(&mut eval, start, 1e3 * tol, iterations)?;
     // The last point that restores to the solver's tolerance and is exact (the very last can
     // sit at a kink, where the restoration fails).
     trail.into_iter().rev().find_map(|end| {
@@ -1116,8 +1116,8 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
             theta = Some((out.theta, w.origin));
         }
     }
-    // A warm start with two switches more (from [`with_inserted_pulse`]) is followed by the
-    // same descent.
+    // A warm start with more switches (two or four, from [`with_inserted_pulse`]) is followed
+    // by the same descent.
     if let Some(w) = warm.filter(|w| w.control_switches.len() > robust_switches(p)) {
         theta = track_inserted(&plant, d, w.profile().unknowns(), &mut iterations).map(|t| (t, w.origin));
     }

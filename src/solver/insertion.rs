@@ -392,20 +392,20 @@ fn project(j: &DMatrix<f64>, v: &DVector<f64>) -> Option<DVector<f64>> {
 }
 
 /// [`descend_on`] with quasi-Newton steps: the projected gradient scaled by a BFGS estimate
-/// of the inverse reduced Hessian (reset to a short gradient step when it stops pointing
-/// downhill), so that it reaches a stationary point in tens of steps where the plain descent
-/// zig-zags down a curved valley. Stops when the projected gradient falls below `1e-10`, a
-/// line search fails (a kink of `t_f`: a change of the friction structure) or the budgets run
-/// out; returns the last [`TRAIL`] points reached (the last one last: near a kink the last
-/// one can be where the restoration to a tighter tolerance fails) and the last one's
-/// projected gradient's largest component.
-pub(crate) fn descend_quasi_newton(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &mut usize) -> Option<(Vec<Vec<f64>>, f64)> {
+/// of the inverse reduced Hessian (reset to a gradient step when it stops pointing downhill
+/// or its line search fails), so that it reaches a stationary point in tens of steps where
+/// the plain descent zig-zags down a curved valley. Stops when the projected gradient falls
+/// below `1e-10`, a gradient step's line search fails (a kink of `t_f`: a change of the
+/// friction structure) or the budgets run out; returns the last [`TRAIL`] points reached, the
+/// last one last (near a kink the last one can be where the restoration to a tighter
+/// tolerance fails).
+pub(crate) fn descend_quasi_newton(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &mut usize) -> Option<Vec<Vec<f64>>> {
     let mut budget = DESCENT_SIMULATIONS;
     let (mut theta, mut j) = restore_on(eval, theta0, tol, &mut budget)?;
     let n = theta.len() - 1;
     let mut e = DVector::zeros(n + 1);
     e[n] = 1.0;
-    let Some(mut g) = project(&j, &e) else { return Some((vec![theta], f64::INFINITY)) };
+    let Some(mut g) = project(&j, &e) else { return Some(vec![theta]) };
     let gap = theta.windows(2).map(|w| w[1] - w[0]).fold(theta[0], f64::min);
     // First step: move the times by at most a fiftieth of the smallest gap. The length of the
     // gradient steps (`scale`) then doubles after every one taken whole and halves with every
@@ -478,8 +478,7 @@ pub(crate) fn descend_quasi_newton(eval: Constraints, theta0: Vec<f64>, tol: f64
         trail.push(t.clone());
         (theta, j, g) = (t, jt, g_new);
     }
-    let gmax = g.amax();
-    Some((trail, gmax))
+    Some(trail)
 }
 
 /// Points of its path [`descend_quasi_newton`] returns.
