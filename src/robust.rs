@@ -1460,6 +1460,32 @@ mod tests {
     }
 
     #[test]
+    fn where_the_seven_switch_profile_fails_the_needle_check_a_second_pulse_gives_a_certified_one() {
+        // A point of the 200-point robust coverage sample (seed 7): light pushed mass, stiff
+        // spring, little friction, d = 11.37. The descent from the first inserted pulse ends
+        // at a stationary seven-switch profile (t_f = 14.11396) that fails the needle check
+        // again; a second pulse where it fails, and the same descent, reach a faster
+        // stationary nine-switch profile (14.10381) that passes it. Checked independently of
+        // the descent: the plain simulation ends at the target at rest, the flexible part of
+        // dx/dk (analytic, re-measured) is zero, the pushed mass never stops (so the rigid
+        // part is zero too: exactly robust), and a warm start from the answer stays on it.
+        let sys = two_masses(0.5071886505384835, 2.712512560278598, 4.814829380999622, 0.8093692246106915, 0.01517638604949677);
+        let d = 11.371491549846835;
+        let sol = solve_robust(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+        assert_eq!((sol.origin, sol.control_switches.len()), (Origin::SwitchPairInserted, robust_switches(2) + 4));
+        assert!((sol.final_time - 14.10381).abs() < 1e-5, "{}", sol.final_time);
+        let seven = sol.candidates.iter().find(|c| c.control_switches.len() == 7).expect("the seven-switch profile is a candidate");
+        assert!(seven.final_time > sol.final_time + 5e-3, "{} vs {}", seven.final_time, sol.final_time);
+        let plant = Plant::new(&sys);
+        assert!(exact(&plant, d, &sol.profile().unknowns()));
+        let report = sol.robust.as_ref().unwrap();
+        assert!(report.flexible_sensitivity < 1e-8 * d && report.exactly_robust, "{report:?}");
+        let again = solve_robust(&sys, d, Some(&sol)).unwrap();
+        assert!((again.final_time - sol.final_time).abs() < 1e-9 && again.certificate.certified, "{again:?}");
+    }
+
+    #[test]
     fn where_the_needle_check_fails_a_faster_robust_profile_exists() {
         // A point of the 200-point robust coverage sample (tests/coverage.rs, seed 7) where
         // the five-switch robust profiles fail the needle check. Independent confirmation
