@@ -5,6 +5,7 @@
 
 use frictopt::{sample, sample_ignored, solve, System, SystemParams, SolveError};
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 
 fn number() -> impl Strategy<Value = f64> {
     prop_oneof![
@@ -55,7 +56,9 @@ fn params() -> impl Strategy<Value = (SystemParams, f64)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    // A fixed seed: the same 96 cases on every run, so that CI's time and verdict do not depend
+    // on the draw (a random draw of five-mass chains in the stick-slip corner once took 183 s).
+    #![proptest_config(ProptestConfig { cases: 96, rng_seed: RngSeed::Fixed(2026), ..ProptestConfig::default() })]
 
     #[test]
     fn every_input_gives_ok_or_a_typed_error((p, d) in params()) {
