@@ -98,7 +98,15 @@
 //! ([`with_inserted_pulse`]: a pulse where the check fails, then a quasi-Newton descent on
 //! `t_f` among the profiles that meet the robust conditions); a stationary end point is
 //! checked the same way (no second-order check: it is reached going down), and where it
-//! fails too, one more pulse is inserted the same way (`4p + 1` switches at most).
+//! fails too, one more pulse is inserted the same way (`4p + 1` switches at most). A pulse is
+//! tried in up to three sliding arcs (the most wrong instant of each) until a descent ends
+//! certified; a descent that ends where a pulse has shrunk to nothing gives the profile
+//! without it. Where a descent stops short of stationary, it stopped at a kink of the robust
+//! conditions, a change of the pushed mass's motion (two reversals begin or end at a dip of
+//! its velocity that just reaches zero, a stick begins or ends, a reversal crosses a switch),
+//! where `z` is not smooth (at such a dip not even bounded); the note and
+//! [`RobustReport::kink`] name it. The conditions for a minimum on such a kink are not
+//! derived here.
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -166,6 +174,12 @@ pub struct RobustReport {
     /// True when the rigid part is zero too (to `1e-8 max(d, 1)`): the whole final state is
     /// insensitive to first order.
     pub exactly_robust: bool,
+    /// Where an answer with more switches than conditions is not stationary: the change of the
+    /// pushed mass's motion at which the descent on `t_f` stopped, in words
+    /// ([`kink_ahead`]), e.g. "a dip of the pushed mass's velocity reaches zero near t = 4.47
+    /// (two velocity reversals begin there)".
+    #[serde(default)]
+    pub kink: Option<String>,
 }
 
 /// The spring block `A_r = dA/dr` of `A` (every stiffness scaled by `r`, at `r = 1`).
@@ -942,15 +956,23 @@ pub fn solve_robust_sampled(system: &System, d: f64, warm: Option<&Solution>, sa
 /// segment it goes into, tried in turn until a descent from one ends faster.
 const INSERTED_PULSES: [f64; 3] = [2e-3, 2e-4, 2e-5];
 
-/// Where a robust profile with friction fails its needle check, a faster robust profile
+/// Sliding segments [`with_inserted_pulse`] tries a pulse in (the most wrong instant of each,
+/// most wrong first), until a descent from one ends on a certified profile. Measured on the 41
+/// points of the 200-point robust coverage sample that ended "not stationary" with one: three
+/// certified 2 of them, and the median solve there went from 2.5 s to 3.3 s.
+const INSERTION_SITES: usize = 3;
+
+/// Where the needle check of a robust profile with friction fails, a faster robust profile
 /// exists with a pulse of the opposite input where the check fails (the first-order gain of
 /// the test `where_the_needle_check_fails_a_faster_robust_profile_exists`): two switches more,
-/// two unknowns more than `theta` has. From a pulse at the worst sampled instant,
-/// [`crate::solver::descend_quasi_newton`] descends on `t_f` among the profiles that meet the
-/// robust conditions, to where it cannot go further down (stationary, or a kink where the
-/// friction structure changes); then [`crate::solver::restore_on`] brings the end point to the
-/// solver's tolerance. The profile reached, if it is exact and faster than `theta`.
-fn with_inserted_pulse(plant: &Plant, d: f64, theta: &[f64], trajectory: &Trajectory, iterations: &mut usize) -> Option<Vec<f64>> {
+/// two unknowns more than `theta` has. From a pulse at the worst sampled instant of a sliding
+/// segment, [`crate::solver::descend_quasi_newton`] descends on `t_f` among the profiles that
+/// meet the robust conditions, to where it cannot go further down (stationary, or a kink where
+/// the friction structure changes); then [`crate::solver::restore_on`] brings the end point to
+/// the solver's tolerance ([`track_inserted`]). Up to [`INSERTION_SITES`] segments are tried,
+/// until an end point is certified. The fastest profile reached, if it is exact and faster than
+/// `theta`, with its plain run and certificate.
+fn with_inserted_pulse(plant: &Plant, d: f64, theta: &[f64], trajectory: &Trajectory, iterations: &mut usize) -> Option<(Vec<f64>, Trajectory, Certificate)> {
     let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
     let n = theta.len() - 1;
     let (_, j) = residual_and_jacobian(plant, d, theta, &narrow)?;
@@ -958,19 +980,124 @@ fn with_inserted_pulse(plant: &Plant, d: f64, theta: &[f64], trajectory: &Trajec
     let input = crate::simulation::Input::bang_bang(plant.system().u_max(), &theta[..n]);
     let taus = crate::needle::sample_instants(trajectory, theta[n]);
     let g = crate::needle::switching_function(&r, theta, &j, &|t| input.level_at(t), &taus);
-    // The most wrong instant: u B^T lambda > 0 there.
-    let (tau, wrong) = taus.iter().zip(&g).filter_map(|(&t, v)| v.map(|v| (t, input.level_at(t) * v))).max_by(|a, b| a.1.total_cmp(&b.1))?;
-    if !(wrong > 0.0) {
+    // The wrong instants (u B^T lambda > 0 there), most wrong first, and the first of each
+    // sliding segment.
+    let mut wrong: Vec<(f64, f64)> = taus.iter().zip(&g).filter_map(|(&t, v)| v.map(|v| (t, input.level_at(t) * v))).filter(|w| w.1 > 0.0).collect();
+    wrong.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let mut sites: Vec<(f64, f64)> = Vec::new();
+    for (tau, _) in wrong {
+        let Some(seg) = trajectory.segments.iter().find(|s| s.start <= tau && tau < s.end) else { continue };
+        if !sites.iter().any(|&(t, _)| seg.start <= t && t < seg.end) {
+            sites.push((tau, seg.end - seg.start));
+        }
+    }
+    let mut best: Option<(Vec<f64>, Trajectory, Certificate)> = None;
+    for &(tau, length) in sites.iter().take(INSERTION_SITES) {
+        // A pulse that changes the friction structure (stops the mass, or moves a stop) starts
+        // the descent off the branch the needle check measured, where the restoration can
+        // fail: narrower pulses then.
+        let end = INSERTED_PULSES.iter().find_map(|&width| {
+            let start = crate::needle::with_pulse(theta, tau, width * length).filter(|s| crate::profile::admissible(s))?;
+            track_inserted(plant, d, start, iterations).filter(|end| end[end.len() - 1] < theta[n])
+        });
+        let Some(end) = end else { continue };
+        let end = without_empty_pulse(plant, d, &end, iterations).filter(|e| e[e.len() - 1] < theta[n]).unwrap_or(end);
+        let Ok(t) = simulate_theta(plant, &end) else { continue };
+        let c = robust_certificate(plant, d, &end, &t);
+        let certified = c.certified;
+        if best.as_ref().is_none_or(|b| end[end.len() - 1] < b.0[b.0.len() - 1]) {
+            best = Some((end, t, c));
+        }
+        if certified {
+            break;
+        }
+    }
+    best
+}
+
+/// Steps of [`kink_ahead`] down the projected gradient, as fractions of `t_f`.
+const KINK_PROBES: [f64; 4] = [1e-5, 1e-4, 1e-3, 1e-2];
+
+/// Where a robust profile with more switches than conditions is not stationary, the descent
+/// on `t_f` stopped at a kink: a change of the pushed mass's motion beyond which the robust
+/// conditions cannot be restored (`z = dx/dr` is not smooth there; at a dip of the velocity
+/// that just reaches zero it is not even bounded, since the two reversals' instants move like
+/// the square root of the dip's depth). Steps down the projected gradient of `t_f` by
+/// [`KINK_PROBES`] and names, in words, the first change met: two reversals begin or end, a
+/// stick begins or ends, the last stop leaves `t_f`, two switches meet, or a reversal crosses
+/// a switch. `None` where `theta` is stationary or no change is met.
+fn kink_ahead(plant: &Plant, d: f64, theta: &[f64]) -> Option<String> {
+    let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
+    let n = theta.len() - 1;
+    let (_, j) = residual_and_jacobian(plant, d, theta, &narrow)?;
+    let mut e = DVector::zeros(n + 1);
+    e[n] = 1.0;
+    let g = crate::solver::project(&j, &e)?;
+    if !(g.amax() > crate::needle::STATIONARITY) {
         return None;
     }
-    let seg = trajectory.segments.iter().find(|s| s.start <= tau && tau < s.end)?;
-    // A pulse that changes the friction structure (stops the mass, or moves a stop) starts
-    // the descent off the branch the needle check measured, where the restoration can fail:
-    // narrower pulses then.
-    INSERTED_PULSES.iter().find_map(|&width| {
-        let start = crate::needle::with_pulse(theta, tau, width * (seg.end - seg.start)).filter(|s| crate::profile::admissible(s))?;
-        track_inserted(plant, d, start, iterations).filter(|end| end[end.len() - 1] < theta[n])
-    })
+    let motion = |th: &[f64]| residual_run_windowed(plant, th, &narrow).map(|(_, t)| t.events.into_iter().filter(|e| e.kind != crate::simulation::EventKind::ControlSwitch).collect::<Vec<_>>());
+    let base = motion(theta)?;
+    let at = |t: f64| crate::error::human(t);
+    for h in KINK_PROBES {
+        let s = h * theta[n] / g.amax();
+        let trial: Vec<f64> = theta.iter().zip(g.iter()).map(|(t, gi)| t - s * gi).collect();
+        if !(trial[0] > 0.0) {
+            return Some(format!("the first switch reaches t = 0 (from t = {})", at(theta[0])));
+        }
+        if let Some(i) = (0..n).find(|&i| trial[i + 1] <= trial[i]) {
+            return Some(format!("two switches meet near t = {} (a pulse of the input shrinks to nothing)", at(theta[i])));
+        }
+        let Some(other) = motion(&trial) else { continue };
+        let count = |ev: &[crate::simulation::Event], stick: bool| ev.iter().filter(|e| matches!(e.kind, crate::simulation::EventKind::VelocityZero { sticks, .. } if sticks == stick)).count();
+        let first = base.iter().zip(&other).position(|(a, b)| a.kind != b.kind || (a.time - b.time).abs() > 1e-2 * theta[n]).unwrap_or(base.len().min(other.len()));
+        let (reversals, sticks) = (count(&other, false) as i64 - count(&base, false) as i64, count(&other, true) as i64 - count(&base, true) as i64);
+        // The first event that differs: the trial's where it has more, the profile's where fewer.
+        let (more, fewer) = if reversals + sticks > 0 { (&other, &base) } else { (&base, &other) };
+        let when = more.get(first).or(fewer.get(first)).map_or(theta[n], |e| e.time);
+        let near_end = when > theta[n] * (1.0 - 1e-2);
+        let what = match (reversals, sticks) {
+            (0, 0) => None,
+            _ if near_end => Some("the pushed mass's last stop leaves t_f (it stops before the end)".to_string()),
+            (2, 0) => Some(format!("a dip of the pushed mass's velocity reaches zero near t = {} (two velocity reversals begin there)", at(when))),
+            (-2, 0) => Some(format!("two velocity reversals of the pushed mass near t = {} meet and vanish (its velocity dip leaves zero)", at(when))),
+            (_, 1..) => Some(format!("a stick of the pushed mass begins near t = {}", at(when))),
+            (_, ..=-1) => Some(format!("a stick of the pushed mass ends near t = {}", at(when))),
+            _ => Some(format!("the friction events of the pushed mass change near t = {}", at(when))),
+        };
+        if what.is_some() {
+            return what;
+        }
+        // The same events: a reversal that crosses a switch.
+        let crossed = base.iter().zip(&other).find_map(|(a, b)| theta[..n].iter().zip(&trial[..n]).find(|(s, t)| (a.time - **s) * (b.time - **t) <= 0.0).map(|(s, _)| *s));
+        if let Some(sw) = crossed {
+            return Some(format!("a velocity reversal of the pushed mass meets the switch at t = {}", at(sw)));
+        }
+    }
+    None
+}
+
+/// Largest width, as a fraction of `t_f`, of a pulse that [`without_empty_pulse`] removes.
+const EMPTY_PULSE: f64 = 1e-5;
+
+/// A descent can end where a pulse has shrunk to nothing (two neighbouring switch times meet:
+/// the bound `T_i <= T_{i+1}` is active, and the descent stops at it). The limit is the profile
+/// without that pulse, two switches fewer: that one brought to the robust conditions (Newton
+/// where it has `4p - 3` switches, [`track_inserted`] with more), if it is exact.
+fn without_empty_pulse(plant: &Plant, d: f64, theta: &[f64], iterations: &mut usize) -> Option<Vec<f64>> {
+    let n = theta.len() - 1;
+    let i = (0..n.saturating_sub(1)).find(|&i| theta[i + 1] - theta[i] <= EMPTY_PULSE * theta[n])?;
+    let mut fewer = theta.to_vec();
+    fewer.drain(i..i + 2);
+    if fewer.len() - 1 == robust_switches(plant.system().masses()) {
+        let out = newton_robust(plant, d, fewer);
+        *iterations += out.iterations;
+        out.converged.then_some(out.theta)
+    } else if fewer.len() - 1 > robust_switches(plant.system().masses()) {
+        track_inserted(plant, d, fewer, iterations)
+    } else {
+        None
+    }
 }
 
 /// The descent of [`with_inserted_pulse`] from `start` (`4p - 1` switches or more), then restored
@@ -1077,9 +1204,7 @@ fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Soluti
             if certificate.certified || effort != crate::Effort::Thorough || plant.system().is_frictionless() {
                 break;
             }
-            let Some(theta) = with_inserted_pulse(plant, d, &found[0].0, &trajectory, iterations) else { break };
-            let t = simulate_theta(plant, &theta)?;
-            let c = robust_certificate(plant, d, &theta, &t);
+            let Some((theta, t, c)) = with_inserted_pulse(plant, d, &found[0].0, &trajectory, iterations) else { break };
             found.insert(0, (theta, Origin::SwitchPairInserted));
             (trajectory, certificate) = (t, c);
         }
@@ -1141,6 +1266,8 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
     let plain_final_time = plain.as_ref().map_or(f64::NAN, |s| s.final_time);
     let n = theta.len() - 1;
     let tf = theta[n];
+    // Not stationary with more switches than conditions: name the kink the descent stopped at.
+    let kink = if !certificate.certified && !system.is_frictionless() && n > robust_switches(p) { kink_ahead(&plant, d, &theta) } else { None };
     let report = RobustReport {
         parameter: Robust::Stiffness,
         plain_final_time,
@@ -1149,6 +1276,7 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
         flexible_sensitivity,
         rigid_sensitivity: rigid,
         exactly_robust,
+        kink: kink.clone(),
     };
     let frictionless = system.is_frictionless();
     let verdict = match &certificate {
@@ -1158,7 +1286,11 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
             crate::needle::SAMPLES_PER_SEGMENT,
             if n > robust_switches(p) { format!("; with {} switches more than the conditions, a stationary profile reached by descent on t_f (no second-order check)", n - robust_switches(p)) } else { String::new() }
         ),
-        c => format!("Pontryagin's conditions of the augmented problem fail: {}", c.note.clone().unwrap_or_default()),
+        c => format!(
+            "Pontryagin's conditions of the augmented problem fail: {}{}",
+            c.note.clone().unwrap_or_default(),
+            kink.as_ref().map_or(String::new(), |k| format!("; the descent on t_f stopped where {k}: there dx/dk is not smooth, and the conditions for a minimum at such a kink are not derived here"))
+        ),
     };
     let mut note = format!(
         "robust to the stiffness: t_f = {} against {} for the plain optimum; a converged extremal of the robust problem (final state and the flexible part of dx/dk zero, largest {:.1e}); {verdict}",
@@ -1460,6 +1592,69 @@ mod tests {
     }
 
     #[test]
+    fn where_the_descent_ends_at_an_empty_pulse_the_profile_without_it_is_the_answer() {
+        // A point of the 200-point robust coverage sample (seed 7): light pushed mass, heavy
+        // load, stiff spring, little friction. The descent from the inserted pulse ends where
+        // two neighbouring switch times meet (a pulse shrinks to nothing, the bound
+        // T_i <= T_{i+1} active); the profile without that pulse, five switches again, is
+        // brought to the robust conditions by Newton and passes the needle check. Before, the
+        // answer was that seven-switch end point with the empty pulse, "not stationary".
+        // Checked independently of the descent: the plain simulation ends at the target at
+        // rest, the flexible part of dx/dk (re-measured) is zero, and a warm start stays on it.
+        let sys = two_masses(0.26285445350647874, 4.222340186563057, 3.6153873309986895, 2.748095140240888, 0.08723859646126507);
+        let d = 5.8535031331953915;
+        let sol = solve_robust(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+        assert_eq!((sol.origin, sol.control_switches.len()), (Origin::SwitchPairInserted, robust_switches(2)), "{:?}", sol.candidates);
+        assert!((sol.final_time - 6.385299).abs() < 1e-5, "{}", sol.final_time);
+        assert!(exact(&Plant::new(&sys), d, &sol.profile().unknowns()));
+        let report = sol.robust.as_ref().unwrap();
+        assert!(report.flexible_sensitivity < 1e-8 * d && report.kink.is_none(), "{report:?}");
+        // The five-switch start it came from failed the needle check and is slower.
+        assert!(sol.candidates.iter().any(|c| c.control_switches.len() == robust_switches(2) && c.final_time > sol.final_time + 1e-4), "{:?}", sol.candidates);
+        let again = solve_robust(&sys, d, Some(&sol)).unwrap();
+        assert!((again.final_time - sol.final_time).abs() < 1e-9 && again.certificate.certified, "{again:?}");
+    }
+
+    #[test]
+    fn an_uncertified_robust_answer_names_the_kink_its_descent_stopped_at() {
+        // A point of the 200-point robust coverage sample (seed 7) where the seven-switch
+        // descent stops "not stationary": just beyond it, two velocity reversals of the pushed
+        // mass meet and vanish (a dip of its velocity that just crosses zero), where dx/dk is
+        // not smooth. The note and the report say so; checked against the answer's own motion:
+        // its plain simulation has two reversals closer than 1e-3 t_f near the named instant.
+        let sys = two_masses(4.3695256233960444, 4.333637545238634, 2.7866083413398046, 4.598295967216049, 0.8708175606515389);
+        let d = 5.289144694704509;
+        let sol = solve_robust(&sys, d, None).unwrap();
+        assert!(!sol.certificate.certified, "{:?}", sol.certificate.note);
+        let kink = sol.robust.as_ref().and_then(|r| r.kink.clone()).expect("the kink is named");
+        assert!(kink.contains("two velocity reversals") && kink.contains("meet and vanish"), "{kink}");
+        assert!(sol.certificate.note.as_ref().unwrap().contains(&kink), "{:?}", sol.certificate.note);
+        let named: f64 = kink.split("t = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+        let run = simulate_theta(&Plant::new(&sys), &sol.profile().unknowns()).unwrap();
+        let reversals: Vec<f64> = run.events.iter().filter(|e| matches!(e.kind, crate::simulation::EventKind::VelocityZero { reversal: true, .. })).map(|e| e.time).collect();
+        assert!(reversals.windows(2).any(|w| w[1] - w[0] < 1e-3 * sol.final_time && (w[0] - named).abs() < 1e-2), "{reversals:?} vs {named}");
+    }
+
+    #[test]
+    fn a_pulse_in_another_arc_gives_a_certified_profile_where_the_first_one_does_not() {
+        // A point of the 200-point robust coverage sample (seed 7). The descent from a pulse at
+        // the five-switch profile's most wrong instant ends on a profile that is not certified
+        // (with one insertion site only, a second pulse after it ended at nine switches,
+        // 10.4269, not stationary); a pulse in the arc with the next most wrong instant leads
+        // to a faster certified seven-switch profile. Checked independently: exact, flexible
+        // dx/dk zero.
+        let sys = two_masses(0.8194821076283986, 4.315732250950861, 2.4012723661014976, 1.4372354140129264, 0.7163193043383845);
+        let d = 5.066962075223006;
+        let sol = solve_robust(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+        assert_eq!((sol.origin, sol.control_switches.len()), (Origin::SwitchPairInserted, robust_switches(2) + 2));
+        assert!((sol.final_time - 10.344267).abs() < 1e-5 && sol.final_time < 10.4268, "{}", sol.final_time);
+        assert!(exact(&Plant::new(&sys), d, &sol.profile().unknowns()));
+        assert!(sol.robust.as_ref().unwrap().flexible_sensitivity < 1e-8 * d);
+    }
+
+    #[test]
     fn where_the_seven_switch_profile_fails_the_needle_check_a_second_pulse_gives_a_certified_one() {
         // A point of the 200-point robust coverage sample (seed 7): light pushed mass, stiff
         // spring, little friction, d = 11.37. The descent from the first inserted pulse ends
@@ -1587,3 +1782,4 @@ mod tests {
         assert!(!c.certified && c.note.as_ref().unwrap().contains("wrong sign"), "{c:?}");
     }
 }
+

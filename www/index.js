@@ -327,7 +327,9 @@ function showVerdict(r) {
     const how = Number.isFinite(cert.max_abs_hamiltonian) ? 'costate of the doubled system' : 'needle variations, with friction';
     out.status.textContent = cert.certified
       ? `robust profile, ${exact}; certified: Pontryagin's conditions hold (${how})`
-      : `robust profile, ${exact}; a converged extremal, not certified: its Pontryagin conditions fail (${how}), so a faster robust profile exists`;
+      : r.solution.robust.kink
+        ? `robust profile, ${exact}; a converged extremal, not certified: the descent on t_f stopped where ${r.solution.robust.kink}, a kink of the robust conditions, so a faster robust profile may exist beyond it`
+        : `robust profile, ${exact}; a converged extremal, not certified: its Pontryagin conditions fail (${how}), so a faster robust profile exists`;
     out.status.className = 'ok';
     return;
   }

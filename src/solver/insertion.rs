@@ -384,7 +384,7 @@ fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &m
 }
 
 /// `v` projected on the null space of `j` (the directions that keep `R = 0` to first order).
-fn project(j: &DMatrix<f64>, v: &DVector<f64>) -> Option<DVector<f64>> {
+pub(crate) fn project(j: &DMatrix<f64>, v: &DVector<f64>) -> Option<DVector<f64>> {
     let svd = j.clone().svd(true, true);
     let smax = svd.singular_values.max();
     let along = svd.solve(&(j * v), 1e-13 * smax).ok()?;

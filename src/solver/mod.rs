@@ -41,7 +41,7 @@ use crate::simulation::{Input, Plant, Trajectory};
 use crate::solution::{Candidate, Certificate, FrictionIgnored, IgnoredSeries, Origin, Sampled, Solution};
 use crate::structure::{structure, Structure};
 use candidates::{Found, Search};
-pub(crate) use insertion::{descend_quasi_newton, restore_on};
+pub(crate) use insertion::{descend_quasi_newton, project, restore_on};
 
 /// Newton iterations allowed per start or continuation step.
 pub const MAX_NEWTON_ITERATIONS: usize = 40;
