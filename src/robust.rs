@@ -1036,7 +1036,8 @@ fn kink_ahead(plant: &Plant, d: f64, theta: &[f64]) -> Option<String> {
     if !(g.amax() > crate::needle::STATIONARITY) {
         return None;
     }
-    let motion = |th: &[f64]| residual_run_windowed(plant, th, &narrow).map(|(_, t)| t.events.into_iter().filter(|e| e.kind != crate::simulation::EventKind::ControlSwitch).collect::<Vec<_>>());
+    let window: Window = &narrow;
+    let motion = |th: &[f64]| residual_run_windowed(plant, th, window).map(|(_, t)| t.events.into_iter().filter(|e| e.kind != crate::simulation::EventKind::ControlSwitch).collect::<Vec<_>>());
     let base = motion(theta)?;
     let at = |t: f64| crate::error::human(t);
     for h in KINK_PROBES {

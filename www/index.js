@@ -330,7 +330,9 @@ function showVerdict(r) {
       : r.solution.robust.kink
         ? `robust profile, ${exact}; a converged extremal, not certified: the descent on t_f stopped where ${r.solution.robust.kink}, a kink of the robust conditions, so a faster robust profile may exist beyond it`
         : `robust profile, ${exact}; a converged extremal, not certified: its Pontryagin conditions fail (${how}), so a faster robust profile exists`;
-    out.status.className = 'ok';
+    // Not certified: the plots are marked as a candidate's, as for a plain answer.
+    out.status.className = cert.certified ? 'ok' : 'warning';
+    if (!cert.certified) document.body.classList.add('uncertified');
     return;
   }
   if (!r.failure && cert.certified) return;
