@@ -98,7 +98,8 @@
 //! ([`with_inserted_pulse`]: a pulse where the check fails, then a quasi-Newton descent on
 //! `t_f` among the profiles that meet the robust conditions); a stationary end point is
 //! checked the same way (no second-order check: it is reached going down), and where it
-//! fails too, one more pulse is inserted the same way (`4p + 1` switches at most). A pulse is
+//! fails too, one more pulse is inserted the same way, up to three times (`4p + 3` switches
+//! at most, eleven for two masses). A pulse is
 //! tried in up to three sliding arcs (the most wrong instant of each) until a descent ends
 //! certified; a descent that ends where a pulse has shrunk to nothing gives the profile
 //! without it. Where a descent stops short of stationary, it stopped at a kink of the robust
@@ -1124,8 +1125,11 @@ fn track_inserted(plant: &Plant, d: f64, start: Vec<f64>, iterations: &mut usize
     })
 }
 
-/// Most pulse pairs [`choose`] inserts one after the other (`4p + 1` switches at most).
-const PULSE_INSERTIONS: usize = 2;
+/// Most pulse pairs [`choose`] inserts one after the other (`4p + 3` switches at most).
+/// Measured on the 200-point robust coverage sample: three of its nine-switch answers failed
+/// the needle check with two; a third pulse certified two of them (eleven switches, `t_f`
+/// lower by `3e-3` and `1.4e-3`).
+const PULSE_INSERTIONS: usize = 3;
 
 /// Most candidates a robust solution keeps (fastest first) for a warm start to track.
 const KEPT_CANDIDATES: usize = 4;
@@ -1590,6 +1594,26 @@ mod tests {
         assert!(report.flexible_sensitivity < 1e-8, "{report:?}");
         let again = solve_robust(&sys, d, Some(&sol)).unwrap();
         assert!((again.final_time - sol.final_time).abs() < 1e-9 && again.certificate.certified, "{again:?}");
+    }
+
+    #[test]
+    fn where_the_nine_switch_profile_fails_the_needle_check_a_third_pulse_gives_a_certified_one() {
+        // A point of the 200-point robust coverage sample (seed 7): heavy pushed mass, light
+        // load, stiff spring, little friction. The descents after one and two pulses end on
+        // stationary profiles (seven switches, 10.26910; nine, 10.26271) that fail the needle
+        // check; a third pulse where the nine-switch one fails it gives a faster stationary
+        // eleven-switch profile (10.25956) that passes it. Checked independently of the
+        // descent: exact, flexible dx/dk zero, and the slower candidates are kept.
+        let sys = two_masses(1.2575047481974175, 0.20504874929284578, 3.780170159375222, 0.5856695011784963, 0.020352020158017747);
+        let d = 9.606705139559844;
+        let sol = solve_robust(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+        assert_eq!((sol.origin, sol.control_switches.len()), (Origin::SwitchPairInserted, robust_switches(2) + 6));
+        assert!((sol.final_time - 10.25956).abs() < 1e-5, "{}", sol.final_time);
+        let nine = sol.candidates.iter().find(|c| c.control_switches.len() == robust_switches(2) + 4).expect("the nine-switch profile is a candidate");
+        assert!(nine.final_time > sol.final_time + 2e-3, "{} vs {}", nine.final_time, sol.final_time);
+        assert!(exact(&Plant::new(&sys), d, &sol.profile().unknowns()));
+        assert!(sol.robust.as_ref().unwrap().flexible_sensitivity < 1e-8 * d);
     }
 
     #[test]
