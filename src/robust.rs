@@ -1596,6 +1596,19 @@ mod tests {
         assert!((again.final_time - sol.final_time).abs() < 1e-9 && again.certificate.certified, "{again:?}");
     }
 
+    /// A cold robust solve at `(sys, d)` that must give a certified profile reached by inserted
+    /// pulses, with `switches` switches and `t_f` within `1e-5` of `tf`, exact (the plain
+    /// simulation ends at the target at rest) and with the flexible part of dx/dk zero.
+    fn certified_inserted(sys: &System, d: f64, switches: usize, tf: f64) -> Solution {
+        let sol = solve_robust(sys, d, None).unwrap();
+        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+        assert_eq!((sol.origin, sol.control_switches.len()), (Origin::SwitchPairInserted, switches), "{:?}", sol.candidates);
+        assert!((sol.final_time - tf).abs() < 1e-5, "{}", sol.final_time);
+        assert!(exact(&Plant::new(sys), d, &sol.profile().unknowns()));
+        assert!(sol.robust.as_ref().unwrap().flexible_sensitivity < 1e-8 * d, "{:?}", sol.robust);
+        sol
+    }
+
     #[test]
     fn where_the_nine_switch_profile_fails_the_needle_check_a_third_pulse_gives_a_certified_one() {
         // A point of the 200-point robust coverage sample (seed 7): heavy pushed mass, light
@@ -1605,15 +1618,9 @@ mod tests {
         // eleven-switch profile (10.25956) that passes it. Checked independently of the
         // descent: exact, flexible dx/dk zero, and the slower candidates are kept.
         let sys = two_masses(1.2575047481974175, 0.20504874929284578, 3.780170159375222, 0.5856695011784963, 0.020352020158017747);
-        let d = 9.606705139559844;
-        let sol = solve_robust(&sys, d, None).unwrap();
-        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
-        assert_eq!((sol.origin, sol.control_switches.len()), (Origin::SwitchPairInserted, robust_switches(2) + 6));
-        assert!((sol.final_time - 10.25956).abs() < 1e-5, "{}", sol.final_time);
+        let sol = certified_inserted(&sys, 9.606705139559844, robust_switches(2) + 6, 10.25956);
         let nine = sol.candidates.iter().find(|c| c.control_switches.len() == robust_switches(2) + 4).expect("the nine-switch profile is a candidate");
         assert!(nine.final_time > sol.final_time + 2e-3, "{} vs {}", nine.final_time, sol.final_time);
-        assert!(exact(&Plant::new(&sys), d, &sol.profile().unknowns()));
-        assert!(sol.robust.as_ref().unwrap().flexible_sensitivity < 1e-8 * d);
     }
 
     #[test]
@@ -1628,13 +1635,8 @@ mod tests {
         // rest, the flexible part of dx/dk (re-measured) is zero, and a warm start stays on it.
         let sys = two_masses(0.26285445350647874, 4.222340186563057, 3.6153873309986895, 2.748095140240888, 0.08723859646126507);
         let d = 5.8535031331953915;
-        let sol = solve_robust(&sys, d, None).unwrap();
-        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
-        assert_eq!((sol.origin, sol.control_switches.len()), (Origin::SwitchPairInserted, robust_switches(2)), "{:?}", sol.candidates);
-        assert!((sol.final_time - 6.385299).abs() < 1e-5, "{}", sol.final_time);
-        assert!(exact(&Plant::new(&sys), d, &sol.profile().unknowns()));
-        let report = sol.robust.as_ref().unwrap();
-        assert!(report.flexible_sensitivity < 1e-8 * d && report.kink.is_none(), "{report:?}");
+        let sol = certified_inserted(&sys, d, robust_switches(2), 6.385299);
+        assert!(sol.robust.as_ref().unwrap().kink.is_none(), "{:?}", sol.robust);
         // The five-switch start it came from failed the needle check and is slower.
         assert!(sol.candidates.iter().any(|c| c.control_switches.len() == robust_switches(2) && c.final_time > sol.final_time + 1e-4), "{:?}", sol.candidates);
         let again = solve_robust(&sys, d, Some(&sol)).unwrap();
@@ -1670,13 +1672,8 @@ mod tests {
         // to a faster certified seven-switch profile. Checked independently: exact, flexible
         // dx/dk zero.
         let sys = two_masses(0.8194821076283986, 4.315732250950861, 2.4012723661014976, 1.4372354140129264, 0.7163193043383845);
-        let d = 5.066962075223006;
-        let sol = solve_robust(&sys, d, None).unwrap();
-        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
-        assert_eq!((sol.origin, sol.control_switches.len()), (Origin::SwitchPairInserted, robust_switches(2) + 2));
-        assert!((sol.final_time - 10.344267).abs() < 1e-5 && sol.final_time < 10.4268, "{}", sol.final_time);
-        assert!(exact(&Plant::new(&sys), d, &sol.profile().unknowns()));
-        assert!(sol.robust.as_ref().unwrap().flexible_sensitivity < 1e-8 * d);
+        let sol = certified_inserted(&sys, 5.066962075223006, robust_switches(2) + 2, 10.344267);
+        assert!(sol.final_time < 10.4268, "{}", sol.final_time);
     }
 
     #[test]
@@ -1691,16 +1688,10 @@ mod tests {
         // part is zero too: exactly robust), and a warm start from the answer stays on it.
         let sys = two_masses(0.5071886505384835, 2.712512560278598, 4.814829380999622, 0.8093692246106915, 0.01517638604949677);
         let d = 11.371491549846835;
-        let sol = solve_robust(&sys, d, None).unwrap();
-        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
-        assert_eq!((sol.origin, sol.control_switches.len()), (Origin::SwitchPairInserted, robust_switches(2) + 4));
-        assert!((sol.final_time - 14.10381).abs() < 1e-5, "{}", sol.final_time);
+        let sol = certified_inserted(&sys, d, robust_switches(2) + 4, 14.10381);
         let seven = sol.candidates.iter().find(|c| c.control_switches.len() == 7).expect("the seven-switch profile is a candidate");
         assert!(seven.final_time > sol.final_time + 5e-3, "{} vs {}", seven.final_time, sol.final_time);
-        let plant = Plant::new(&sys);
-        assert!(exact(&plant, d, &sol.profile().unknowns()));
-        let report = sol.robust.as_ref().unwrap();
-        assert!(report.flexible_sensitivity < 1e-8 * d && report.exactly_robust, "{report:?}");
+        assert!(sol.robust.as_ref().unwrap().exactly_robust, "{:?}", sol.robust);
         let again = solve_robust(&sys, d, Some(&sol)).unwrap();
         assert!((again.final_time - sol.final_time).abs() < 1e-9 && again.certificate.certified, "{again:?}");
     }
