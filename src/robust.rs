@@ -104,7 +104,7 @@
 //! certified; a descent that ends where a pulse has shrunk to nothing gives the profile
 //! without it. Where a descent stops short of stationary, it stopped at a kink of the robust
 //! conditions, a change of the pushed mass's motion (two reversals begin or end at a dip of
-//! its velocity that just reaches zero, a stick begins or ends, a reversal crosses a switch),
+//! its velocity that just reaches zero, a stick begins or ends, a velocity zero crosses a switch),
 //! where `z` is not smooth (at such a dip not even bounded); the note and
 //! [`RobustReport::kink`] name it. The conditions for a minimum on such a kink are not
 //! derived here.
@@ -1025,7 +1025,7 @@ const KINK_PROBES: [f64; 4] = [1e-5, 1e-4, 1e-3, 1e-2];
 /// that just reaches zero it is not even bounded, since the two reversals' instants move like
 /// the square root of the dip's depth). Steps down the projected gradient of `t_f` by
 /// [`KINK_PROBES`] and names, in words, the first change met: two reversals begin or end, a
-/// stick begins or ends, the last stop leaves `t_f`, two switches meet, or a reversal crosses
+/// stick begins or ends, the last stop leaves `t_f`, two switches meet, or a velocity zero crosses
 /// a switch. `None` where `theta` is stationary or no change is met.
 fn kink_ahead(plant: &Plant, d: f64, theta: &[f64]) -> Option<String> {
     let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
@@ -1070,10 +1070,12 @@ fn kink_ahead(plant: &Plant, d: f64, theta: &[f64]) -> Option<String> {
         if what.is_some() {
             return what;
         }
-        // The same events: a reversal that crosses a switch.
-        let crossed = base.iter().zip(&other).find_map(|(a, b)| theta[..n].iter().zip(&trial[..n]).find(|(s, t)| (a.time - **s) * (b.time - **t) <= 0.0).map(|(s, _)| *s));
+        // The same events: a velocity zero that crosses a switch.
+        // (velocity zeros only: a breakaway by a switch sits at it by construction)
+        let zero = |e: &crate::simulation::Event| matches!(e.kind, crate::simulation::EventKind::VelocityZero { .. });
+        let crossed = base.iter().zip(&other).filter(|(a, _)| zero(a)).find_map(|(a, b)| theta[..n].iter().zip(&trial[..n]).find(|(s, t)| (a.time - **s) * (b.time - **t) < 0.0).map(|(s, _)| *s));
         if let Some(sw) = crossed {
-            return Some(format!("a velocity reversal of the pushed mass meets the switch at t = {}", at(sw)));
+            return Some(format!("a velocity zero of the pushed mass (a reversal or a stop) meets the switch at t = {}", at(sw)));
         }
     }
     None
@@ -1292,7 +1294,8 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
             if n > robust_switches(p) { format!("; with {} switches more than the conditions, a stationary profile reached by descent on t_f (no second-order check)", n - robust_switches(p)) } else { String::new() }
         ),
         c => format!(
-            "Pontryagin's conditions of the augmented problem fail: {}{}",
+            "Pontryagin's conditions of the {} problem fail: {}{}",
+            if frictionless { "augmented" } else { "robust" },
             c.note.clone().unwrap_or_default(),
             kink.as_ref().map_or(String::new(), |k| format!("; the descent on t_f stopped where {k}: there dx/dk is not smooth, and the conditions for a minimum at such a kink are not derived here"))
         ),
