@@ -154,6 +154,40 @@ impl Modes {
     }
 }
 
+impl Modes {
+    /// `x(tau)` as [`Modes::advance_into`], and with it `z(tau) = dx(tau)/dr`, `r` a factor on
+    /// every stiffness, from `z(0) = z`: `z' = A z + A_r x` with `A_r = dA/dr` (the augmented
+    /// system of [`crate::robust`]). Scaling the springs scales `W` to `r W`, so the modes keep
+    /// their shapes and `mu` becomes `r mu`: `z` is `z(0)` carried by the flow plus
+    /// `mu d/dmu` (at `r = 1`) of each mode's closed-form motion, with
+    /// `mu d/dmu c = -(tau / 2) mu s`, `mu d/dmu s = (tau c - s) / 2`,
+    /// `mu d/dmu g = (tau / 2) s - g` (`g = (1 - c) / mu`, the forcing's) and
+    /// `mu d/dmu (-mu s) = -mu (s + tau c) / 2`. Returns `(x(tau), z(tau))`.
+    pub fn advance_with_stiffness_derivative(&self, x: &DVector<f64>, z: &DVector<f64>, f: &DVector<f64>, tau: f64) -> (DVector<f64>, DVector<f64>) {
+        let p = self.mu.len();
+        assert!(x.len() == 2 * p && z.len() == 2 * p && f.len() == 2 * p, "a state of this chain");
+        let to_modes = |v: nalgebra::DVectorView<f64>| &self.s_inv * v;
+        let (mut a, mut b, phi) = (to_modes(x.rows(0, p)), to_modes(x.rows(p, p)), to_modes(f.rows(p, p)));
+        let (mut za, mut zb) = (to_modes(z.rows(0, p)), to_modes(z.rows(p, p)));
+        for (k, &mu) in self.mu.iter().enumerate() {
+            let (c, s, g) = functions3(mu, tau);
+            let (ak, bk, fk) = (a[k], b[k], phi[k]);
+            let half = 0.5 * (tau * c - s);
+            let da = -0.5 * tau * mu * s * ak + half * bk + (0.5 * tau * s - g) * fk;
+            let db = -0.5 * mu * (s + tau * c) * ak - 0.5 * tau * mu * s * bk + half * fk;
+            (a[k], b[k]) = (c * ak + s * bk + g * fk, -mu * s * ak + c * bk + s * fk);
+            (za[k], zb[k]) = (c * za[k] + s * zb[k] + da, -mu * s * za[k] + c * zb[k] + db);
+        }
+        let back = |q: &DVector<f64>, v: &DVector<f64>| {
+            let mut out = DVector::zeros(2 * p);
+            out.rows_mut(0, p).copy_from(&(&self.s * q));
+            out.rows_mut(p, p).copy_from(&(&self.s * v));
+            out
+        };
+        (back(&a, &b), back(&za, &zb))
+    }
+}
+
 /// `(cos(sqrt(mu) tau), sin(sqrt(mu) tau) / sqrt(mu))`, continuous at `mu = 0` (`(1, tau)`).
 fn functions(mu: f64, tau: f64) -> (f64, f64) {
     let (c, s, _) = functions3(mu, tau);
@@ -229,6 +263,38 @@ mod tests {
                     let scale = exact.amax().max(1.0);
                     assert!((&ours - &exact).amax() <= 1e-12 * scale, "{:?} tau {tau}: {ours} vs {exact}", sys.params());
                     assert!((modes.forced(&f, tau) - &gamma).amax() <= 1e-12 * gamma.amax().max(1.0), "{:?} tau {tau}", sys.params());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_stiffness_derivative_of_a_modal_step_is_the_augmented_flow() {
+        // [x; z] over a step of both flows against the exponential of the augmented matrix
+        // [[A, 0], [A_r, A]] with the forcing on x (as crate::robust propagated it before),
+        // A_r = dA/dr the spring block (stuck: with the held mass's row zero, as A^c has).
+        for sys in systems() {
+            let (n, p) = (sys.dim(), sys.masses());
+            let x = DVector::from_fn(n, |i, _| 0.3 * (i as f64 + 1.0).sin() + if i < p { 2.0 } else { 0.0 });
+            let z = DVector::from_fn(n, |i, _| 0.7 * (2.0 * i as f64 + 0.5).cos());
+            let f = sys.b() * 0.6;
+            for (modes, a, f) in [(Modes::sliding(&sys).unwrap(), sys.a(), f.clone()), (Modes::stuck(&sys).unwrap(), sys.a_stuck(), DVector::zeros(n))] {
+                let mut big = DMatrix::zeros(2 * n, 2 * n);
+                big.view_mut((0, 0), (n, n)).copy_from(a);
+                big.view_mut((n, n), (n, n)).copy_from(a);
+                big.view_mut((n + p, 0), (p, p)).copy_from(&a.view((p, 0), (p, p)));
+                let mut forcing = DVector::zeros(2 * n);
+                forcing.rows_mut(0, n).copy_from(&f);
+                for tau in [0.0, 1e-9, 1e-3, 0.37, 2.0, 17.0] {
+                    let (phi, gamma) = crate::propagation::augmented_exp(&big, &forcing, tau);
+                    let mut w = DVector::zeros(2 * n);
+                    w.rows_mut(0, n).copy_from(&x);
+                    w.rows_mut(n, n).copy_from(&z);
+                    let exact = phi * w + gamma;
+                    let (xo, zo) = modes.advance_with_stiffness_derivative(&x, &z, &f, tau);
+                    let scale = exact.amax().max(1.0);
+                    assert!((&xo - exact.rows(0, n)).amax() <= 1e-12 * scale, "{:?} tau {tau}: x {xo} vs {}", sys.params(), exact.rows(0, n));
+                    assert!((&zo - exact.rows(n, n)).amax() <= 1e-11 * scale, "{:?} tau {tau}: z {zo} vs {}", sys.params(), exact.rows(n, n));
                 }
             }
         }

@@ -11,7 +11,10 @@
 //! `z = dx/dr` obeys `z' = A_m z + A_{m,r} x` with `z(0) = 0` (sliding: `A_m = A`; stuck:
 //! `A_m = A^c`, whose `v_s` row is zero, and `A_{m,r}` is `A_r` with that row zeroed too). The
 //! pair `[x; z]` is propagated exactly by the matrix exponential of `[[A_m, 0], [A_{m,r}, A_m]]`
-//! (eq. (51) on the doubled state). At a state event with guard `g(x, r) = 0` the event time
+//! (eq. (51) on the doubled state); for an undamped chain in closed form from its modes instead
+//! ([`crate::modal::Modes::advance_with_stiffness_derivative`]: scaling the springs scales every
+//! squared frequency, so `z` is the derivative of each mode's motion in its frequency; five
+//! times faster robust solves, the exponential having been most of their time). At a state event with guard `g(x, r) = 0` the event time
 //! moves with `r` by `dtau/dr = -(g_x z^- + g_r) / (g_x f^-)` and
 //! `z^+ = z^- + (f^- - f^+) dtau/dr`:
 //! - velocity zero while sliding, `g = v_s` (`g_r = 0`): a reversal has `f^- - f^+ = -2 f_c
@@ -209,18 +212,24 @@ pub fn stiffness_sensitivity(plant: &Plant, traj: &Trajectory) -> DVector<f64> {
         let tau = seg.end - seg.start;
         if tau > 0.0 {
             let (m, c) = plant.dynamics(seg.mode, seg.u);
-            let mr = if seg.mode == Mode::Stuck { &ar_stuck } else { &ar };
-            big.view_mut((0, 0), (n, n)).copy_from(m);
-            big.view_mut((n, n), (n, n)).copy_from(m);
-            big.view_mut((n, 0), (n, n)).copy_from(mr);
-            let mut f = DVector::<f64>::zeros(2 * n);
-            f.rows_mut(0, n).copy_from(&c);
-            let (phi, gamma) = augmented_exp(&big, &f, tau);
-            let mut w = DVector::<f64>::zeros(2 * n);
-            w.rows_mut(0, n).copy_from(&seg.x0);
-            w.rows_mut(n, n).copy_from(&z);
-            let w = phi * w + gamma;
-            z.copy_from(&w.rows(n, n));
+            z = match plant.modes_of(seg.mode) {
+                // Undamped: in closed form from the modes (`crate::modal`; the exponential of
+                // the doubled system was most of a robust solve's time).
+                Some(modes) => modes.advance_with_stiffness_derivative(&seg.x0, &z, &c, tau).1,
+                None => {
+                    let mr = if seg.mode == Mode::Stuck { &ar_stuck } else { &ar };
+                    big.view_mut((0, 0), (n, n)).copy_from(m);
+                    big.view_mut((n, n), (n, n)).copy_from(m);
+                    big.view_mut((n, 0), (n, n)).copy_from(mr);
+                    let mut f = DVector::<f64>::zeros(2 * n);
+                    f.rows_mut(0, n).copy_from(&c);
+                    let (phi, gamma) = augmented_exp(&big, &f, tau);
+                    let mut w = DVector::<f64>::zeros(2 * n);
+                    w.rows_mut(0, n).copy_from(&seg.x0);
+                    w.rows_mut(n, n).copy_from(&z);
+                    (phi * w + gamma).rows(n, n).into_owned()
+                }
+            };
             if seg.mode == Mode::Stuck {
                 z[q] = 0.0;
             }

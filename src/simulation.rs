@@ -183,7 +183,7 @@ impl Plant {
     }
 
     /// The modes of a mode's flow matrix, for an undamped chain.
-    fn modes_of(&self, mode: Mode) -> Option<&Modes> {
+    pub(crate) fn modes_of(&self, mode: Mode) -> Option<&Modes> {
         self.modes.as_ref().map(|(sliding, stuck)| if mode == Mode::Stuck { stuck } else { sliding })
     }
 
