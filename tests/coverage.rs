@@ -227,12 +227,17 @@ struct RobustTally {
     cold_ms: Vec<f64>,
 }
 
-fn run_robust(points: usize, seed: u64) -> RobustTally {
+fn run_robust(points: usize, seed: u64, static_seed: Option<u64>) -> RobustTally {
     use frictopt::robustness::robustness_on;
     let mut rng = Rng(seed);
+    let mut fs_rng = static_seed.map(Rng);
     let mut t = RobustTally::default();
     for _ in 0..points {
         let p = Point::random(&mut rng);
+        let p = match fs_rng.as_mut() {
+            Some(r) => p.with_static_ratio(r.range(1.0, 2.0)),
+            None => p,
+        };
         let _ = p.nearby(&mut rng); // the same sample as `run`
         t.points += 1;
         let sys = p.system();
@@ -308,7 +313,17 @@ fn report_robust(t: &mut RobustTally) -> String {
 #[test]
 #[ignore = "robust option (200 points): cargo test --release --test coverage robust -- --ignored --nocapture"]
 fn robust_coverage_of_the_slider_box() {
-    let mut t = run_robust(200, 7);
+    let mut t = run_robust(200, 7, None);
+    let r = report_robust(&mut t);
+    println!("{r}");
+}
+
+#[test]
+#[ignore = "robust option with static friction (200 points): cargo test --release --test coverage robust -- --ignored --nocapture"]
+fn robust_coverage_with_static_friction_above_sliding() {
+    // The points of `robust_coverage_of_the_slider_box`, each with f_s uniform in [f_c, 2 f_c]
+    // (below 0.99 U), as `coverage_with_static_friction_above_sliding` draws them.
+    let mut t = run_robust(200, 7, Some(9));
     let r = report_robust(&mut t);
     println!("{r}");
 }
@@ -320,7 +335,7 @@ fn robust_coverage_of_the_first_points() {
     // 27 leave less vibration than the plain profile at 10% stiffness error; 23 are certified
     // (11 with five switches, 10 with seven, 2 with nine; 16 before the descent's steps could
     // grow and a second pulse could be inserted). On all 200: see the README.
-    let mut t = run_robust(30, 7);
+    let mut t = run_robust(30, 7, None);
     let r = report_robust(&mut t);
     println!("{r}");
     assert!(t.converged as f64 >= 0.95 * t.points as f64, "{r}");
