@@ -4,6 +4,8 @@
 //! iteration's parts).
 //! Then cold solves anywhere in the page's slider box (200 seeded points): criterion times the
 //! whole set, and the median and 99th percentile of single solves are printed.
+//! Then the robust option: a cold solve and a warm re-solve at the benchmark, and one
+//! stiffness sensitivity `z` along its run.
 //! Targets (native, this machine, idle): warm re-solve <= 50 us, cold at the benchmark <= 1 ms,
 //! cold anywhere median <= 3 ms and p99 <= 30 ms, 200-point sweep <= 20 ms.
 
@@ -53,6 +55,18 @@ fn benches(c: &mut Criterion) {
     let mut group = c.benchmark_group("slider box");
     group.sample_size(10);
     group.bench_function("200 cold solves anywhere in the slider box", |b| b.iter(|| points.iter().map(|(s, d)| solve(s, *d, None).is_ok() as usize).sum::<usize>()));
+    group.finish();
+
+    // The robust option (robust: stiffness): a cold solve and a warm re-solve after a 1%
+    // change of k at the benchmark, and the stiffness sensitivity z = dx/dr along the robust
+    // profile's run (closed form from the modes; the exponential of the doubled system before).
+    let robust = frictopt::solve_robust(&bench, 1.0, None).unwrap();
+    let mut group = c.benchmark_group("robust");
+    group.sample_size(10);
+    group.bench_function("robust cold solve, benchmark d = 1", |b| b.iter(|| frictopt::solve_robust(black_box(&bench), 1.0, None).unwrap()));
+    group.bench_function("robust warm re-solve, k +1%", |b| b.iter(|| frictopt::solve_robust(black_box(&k), 1.0, Some(&robust)).unwrap()));
+    let run = plant.simulate(&Input::bang_bang(1.0, &robust.control_switches), robust.final_time).unwrap();
+    group.bench_function("stiffness sensitivity z, robust profile", |b| b.iter(|| frictopt::robust::stiffness_sensitivity(&plant, black_box(&run))));
     group.finish();
 }
 
