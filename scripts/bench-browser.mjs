@@ -4,7 +4,7 @@
 // measured in JS around the solve call) and solve + redraw of all plots (`#total-ms`).
 //
 //   node scripts/bench-browser.mjs [--steps N] [--strict] [--soak SECONDS]
-//                                  [--chain P] [--throttle R] [--matrix]
+//                                  [--chain P] [--throttle R] [--matrix] [--robust]
 //
 // --steps N: mouse positions per end-to-end drag (default 150, about one per pixel of the
 // 150 px wide sliders, which is what a slow hand drag produces; a fast drag skips pixels, so
@@ -19,6 +19,8 @@
 // viewport decides how many charts a step redraws; each run prints that number.
 // --matrix: the configurations of the issue's targets, with fewer steps per drag (default 40),
 // one table row each.
+// --robust: with the robust checkbox on (URL `robust=stiffness`): every step is a warm robust
+// re-solve (no target; session 14, with z in closed form from the modes, see the README).
 //
 // Targets: solve median <= 0.5 ms, solve + redraw p95 <= 10 ms (well inside a 60 Hz frame) for
 // the two-mass page; solve + redraw p95 <= 16 ms (one 60 Hz frame) for the four-mass chain, at
@@ -92,7 +94,11 @@ async function soak(page, seconds) {
 }
 
 /** The page's URL for a chain of `p` equal masses (the paper's benchmark for p = 2). */
-const pageUrl = (p) => (p === 2 ? 'index.html' : `index.html?m=${Array(p).fill(1).join(',')}&k=1`);
+const ROBUST = args.includes('--robust');
+const pageUrl = (p) => {
+  const query = [p === 2 ? '' : `m=${Array(p).fill(1).join(',')}&k=1`, ROBUST ? 'robust=stiffness' : ''].filter(Boolean).join('&');
+  return query ? `index.html?${query}` : 'index.html';
+};
 
 /** Drags every slider of SWEEPS with `steps` moves and returns the per-step timings. */
 async function measure(env, { chain, throttle, steps, viewport = 'desktop', soakSeconds = 0 }) {
@@ -167,10 +173,12 @@ async function main() {
       }
     } else {
       const m = await measure(env, { chain: CHAIN, throttle: THROTTLE, steps: STEPS, viewport: VIEWPORT, soakSeconds: SOAK });
-      console.log(`${CHAIN} masses, CPU throttled ${THROTTLE}x, viewport ${VIEWPORT} ${VIEWPORTS[VIEWPORT].join(' x ')}: ${m.redrawn} charts redrawn per step`);
+      console.log(`${CHAIN} masses${ROBUST ? ', robust to the stiffness' : ''}, CPU throttled ${THROTTLE}x, viewport ${VIEWPORT} ${VIEWPORTS[VIEWPORT].join(' x ')}: ${m.redrawn} charts redrawn per step`);
       console.log('per slider step [ms]      n   median      p95      max');
       for (const r of [m.solve, m.total, ...Object.entries(m.perSlider).map(([id, v]) => summary(`  solve+redraw #${id}`, v))]) console.log(row(r));
-      if (CHAIN === 2 && THROTTLE === 1) {
+      if (ROBUST) {
+        console.log('robust checkbox on: no target (the targets are the plain page\'s)');
+      } else if (CHAIN === 2 && THROTTLE === 1) {
         const okSolve = m.solve.median <= TARGETS.solveMedian;
         const okTotal = m.total.p95 <= TARGETS.totalP95;
         console.log(`target solve median <= ${TARGETS.solveMedian} ms: ${okSolve ? 'met' : 'MISSED'} (${m.solve.median.toFixed(2)} ms)`);
