@@ -1169,7 +1169,8 @@ fn robust_certificate(plant: &Plant, d: f64, theta: &[f64], trajectory: &Traject
 /// (`first`), the other candidates of the warm start tracked by Newton, and, where the fastest
 /// of those fails its certificate (and a warm start lost a candidate, or there is none),
 /// every robust profile that converges from the plain optimum with a pulse pair inserted
-/// ([`from_plain_with_pulse_pair`]). The fastest exact one is the
+/// ([`from_plain_with_pulse_pair`]); where the fastest still fails it, warm or cold, pulses
+/// inserted where the needle check fails ([`with_inserted_pulse`]). The fastest exact one is the
 /// answer, with its certificate (a faster candidate is a feasible profile, so a slower one can
 /// never be the optimum); the list keeps the [`KEPT_CANDIDATES`] fastest, with the verdicts
 /// that were computed.
@@ -1214,16 +1215,19 @@ fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Soluti
                 certificate = robust_certificate(plant, d, &found[0].0, &trajectory);
             }
         }
-        // Still not certified: two switches more where the needle check fails, and again
-        // where the stationary profile reached fails it too.
-        for _ in 0..PULSE_INSERTIONS {
-            if certificate.certified || effort != crate::Effort::Thorough || plant.system().is_frictionless() {
-                break;
-            }
-            let Some((theta, t, c)) = with_inserted_pulse(plant, d, &found[0].0, &trajectory, iterations) else { break };
-            found.insert(0, (theta, Origin::SwitchPairInserted));
-            (trajectory, certificate) = (t, c);
+    }
+    // Still not certified: two switches more where the needle check fails, and again where the
+    // stationary profile reached fails it too. (Also after a warm start whose candidates were
+    // all tracked: at a new point the tracked profiles can fail where they passed before. Not
+    // doing it there made 27 of 199 slider paths of the coverage sample end on an uncertified
+    // five-switch profile slower than the cold solve's certified one.)
+    for _ in 0..PULSE_INSERTIONS {
+        if certificate.certified || effort != crate::Effort::Thorough || plant.system().is_frictionless() {
+            break;
         }
+        let Some((theta, t, c)) = with_inserted_pulse(plant, d, &found[0].0, &trajectory, iterations) else { break };
+        found.insert(0, (theta, Origin::SwitchPairInserted));
+        (trajectory, certificate) = (t, c);
     }
     let candidates = found
         .iter()
@@ -1606,6 +1610,26 @@ mod tests {
         assert!(report.flexible_sensitivity < 1e-8, "{report:?}");
         let again = solve_robust(&sys, d, Some(&sol)).unwrap();
         assert!((again.final_time - sol.final_time).abs() < 1e-9 && again.certificate.certified, "{again:?}");
+    }
+
+    #[test]
+    fn a_warm_start_whose_profiles_all_fail_at_the_new_point_gets_pulses_inserted_as_a_cold_solve() {
+        // The first path mismatch of the robust coverage's slider paths (200 points, seed 7):
+        // the cold answer is a certified seven-switch profile (8.16886), its five-switch
+        // candidate (8.26600, from the friction continuation) fails the needle check. A warm
+        // start that knows only that five-switch profile tracks it to the point, where it
+        // fails; before the insertion ran after warm starts whose candidates were all tracked,
+        // the warm answer stayed on it, 1.2% slower than the cold one (the slider path's, from
+        // another five-switch profile, 8.36055).
+        let sys = two_masses(2.4380781175616315, 3.3115258821269427, 4.707260158425711, 2.6826353252754624, 0.2185709787087291);
+        let d = 5.788548462143276;
+        let cold = certified_inserted(&sys, d, robust_switches(2) + 2, 8.1688607);
+        let five = cold.candidates.iter().find(|c| c.control_switches.len() == robust_switches(2)).expect("a five-switch candidate").clone();
+        assert!(five.final_time > cold.final_time + 0.05, "{five:?}");
+        let warm = Solution { control_switches: five.control_switches.clone(), final_time: five.final_time, origin: five.origin, candidates: vec![five], ..cold.clone() };
+        let again = solve_robust(&sys, d, Some(&warm)).unwrap();
+        assert!(again.certificate.certified, "{:?}", again.certificate.note);
+        assert!((again.final_time - cold.final_time).abs() <= 1e-9 * cold.final_time, "warm {} vs cold {}", again.final_time, cold.final_time);
     }
 
     /// A cold robust solve at `(sys, d)` that must give a certified profile reached by inserted

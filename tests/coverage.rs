@@ -225,9 +225,19 @@ struct RobustTally {
     failed: Vec<String>,
     price: Vec<f64>,
     cold_ms: Vec<f64>,
+    /// Slider paths compared (the robust answer reached warm along a path from a nearby point).
+    paths: usize,
+    /// ... where the cold and the warm answer differ in `t_f` by more than `1e-9` and one of
+    /// them is certified (the plain coverage's path mismatch).
+    path_mismatch: Vec<String>,
+    /// ... where they differ and neither is certified.
+    uncertified_paths: usize,
 }
 
-fn run_robust(points: usize, seed: u64, static_seed: Option<u64>) -> RobustTally {
+/// `points` seeded random points of the slider box solved cold with the robust option; with
+/// `path_steps > 0` also warm along a slider path of that many steps from the nearby point the
+/// plain coverage uses (`run`), compared with the cold answer.
+fn run_robust(points: usize, seed: u64, static_seed: Option<u64>, path_steps: usize) -> RobustTally {
     use frictopt::robustness::robustness_on;
     let mut rng = Rng(seed);
     let mut fs_rng = static_seed.map(Rng);
@@ -238,7 +248,7 @@ fn run_robust(points: usize, seed: u64, static_seed: Option<u64>) -> RobustTally
             Some(r) => p.with_static_ratio(r.range(1.0, 2.0)),
             None => p,
         };
-        let _ = p.nearby(&mut rng); // the same sample as `run`
+        let start = p.nearby(&mut rng); // the same sample as `run`
         t.points += 1;
         let sys = p.system();
         let clock = Instant::now();
@@ -268,6 +278,31 @@ fn run_robust(points: usize, seed: u64, static_seed: Option<u64>) -> RobustTally
             }
         } else {
             t.uncertified.push(format!("{p:?}: {}", sol.certificate.note.as_deref().unwrap_or("")));
+        }
+        if path_steps > 0 {
+            let mut warm = frictopt::solve_robust(&start.system(), start.d, None).ok();
+            for k in 1..=path_steps {
+                let q = if k == path_steps { p } else { start.lerp(&p, k as f64 / path_steps as f64) };
+                warm = frictopt::solve_robust(&q.system(), q.d, warm.as_ref()).ok().or(warm);
+            }
+            t.paths += 1;
+            match warm {
+                Some(w) if (w.final_time - sol.final_time).abs() <= 1e-9 * sol.final_time && w.displacement == p.d => {}
+                Some(w) if !sol.certificate.certified && !w.certificate.certified => t.uncertified_paths += 1,
+                Some(w) => t.path_mismatch.push(format!(
+                    "{p:?}: cold t_f {:.10} ({:?}, {} switches, certified {}), warm {:.10} ({:?}, {} switches, certified {}, d = {})",
+                    sol.final_time,
+                    sol.origin,
+                    sol.control_switches.len(),
+                    sol.certificate.certified,
+                    w.final_time,
+                    w.origin,
+                    w.control_switches.len(),
+                    w.certificate.certified,
+                    w.displacement
+                )),
+                None => t.path_mismatch.push(format!("{p:?}: no warm answer along the path")),
+            }
         }
         t.price.push(report.price);
         if let Ok(r) = robustness_on(&sys, &sol, &[1.1]) {
@@ -300,9 +335,22 @@ fn report_robust(t: &mut RobustTally) -> String {
         percentile(&mut t.cold_ms, 0.99),
         percentile(&mut t.cold_ms, 1.0),
     );
+    if t.paths > 0 {
+        let certified_mismatch = t.path_mismatch.len();
+        s.push_str(&format!(
+            "slider paths: {} compared, {} path mismatches with a certified answer on one route ({:.1}%), {} where two uncertified answers differ\n",
+            t.paths,
+            certified_mismatch,
+            100.0 * certified_mismatch as f64 / t.paths as f64,
+            t.uncertified_paths
+        ));
+    }
     let limit = if std::env::var_os("COVERAGE_ALL").is_some() { usize::MAX } else { 12 };
     for line in t.failed.iter().take(limit) {
         s.push_str(&format!("  failed: {line}\n"));
+    }
+    for line in t.path_mismatch.iter().take(limit) {
+        s.push_str(&format!("  path mismatch: {line}\n"));
     }
     for line in t.uncertified.iter().take(limit) {
         s.push_str(&format!("  not certified: {line}\n"));
@@ -313,7 +361,7 @@ fn report_robust(t: &mut RobustTally) -> String {
 #[test]
 #[ignore = "robust option (200 points): cargo test --release --test coverage robust -- --ignored --nocapture"]
 fn robust_coverage_of_the_slider_box() {
-    let mut t = run_robust(200, 7, None);
+    let mut t = run_robust(200, 7, None, 3);
     let r = report_robust(&mut t);
     println!("{r}");
 }
@@ -323,7 +371,7 @@ fn robust_coverage_of_the_slider_box() {
 fn robust_coverage_with_static_friction_above_sliding() {
     // The points of `robust_coverage_of_the_slider_box`, each with f_s uniform in [f_c, 2 f_c]
     // (below 0.99 U), as `coverage_with_static_friction_above_sliding` draws them.
-    let mut t = run_robust(200, 7, Some(9));
+    let mut t = run_robust(200, 7, Some(9), 3);
     let r = report_robust(&mut t);
     println!("{r}");
 }
@@ -335,7 +383,7 @@ fn robust_coverage_of_the_first_points() {
     // 27 leave less vibration than the plain profile at 10% stiffness error; 23 are certified
     // (11 with five switches, 10 with seven, 2 with nine; 16 before the descent's steps could
     // grow and a second pulse could be inserted). On all 200: see the README.
-    let mut t = run_robust(30, 7, None);
+    let mut t = run_robust(30, 7, None, 0);
     let r = report_robust(&mut t);
     println!("{r}");
     assert!(t.converged as f64 >= 0.95 * t.points as f64, "{r}");
