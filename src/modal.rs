@@ -152,9 +152,7 @@ impl Modes {
             }
         }
     }
-}
 
-impl Modes {
     /// `x(tau)` as [`Modes::advance_into`], and with it `z(tau) = dx(tau)/dr`, `r` a factor on
     /// every stiffness, from `z(0) = z`: `z' = A z + A_r x` with `A_r = dA/dr` (the augmented
     /// system of [`crate::robust`]). Scaling the springs scales `W` to `r W`, so the modes keep

@@ -13,9 +13,8 @@
 //! pair `[x; z]` is propagated exactly by the matrix exponential of `[[A_m, 0], [A_{m,r}, A_m]]`
 //! (eq. (51) on the doubled state); for an undamped chain in closed form from its modes instead
 //! ([`crate::modal::Modes::advance_with_stiffness_derivative`]: scaling the springs scales every
-//! squared frequency, so `z` is the derivative of each mode's motion in its frequency; five
-//! times faster robust solves, the exponential having been most of their time). At a state event with guard `g(x, r) = 0` the event time
-//! moves with `r` by `dtau/dr = -(g_x z^- + g_r) / (g_x f^-)` and
+//! squared frequency, so `z` is the derivative of each mode's motion in its frequency). At a
+//! state event with guard `g(x, r) = 0` the event time moves with `r` by `dtau/dr = -(g_x z^- + g_r) / (g_x f^-)` and
 //! `z^+ = z^- + (f^- - f^+) dtau/dr`:
 //! - velocity zero while sliding, `g = v_s` (`g_r = 0`): a reversal has `f^- - f^+ = -2 f_c
 //!   sigma B`, a stick zeroes the `v_s` component of `z` (the saltation of

@@ -89,13 +89,7 @@ fn run(points: usize, seed: u64, path_steps: usize, static_seed: Option<u64>) ->
         if cold.candidates.iter().any(|c| c.origin == Origin::SwitchPairInserted) {
             t.inserted += 1;
         }
-        // A slider path from a nearby point, warm-started at every step.
-        let mut warm = solve(&start.system(), start.d, None).ok();
-        for k in 1..=path_steps {
-            let q = start.lerp(&p, k as f64 / path_steps as f64);
-            let q = if k == path_steps { p } else { q };
-            warm = solve(&q.system(), q.d, warm.as_ref()).ok().or(warm);
-        }
+        let warm = along_path(&start, &p, path_steps, solve);
         // The criterion: the same answer wherever a certified one was found (two
         // uncertified candidates that differ are not a path dependence of an answer).
         match warm {
@@ -124,6 +118,17 @@ fn run(points: usize, seed: u64, path_steps: usize, static_seed: Option<u64>) ->
         }
     }
     t
+}
+
+/// The answer at `to` reached along a slider path of `steps` steps from `start`, warm-started
+/// at every step (cold at `start`); the last answer found where a step fails.
+fn along_path<E>(start: &Point, to: &Point, steps: usize, solve: impl Fn(&System, f64, Option<&Solution>) -> Result<Solution, E>) -> Option<Solution> {
+    let mut warm = solve(&start.system(), start.d, None).ok();
+    for k in 1..=steps {
+        let q = if k == steps { *to } else { start.lerp(to, k as f64 / steps as f64) };
+        warm = solve(&q.system(), q.d, warm.as_ref()).ok().or(warm);
+    }
+    warm
 }
 
 /// The candidates of a solution, for the failure lists: origin, `t_f`, switch count, verdict.
@@ -280,13 +285,8 @@ fn run_robust(points: usize, seed: u64, static_seed: Option<u64>, path_steps: us
             t.uncertified.push(format!("{p:?}: {}", sol.certificate.note.as_deref().unwrap_or("")));
         }
         if path_steps > 0 {
-            let mut warm = frictopt::solve_robust(&start.system(), start.d, None).ok();
-            for k in 1..=path_steps {
-                let q = if k == path_steps { p } else { start.lerp(&p, k as f64 / path_steps as f64) };
-                warm = frictopt::solve_robust(&q.system(), q.d, warm.as_ref()).ok().or(warm);
-            }
             t.paths += 1;
-            match warm {
+            match along_path(&start, &p, path_steps, frictopt::solve_robust) {
                 Some(w) if (w.final_time - sol.final_time).abs() <= 1e-9 * sol.final_time && w.displacement == p.d => {}
                 Some(w) if !sol.certificate.certified && !w.certificate.certified => t.uncertified_paths += 1,
                 Some(w) => t.path_mismatch.push(format!(
