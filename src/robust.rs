@@ -62,7 +62,8 @@
 //! the frictionless undamped robust profile from antisymmetric guesses (`u(t_f - t) = -u(t)`,
 //! each scaled so that its rigid-body motion ends at `d`; where none converges: from the
 //! uniform chain continued in masses and springs, or from a larger displacement continued down
-//! to `d`), then continuation in damping and in friction up to the model's; where the friction
+//! to `d`), then continuation in damping and in friction (sliding and static scaled together)
+//! up to the model's; where the friction
 //! continuation stalls, Newton on the real plant from the stalled profile and from guesses
 //! ranked by their residual there (the fastest converged one wins); where none converges,
 //! from the plain time-optimal profile with a pulse pair inserted; the last resort is the
@@ -448,7 +449,7 @@ const GUESSES_TRIED: usize = 8;
 /// The fastest frictionless, undamped robust profile found by Newton from the
 /// [`GUESSES_TRIED`] antisymmetric guesses with the smallest residual.
 fn frictionless_robust(system: &System, d: f64, iterations: &mut usize) -> Result<Vec<f64>, SolveError> {
-    let base = System::new(SystemParams { friction: 0.0, damping: vec![], ..system.params().clone() })?;
+    let base = System::new(SystemParams { friction: 0.0, static_friction: None, damping: vec![], ..system.params().clone() })?;
     let plant = Plant::new(&base);
     let narrow = |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1];
     let mut ranked: Vec<(f64, Vec<f64>)> = antisymmetric_guesses(&base, d)
@@ -889,14 +890,18 @@ fn cold_at(system: &System, plant: &Plant, d: f64, iterations: &mut usize) -> Re
     let fc = system.friction();
     let mut th = start;
     if !system.is_undamped() {
-        let p0 = SystemParams { friction: 0.0, ..params.clone() };
+        let p0 = SystemParams { friction: 0.0, static_friction: None, ..params.clone() };
         th = continuation(d, th, &|s| Ok(System::new(SystemParams { damping: p0.damping.iter().map(|c| c * s).collect(), ..p0.clone() })?), iterations)
             .map_err(|e| not_converged(*iterations, e.residual))?;
     }
-    if fc == 0.0 {
+    if system.is_frictionless() {
         return Ok((th, Origin::FrictionlessStart));
     }
-    let stalled = match continuation(d, th.clone(), &|s| Ok(System::new(SystemParams { friction: fc * s, ..params.clone() })?), iterations) {
+    // Sliding and static friction scaled together from zero (the frictionless start is free of
+    // both: keeping `f_s` at the model's value would start the path at a plant that sticks
+    // against `f_s` but slides without friction).
+    let scaled = |s: f64| SystemParams { friction: fc * s, static_friction: params.static_friction.map(|f| f * s), ..params.clone() };
+    let stalled = match continuation(d, th.clone(), &|s| Ok(System::new(scaled(s))?), iterations) {
         Ok(done) => return Ok((done, Origin::FrictionContinuation)),
         Err(stalled) => stalled,
     };
@@ -1559,6 +1564,21 @@ mod tests {
     /// slider box).
     fn two_masses(m1: f64, m2: f64, k: f64, u: f64, fc: f64) -> System {
         System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap()
+    }
+
+    #[test]
+    fn the_frictionless_start_is_free_of_static_friction_too() {
+        // The cold solve starts from the frictionless robust profile and continues in the
+        // friction, sliding and static together. A start that kept the static friction (here
+        // 0.9 of U, with no sliding friction) would be the profile of a plant on which the
+        // pushed mass sticks where its velocity reaches zero.
+        // (Tried: with the static friction kept, the starts differ at both points.)
+        for (m1, m2, k, d) in [(1.0, 2.0, 1.0, 3.0), (0.3, 3.0, 2.0, 1.0)] {
+            let free = two_masses(m1, m2, k, 1.0, 0.0);
+            let held = System::new(SystemParams { friction: 0.3, static_friction: Some(0.9), ..free.params().clone() }).unwrap();
+            let (mut i, mut j) = (0, 0);
+            assert_eq!(frictionless_robust(&held, d, &mut i).unwrap(), frictionless_robust(&free, d, &mut j).unwrap(), "m = {m1}, {m2}, k = {k}, d = {d}");
+        }
     }
 
     #[test]

@@ -436,7 +436,8 @@ impl Solved {
 
 /// Solves `request`, from `warm` when given; a warm start that fails is retried cold. When no
 /// start converges but a closest candidate exists, that candidate is returned with `failure`
-/// saying so (the page draws it, marked), instead of an error and an empty page.
+/// saying so (the page draws it, marked), instead of an error and an empty page; where no
+/// robust profile is found, the plain time-optimal one, with `failure` saying so.
 fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, PageError> {
     let system = request.problem.system()?;
     let (d, n) = (request.problem.displacement, request.samples);
@@ -462,16 +463,28 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
             let ignored = crate::sample_ignored(&system, &best, n)?;
             Ok(Solved { system, sampled: Sampled { solution: *best, series, ignored }, ignored_run: None, samples: n, failure: Some(failure) })
         }
-        // A robust solve that finds nothing is named at the robust checkbox.
-        Err(e) if robust == crate::Robust::Stiffness && !matches!(e, SolveError::Parameter(_)) => Err(PageError {
-            kind: ErrorKind::Solve,
-            message: format!("no profile robust to the stiffness was found here ({e}): untick \"robust\" or move a slider"),
-            parameter: Some("robust"),
-            index: None,
-            chart: None,
-        }),
+        // A robust solve that finds nothing: the plain time-optimal profile is drawn instead
+        // (never an empty page), and `failure` says why (the page shows it at the checkbox).
+        Err(e) if robust == crate::Robust::Stiffness && !matches!(e, SolveError::Parameter(_)) => {
+            let failure = robust_failure(&e);
+            match crate::solver::solve_sampled_later(&system, d, None, n, effort) {
+                Ok((sampled, ignored_run)) => Ok(Solved { system, sampled, ignored_run: Some(ignored_run), samples: n, failure: Some(failure) }),
+                Err(_) => Err(PageError { kind: ErrorKind::Solve, message: failure, parameter: Some("robust"), index: None, chart: None }),
+            }
+        }
         Err(e) => Err(e.into()),
     }
+}
+
+/// Why no robust profile is drawn, in words for the page (`e` is the robust solve's error).
+fn robust_failure(e: &SolveError) -> String {
+    let why = match e {
+        SolveError::NotConverged { residual, .. } | SolveError::NoSolution { residual, .. } if residual.is_finite() => {
+            format!("the closest profile the search reached misses the target or the robust conditions by {}", crate::error::human(*residual))
+        }
+        other => other.to_string(),
+    };
+    format!("no profile robust to the stiffness was found here ({why}); the plots show the plain time-optimal profile instead, which is not robust: untick \"robust\" or move a slider")
 }
 
 /// Solves the time-optimal rest-to-rest problem for `params` (see the module doc).
@@ -481,7 +494,9 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
 /// the serialised `Solution`; `series` and `ignored` have the fields of `TimeSeries` and
 /// `IgnoredSeries`, with `Float64Array` columns (`positions` and `velocities`: an array of
 /// them, one per mass); `failure` is `null`, or, when no manoeuvre reaching the target was
-/// found, says so, and the rest describes the closest candidate. `Err` is a [`PageError`]: its
+/// found, says so, and the rest describes the closest candidate (or, when `robust` asked for a
+/// profile robust to the stiffness and none was found, says so, and the rest describes the
+/// plain time-optimal profile: its `solution.robust` is absent). `Err` is a [`PageError`]: its
 /// `parameter` and `index` name the rejected field, or its message says why the solve failed.
 #[wasm_bindgen]
 pub fn solve(params: JsValue, previous: JsValue) -> Result<JsValue, PageError> {

@@ -57,6 +57,24 @@ fn bad_input_exits_2_with_one_line_naming_the_parameter() {
 }
 
 #[test]
+fn where_no_robust_profile_is_found_the_error_says_so_and_how_to_get_the_plain_one() {
+    // A point of the robust coverage sample with static friction (tests/coverage.rs) where no
+    // robust profile converges: a light pushed mass on a stiff spring.
+    let args = [
+        "solve", "--robust", "stiffness", "--masses", "0.3134849293558002,3.7465563134398208", "--stiffness", "3.4026983756347766", "--u-max", "2.173006368132483",
+        "--friction", "0.5149361880195064", "--static-friction", "0.6735773", "--displacement", "3.0584148319543862",
+    ];
+    let (code, out, err) = frictopt(&args);
+    assert_eq!(code, 1, "{out}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("no profile robust to the stiffness was found") && err.contains("without --robust"), "{err}");
+    // and the plain one exists
+    let plain: Vec<&str> = args.iter().copied().filter(|a| *a != "--robust" && *a != "stiffness").collect();
+    let (code, out, _) = frictopt(&plain);
+    assert_eq!(code, 0, "{out}");
+}
+
+#[test]
 fn sweep_csv_has_a_header_and_one_row_per_displacement() {
     let (code, out, _) = frictopt(&["sweep", "--from", "1", "--to", "13", "--steps", "7", "--csv"]);
     assert_eq!(code, 0);

@@ -299,12 +299,17 @@ function showReadouts(r, solveMs, totalMs) {
   setText(out.solveMs, solveMs.toFixed(2));
   setText(out.totalMs, totalMs.toFixed(1));
   setProperty(out.time, 'max', String(s.final_time));
-  setText(out.robustPrice, s.robust ? robustPrice(s) : 'off');
+  setText(out.robustPrice, s.robust ? robustPrice(s) : robustFallback(r) ? 'none found: the plain profile is shown' : 'off');
 }
 
 /** Sets `el`'s text unless it already is that (an unchanged text need not be laid out again). */
 function setText(el, text) {
   if (el.textContent !== text) el.textContent = text;
+}
+
+/** True when the robust profile asked for was not found and `r` is the plain one drawn instead. */
+function robustFallback(r) {
+  return Boolean(r.failure) && !r.solution.robust && Boolean(resultParams && resultParams.robust);
 }
 
 /** `robust: t_f = X, plain Y (+Z%)`, as the sensitivity chart heads it. */
@@ -322,6 +327,14 @@ const label = (id) => LABELS[id] || chainLabel(id) || 'displacement';
 // marked, with the reason and the slider to move.
 function showVerdict(r) {
   const cert = r.solution.certificate;
+  if (robustFallback(r)) {
+    // No robust profile here: the plain one is drawn, and the checkbox says why.
+    errorShown = true; // cleared with the next answer
+    setText($('robust-error'), r.failure);
+    out.status.textContent = r.failure;
+    out.status.className = 'warning';
+    return;
+  }
   if (!r.failure && r.solution.robust) {
     const exact = r.solution.robust.exactly_robust ? 'exactly robust' : 'not exactly robust: the pushed mass stops, so its stops move with the springs (rigid-body part of dx/dk left)';
     const how = Number.isFinite(cert.max_abs_hamiltonian) ? 'costate of the doubled system' : 'needle variations, with friction';
@@ -476,7 +489,14 @@ function startBackground() {
     compute: (job) => solve(job.params, null),
     // Taken only if the controls still ask for what was searched for.
     receive: (value, job) => {
-      if (JSON.stringify(request(readParams())) === job.key) update(value);
+      if (JSON.stringify(request(readParams())) !== job.key) return;
+      // No robust profile found by the thorough search either: the plain one is drawn already.
+      if (value.failure && !value.solution.robust && readParams().robust) {
+        out.status.textContent = `searching further found no robust profile either: ${value.failure}`;
+        out.status.className = 'warning';
+        return;
+      }
+      update(value);
     },
     fail: (message, job) => {
       if (JSON.stringify(request(readParams())) !== job.key) return;

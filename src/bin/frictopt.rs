@@ -167,6 +167,19 @@ mod cli {
         }
     }
 
+    /// [`fail`] for `frictopt solve`: where no robust profile was found, says so and how to get
+    /// the plain one.
+    fn fail_solve(e: SolveError, robust: Robust) -> ExitCode {
+        match e {
+            SolveError::Parameter(_) => fail(e),
+            e if robust == Robust::Stiffness => {
+                eprintln!("frictopt: no profile robust to the stiffness was found ({e}); for the plain time-optimal profile, run the same command without --robust");
+                ExitCode::from(1)
+            }
+            e => fail(e),
+        }
+    }
+
     fn list(v: &[f64]) -> String {
         v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", ")
     }
@@ -314,7 +327,7 @@ mod cli {
                             print!("{}", s.series.to_csv());
                             ExitCode::SUCCESS
                         }
-                        Err(e) => fail(e),
+                        Err(e) => fail_solve(e, robust),
                     };
                 }
                 match problem.solve(None) {
@@ -327,7 +340,7 @@ mod cli {
                         print!("{}", summary(&sol, sticks));
                         ExitCode::SUCCESS
                     }
-                    Err(e) => fail(e),
+                    Err(e) => fail_solve(e, robust),
                 }
             }
             Command::Batch { input, output, threads } => batch(&input, output.as_deref(), threads),

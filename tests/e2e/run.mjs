@@ -433,14 +433,20 @@ test('the robust checkbox: more switches, a longer t_f with its price, both prof
   // sample left, a light pushed mass on a stiff spring; `frictopt solve --robust stiffness
   // --masses 0.1243,3.3559 --stiffness 4.188 --u-max 2.9011 --friction 0.5304 --displacement
   // 8.2183` fails too, after 6 s of searching): named at the checkbox by the page's quick
-  // solve while the thorough one searches in the background, and unticking it gives the plain
-  // answer.
+  // solve while the thorough one searches in the background. The page is not left empty: it
+  // draws the plain time-optimal profile and says so, and unticking the checkbox gives that
+  // same answer, now as the one asked for.
   const failing = await open(env, 'index.html?fc=0.5304&k=4.188&d=8.2183&U=2.9011&m=0.1243,3.3559&robust=stiffness');
   await failing.waitForFunction(() => document.getElementById('robust-error').textContent !== '', null, { timeout: 30000 });
   const why = await text(failing, '#robust-error');
   check(why.includes('no profile robust to the stiffness was found here'), `robust error "${why}"`);
+  check(why.includes('the plots show the plain time-optimal profile instead'), `robust error "${why}" does not say what is drawn`);
+  const fallbackTf = await text(failing, '#tf');
+  check(/^\d+\.\d{4}$/.test(fallbackTf), `no t_f drawn where no robust profile is found: "${fallbackTf}"`);
+  check((await text(failing, '#robust-price')).startsWith('none found'), `robust price "${await text(failing, '#robust-price')}"`);
   await failing.uncheck('#robust');
   await failing.waitForFunction(() => document.getElementById('robust-error').textContent === '' && document.getElementById('status').textContent === 'ok', null, { timeout: 20000 });
+  check((await text(failing, '#tf')) === fallbackTf, `unticked t_f ${await text(failing, '#tf')} is not the plain profile drawn before, ${fallbackTf}`);
   await sweepSettled(failing);
   noProblems(failing);
   await closePage(failing);
