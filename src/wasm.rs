@@ -585,6 +585,9 @@ pub struct Explorer {
     robustness: Option<crate::Robustness>,
     /// Where each chart last drew its plotting area, by chart name.
     frames: Vec<(&'static str, PlotFrame)>,
+    /// The last robust solution, while the kept one is the plain profile drawn where no robust
+    /// one was found: the next robust solve of a drag starts from it.
+    robust_warm: Option<(usize, Solution)>,
 }
 
 impl Explorer {
@@ -592,8 +595,29 @@ impl Explorer {
     /// ([`Solved::to_js_for_page`]).
     fn keep(&mut self, solved: Solved) -> Result<JsValue, PageError> {
         let out = solved.to_js_for_page();
+        // (A plain answer with a failure: the closest candidate, or the plain profile drawn where
+        // no robust one was found.)
+        let fallback = solved.failure.is_some() && solved.sampled.solution.robust.is_none();
+        match self.solved.take() {
+            Some(old) if fallback && old.sampled.solution.robust.is_some() => self.robust_warm = Some((old.system.masses(), old.sampled.solution)),
+            _ if !fallback => self.robust_warm = None,
+            _ => {}
+        }
         self.solved = Some(solved);
         out
+    }
+
+    /// The warm start of a solve of `request` from the kept state: the kept solution when it is
+    /// of the kind asked for (plain or robust), else the last robust one; of the same number of
+    /// masses.
+    fn warm_for(&self, request: &Request) -> Option<&Solution> {
+        let masses = request.problem.system.masses.len();
+        let kept = self.solved.as_ref().filter(|s| s.system.masses() == masses).map(|s| &s.sampled.solution);
+        let robust = self.robust_warm.as_ref().filter(|(m, _)| *m == masses).map(|(_, s)| s);
+        match request.problem.robust {
+            crate::Robust::Stiffness => kept.filter(|s| s.robust.is_some()).or(robust),
+            crate::Robust::None => kept,
+        }
     }
 }
 
@@ -608,7 +632,7 @@ impl Explorer {
     /// An explorer with nothing solved yet.
     #[wasm_bindgen(constructor)]
     pub fn new() -> Explorer {
-        Explorer { solved: None, sweep: None, robustness: None, frames: Vec::new() }
+        Explorer { solved: None, sweep: None, robustness: None, frames: Vec::new(), robust_warm: None }
     }
 
     /// Like the free [`solve`], warm-started from this explorer's last solution when the model
@@ -621,12 +645,7 @@ impl Explorer {
     /// series is sampled only when a chart drawn from it is drawn, summarised or read.
     pub fn solve(&mut self, params: JsValue) -> Result<JsValue, PageError> {
         let request = Request::from_js(&params)?;
-        let warm = self
-            .solved
-            .as_ref()
-            .filter(|s| s.system.masses() == request.problem.system.masses.len())
-            .map(|s| &s.sampled.solution);
-        let solved = solve_request(&request, warm)?;
+        let solved = solve_request(&request, self.warm_for(&request))?;
         self.keep(solved)
     }
 

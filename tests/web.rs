@@ -724,6 +724,31 @@ fn static_friction_matches_the_native_library() {
 }
 
 #[wasm_bindgen_test]
+fn where_no_robust_profile_is_found_the_plain_one_is_drawn_and_the_next_robust_solve_starts_from_the_last_robust_one() {
+    // A point of the robust coverage sample with static friction where no robust profile
+    // converges (`frictopt solve --robust stiffness` there fails; tests/cli.rs).
+    let failing = r#""masses":[0.3134849293558002,3.7465563134398208],"stiffness":[3.4026983756347766],"u_max":2.173006368132483,"friction":0.5149361880195064,"static_friction":0.6735773,"displacement":3.0584148319543862,"effort":"interactive""#;
+    let mut ex = Explorer::new();
+    let absent = |v: JsValue| v.is_undefined() || v.is_null();
+    ex.solve(with(r#""robust":"stiffness","effort":"interactive""#)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let first = ex.solution().unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert!(!absent(get(&first, "robust")), "the benchmark has a robust profile");
+    let r = ex.solve(with(&format!(r#"{failing},"robust":"stiffness""#))).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let failure = get(&r, "failure").as_string().unwrap_or_default();
+    assert!(failure.contains("no profile robust to the stiffness was found here") && failure.contains("plain time-optimal profile"), "{failure:?}");
+    let s = get(&r, "solution");
+    assert!(absent(get(&s, "robust")), "the profile drawn is the plain one");
+    let plain = get(&solve(&with(&format!(r#"{failing},"robust":"none""#))), "solution");
+    assert_close("the plain profile drawn", num(&s, "final_time"), num(&plain, "final_time"), 1e-12);
+    // Back at the benchmark, the robust solve starts from the last robust profile (one Newton
+    // run: few iterations) and gives the cold answer.
+    ex.solve(with(r#""robust":"stiffness","effort":"interactive""#)).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let back = ex.solution().unwrap_or_else(|e| panic!("{}", error_message(e)));
+    assert_close("robust t_f back at the benchmark", num(&back, "final_time"), num(&first, "final_time"), 1e-9);
+    assert!(num(&back, "iterations") < num(&first, "iterations"), "not warm-started: {} iterations against {} cold", num(&back, "iterations"), num(&first, "iterations"));
+}
+
+#[wasm_bindgen_test]
 fn robustness_matches_the_native_library() {
     // Native reference: `frictopt sensitivity --points 5 --csv` at the benchmark, d = 1 (rows
     // ratio, stiffness vibration, stiffness error, friction vibration, friction error).
