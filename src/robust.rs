@@ -63,12 +63,12 @@
 //! each scaled so that its rigid-body motion ends at `d`; where none converges: from the
 //! uniform chain continued in masses and springs, or from a larger displacement continued down
 //! to `d`), then continuation in damping and in friction (sliding and static scaled together)
-//! up to the model's; where the friction
-//! continuation stalls, Newton on the real plant from the stalled profile and from guesses
-//! ranked by their residual there (the fastest converged one wins); where none converges,
-//! from the plain time-optimal profile with a pulse pair inserted; the last resort is the
-//! same at smaller displacements, continued in `d`. Every answer is re-simulated with the
-//! plain simulation, and its residual and flexible sensitivity are re-measured.
+//! up to the model's; where the friction continuation stalls, Newton on the real plant from
+//! the stalled profile and from guesses ranked by their residual there (the fastest converged
+//! one wins); where none converges, from the plain time-optimal profile with a pulse pair
+//! inserted; the last resort is the same at smaller displacements, continued in `d`. Every
+//! answer is re-simulated with the plain simulation, and its residual and flexible
+//! sensitivity are re-measured.
 //!
 //! Why the friction continuation stalls: the branch followed from the frictionless profile
 //! ends at a fold before the model's friction. At the 14 points of the 200-point slider-box

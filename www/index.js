@@ -307,9 +307,12 @@ function setText(el, text) {
   if (el.textContent !== text) el.textContent = text;
 }
 
-/** True when the robust profile asked for was not found and `r` is the plain one drawn instead. */
-function robustFallback(r) {
-  return Boolean(r.failure) && !r.solution.robust && Boolean(resultParams && resultParams.robust);
+/**
+ * True when the robust profile asked for (in `p`, the controls `r` was solved for) was not found
+ * and `r` is the plain one drawn instead.
+ */
+function robustFallback(r, p = resultParams) {
+  return Boolean(r.failure) && !r.solution.robust && Boolean(p && p.robust);
 }
 
 /** `robust: t_f = X, plain Y (+Z%)`, as the sensitivity chart heads it. */
@@ -491,7 +494,7 @@ function startBackground() {
     receive: (value, job) => {
       if (JSON.stringify(request(readParams())) !== job.key) return;
       // No robust profile found by the thorough search either: the plain one is drawn already.
-      if (value.failure && !value.solution.robust && readParams().robust) {
+      if (robustFallback(value, readParams())) {
         out.status.textContent = `searching further found no robust profile either: ${value.failure}`;
         out.status.className = 'warning';
         return;
