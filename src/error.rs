@@ -46,6 +46,11 @@ pub enum SolveError {
     /// one, so that it can still be shown, marked as not converged.
     #[error("no manoeuvre was found that ends at rest at the target: the closest candidate misses it by {}{}", fmt_residual(*.residual), hint(.best))]
     NoSolution { iterations: usize, residual: f64, best: Option<Box<crate::solution::Solution>> },
+    /// No start of the robust solver ([`crate::robust`]) led to a profile that meets the robust
+    /// conditions; `residual` is how far the closest one it reached misses them (the final state
+    /// and the flexible part of `dx/dk`). The plain time-optimal profile may well exist.
+    #[error("no profile robust to the stiffness was found here: the closest profile the search reached misses the target or the robust conditions by {}", fmt_residual(*.residual))]
+    NoRobustProfile { iterations: usize, residual: f64 },
     /// No admissible bang-bang profile of the expected structure was found.
     #[error("infeasible: {reason}")]
     Infeasible { reason: String },

@@ -933,7 +933,7 @@ fn cold_at(system: &System, plant: &Plant, d: f64, iterations: &mut usize) -> Re
 /// `warm` when it is a robust profile of the same chain (`4p - 3` switches).
 ///
 /// Also solves the plain problem (for [`RobustReport::price`]; its friction-ignored comparison
-/// is reused). Returns `Err(Parameter)` for an invalid displacement, `Err(NotConverged)` when
+/// is reused). Returns `Err(Parameter)` for an invalid displacement, `Err(NoRobustProfile)` when
 /// neither the warm start nor the cold starts and continuation converge.
 pub fn solve_robust(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
     solve_robust_core(system, d, warm, None).map(|(s, _)| s)
@@ -1272,7 +1272,10 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
     }
     let theta = match theta {
         Some(t) => t,
-        None => cold(system, &plant, d, plain.as_ref(), &mut iterations, effort.unwrap_or_default())?,
+        None => cold(system, &plant, d, plain.as_ref(), &mut iterations, effort.unwrap_or_default()).map_err(|e| match e {
+            SolveError::NotConverged { iterations, residual } => SolveError::NoRobustProfile { iterations, residual },
+            e => e,
+        })?,
     };
     let (theta, origin) = theta;
     let Chosen { theta, origin, mut certificate, trajectory, candidates } = choose(&plant, d, (theta, origin), warm, plain.as_ref(), &mut iterations, effort.unwrap_or_default())?;

@@ -465,8 +465,8 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
         }
         // A robust solve that finds nothing: the plain time-optimal profile is drawn instead
         // (never an empty page), and `failure` says why (the page shows it at the checkbox).
-        Err(e) if robust == crate::Robust::Stiffness && !matches!(e, SolveError::Parameter(_)) => {
-            let failure = robust_failure(&e);
+        Err(e @ SolveError::NoRobustProfile { .. }) => {
+            let failure = format!("{e}; the plots show the plain time-optimal profile instead, which is not robust: untick \"robust\" or move a slider");
             match crate::solver::solve_sampled_later(&system, d, None, n, effort) {
                 Ok((sampled, ignored_run)) => Ok(Solved { system, sampled, ignored_run: Some(ignored_run), samples: n, failure: Some(failure) }),
                 Err(_) => Err(PageError { kind: ErrorKind::Solve, message: failure, parameter: Some("robust"), index: None, chart: None }),
@@ -474,17 +474,6 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
         }
         Err(e) => Err(e.into()),
     }
-}
-
-/// Why no robust profile is drawn, in words for the page (`e` is the robust solve's error).
-fn robust_failure(e: &SolveError) -> String {
-    let why = match e {
-        SolveError::NotConverged { residual, .. } | SolveError::NoSolution { residual, .. } if residual.is_finite() => {
-            format!("the closest profile the search reached misses the target or the robust conditions by {}", crate::error::human(*residual))
-        }
-        other => other.to_string(),
-    };
-    format!("no profile robust to the stiffness was found here ({why}); the plots show the plain time-optimal profile instead, which is not robust: untick \"robust\" or move a slider")
 }
 
 /// Solves the time-optimal rest-to-rest problem for `params` (see the module doc).

@@ -80,6 +80,7 @@ proptest! {
                     }
                 }
                 Err(SolveError::Infeasible { reason }) => prop_assert!(!reason.is_empty()),
+                Err(e @ SolveError::NoRobustProfile { .. }) => prop_assert!(false, "a plain solve answered {}", e),
             },
         }
     }

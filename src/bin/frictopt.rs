@@ -160,23 +160,13 @@ mod cli {
     }
 
     fn fail(e: SolveError) -> ExitCode {
-        eprintln!("frictopt: {e}");
+        match e {
+            SolveError::NoRobustProfile { .. } => eprintln!("frictopt: {e}; for the plain time-optimal profile, run the same command without --robust"),
+            _ => eprintln!("frictopt: {e}"),
+        }
         match e {
             SolveError::Parameter(_) => ExitCode::from(2),
             _ => ExitCode::from(1),
-        }
-    }
-
-    /// [`fail`] for `frictopt solve`: where no robust profile was found, says so and how to get
-    /// the plain one.
-    fn fail_solve(e: SolveError, robust: Robust) -> ExitCode {
-        match e {
-            SolveError::Parameter(_) => fail(e),
-            e if robust == Robust::Stiffness => {
-                eprintln!("frictopt: no profile robust to the stiffness was found ({e}); for the plain time-optimal profile, run the same command without --robust");
-                ExitCode::from(1)
-            }
-            e => fail(e),
         }
     }
 
@@ -327,7 +317,7 @@ mod cli {
                             print!("{}", s.series.to_csv());
                             ExitCode::SUCCESS
                         }
-                        Err(e) => fail_solve(e, robust),
+                        Err(e) => fail(e),
                     };
                 }
                 match problem.solve(None) {
@@ -340,7 +330,7 @@ mod cli {
                         print!("{}", summary(&sol, sticks));
                         ExitCode::SUCCESS
                     }
-                    Err(e) => fail_solve(e, robust),
+                    Err(e) => fail(e),
                 }
             }
             Command::Batch { input, output, threads } => batch(&input, output.as_deref(), threads),
