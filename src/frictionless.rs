@@ -304,6 +304,16 @@ fn symmetric_undamped(system: &System, d: f64) -> Result<Vec<f64>, SolveError> {
 /// undamped symmetric optimum.
 pub fn frictionless_optimum(system: &System, d: f64) -> Result<(Vec<f64>, usize), SolveError> {
     let free = system.with_friction(0.0)?;
+    // Damped: the optimum from the reachable set's support function, with as many switches as
+    // it has (the continuation below can end at a fold where a pulse pair is born), polished
+    // on the exact final state; the continuation only where that fails.
+    if !free.is_undamped() {
+        if let Ok(guess) = crate::reachable::minimum_time_profile(&free, d, 0.0, None) {
+            if let Ok(out) = polish(&free, d, guess, 30) {
+                return Ok(out);
+            }
+        }
+    }
     let undamped = free.with_damping_scaled(0.0);
     let guess = symmetric_undamped(&undamped, d)?;
     let (mut theta, mut iters) = polish(&undamped, d, guess, 30)?;
@@ -338,6 +348,15 @@ pub fn frictionless_optimum(system: &System, d: f64) -> Result<(Vec<f64>, usize)
 /// time-optimal candidate in which the actuated mass slides forwards throughout (no reversal,
 /// no stuck interval: the paper's region IV).
 pub fn biased_optimum(system: &System, d: f64, bias: f64, start: &[f64]) -> Result<(Vec<f64>, usize), SolveError> {
+    // Damped: from the support function of the biased plant's reachable set, with as many
+    // switches as its optimum has (see `frictionless_optimum`).
+    if !system.is_undamped() {
+        if let Ok(guess) = crate::reachable::minimum_time_profile(system, d, bias, None) {
+            if let Ok(out) = polish_biased(&system.with_friction(0.0)?, d, bias, guess, 30) {
+                return Ok(out);
+            }
+        }
+    }
     let mut theta = start.to_vec();
     let mut iters = 0;
     let mut done = 0.0;

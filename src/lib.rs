@@ -37,6 +37,7 @@ pub mod plot;
 pub mod problem;
 pub mod profile;
 pub mod propagation;
+pub mod reachable;
 pub mod robust;
 pub mod robustness;
 pub mod sensitivity;

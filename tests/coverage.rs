@@ -45,18 +45,27 @@ fn exact(sys: &System, d: f64, sol: &Solution) -> f64 {
     (&traj.final_state - sys.target(d)).amax()
 }
 
+/// Largest damper of the damped sample ([`check_damped`]).
+const MAX_DAMPING: f64 = 0.5;
+
 /// `points` seeded random points, each solved cold and warm along a path of `path_steps` from a
 /// nearby point; with `static_seed`, each point gets a static friction `f_s` uniform in
 /// `[f_c, 2 f_c]` (below `0.99 U`) from a second generator, so that the points themselves are
-/// those of the run without it.
-fn run(points: usize, seed: u64, path_steps: usize, static_seed: Option<u64>) -> Tally {
+/// those of the run without it; with `damping_seed`, a damper uniform in `[0, MAX_DAMPING]`
+/// beside the spring, from a third.
+fn run(points: usize, seed: u64, path_steps: usize, static_seed: Option<u64>, damping_seed: Option<u64>) -> Tally {
     let mut rng = Rng(seed);
     let mut fs_rng = static_seed.map(Rng);
+    let mut c_rng = damping_seed.map(Rng);
     let mut t = Tally::default();
     for _ in 0..points {
         let p = Point::random(&mut rng);
         let p = match fs_rng.as_mut() {
             Some(r) => p.with_static_ratio(r.range(1.0, 2.0)),
+            None => p,
+        };
+        let p = match c_rng.as_mut() {
+            Some(r) => p.with_damping(r.range(0.0, MAX_DAMPING)),
             None => p,
         };
         let start = p.nearby(&mut rng);
@@ -175,7 +184,7 @@ fn report(t: &mut Tally) -> String {
 /// Runs [`run`] and asserts the bar: no failure, every answer exact, at least 99.5%
 /// certified, no path mismatch.
 fn check(points: usize, seed: u64, static_seed: Option<u64>) {
-    let mut t = run(points, seed, 3, static_seed);
+    let mut t = run(points, seed, 3, static_seed, None);
     let r = report(&mut t);
     println!("{r}");
     assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");
@@ -204,6 +213,30 @@ fn coverage_with_static_friction_above_sliding() {
 #[ignore = "long run (5,000 points): cargo test --release --test coverage -- --ignored --nocapture"]
 fn coverage_with_static_friction_long_run() {
     check(5000, 2026, Some(2027));
+}
+
+/// The slider box with a damper beside the spring (the page's dampers, `c` in
+/// `[0, MAX_DAMPING]`): every point answered and exact, as in [`check`], and at least
+/// `floor` of them certified. With damping the optimum may need more switches than the
+/// undamped chain's (`frictopt::reachable`); the certified fraction is measured below the
+/// undamped bar (see the README), so `floor` holds what is reached, not the 99.5%.
+fn check_damped(points: usize, seed: u64, damping_seed: u64, floor: f64) {
+    let mut t = run(points, seed, 3, None, Some(damping_seed));
+    let r = report(&mut t);
+    println!("{r}");
+    assert!(t.failed.is_empty() && t.inexact.is_empty(), "{r}");
+    assert!(t.certified as f64 >= floor * t.points as f64, "{r}");
+}
+
+#[test]
+fn coverage_with_damping() {
+    check_damped(40, 7, 13, 0.95);
+}
+
+#[test]
+#[ignore = "long run (1,000 damped points): cargo test --release --test coverage damping -- --ignored --nocapture"]
+fn coverage_with_damping_long_run() {
+    check_damped(1000, 2026, 2028, 0.95);
 }
 
 /// What the robust option (`robust: stiffness`, `frictopt::robust`) reaches on the slider box.

@@ -633,3 +633,36 @@ fn a_certified_graze_is_the_same_answer_cold_and_along_a_slider_path() {
     assert!(warm.certificate.certified, "{:?}", warm.certificate.note);
     assert!(close(warm.final_time, cold.final_time, 1e-9 * cold.final_time), "warm {} cold {}", warm.final_time, cold.final_time);
 }
+
+#[test]
+fn a_damped_chain_whose_optimum_has_five_switches_is_solved_cold_and_along_a_damping_path() {
+    // Before the support-function optimum (src/reachable.rs) this point ended in "did not
+    // converge": the continuation of the undamped three-switch frictionless profile in damping
+    // ended at a fold, and the whole solve with it. The reference is
+    // scripts/damped_min_time_reference.py: the pushed mass slides forwards throughout, so the
+    // plant is linear with net input u - f_c; a linear programme over 1,200 input intervals
+    // gives five switches, Newton on their Pontryagin conditions the digits.
+    let want = [10.188506840736622, 11.073116825583103, 12.068691347068311, 14.544488227193058, 14.690292937220686];
+    let (tf, d, c) = (15.267159601315850, 8.796777392188359, 0.3465301517298062);
+    let sys = |c: f64| {
+        let damping = if c > 0.0 { vec![c] } else { vec![] };
+        let params = SystemParams { masses: vec![0.720218414904853, 1.5391316836269335], stiffness: vec![2.4185831969151836], damping, actuated: 2, friction: 0.2298631475359733, u_max: 0.47471138780681654, ..Default::default() };
+        System::new(params).unwrap()
+    };
+    let cold = solve(&sys(c), d, None).unwrap();
+    assert!(close(cold.final_time, tf, 1e-9) && cold.certificate.certified, "{cold:?}");
+    assert_eq!(cold.control_switches.len(), want.len(), "{cold:?}");
+    for (got, want) in cold.control_switches.iter().zip(want) {
+        assert!(close(*got, want, 1e-8), "{:?}", cold.control_switches);
+    }
+    assert!(cold.velocity_zeros.is_empty() && cold.stuck_intervals.is_empty(), "{cold:?}");
+    // A damper turned up from nothing, as on the page: three switches while the damping is
+    // light, five at the end, the cold answer.
+    let mut warm: Option<Solution> = None;
+    for j in 0..=8 {
+        let s = solve(&sys(c * j as f64 / 8.0), d, warm.as_ref()).unwrap_or_else(|e| panic!("c = {}: {e}", c * j as f64 / 8.0));
+        warm = Some(s);
+    }
+    let warm = warm.unwrap();
+    assert!(close(warm.final_time, cold.final_time, 1e-9) && warm.certificate.certified, "{warm:?}");
+}

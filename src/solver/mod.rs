@@ -412,10 +412,14 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
 fn frictionless_start(system: &System, d: f64, warm: Option<&Solution>, iterations: &mut usize) -> Result<Vec<f64>, SolveError> {
     let n = 2 * system.masses() - 1;
     let closed_form = system.masses() == 2 && system.is_undamped();
-    if let Some(w) = warm.filter(|w| !closed_form && w.frictionless.control_switches.len() == n && w.frictionless.final_time > 0.0) {
+    if let Some(w) = warm.filter(|w| !closed_form && !w.frictionless.control_switches.is_empty() && w.frictionless.final_time > 0.0) {
         let mut g = w.frictionless.control_switches.clone();
         g.push(w.frictionless.final_time);
-        if let Ok((t, k)) = polish(&system.with_friction(0.0)?, d, g, 20) {
+        let free = system.with_friction(0.0)?;
+        // Undamped, the optimum keeps its 2p - 1 switches; damped, it may gain a pulse pair,
+        // so the warm profile only starts the support-function search.
+        let guess = if free.is_undamped() { (g.len() == n + 1).then_some(g) } else { crate::reachable::minimum_time_profile(&free, d, 0.0, Some(&g)).ok() };
+        if let Some(Ok((t, k))) = guess.map(|g| polish(&free, d, g, 20)) {
             *iterations += k;
             return Ok(t);
         }

@@ -35,17 +35,24 @@ pub struct Point {
     pub d: f64,
     /// `f_s / f_c` (1: the paper's model); `f_s` is kept below `0.99 U`.
     pub fs_ratio: f64,
+    /// Damper beside the spring (0: none, the paper's model).
+    pub c: f64,
 }
 
 impl Point {
     pub fn random(rng: &mut Rng) -> Self {
         let u = rng.range(0.1, 5.0);
-        Point { m1: rng.range(0.1, 5.0), m2: rng.range(0.1, 5.0), k: rng.range(0.1, 5.0), u, fc: rng.range(0.0, 0.99f64.min(0.99 * u)), d: rng.range(0.1, 16.0), fs_ratio: 1.0 }
+        Point { m1: rng.range(0.1, 5.0), m2: rng.range(0.1, 5.0), k: rng.range(0.1, 5.0), u, fc: rng.range(0.0, 0.99f64.min(0.99 * u)), d: rng.range(0.1, 16.0), fs_ratio: 1.0, c: 0.0 }
     }
 
     /// The same point with static friction `ratio f_c` (capped at `0.99 U`).
     pub fn with_static_ratio(self, ratio: f64) -> Self {
         Point { fs_ratio: ratio, ..self }
+    }
+
+    /// The same point with a damper `c` beside the spring.
+    pub fn with_damping(self, c: f64) -> Self {
+        Point { c, ..self }
     }
 
     /// The static friction of the point (`None`: equal to `f_c`).
@@ -65,16 +72,17 @@ impl Point {
             fc: nudge(self.fc, 0.0, 0.99).min(0.99 * u),
             d: nudge(self.d, 0.1, 16.0),
             fs_ratio: self.fs_ratio,
+            c: self.c,
         }
     }
 
     pub fn lerp(&self, to: &Point, s: f64) -> Point {
         let l = |a: f64, b: f64| a + (b - a) * s;
-        Point { m1: l(self.m1, to.m1), m2: l(self.m2, to.m2), k: l(self.k, to.k), u: l(self.u, to.u), fc: l(self.fc, to.fc), d: l(self.d, to.d), fs_ratio: l(self.fs_ratio, to.fs_ratio) }
+        Point { m1: l(self.m1, to.m1), m2: l(self.m2, to.m2), k: l(self.k, to.k), u: l(self.u, to.u), fc: l(self.fc, to.fc), d: l(self.d, to.d), fs_ratio: l(self.fs_ratio, to.fs_ratio), c: l(self.c, to.c) }
     }
 
     pub fn system(&self) -> System {
-        System::new(SystemParams { masses: vec![self.m1, self.m2], stiffness: vec![self.k], friction: self.fc, static_friction: self.static_friction(), u_max: self.u, ..Default::default() })
+        System::new(SystemParams { masses: vec![self.m1, self.m2], stiffness: vec![self.k], damping: if self.c > 0.0 { vec![self.c] } else { vec![] }, friction: self.fc, static_friction: self.static_friction(), u_max: self.u, ..Default::default() })
             .unwrap_or_else(|e| panic!("{self:?}: {e}"))
     }
 }
