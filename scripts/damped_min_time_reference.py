@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
-"""Independent reference for the frictionless minimum-time manoeuvre of a damped chain.
+"""Independent reference for the minimum-time manoeuvre of a linear chain, any number of switches.
 
-Two masses joined by a spring k and a damper c, input |u| <= U on one of them, no friction,
-rest to rest over d. With damping the optimal bang-bang input need not have the 2p - 1 = 3
-switches of the undamped chain, so this script does not assume a number:
+Masses joined by springs and dampers, input |u| <= U on one of them, no friction (or a
+constant bias of the net input, as friction is while the pushed mass slides forwards), rest
+to rest over d. With damping, or with three or more masses, the optimal bang-bang input need
+not have the 2p - 1 switches of the solver's multi-start, so this script does not assume a
+number:
 
 1. Direct transcription: the input piecewise constant on N intervals of [0, T], the final
    state x(T) = sum_i e^{A (T - t_i)} Gamma u_i, and a feasibility linear programme
@@ -13,8 +15,8 @@ switches of the undamped chain, so this script does not assume a number:
 2. Exact refinement: with that structure, Newton's method (numpy, finite-difference
    Jacobian) on the Pontryagin conditions of the linear problem: unknowns the switch times
    t_1 < .. < t_n, T and the costate direction eta (normalised by eta . x_d = 1); equations
-   the final state (4), the switching function eta . e^{A (T - t_j)} B = 0 at every switch
-   (n) and the normalisation (1): n + 5 of each. The matrix exponential is scipy's.
+   the final state (2p), the switching function eta . e^{A (T - t_j)} B = 0 at every switch
+   (n) and the normalisation (1): n + 2p + 1 of each. The matrix exponential is scipy's.
 
 It shares no code with the Rust solver (src/reachable.rs minimises the support function of
 the reachable set instead). Needs numpy and scipy (`pip install numpy scipy`).
@@ -27,6 +29,7 @@ from scipy.optimize import linprog
 
 
 def chain(m, k, c, pushed):
+    """A and B of the chain (masses m, springs k, dampers c, mass `pushed` 1-based)."""
     p = len(m)
     a = np.zeros((2 * p, 2 * p))
     a[:p, p:] = np.eye(p)
@@ -145,6 +148,16 @@ def main():
     t_lp, sw_lp = lp_minimum_time(a, b, umax, target, 1200, 5.0, 60.0, fc)
     sw, t, err = refine(a, b, umax, target, np.array(sw_lp), t_lp, fc)
     print(f"biased by f_c = {fc}: LP (N = 1200) T = {t_lp:.5f}, {len(sw_lp)} switches; refined T = {t:.15f}")
+    print("  switches", ", ".join(f"{s:.15f}" for s in sw), f"(residual {err:.1e})")
+    # Undamped, three masses: the solver's multi-start Newton on five switches (2p - 1) found
+    # 8.043 here, an extremal but not the optimum, which has seven switches.
+    m, k, c = [0.4520127324123644, 3.24032584451719, 0.9791268134389436], [3.8466746731134425] * 2, [0.0, 0.0]
+    umax, d = 0.8209015705742091, 1.2199436348539794
+    a, b = chain(m, k, c, 3)
+    target = np.array([d, d, d, 0.0, 0.0, 0.0])
+    t_lp, sw_lp = lp_minimum_time(a, b, umax, target, 1200, 2.0, 12.0)
+    sw, t, err = refine(a, b, umax, target, np.array(sw_lp), t_lp)
+    print(f"three masses: LP (N = 1200) T = {t_lp:.5f}, {len(sw_lp)} switches; refined T = {t:.15f}")
     print("  switches", ", ".join(f"{s:.15f}" for s in sw), f"(residual {err:.1e})")
 
 

@@ -156,6 +156,12 @@ fn ordered(theta: &[f64]) -> bool {
     theta[0] > 0.0 && theta.windows(2).all(|w| w[0] < w[1]) && theta.iter().all(|t| t.is_finite())
 }
 
+/// True for the chains whose frictionless optimum comes in closed form (two undamped masses,
+/// see the module docs); the others get theirs from [`crate::reachable`].
+pub fn has_closed_form(system: &System) -> bool {
+    system.masses() == 2 && system.is_undamped()
+}
+
 /// Newton on the exact final state of the frictionless plant from `guess`.
 pub fn polish(system: &System, d: f64, guess: Vec<f64>, max_iter: usize) -> Result<(Vec<f64>, usize), SolveError> {
     polish_biased(system, d, 0.0, guess, max_iter)
@@ -304,10 +310,15 @@ fn symmetric_undamped(system: &System, d: f64) -> Result<Vec<f64>, SolveError> {
 /// undamped symmetric optimum.
 pub fn frictionless_optimum(system: &System, d: f64) -> Result<(Vec<f64>, usize), SolveError> {
     let free = system.with_friction(0.0)?;
-    // Damped: the optimum from the reachable set's support function, with as many switches as
-    // it has (the continuation below can end at a fold where a pulse pair is born), polished
-    // on the exact final state; the continuation only where that fails.
-    if !free.is_undamped() {
+    // Beyond the closed form (two undamped masses): the optimum from the reachable set's
+    // support function, with as many switches as it has, polished on the exact final state;
+    // the multi-start below and its continuation in damping only where that fails. Damped,
+    // the continuation can end at a fold where a pulse pair is born; with three or more
+    // masses the multi-start's symmetric extremal with 2p - 1 switches is often not the
+    // optimum (20 of 100 random undamped three-mass chains; at `m = 0.452, 3.240, 0.979`,
+    // `k = 3.85`, `U = 0.821`, `d = 1.22`, the third mass pushed: 8.043 with five switches,
+    // the optimum 5.856 with seven).
+    if !has_closed_form(&free) {
         if let Ok(guess) = crate::reachable::minimum_time_profile(&free, d, 0.0, None) {
             if let Ok(out) = polish(&free, d, guess, 30) {
                 return Ok(out);
@@ -348,9 +359,9 @@ pub fn frictionless_optimum(system: &System, d: f64) -> Result<(Vec<f64>, usize)
 /// time-optimal candidate in which the actuated mass slides forwards throughout (no reversal,
 /// no stuck interval: the paper's region IV).
 pub fn biased_optimum(system: &System, d: f64, bias: f64, start: &[f64]) -> Result<(Vec<f64>, usize), SolveError> {
-    // Damped: from the support function of the biased plant's reachable set, with as many
-    // switches as its optimum has (see `frictionless_optimum`).
-    if !system.is_undamped() {
+    // Beyond the closed form: from the support function of the biased plant's reachable set,
+    // with as many switches as its optimum has (see `frictionless_optimum`).
+    if !has_closed_form(system) {
         if let Ok(guess) = crate::reachable::minimum_time_profile(system, d, bias, None) {
             if let Ok(out) = polish_biased(&system.with_friction(0.0)?, d, bias, guess, 30) {
                 return Ok(out);

@@ -52,6 +52,8 @@ struct Response {
     /// Grid instants `s_k` and `[phi; W](s_k)`.
     s: Vec<f64>,
     y: Vec<DVector<f64>>,
+    /// `A phi(s_k)`, the slope of `phi` at the grid instants.
+    dphi: Vec<DVector<f64>>,
     n: usize,
     /// Input bound `U` and the constant bias of the net input `u - bias`.
     umax: f64,
@@ -80,7 +82,8 @@ impl Response {
             y.push(next);
         }
         let s = (0..=steps).map(|k| if k == steps { t } else { k as f64 * h }).collect();
-        Self { big, a, s, y, n, umax: system.u_max(), bias }
+        let dphi = y.iter().map(|yk| &a * yk.rows(0, n)).collect();
+        Self { big, a, s, y, dphi, n, umax: system.u_max(), bias }
     }
 
     fn end(&self) -> f64 {
@@ -123,44 +126,41 @@ impl Response {
         y.rows(self.n, self.n)
     }
 
-    /// The zeros of `eta^T phi` on `(0, T)`, each with `[phi; W]` there.
+    /// The zeros of `eta^T phi` on `(0, T)`, each with `[phi; W]` there: a sign change between
+    /// grid points, and where the function turns back towards zero inside a cell (its slope
+    /// changes sign there), the two zeros of a dip that crosses zero between grid points (a
+    /// short pulse, narrower than a cell: at `m = 0.262, 4.18`, `k = 4.63` the undamped
+    /// optimum's pulse is 0.039 wide, the cell 0.045).
     fn zeros(&self, eta: &DVector<f64>) -> Vec<(f64, DVector<f64>)> {
-        let sigma = |y: &DVector<f64>| eta.dot(&self.phi(y));
+        let values: Vec<f64> = self.y.iter().map(|y| eta.dot(&self.phi(y))).collect();
         let mut out = Vec::new();
+        let mut push = |k: usize, tau: f64| out.push((self.s[k] + tau, self.at(k, self.s[k] + tau)));
         for k in 0..self.s.len() - 1 {
-            let (fa, fb) = (sigma(&self.y[k]), sigma(&self.y[k + 1]));
+            let (fa, fb) = (values[k], values[k + 1]);
             if fa == 0.0 && k > 0 {
-                out.push((self.s[k], self.y[k].clone()));
+                push(k, 0.0);
                 continue;
             }
-            if fa * fb >= 0.0 {
+            let h = self.s[k + 1] - self.s[k];
+            if fa * fb < 0.0 {
+                let c = self.cell_polynomial(k, eta);
+                push(k, refine(&c, 0.0, h, fa > 0.0, h * fa / (fa - fb), self.end()));
                 continue;
             }
-            // Newton with bisection on the cell's polynomial, from the secant's point.
+            // Heading towards zero at the start of the cell and away from it at the end: a dip
+            // (or a peak) inside, which may cross zero.
+            let (da, db) = (eta.dot(&self.dphi[k]), eta.dot(&self.dphi[k + 1]));
+            if !(fa * da < 0.0 && fb * db > 0.0) {
+                continue;
+            }
             let c = self.cell_polynomial(k, eta);
-            let (mut lo, mut hi) = (0.0, self.s[k + 1] - self.s[k]);
-            let mut z = hi * fa / (fa - fb);
-            for _ in 0..60 {
-                let (f, slope) = poly_eval(&c, z);
-                if f == 0.0 {
-                    break;
-                }
-                if (f > 0.0) == (fa > 0.0) {
-                    lo = z;
-                } else {
-                    hi = z;
-                }
-                let newton = z - f / slope;
-                let next = if slope != 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-                let done = (next - z).abs() <= 1e-15 * self.end().max(1.0) || hi - lo <= 1e-15 * self.end().max(1.0);
-                z = next;
-                if done {
-                    break;
-                }
+            let dc: Vec<f64> = (1..c.len()).map(|j| j as f64 * c[j]).collect();
+            let turn = refine(&dc, 0.0, h, da > 0.0, 0.5 * h, self.end());
+            let extreme = poly_eval(&c, turn).0;
+            if extreme * fa < 0.0 {
+                push(k, refine(&c, 0.0, turn, fa > 0.0, 0.5 * turn, self.end()));
+                push(k, refine(&c, turn, h, extreme > 0.0, 0.5 * (turn + h), self.end()));
             }
-            let z = self.s[k] + z;
-            let yz = self.at(k, z);
-            out.push((z, yz));
         }
         out
     }
@@ -187,6 +187,32 @@ impl Response {
         g = g * self.umax - self.w(&self.y[self.y.len() - 1]) * self.bias;
         (eta.dot(&g), g, zeros)
     }
+}
+
+/// The root of the polynomial `c` in `[lo, hi]`, where it changes sign once (positive at `lo`
+/// when `positive_at_lo`): Newton with bisection from `start`, to `1e-15` of `scale`.
+fn refine(c: &[f64], mut lo: f64, mut hi: f64, positive_at_lo: bool, start: f64, scale: f64) -> f64 {
+    let tol = 1e-15 * scale.max(1.0);
+    let mut z = start.clamp(lo, hi);
+    for _ in 0..100 {
+        let (f, slope) = poly_eval(c, z);
+        if f == 0.0 {
+            break;
+        }
+        if (f > 0.0) == positive_at_lo {
+            lo = z;
+        } else {
+            hi = z;
+        }
+        let newton = z - f / slope;
+        let next = if slope != 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+        let done = (next - z).abs() <= tol || hi - lo <= tol;
+        z = next;
+        if done {
+            break;
+        }
+    }
+    z
 }
 
 /// The sign of the switching function just after `s = 0`, from its value there (or, where that
@@ -230,7 +256,7 @@ fn minimise(resp: &Response, xd: &DVector<f64>, basis: &DMatrix<f64>, eta0: &DVe
             for i in 0..m.nrows() {
                 m[(i, i)] += mu;
             }
-            let Some(step) = m.cholesky().map(|c| c.solve(&(-&gr))) else {
+            let Some(step) = m.lu().solve(&(-&gr)) else {
                 mu = (mu * 8.0).max(1e-300);
                 continue;
             };
@@ -418,6 +444,22 @@ mod tests {
         let s = damped(0.3308);
         assert_profile(&minimum_time_profile(&s, D, 0.0, None).unwrap(), &want, 1e-6);
         assert_profile(&frictionless_optimum(&s, D).unwrap().0, &want, 1e-9);
+    }
+
+    #[test]
+    fn three_undamped_masses_get_their_seven_switch_optimum() {
+        // scripts/damped_min_time_reference.py (LP, then Newton on the Pontryagin conditions):
+        // 5.855973975582758 with seven switches; the multi-start Newton on five switches that
+        // `frictionless_optimum` used before stops at an extremal of 8.043.
+        let want = [0.526955567603644, 0.673828252441227, 2.565087396902400, 2.927986987791396, 3.290886578680413, 5.182145723141525, 5.329018407979071, 5.855973975582758];
+        let k = 3.8466746731134425;
+        let params = SystemParams { masses: vec![0.4520127324123644, 3.24032584451719, 0.9791268134389436], stiffness: vec![k, k], actuated: 3, friction: 0.0, u_max: 0.8209015705742091, ..Default::default() };
+        let s = System::new(params).unwrap();
+        let d = 1.2199436348539794;
+        let theta = minimum_time_profile(&s, d, 0.0, None).unwrap();
+        assert_profile(&theta, &want, 1e-6);
+        assert!((theta[7] - want[7]).abs() < 1e-9, "{theta:?}");
+        assert_profile(&frictionless_optimum(&s, d).unwrap().0, &want, 1e-9);
     }
 
     #[test]

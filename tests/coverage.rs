@@ -423,3 +423,52 @@ fn robust_coverage_of_the_first_points() {
     assert!(t.certified >= 22, "{r}");
     assert!(t.gain as f64 >= 0.9 * t.converged as f64, "{r}");
 }
+
+/// Longer chains, as the page's chain controls make them (`p` masses in `[0.1, 5]`, every
+/// spring `k` in `[0.1, 5]`, with `damped` a damper in `[0, MAX_DAMPING]` beside each, any
+/// mass pushed, `U`, `f_c`, `d` as on the sliders), solved cold: every answer exact, and the
+/// certified and failed counts printed.
+fn chains(p: usize, points: usize, seed: u64, damped: bool) -> (usize, usize, Vec<String>) {
+    let mut rng = Rng(seed);
+    let (mut certified, mut failed, mut lines) = (0, 0, Vec::new());
+    for _ in 0..points {
+        let u = rng.range(0.1, 5.0);
+        let masses: Vec<f64> = (0..p).map(|_| rng.range(0.1, 5.0)).collect();
+        let k = rng.range(0.1, 5.0);
+        let damping = if damped { (0..p - 1).map(|_| rng.range(0.0, MAX_DAMPING)).collect() } else { vec![] };
+        let friction = rng.range(0.0, 0.99f64.min(0.99 * u));
+        let d = rng.range(0.1, 16.0);
+        let actuated = 1 + ((rng.next() * p as f64) as usize).min(p - 1);
+        let params = frictopt::SystemParams { masses, stiffness: vec![k; p - 1], damping, actuated, friction, static_friction: None, u_max: u };
+        let sys = System::new(params.clone()).expect("valid");
+        match solve(&sys, d, None) {
+            Ok(s) => {
+                let err = exact(&sys, d, &s);
+                assert!(err <= 1e-9 * d.max(1.0), "{params:?}, d = {d}: re-simulated final-state error {err:.2e}");
+                if s.certificate.certified {
+                    certified += 1;
+                } else {
+                    lines.push(format!("not certified: {params:?}, d = {d}: {:?}", s.certificate.note));
+                }
+            }
+            Err(e) => {
+                failed += 1;
+                lines.push(format!("failed: {params:?}, d = {d}: {e}"));
+            }
+        }
+    }
+    (certified, failed, lines)
+}
+
+#[test]
+#[ignore = "longer chains (three and four masses, 220 points): cargo test --release --test coverage chains -- --ignored --nocapture"]
+fn coverage_of_longer_chains() {
+    for (p, points, damped) in [(3, 100, false), (3, 60, true), (4, 60, false)] {
+        let (certified, failed, lines) = chains(p, points, 11 + p as u64, damped);
+        println!("{p} masses{}: {points} points, {certified} certified, {failed} failed", if damped { ", damped" } else { "" });
+        for line in &lines {
+            println!("  {line}");
+        }
+        assert!(certified as f64 >= 0.95 * points as f64, "{p} masses: {certified} of {points} certified");
+    }
+}

@@ -706,6 +706,20 @@ fn chains_match_the_native_library() {
 }
 
 #[wasm_bindgen_test]
+fn a_damped_chain_whose_optimum_has_five_switches_matches_the_native_library() {
+    // tests/solver.rs (`a_damped_chain_whose_optimum_has_five_switches_...`, reference
+    // scripts/damped_min_time_reference.py): t_f = 15.267159601315850, five switches. Before
+    // the support-function optimum (src/reachable.rs) the page had no answer here.
+    let r = solve(&with(
+        r#""masses":[0.720218414904853,1.5391316836269335],"stiffness":[2.4185831969151836],"damping":[0.3465301517298062],"actuated":2,"friction":0.2298631475359733,"u_max":0.47471138780681654,"displacement":8.796777392188359"#,
+    ));
+    let s = get(&r, "solution");
+    assert_close("damped t_f", num(&s, "final_time"), 15.267159601315850, 1e-9);
+    assert_eq!(nums(&s, "control_switches").len(), 5);
+    assert_eq!(get(&get(&s, "certificate"), "certified").as_bool(), Some(true));
+}
+
+#[wasm_bindgen_test]
 fn static_friction_matches_the_native_library() {
     // Native reference (`frictopt solve --static-friction 0.6 --displacement 4.5 --json`): the
     // benchmark with f_s = 1.5 f_c is region III at d = 4.5 (region II with f_s = f_c).

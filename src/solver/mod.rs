@@ -31,7 +31,7 @@ use nalgebra::DMatrix;
 use crate::certificate::{certify, wrong_signs};
 use crate::error::SolveError;
 use crate::filter::net_input;
-use crate::frictionless::{frictionless_optimum, polish};
+use crate::frictionless::{frictionless_optimum, has_closed_form, polish};
 use crate::model::{validate_displacement, System};
 use crate::newton::{newton, NewtonOutcome};
 use crate::sensitivity::final_state_jacobian;
@@ -411,14 +411,14 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
 /// warm start's when it has the right shape.
 fn frictionless_start(system: &System, d: f64, warm: Option<&Solution>, iterations: &mut usize) -> Result<Vec<f64>, SolveError> {
     let n = 2 * system.masses() - 1;
-    let closed_form = system.masses() == 2 && system.is_undamped();
-    if let Some(w) = warm.filter(|w| !closed_form && !w.frictionless.control_switches.is_empty() && w.frictionless.final_time > 0.0) {
+    if let Some(w) = warm.filter(|w| !has_closed_form(system) && !w.frictionless.control_switches.is_empty() && w.frictionless.final_time > 0.0) {
         let mut g = w.frictionless.control_switches.clone();
         g.push(w.frictionless.final_time);
         let free = system.with_friction(0.0)?;
-        // Undamped, the optimum keeps its 2p - 1 switches; damped, it may gain a pulse pair,
-        // so the warm profile only starts the support-function search.
-        let guess = if free.is_undamped() { (g.len() == n + 1).then_some(g) } else { crate::reachable::minimum_time_profile(&free, d, 0.0, Some(&g)).ok() };
+        // The optimum may gain or lose a pulse pair on the way, so the warm profile only
+        // starts the support-function search (crate::reachable); where that fails, Newton
+        // from the warm profile when it has the 2p - 1 switches of the multi-start.
+        let guess = crate::reachable::minimum_time_profile(&free, d, 0.0, Some(&g)).ok().or_else(|| (g.len() == n + 1).then_some(g));
         if let Some(Ok((t, k))) = guess.map(|g| polish(&free, d, g, 20)) {
             *iterations += k;
             return Ok(t);

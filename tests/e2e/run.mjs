@@ -332,6 +332,15 @@ test('chains: three masses from the controls and from a URL, dampers, the pushed
   noProblems(linked);
   await closePage(linked);
 
+  // A damper whose optimum has five switches (tests/solver.rs, reference
+  // scripts/damped_min_time_reference.py: t_f = 15.267160); this link opened a page with no
+  // answer before the support-function optimum (src/reachable.rs).
+  const damped = await open(env, 'index.html?m=0.720218414904853,1.5391316836269335&k=2.4185831969151836&c=0.3465301517298062&s=2&fc=0.2298631475359733&U=0.47471138780681654&d=8.796777392188359');
+  check((await text(damped, '#tf')) === '15.2672', `damped five-switch link: t_f ${await text(damped, '#tf')}, native 15.267160`);
+  check((await text(damped, '#cert-ok')).startsWith('yes'), `damped five-switch link: certified "${await text(damped, '#cert-ok')}"`);
+  noProblems(damped);
+  await closePage(damped);
+
   const old = await open(env, 'index.html?m1=1&m2=2&k=1&fc=0.4&d=1&U=1');
   await benchmarkDefaults(old);
   await old.selectOption('#preset', 'damped');
