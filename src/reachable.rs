@@ -280,6 +280,24 @@ fn minimise(resp: &Response, xd: &DVector<f64>, basis: &DMatrix<f64>, eta0: &DVe
     f.is_finite().then(|| (f, eta_of(&xi)))
 }
 
+/// True when the bang-bang profile `theta` (`[T_1 .. T_n, t_f]`, starting at `+U`), which
+/// brings the linear plant with net input `u - bias` to `x_d` at rest, is its minimum-time
+/// profile: some `eta` with `eta^T x_d = 1` has a switching function `eta^T phi(t_f - t)`
+/// that is positive from the start and changes sign exactly at the switches, to `1e-7` of
+/// `t_f`. Then the input maximises `eta^T x(t_f)`, so `x_d` is on the boundary of `R(t_f)`,
+/// and no earlier time reaches it (Pontryagin's conditions are sufficient for the linear
+/// problem). A cheap check for a warm start: one grid of the impulse response, no search.
+pub fn is_minimum_time(system: &System, d: f64, bias: f64, theta: &[f64]) -> bool {
+    let Ok(free) = system.with_friction(0.0) else { return false };
+    let xd = free.target(d);
+    let tf = theta[theta.len() - 1];
+    let Some(eta) = costate_through(&free, &xd, theta) else { return false };
+    let resp = Response::new(&free, bias, tf);
+    let start = eta.dot(&resp.phi(&resp.y[resp.y.len() - 1]));
+    let zeros: Vec<f64> = resp.zeros(&eta).iter().rev().map(|(z, _)| tf - z).collect();
+    start > 0.0 && zeros.len() == theta.len() - 1 && zeros.iter().zip(theta).all(|(z, t)| (z - t).abs() <= 1e-7 * tf)
+}
+
 /// The `eta` with `eta^T x_d = 1` whose switching function `eta^T phi(t_f - t)` vanishes at the
 /// switches of `profile` (least squares), for a warm start; `None` if there is none.
 fn costate_through(system: &System, xd: &DVector<f64>, profile: &[f64]) -> Option<DVector<f64>> {
@@ -484,6 +502,32 @@ mod tests {
         let (continued, _) = biased_optimum(&s.with_friction(0.0).unwrap(), 14.0, 0.4, &start).unwrap();
         let theta = minimum_time_profile(&s, 14.0, 0.4, None).unwrap();
         assert_profile(&theta, &continued, 1e-8);
+    }
+
+    #[test]
+    fn the_minimum_time_check_tells_the_optimum_from_another_extremal() {
+        // From c = 0.1323 (three switches, as the LP of scripts/damped_min_time_reference.py
+        // finds) the three-switch extremal continues to about c = 0.1385, where it folds; on
+        // the way it is no longer the optimum, which gains a short pulse from c = 0.1328 on.
+        // At c = 0.1358 it reaches the target 0.005 later than the five-switch optimum, and its
+        // switching function has two more zeros than it has switches.
+        let free = |c: f64| damped(c).with_friction(0.0).unwrap();
+        let mut three = frictionless_optimum(&free(0.1323), D).unwrap().0;
+        for j in 1..=7 {
+            three = crate::frictionless::polish(&free(0.1323 + 0.0005 * j as f64), D, three, 30).unwrap().0;
+        }
+        let s = free(0.1358);
+        let (best, _) = frictionless_optimum(&s, D).unwrap();
+        assert_eq!((three.len(), best.len()), (4, 6), "{three:?} {best:?}");
+        assert!(three[3] > best[3 + 2] + 4e-3, "{three:?} {best:?}");
+        assert!(is_minimum_time(&s, D, 0.0, &best));
+        assert!(!is_minimum_time(&s, D, 0.0, &three), "{three:?}");
+        // Three masses: the seven-switch optimum passes (test above).
+        let k = 3.8466746731134425;
+        let params = SystemParams { masses: vec![0.4520127324123644, 3.24032584451719, 0.9791268134389436], stiffness: vec![k, k], actuated: 3, friction: 0.0, u_max: 0.8209015705742091, ..Default::default() };
+        let s = System::new(params).unwrap();
+        let d = 1.2199436348539794;
+        assert!(is_minimum_time(&s, d, 0.0, &frictionless_optimum(&s, d).unwrap().0));
     }
 
     #[test]

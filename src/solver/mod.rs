@@ -415,9 +415,15 @@ fn frictionless_start(system: &System, d: f64, warm: Option<&Solution>, iteratio
         let mut g = w.frictionless.control_switches.clone();
         g.push(w.frictionless.final_time);
         let free = system.with_friction(0.0)?;
-        // The optimum may gain or lose a pulse pair on the way, so the warm profile only
-        // starts the support-function search (crate::reachable); where that fails, Newton
-        // from the warm profile when it has the 2p - 1 switches of the multi-start.
+        // The warm profile polished, where it is still the minimum-time one (cheap to check:
+        // crate::reachable::is_minimum_time); else the optimum may have gained or lost a pulse
+        // pair on the way, and the warm profile only starts the support-function search.
+        if let Ok((t, k)) = polish(&free, d, g.clone(), 20) {
+            if crate::reachable::is_minimum_time(&free, d, 0.0, &t) {
+                *iterations += k;
+                return Ok(t);
+            }
+        }
         let guess = crate::reachable::minimum_time_profile(&free, d, 0.0, Some(&g)).ok().or_else(|| (g.len() == n + 1).then_some(g));
         if let Some(Ok((t, k))) = guess.map(|g| polish(&free, d, g, 20)) {
             *iterations += k;
