@@ -39,9 +39,12 @@ const STEPS_PER_PERIOD: f64 = 32.0;
 /// Fewest grid steps on `[0, T]`.
 const MIN_STEPS: usize = 200;
 
-/// Iterations of the inner (in `eta`) and outer (in `T`) searches.
+/// Iterations of the inner (in `eta`) and outer (in `T`) searches, and the most evaluations
+/// of the support function one inner search may spend (steps refused included), which bounds
+/// a search that makes no progress.
 const INNER_ITERATIONS: usize = 60;
 const OUTER_ITERATIONS: usize = 80;
+const INNER_EVALUATIONS: usize = 240;
 
 /// The impulse response `phi(s) = e^{A s} B` and its integral `W(s)` on a grid, for one `T`.
 struct Response {
@@ -232,6 +235,7 @@ fn minimise(resp: &Response, xd: &DVector<f64>, basis: &DMatrix<f64>, eta0: &DVe
     let gr0 = (basis.transpose() * &g).norm();
     let mut mu = gr0 / eta_of(&xi).norm().max(1e-300);
     let mut first = true;
+    let mut evaluations = 1;
     for _ in 0..INNER_ITERATIONS {
         let gr = basis.transpose() * &g;
         if gr.norm() <= 1e-13 * g.norm() {
@@ -252,6 +256,9 @@ fn minimise(resp: &Response, xd: &DVector<f64>, basis: &DMatrix<f64>, eta0: &DVe
         first = false;
         let mut accepted = false;
         for _ in 0..30 {
+            if evaluations >= INNER_EVALUATIONS {
+                break;
+            }
             let mut m = hr.clone();
             for i in 0..m.nrows() {
                 m[(i, i)] += mu;
@@ -262,6 +269,7 @@ fn minimise(resp: &Response, xd: &DVector<f64>, basis: &DMatrix<f64>, eta0: &DVe
             };
             let slope = gr.dot(&step);
             let trial = &xi + &step;
+            evaluations += 1;
             let (ft, gt, zt) = resp.objective(&eta_of(&trial));
             if ft.is_finite() && ft <= f + 1e-4 * slope {
                 let done = f - ft <= 1e-15 * f.abs();
