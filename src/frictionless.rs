@@ -9,8 +9,12 @@
 //! `tau_i = t_f / 2 - T_i`, and the displacement (eq. (13), the rigid-body second moment) to
 //! `d = U / (2M) [t_f^2 + sum_i 2 (-1)^i (t_f^2 / 2 + 2 tau_i^2) + (-1)^p t_f^2 / 2]`.
 //! For two masses this is solved in closed form for `tau(t_f)` and a scalar root search in
-//! `t_f`; for more masses by multi-start Newton. The full (unsymmetric) conditions are then
-//! polished by Newton on the exact final state, with damping brought in by continuation.
+//! `t_f`. Every other chain (damped, or three masses and more) gets its optimum, with as many
+//! switches as it has, from the support function of its reachable set ([`crate::reachable`]);
+//! only where that fails, from multi-start Newton on the symmetric conditions with damping
+//! brought in by continuation (which assumes `2p - 1` switches and can stop at an extremal
+//! that is not the optimum, or at a fold). Either is then polished by Newton on the exact
+//! final state.
 
 use nalgebra::{DMatrix, DVector};
 
