@@ -465,7 +465,7 @@ const NEWTON_STEPS: usize = 12;
 /// once a Newton step is below the tolerance the next iterate is placed that tolerance across
 /// the root; Newton steps that leave the bracket, and all after [`NEWTON_STEPS`], bisect (which
 /// also copes with rounding noise near the root).
-fn refine(c: &[f64], mut a: f64, mut b: f64) -> f64 {
+pub(crate) fn refine(c: &[f64], mut a: f64, mut b: f64) -> f64 {
     let mut t = b;
     // Bisection alone narrows any bracket in [0, b] to 8 eps b within 50 halvings.
     for i in 0..NEWTON_STEPS + 64 {

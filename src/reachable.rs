@@ -30,7 +30,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::SolveError;
 use crate::model::System;
-use crate::propagation::{expm, max_step, poly_eval, TAYLOR_TERMS};
+use crate::propagation::{expm, max_step, poly_eval, refine, TAYLOR_TERMS};
 
 /// Grid steps per period of the fastest flexible mode (a pair of zeros closer than a step can
 /// be missed; the polish afterwards is exact).
@@ -89,10 +89,6 @@ impl Response {
         Self { big, a, s, y, dphi, n, umax: system.u_max(), bias }
     }
 
-    fn end(&self) -> f64 {
-        self.s[self.s.len() - 1]
-    }
-
     /// `[phi; W]` at `s` in grid cell `k` (`s_k <= s <= s_{k+1}`): the Taylor series of the
     /// doubled system's exponential (the cell is at most [`max_step`] long).
     fn at(&self, k: usize, s: f64) -> DVector<f64> {
@@ -147,7 +143,7 @@ impl Response {
             let h = self.s[k + 1] - self.s[k];
             if fa * fb < 0.0 {
                 let c = self.cell_polynomial(k, eta);
-                push(k, refine(&c, 0.0, h, fa > 0.0, h * fa / (fa - fb), self.end()));
+                push(k, root_in(&c, 0.0, h, fa > 0.0));
                 continue;
             }
             // Heading towards zero at the start of the cell and away from it at the end: a dip
@@ -158,11 +154,11 @@ impl Response {
             }
             let c = self.cell_polynomial(k, eta);
             let dc: Vec<f64> = (1..c.len()).map(|j| j as f64 * c[j]).collect();
-            let turn = refine(&dc, 0.0, h, da > 0.0, 0.5 * h, self.end());
+            let turn = root_in(&dc, 0.0, h, da > 0.0);
             let extreme = poly_eval(&c, turn).0;
             if extreme * fa < 0.0 {
-                push(k, refine(&c, 0.0, turn, fa > 0.0, 0.5 * turn, self.end()));
-                push(k, refine(&c, turn, h, extreme > 0.0, 0.5 * (turn + h), self.end()));
+                push(k, root_in(&c, 0.0, turn, fa > 0.0));
+                push(k, root_in(&c, turn, h, extreme > 0.0));
             }
         }
         out
@@ -193,29 +189,15 @@ impl Response {
 }
 
 /// The root of the polynomial `c` in `[lo, hi]`, where it changes sign once (positive at `lo`
-/// when `positive_at_lo`): Newton with bisection from `start`, to `1e-15` of `scale`.
-fn refine(c: &[f64], mut lo: f64, mut hi: f64, positive_at_lo: bool, start: f64, scale: f64) -> f64 {
-    let tol = 1e-15 * scale.max(1.0);
-    let mut z = start.clamp(lo, hi);
-    for _ in 0..100 {
-        let (f, slope) = poly_eval(c, z);
-        if f == 0.0 {
-            break;
-        }
-        if (f > 0.0) == positive_at_lo {
-            lo = z;
-        } else {
-            hi = z;
-        }
-        let newton = z - f / slope;
-        let next = if slope != 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-        let done = (next - z).abs() <= tol || hi - lo <= tol;
-        z = next;
-        if done {
-            break;
-        }
+/// when `positive_at_lo`): the events' bracketed Newton ([`crate::propagation::refine`]), on
+/// `c` or `-c` so that the polynomial falls through zero.
+fn root_in(c: &[f64], lo: f64, hi: f64, positive_at_lo: bool) -> f64 {
+    if positive_at_lo {
+        refine(c, lo, hi)
+    } else {
+        let neg: Vec<f64> = c.iter().map(|v| -v).collect();
+        refine(&neg, lo, hi)
     }
-    z
 }
 
 /// The sign of the switching function just after `s = 0`, from its value there (or, where that
