@@ -149,6 +149,17 @@ def main():
     sw, t, err = refine(a, b, umax, target, np.array(sw_lp), t_lp, fc)
     print(f"biased by f_c = {fc}: LP (N = 1200) T = {t_lp:.5f}, {len(sw_lp)} switches; refined T = {t:.15f}")
     print("  switches", ", ".join(f"{s:.15f}" for s in sw), f"(residual {err:.1e})")
+    # A long damped manoeuvre (U barely above f_c): the first arc lasts 261 s, over which the
+    # damped mode's costate component grows by e^21 forwards (the Rust solver's test
+    # `a_long_damped_manoeuvre_is_certified_to_its_end`; its costate is walked backwards).
+    m, k, c = [4.13229430116621, 2.359026580615645], [2.455634675055992], [0.24221206687718377]
+    umax, fc, d = 0.17044718929131694, 0.1676918152431042, 14.643088466870998
+    a, b = chain(m, k, c, 1)
+    target = np.array([d, d, 0.0, 0.0])
+    t_lp, sw_lp = lp_minimum_time(a, b, umax, target, 2400, 200.0, 300.0, fc)
+    sw, t, err = refine(a, b, umax, target, np.array(sw_lp), t_lp, fc)
+    print(f"long, biased by f_c = {fc}: LP (N = 2400) T = {t_lp:.5f}, {len(sw_lp)} switches; refined T = {t:.15f}")
+    print("  switches", ", ".join(f"{s:.15f}" for s in sw), f"(residual {err:.1e})")
     # Undamped, three masses: the solver's multi-start Newton on five switches (2p - 1) found
     # 8.043 here, an extremal but not the optimum, which has seven switches.
     m, k, c = [0.4520127324123644, 3.24032584451719, 0.9791268134389436], [3.8466746731134425] * 2, [0.0, 0.0]

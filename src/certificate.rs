@@ -14,7 +14,7 @@ use nalgebra::DVector;
 
 use nalgebra::DMatrix;
 
-use crate::costate::{costate_matrix, initial_costate_with, jump_in, transitions};
+use crate::costate::{costate_matrix, final_costate_with, jump_in, segment_costates, transitions};
 use crate::propagation::{augmented_exp, first_descent_root, max_step, poly_eval, taylor_into, EventRows, TaylorScratch, TAYLOR_TERMS};
 use crate::simulation::{Mode, Plant, Trajectory};
 use crate::solution::Certificate;
@@ -26,8 +26,8 @@ pub const HAMILTONIAN_TOLERANCE: f64 = 1e-7;
 /// the wrong side of zero (rounding at the switches, where it vanishes).
 const SIGN_MARGIN: f64 = 1e-9;
 
-/// Checks Pontryagin's conditions on `traj`: `lambda(0)` and the stuck jumps from the null
-/// space ([`initial_costate_with`]), then on every sliding arc `u = -U sign(B^T lambda)` (away from
+/// Checks Pontryagin's conditions on `traj`: `lambda(t_f)` and the stuck jumps from the null
+/// space ([`final_costate_with`], walked backwards), then on every sliding arc `u = -U sign(B^T lambda)` (away from
 /// the zeros at the control switches) and `|H| <= HAMILTONIAN_TOLERANCE` at both ends of every
 /// arc. Stuck arcs constrain neither (the friction absorbs the input there).
 ///
@@ -120,7 +120,7 @@ pub(crate) fn graze_ratios(plant: &Plant, run: &Trajectory, certificate: &Certif
 /// direction `sigma` before it, `lambda_q(t_c^-)` and `lambda_q(t_c^+)`.
 pub(crate) fn graze_costates(plant: &Plant, run: &Trajectory, certificate: &Certificate) -> Vec<(f64, f64, f64, f64)> {
     let q = plant.system().velocity_index();
-    let arcs = arcs(plant, run, &transitions(plant, run), &certificate.initial_costate, &certificate.stuck_jumps);
+    let Some(arcs) = arcs(plant, run, &transitions(plant, run), &certificate.final_costate, &certificate.stuck_jumps) else { return Vec::new() };
     let mut free = 0;
     let mut out = Vec::new();
     for k in 1..run.segments.len() {
@@ -146,13 +146,17 @@ fn certify_run(plant: &Plant, traj: &Trajectory, hamiltonian_tolerance: f64) -> 
     let sys = plant.system();
     let n = sys.dim();
     let phis = transitions(plant, traj);
-    let (z, free) = match initial_costate_with(plant, traj, &phis) {
+    let fail = |note: String| Certificate { max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() };
+    let (z, initial, free) = match final_costate_with(plant, traj, &phis) {
         Ok(z) => z,
-        Err(note) => return Certificate { max_abs_hamiltonian: f64::NAN, note: Some(note), ..Default::default() },
+        Err(note) => return fail(note),
     };
-    let initial_costate: Vec<f64> = z.rows(0, n).iter().copied().collect();
+    let final_costate: Vec<f64> = z.rows(0, n).iter().copied().collect();
     let stuck_jumps: Vec<f64> = z.rows(n, z.len() - n).iter().copied().collect();
-    let arcs = arcs(plant, traj, &phis, &initial_costate, &stuck_jumps);
+    let initial_costate: Vec<f64> = (initial * &z).iter().copied().collect();
+    let Some(arcs) = arcs(plant, traj, &phis, &final_costate, &stuck_jumps) else {
+        return fail("the costate cannot be walked back through a velocity reversal with no deceleration before it".into());
+    };
     let max_abs_hamiltonian = arcs.iter().fold(0.0_f64, |m, a| m.max(a.hamiltonian.abs()));
     let scale = arcs.iter().fold(0.0_f64, |m, a| m.max(a.costate.amax())) * sys.b().amax();
     let mut note = switching_check(plant, traj, &arcs, scale);
@@ -168,39 +172,36 @@ fn certify_run(plant: &Plant, traj: &Trajectory, hamiltonian_tolerance: f64) -> 
             ));
         }
     }
-    Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate, stuck_jumps, grazes: Vec::new(), note }
+    Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate, final_costate, stuck_jumps, grazes: Vec::new(), note }
 }
 
-/// The costate at the start of one arc (after its jump) and the largest `|H|` at its two ends.
+/// The costate at the start of one arc (after its jump) and at its end, and the largest `|H|`
+/// at its two ends.
 struct Arc {
     costate: DVector<f64>,
+    end: DVector<f64>,
     hamiltonian: f64,
 }
 
-/// Walks the segments with the costate: jumps, exact propagation, `H` at both ends.
-fn arcs(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>], lambda0: &[f64], nu: &[f64]) -> Vec<Arc> {
-    let mut lambda = DVector::from_column_slice(lambda0);
-    let mut stick = 0;
+/// The costate on every segment ([`segment_costates`], walked backwards from `lambda(t_f)`) and
+/// `H` at both ends; `None` where a jump cannot be undone.
+fn arcs(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>], last: &[f64], nu: &[f64]) -> Option<Vec<Arc>> {
+    let starts = segment_costates(plant, traj, phis, last, nu)?;
     let mut out = Vec::with_capacity(traj.segments.len());
-    for (k, seg) in traj.segments.iter().enumerate() {
-        if k > 0 {
-            jump_in(plant, traj, k).apply(plant, &mut lambda, nu, &mut stick);
-        }
+    for (k, (seg, [start, end])) in traj.segments.iter().zip(starts).enumerate() {
         let (a, f) = plant.dynamics(seg.mode, seg.u);
         let h = |l: &DVector<f64>, x: &DVector<f64>| 1.0 + l.dot(&(a * x + &f));
-        let start = lambda.clone();
-        let mut hamiltonian = h(&lambda, &seg.x0);
-        if let Some(phi) = phis.get(k).and_then(|p| p.as_ref()) {
-            lambda = phi * lambda;
+        let mut hamiltonian = h(&start, &seg.x0);
+        if seg.end > seg.start {
             let x1 = traj.segments.get(k + 1).map_or(&traj.final_state, |next| &next.x0);
-            let h1 = h(&lambda, x1);
+            let h1 = h(&end, x1);
             if h1.abs() > hamiltonian.abs() || h1.is_nan() {
                 hamiltonian = h1;
             }
         }
-        out.push(Arc { costate: start, hamiltonian });
+        out.push(Arc { costate: start, end, hamiltonian });
     }
-    out
+    Some(out)
 }
 
 /// `None` when `-sign(u) B^T lambda > -SIGN_MARGIN scale` on every sliding arc, checked on
@@ -230,42 +231,61 @@ fn switching_check(plant: &Plant, traj: &Trajectory, arcs: &[Arc], scale: f64) -
 type StepPolynomial = [f64; crate::propagation::TAYLOR_TERMS + 1];
 
 /// Walks the exact polynomial steps of `g = -sign(u) B^T lambda` over the sliding arcs of
-/// `traj` (steps of at most `max_step` of the costate flow): `visit(arc index, step start time,
-/// step length, coefficients of g)` for each, until it breaks. Full steps advance the costate
-/// by one exact step matrix, the last partial step of an arc by its Taylor series.
+/// `traj` (steps of at most `max_step` of the costate flow, from each arc's start):
+/// `visit(arc index, step start time, step length, coefficients of g)` for each, in the order
+/// of time, until it breaks. The costate at each step's start comes from the arc's end,
+/// stepped backwards (one exact step matrix per full step, the Taylor series for the partial
+/// one), for the reason of [`crate::costate`]: over a long damped arc a forward walk would
+/// multiply rounding by `e^{zeta omega tau}`.
 fn sign_steps<B>(plant: &Plant, traj: &Trajectory, arcs: &[Arc], mut visit: impl FnMut(usize, f64, f64, &StepPolynomial) -> ControlFlow<B>) -> Option<B> {
     let sys = plant.system();
+    let n = sys.dim();
     let sliding = costate_matrix(plant, Mode::Sliding(1.0));
+    let backward = -&sliding;
     let rows = EventRows::new(sys.b(), &sliding);
-    let zero = DVector::zeros(sys.dim());
+    let zero = DVector::zeros(n);
     let h = max_step(&sliding);
-    // The exact costate step of length h, once (full steps are most of an arc).
-    let phi_h = plant.costate_transition(Mode::Sliding(1.0), h);
+    // The exact backward costate step of length h, once (full steps are most of an arc).
+    let phi_h = plant.costate_transition(Mode::Sliding(1.0), -h);
+    let mut lambda = zero.clone();
     let mut next = zero.clone();
-    let mut steps = TaylorScratch::new(sys.dim());
+    let mut steps = TaylorScratch::new(n);
+    let mut grid: Vec<(f64, f64)> = Vec::new();
+    let mut starts: Vec<f64> = Vec::new();
     for (k, (seg, arc)) in traj.segments.iter().zip(arcs).enumerate() {
         if seg.mode == Mode::Stuck || seg.end <= seg.start || seg.u == 0.0 {
             continue;
         }
         let sign = -seg.u.signum();
-        let mut lambda = arc.costate.clone();
-        let mut tau = 0.0;
         let length = seg.end - seg.start;
+        grid.clear();
+        let mut tau = 0.0;
         while tau < length {
             let step = h.min(length - tau);
+            grid.push((tau, step));
+            tau += step;
+        }
+        // The costates at the steps' starts, last step first.
+        starts.clear();
+        starts.resize(n * grid.len(), 0.0);
+        lambda.copy_from(&arc.end);
+        for (j, &(_, step)) in grid.iter().enumerate().rev() {
+            if step == h {
+                next.gemv(1.0, &phi_h, &lambda, 0.0);
+                std::mem::swap(&mut lambda, &mut next);
+            } else {
+                taylor_into(&backward, &zero, &lambda, step, &mut steps);
+                std::mem::swap(&mut lambda, &mut steps.out);
+            }
+            starts[n * j..n * (j + 1)].copy_from_slice(lambda.as_slice());
+        }
+        for (j, &(tau, step)) in grid.iter().enumerate() {
+            lambda.copy_from_slice(&starts[n * j..n * (j + 1)]);
             let mut c = rows.coefficients(&[0.0; TAYLOR_TERMS + 1], &lambda);
             c.iter_mut().for_each(|ci| *ci *= sign);
             if let ControlFlow::Break(b) = visit(k, seg.start + tau, step, &c) {
                 return Some(b);
             }
-            if step == h {
-                next.gemv(1.0, &phi_h, &lambda, 0.0);
-                std::mem::swap(&mut lambda, &mut next);
-            } else {
-                taylor_into(&sliding, &zero, &lambda, step, &mut steps);
-                std::mem::swap(&mut lambda, &mut steps.out);
-            }
-            tau += step;
         }
     }
     None
@@ -303,10 +323,10 @@ pub(crate) fn worst_wrong_sign(plant: &Plant, traj: &Trajectory, certificate: &C
 pub(crate) fn wrong_signs(plant: &Plant, traj: &Trajectory, certificate: &Certificate, most: usize) -> Vec<WrongSign> {
     let sys = plant.system();
     let n = sys.dim();
-    if certificate.initial_costate.len() != n || certificate.initial_costate.iter().any(|v| !v.is_finite()) {
+    if certificate.final_costate.len() != n || certificate.final_costate.iter().any(|v| !v.is_finite()) {
         return Vec::new();
     }
-    let arcs = arcs(plant, traj, &transitions(plant, traj), &certificate.initial_costate, &certificate.stuck_jumps);
+    let Some(arcs) = arcs(plant, traj, &transitions(plant, traj), &certificate.final_costate, &certificate.stuck_jumps) else { return Vec::new() };
     let scale = arcs.iter().fold(0.0_f64, |m, a| m.max(a.costate.amax())) * sys.b().amax();
     let margin = SIGN_MARGIN * scale.max(1e-300);
     // The most negative sample of each exact step that has one below the margin:
@@ -335,9 +355,13 @@ pub(crate) fn wrong_signs(plant: &Plant, traj: &Trajectory, certificate: &Certif
         if out.iter().any(|w| w.interval[0] <= t_sample && t_sample <= w.interval[1]) {
             continue;
         }
-        // Golden-section search for the minimum around the best sample.
+        // Golden-section search for the minimum around the best sample, on the step's
+        // polynomial, which stays exact a sample spacing beyond its step (at most 9/8 of the
+        // Taylor step) but not beyond its arc: a best sample at a step's end finds a minimum
+        // just inside the next step, and the sample shared by two steps may fall to either.
         let spacing = step / WRONG_SIGN_SAMPLES as f64;
-        let (mut a, mut b) = (((t_sample - step_start) - spacing).max(0.0), ((t_sample - step_start) + spacing).min(step));
+        let seg = &traj.segments[k];
+        let (mut a, mut b) = (((t_sample - step_start) - spacing).max(seg.start - step_start), ((t_sample - step_start) + spacing).min(seg.end - step_start));
         let ratio = 0.5 * (5f64.sqrt() - 1.0);
         for _ in 0..80 {
             if b - a <= 4.0 * f64::EPSILON * (step_start + b).abs() {
@@ -353,8 +377,7 @@ pub(crate) fn wrong_signs(plant: &Plant, traj: &Trajectory, certificate: &Certif
         }
         let r = 0.5 * (a + b);
         let (value, time) = (poly_eval(&c, r).0, step_start + r);
-        let seg = &traj.segments[k];
-        let interval = [negative_end(plant, seg, &arcs[k].costate, time, -1.0), negative_end(plant, seg, &arcs[k].costate, time, 1.0)];
+        let interval = [negative_end(plant, seg, &arcs[k].end, time, -1.0), negative_end(plant, seg, &arcs[k].end, time, 1.0)];
         out.push(WrongSign { time, value, interval });
     }
     out
@@ -363,8 +386,8 @@ pub(crate) fn wrong_signs(plant: &Plant, traj: &Trajectory, certificate: &Certif
 /// From an instant `t` of a sliding segment where `g = -sign(u) B^T lambda < 0`, the first instant
 /// in `direction` (+1 later, -1 earlier) where `g` is back to 0, or the segment's end: scanned
 /// on exact steps of the costate flow (an eighth of the Taylor step), then bisected.
-/// `lambda0` is the costate at the segment's start.
-fn negative_end(plant: &Plant, seg: &crate::simulation::Segment, lambda0: &DVector<f64>, t: f64, direction: f64) -> f64 {
+/// `lambda1` is the costate at the segment's end (walked back to `t`, as in [`sign_steps`]).
+fn negative_end(plant: &Plant, seg: &crate::simulation::Segment, lambda1: &DVector<f64>, t: f64, direction: f64) -> f64 {
     let sys = plant.system();
     let sliding = costate_matrix(plant, Mode::Sliding(1.0));
     let zero = DVector::zeros(sys.dim());
@@ -374,7 +397,7 @@ fn negative_end(plant: &Plant, seg: &crate::simulation::Segment, lambda0: &DVect
     let h = max_step(&sliding) / WRONG_SIGN_SAMPLES as f64;
     let (phi_h, _) = augmented_exp(&sliding, &zero, direction * h);
     let mut inside = t;
-    let mut lambda = augmented_exp(&sliding, &zero, t - seg.start).0 * lambda0;
+    let mut lambda = augmented_exp(&(-&sliding), &zero, seg.end - t).0 * lambda1;
     // Bounded by the simulation's step budget (an arc is at most MAX_STEPS Taylor steps).
     let steps = ((limit - t).abs() / h).ceil().min(crate::simulation::MAX_STEPS * WRONG_SIGN_SAMPLES as f64) as usize;
     for _ in 0..steps {

@@ -8,10 +8,20 @@
 //! `gamma = (w^- - w^+) / (m_s a^+)`, with `w` the net input before and after and `a^+` the
 //! acceleration of mass `s` just after. At the start of a stuck interval `H` continuity needs
 //! `lambda_{p+s}(T^-) = 0` and leaves the jump free (eq. (59), the paper's "infinite" `J_2`):
-//! each such jump `nu_j` is an extra unknown. The unknowns `z = [lambda(0); nu]` satisfy one
+//! each such jump `nu_j` is an extra unknown. The unknowns `z = [lambda(t_f); nu]` satisfy one
 //! homogeneous condition per control switch (`B^T lambda = 0`, eq. (19), (25), (43), (63)) and
 //! per stuck start; `z` spans the null space of that matrix and is scaled so that `H(0) = 0`
 //! (eq. (44), (64)).
+//!
+//! The costate is anchored at the final time and walked backwards, never forwards from
+//! `lambda(0)`: with a damper, a damped mode's costate component grows as `e^{zeta omega t}`
+//! forwards, so in `lambda(0)` it is `e^{-zeta omega t_f}` smaller than the rest (`e^{-20}` on
+//! a long damped manoeuvre), below rounding, and a forward walk multiplies that rounding back
+//! up by the same factor. Backwards the flow shrinks what it does not keep, so the conditions'
+//! entries stay of the size of the costate itself, and each arc's costate is its own start
+//! value from the backward walk (the certificate's sign check then steps forwards over one arc
+//! only). For an undamped chain both directions are the same; the paper's own costates
+//! (eq. (25), (43), (63)) are written from `lambda(0)`, which is reported alongside.
 //!
 //! Both the certificate ([`crate::certificate`]) and the sampled series ([`crate::series`])
 //! read the costates from here.
@@ -40,21 +50,28 @@ pub(crate) enum Jump {
 }
 
 impl Jump {
-    /// Applies the jump to the costate `lambda` (`nu`: the free jump of a stick, the next of
-    /// the stuck jumps; the counter `stick` moves on at a stick).
-    pub(crate) fn apply(&self, plant: &Plant, lambda: &mut DVector<f64>, nu: &[f64], stick: &mut usize) {
+    /// Undoes the jump: from the costate just after it (`lambda`) to just before; `nu` the free
+    /// jump of a stick or graze (this one's). `false` when the costate before cannot be
+    /// recovered (a reversal with no deceleration before it, factor 0, or a breakaway that
+    /// cancels the costate of `v_s`).
+    pub(crate) fn unapply(&self, plant: &Plant, lambda: &mut DVector<f64>, nu: f64) -> bool {
         let q = plant.system().velocity_index();
         match *self {
-            Jump::Reversal { factor } => lambda[q] *= factor,
+            Jump::Reversal { factor } => {
+                lambda[q] /= factor;
+                lambda[q].is_finite()
+            }
             Jump::Breakaway { gain } => {
-                let lq = lambda[q];
-                lambda.axpy(-gain * lq, &plant.system().force_gradient(), 1.0);
+                let g = plant.system().force_gradient();
+                let lq = lambda[q] / (1.0 - gain * g[q]);
+                lambda.axpy(gain * lq, &g, 1.0);
+                lq.is_finite()
             }
             Jump::Stick | Jump::Graze => {
-                lambda[q] += nu.get(*stick).copied().unwrap_or(0.0);
-                *stick += 1;
+                lambda[q] -= nu;
+                true
             }
-            Jump::None => {}
+            Jump::None => true,
         }
     }
 }
@@ -122,98 +139,116 @@ pub(crate) enum Condition {
     Stick(usize),
 }
 
-/// The costate transition matrix over each segment of `traj` (`e^{-A^T tau}` sliding,
-/// `e^{-(A^c)^T tau}` stuck; `None` for a segment of zero length), computed once for the
-/// conditions and the certificate's walk along the arcs.
+/// The costate's backward transition over each segment of `traj`, from its end to its start
+/// (`e^{A^T tau}` sliding, `e^{(A^c)^T tau}` stuck; `None` for a segment of zero length),
+/// computed once for the conditions and the certificate's walk along the arcs.
 pub(crate) fn transitions(plant: &Plant, traj: &Trajectory) -> Vec<Option<DMatrix<f64>>> {
-    traj.segments.iter().map(|seg| (seg.end > seg.start).then(|| plant.costate_transition(seg.mode, seg.end - seg.start))).collect()
+    traj.segments.iter().map(|seg| (seg.end > seg.start).then(|| plant.costate_transition(seg.mode, seg.start - seg.end))).collect()
 }
 
-/// [`conditions`] with what each row says, in the order of time. Switches are numbered by
-/// counting the input's level changes along the trajectory (a switch while the mass stays
-/// stuck counts but fixes nothing, so it has no row).
-pub(crate) fn tagged_conditions(plant: &Plant, traj: &Trajectory) -> (DMatrix<f64>, Vec<Condition>) {
+/// The costate conditions of a trajectory in the unknowns `z = [lambda(t_f); nu]`.
+pub(crate) struct Conditions {
+    /// One row per condition, in the order of time.
+    pub matrix: DMatrix<f64>,
+    /// What each row says.
+    pub tags: Vec<Condition>,
+    /// The map `z -> lambda(0)`.
+    pub initial: DMatrix<f64>,
+}
+
+/// [`tagged_conditions_with`] with the segments' own [`transitions`].
+pub(crate) fn tagged_conditions(plant: &Plant, traj: &Trajectory) -> Result<Conditions, String> {
     tagged_conditions_with(plant, traj, &transitions(plant, traj))
 }
 
-/// [`tagged_conditions`] with the segments' costate [`transitions`].
-pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>]) -> (DMatrix<f64>, Vec<Condition>) {
+/// The costate conditions of `traj` ([`Conditions`]), walked backwards from `t_f` with the
+/// segments' backward costate [`transitions`]. Switches are numbered by counting the input's
+/// level changes along the trajectory (a switch while the mass stays stuck counts but fixes
+/// nothing, so it has no row). Fails where a jump cannot be undone ([`Jump::unapply`]).
+pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>]) -> Result<Conditions, String> {
     let sys = plant.system();
     let n = sys.dim();
     let q = sys.velocity_index();
     let m = stick_count(plant, traj);
+    // `l`: the map z -> lambda at the current instant, walking backwards from lambda(t_f).
     let mut l = DMatrix::zeros(n, n + m);
     l.view_mut((0, 0), (n, n)).fill_with_identity();
-    let mut rows: Vec<DVector<f64>> = Vec::new();
-    let mut tags: Vec<Condition> = Vec::new();
-    let mut stick = 0;
-    let mut switch = 0;
-    for (k, seg) in traj.segments.iter().enumerate() {
-        if k > 0 {
-            let prev = &traj.segments[k - 1];
-            match jump_in(plant, traj, k) {
-                Jump::Reversal { factor } => {
-                    let row = l.row(q) * factor;
-                    l.set_row(q, &row);
-                }
-                Jump::Breakaway { gain } => {
-                    let lq = l.row(q).clone_owned();
-                    l.ger(-gain, &plant.system().force_gradient(), &lq.transpose(), 1.0);
-                }
-                Jump::Stick => {
-                    rows.push(l.row(q).transpose());
-                    tags.push(Condition::Stick(stick));
-                    l[(q, n + stick)] += 1.0;
-                    stick += 1;
-                }
-                Jump::Graze => {
-                    l[(q, n + stick)] += 1.0;
-                    stick += 1;
-                }
-                Jump::None => {}
-            }
-            if is_switch_condition(prev, seg) {
-                rows.push((sys.b().transpose() * &l).transpose());
-                tags.push(Condition::Switch(switch));
-            }
-            if prev.u != seg.u {
-                switch += 1;
-            }
-        }
+    // Rows of each boundary in the order of time within it, boundaries latest first.
+    let mut groups: Vec<Vec<(DVector<f64>, Condition)>> = Vec::new();
+    let mut stick = m;
+    let mut switch = traj.segments.windows(2).filter(|w| w[0].u != w[1].u).count();
+    for (k, seg) in traj.segments.iter().enumerate().rev() {
         if let Some(phi) = phis.get(k).and_then(|p| p.as_ref()) {
             l = phi * l;
         }
+        if k == 0 {
+            break;
+        }
+        let prev = &traj.segments[k - 1];
+        let mut group = Vec::new();
+        if prev.u != seg.u {
+            switch -= 1;
+        }
+        if is_switch_condition(prev, seg) {
+            group.push(((sys.b().transpose() * &l).transpose(), Condition::Switch(switch)));
+        }
+        match jump_in(plant, traj, k) {
+            Jump::Reversal { factor } => {
+                let row = l.row(q) / factor;
+                l.set_row(q, &row);
+            }
+            Jump::Breakaway { gain } => {
+                let g = plant.system().force_gradient();
+                let lq = l.row(q) / (1.0 - gain * g[q]);
+                l.ger(gain, &g, &lq.transpose(), 1.0);
+            }
+            Jump::Stick => {
+                stick -= 1;
+                l[(q, n + stick)] -= 1.0;
+                group.insert(0, (l.row(q).transpose(), Condition::Stick(stick)));
+            }
+            Jump::Graze => {
+                stick -= 1;
+                l[(q, n + stick)] -= 1.0;
+            }
+            Jump::None => {}
+        }
+        if !l.row(q).iter().all(|v| v.is_finite()) {
+            return Err(format!("the costate cannot be walked back through t = {:.4} (a velocity reversal with no deceleration before it)", seg.start));
+        }
+        groups.push(group);
     }
-    let mut c = DMatrix::zeros(rows.len(), n + m);
-    for (i, r) in rows.iter().enumerate() {
-        c.set_row(i, &r.transpose());
+    let rows: Vec<(DVector<f64>, Condition)> = groups.into_iter().rev().flatten().collect();
+    let mut matrix = DMatrix::zeros(rows.len(), n + m);
+    for (i, (r, _)) in rows.iter().enumerate() {
+        matrix.set_row(i, &r.transpose());
     }
-    (c, tags)
+    Ok(Conditions { matrix, tags: rows.into_iter().map(|(_, t)| t).collect(), initial: l })
 }
 
-/// Result of the null-space step, from the segments' costate [`transitions`]: `z` scaled so
-/// that `H(0) = 0` and the dimension of the null space it was taken from, or why it failed.
+/// Result of the null-space step, from the segments' backward costate [`transitions`]: `z =
+/// [lambda(t_f); nu]` scaled so that `H(0) = 0`, the map `z -> lambda(0)`, and the dimension
+/// of the null space it was taken from, or why it failed.
 ///
 /// The null space has more than one direction where a mode of the chain cannot be moved by
 /// the input (a chain symmetric about the pushed mass: its antisymmetric modes are not
 /// controllable). Their costate components never reach `B^T lambda` or `H`, so any null vector
-/// serves; the one taken is the projection of `H(0)`'s normal `[f_0; 0]` onto the null space,
-/// the combination best suited to `H(0) = 0`. Any null vector that passes the certificate's
+/// serves; the one taken is the projection of `H(0)`'s normal onto the null space, the
+/// combination best suited to `H(0) = 0`. Any null vector that passes the certificate's
 /// checks is a valid Pontryagin costate, so a pass is sound; a failure then only says that this
 /// one does not pass.
-pub(crate) fn initial_costate_with(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>]) -> Result<(DVector<f64>, usize), String> {
-    let basis = null_space(&tagged_conditions_with(plant, traj, phis).0)?;
+pub(crate) fn final_costate_with(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>]) -> Result<(DVector<f64>, DMatrix<f64>, usize), String> {
+    let conditions = tagged_conditions_with(plant, traj, phis)?;
+    let basis = null_space(&conditions.matrix)?;
     let v = match basis.as_slice() {
         [v] => v.clone(),
         _ => {
-            let n = plant.system().dim();
-            let first = traj.segments.first().ok_or("empty trajectory")?;
-            let f0 = plant.dynamics(first.mode, first.u).1;
-            let normal = DVector::from_fn(basis[0].len(), |i, _| if i < n { f0[i] } else { 0.0 });
+            let normal = conditions.initial.transpose() * initial_forcing(plant, traj)?;
             basis.iter().fold(DVector::zeros(normal.len()), |acc, b| acc + b * b.dot(&normal))
         }
     };
-    Ok((normalise(plant, traj, v)?, basis.len()))
+    let z = normalise(plant, traj, &conditions.initial, v)?;
+    Ok((z, conditions.initial, basis.len()))
 }
 
 /// The right singular vector of `c` of the smallest singular value (unit length, sign
@@ -245,19 +280,50 @@ pub(crate) fn null_space(c: &DMatrix<f64>) -> Result<Vec<DVector<f64>>, String> 
     Ok(basis)
 }
 
-/// Scales a null vector `v = [lambda(0); nu]` so that `H(0) = 1 + lambda(0)^T f_0 = 0`, which
-/// also fixes its sign (`f_0`: from rest, the first segment's forcing, `B (u - f_c sigma)`
-/// sliding, none stuck).
-pub(crate) fn normalise(plant: &Plant, traj: &Trajectory, v: DVector<f64>) -> Result<DVector<f64>, String> {
-    let n = plant.system().dim();
+/// The forcing of the first segment, `B (u - f_c sigma)` sliding, none stuck (`H(0) = 1 +
+/// lambda(0)^T f_0` from rest).
+fn initial_forcing(plant: &Plant, traj: &Trajectory) -> Result<DVector<f64>, String> {
     let first = traj.segments.first().ok_or("empty trajectory")?;
-    let denom = v.rows(0, n).dot(&plant.dynamics(first.mode, first.u).1);
+    Ok(plant.dynamics(first.mode, first.u).1)
+}
+
+/// Scales a null vector `v = [lambda(t_f); nu]` so that `H(0) = 1 + lambda(0)^T f_0 = 0`, which
+/// also fixes its sign (`initial`: the map `z -> lambda(0)` of [`Conditions`]).
+pub(crate) fn normalise(plant: &Plant, traj: &Trajectory, initial: &DMatrix<f64>, v: DVector<f64>) -> Result<DVector<f64>, String> {
+    let denom = (initial * &v).dot(&initial_forcing(plant, traj)?);
     if denom.abs() < 1e-300 || !denom.is_finite() {
         return Err("H(0) = 0 cannot be met (the null vector has B^T lambda(0) = 0)".into());
     }
     Ok(-v / denom)
 }
 
+/// The costate at the start (after its jump) and at the end of every segment of `traj`, walked
+/// backwards from `lambda(t_f)` (`last`) with the free jumps `nu` and the backward
+/// [`transitions`]; `None` where a jump cannot be undone.
+pub(crate) fn segment_costates(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>], last: &[f64], nu: &[f64]) -> Option<Vec<[DVector<f64>; 2]>> {
+    let mut lambda = DVector::from_column_slice(last);
+    let mut free = nu.len();
+    let mut out = vec![[DVector::zeros(0), DVector::zeros(0)]; traj.segments.len()];
+    for k in (0..traj.segments.len()).rev() {
+        let end = lambda.clone();
+        if let Some(phi) = phis.get(k).and_then(|p| p.as_ref()) {
+            lambda = phi * lambda;
+        }
+        out[k] = [lambda.clone(), end];
+        if k > 0 {
+            let jump = jump_in(plant, traj, k);
+            let mut size = 0.0;
+            if matches!(jump, Jump::Stick | Jump::Graze) {
+                free = free.checked_sub(1)?;
+                size = nu[free];
+            }
+            if !jump.unapply(plant, &mut lambda, size) {
+                return None;
+            }
+        }
+    }
+    Some(out)
+}
 
 #[cfg(test)]
 mod tests {
@@ -287,9 +353,9 @@ mod tests {
         let grad = sys.force_gradient();
         // The saltation matrix of the breakaway surface F(x) = f_s (crate::sensitivity).
         let s = DMatrix::identity(4, 4) + (&f_plus - &f_minus) * grad.transpose() / grad.dot(&f_minus);
-        for lambda_minus in [DVector::from_vec(vec![0.3, -1.2, 0.7, 2.0]), DVector::from_vec(vec![-1.0, 0.5, -0.25, 0.1])] {
-            let mut lambda_plus = lambda_minus.clone();
-            Jump::Breakaway { gain }.apply(&plant, &mut lambda_plus, &[], &mut 0);
+        for lambda_plus in [DVector::from_vec(vec![0.3, -1.2, 0.7, 2.0]), DVector::from_vec(vec![-1.0, 0.5, -0.25, 0.1])] {
+            let mut lambda_minus = lambda_plus.clone();
+            assert!(Jump::Breakaway { gain }.unapply(&plant, &mut lambda_minus, 0.0));
             // H = 1 + lambda f continuous across the jump.
             assert!((lambda_plus.dot(&f_plus) - lambda_minus.dot(&f_minus)).abs() < 1e-12);
             // lambda^- = S^T lambda^+: the costate is the adjoint of the perturbation flow (to

@@ -684,7 +684,7 @@ pub fn augmented_certificate(system: &System, theta: &[f64]) -> Certificate {
         note = Some(format!("the Hamiltonian reaches {max_abs_hamiltonian:.2e} instead of staying 0"));
     }
     let switching_function_ok = note.is_none();
-    Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate: lambda0.iter().copied().collect(), stuck_jumps: vec![], grazes: vec![], note }
+    Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate: lambda0.iter().copied().collect(), final_costate: vec![], stuck_jumps: vec![], grazes: vec![], note }
 }
 
 /// The robust residual as the needle check reads it ([`crate::needle::Residual`]): `R` with

@@ -4,12 +4,12 @@
 
 use nalgebra::DVector;
 
-use crate::costate::{costate_matrix, jump_in};
+use crate::costate::{costate_matrix, segment_costates, transitions};
 use crate::error::SolveError;
 use crate::model::System;
 use crate::propagation::Flow;
 use crate::simulation::{Input, Mode, Plant, Trajectory};
-use crate::solution::{IgnoredSeries, Solution, TimeSeries};
+use crate::solution::{Certificate, IgnoredSeries, Solution, TimeSeries};
 
 /// Smallest and largest number of uniform samples accepted.
 pub const SAMPLE_RANGE: (usize, usize) = (2, 20_000);
@@ -34,9 +34,7 @@ pub fn sample(system: &System, solution: &Solution, n: usize) -> Result<TimeSeri
     check_samples(n)?;
     let plant = Plant::new(system);
     let traj = plant.simulate(&Input::bang_bang(system.u_max(), &solution.control_switches), solution.final_time)?;
-    let c = &solution.certificate;
-    let costate = (c.initial_costate.len() == system.dim()).then_some((&c.initial_costate[..], &c.stuck_jumps[..]));
-    Ok(sample_trajectory(&plant, &crate::graze::costate_run(&plant, &traj, c), costate, n))
+    Ok(sample_with_costates(&plant, &traj, &solution.certificate, n))
 }
 
 /// The friction-ignored run (Figure 5, top): the frictionless optimum's input applied to the
@@ -50,9 +48,21 @@ pub fn sample_ignored(system: &System, solution: &Solution, n: usize) -> Result<
     Ok(crate::ignored::series(&plant, &traj, tf, n))
 }
 
-/// Samples a simulated trajectory. With `costate = Some((lambda0, nu))` the switching function
-/// and the Hamiltonian are sampled too (zeros otherwise).
-pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Option<(&[f64], &[f64])>, n: usize) -> TimeSeries {
+/// Samples `traj` with the costates of its `certificate` (on the run they live on,
+/// [`crate::graze::costate_run`]); without them (a robust certificate's are of the doubled
+/// system) the switching function and the Hamiltonian are zeros.
+pub(crate) fn sample_with_costates(plant: &Plant, traj: &Trajectory, certificate: &Certificate, n: usize) -> TimeSeries {
+    let run = crate::graze::costate_run(plant, traj, certificate);
+    let costates = (certificate.final_costate.len() == plant.system().dim())
+        .then(|| segment_costates(plant, &run, &transitions(plant, &run), &certificate.final_costate, &certificate.stuck_jumps))
+        .flatten();
+    sample_trajectory(plant, &run, costates.as_deref(), n)
+}
+
+/// Samples a simulated trajectory. With `costates` (each segment's costate at its start, after
+/// its jump, and at its end: [`segment_costates`]) the switching function and the Hamiltonian
+/// are sampled too (zeros otherwise).
+pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Option<&[[DVector<f64>; 2]]>, n: usize) -> TimeSeries {
     let sys = plant.system();
     let p = sys.masses();
     let q = sys.velocity_index();
@@ -63,9 +73,6 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
         velocities: vec![Vec::with_capacity(n + 16); p],
         ..Default::default()
     };
-    let mut lambda = costate.map(|(l0, _)| DVector::from_column_slice(l0));
-    let jumps = costate.map(|(_, nu)| nu).unwrap_or(&[]);
-    let mut stick = 0;
     // Flows cached by mode and input level (a bang-bang run has at most five).
     let mut state_flows: Vec<(Mode, f64, Flow)> = Vec::new();
     let mut costate_flows: Vec<(bool, Flow)> = Vec::new();
@@ -73,9 +80,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
     let mut tmp = zero.clone();
     let mut drift = zero.clone();
     for (k, seg) in traj.segments.iter().enumerate() {
-        if let (Some(l), true) = (lambda.as_mut(), k > 0) {
-            jump_in(plant, traj, k).apply(plant, l, jumps, &mut stick);
-        }
+        let lambda = costates.and_then(|c| c.get(k)).map(|[_, end]| end);
         // Zero-length segments carry only jumps; slivers at rounding level (a stop found a hair
         // before t_f) are not sampled either, so the last sample shows the motion's own input.
         if seg.end - seg.start <= 1e-12 * traj.end {
@@ -90,12 +95,12 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
             }
         };
         // The costate's flow only when there is a costate to propagate.
-        let cflow = match &lambda {
+        let cflow = match lambda {
             None => None,
             Some(_) => Some(match costate_flows.iter().position(|(s, _)| *s == stuck) {
                 Some(i) => i,
                 None => {
-                    costate_flows.push((stuck, Flow::new(costate_matrix(plant, seg.mode), zero.clone(), dt)));
+                    costate_flows.push((stuck, Flow::new(-costate_matrix(plant, seg.mode), zero.clone(), dt)));
                     costate_flows.len() - 1
                 }
             }),
@@ -111,21 +116,31 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
             g += 1;
         }
         times.push(seg.end);
+        // The costate at the sample instants, walked back from the segment's end (see
+        // crate::costate: forwards, a long damped arc multiplies rounding by e^{zeta omega tau}).
+        let costates_here: Option<Vec<DVector<f64>>> = lambda.zip(cflow).map(|(end, cf)| {
+            let mut l = end.clone();
+            let mut out = vec![zero.clone(); times.len()];
+            for j in (0..times.len()).rev() {
+                if j + 1 < times.len() {
+                    cf.advance_mut(&mut l, times[j + 1] - times[j], &mut tmp);
+                }
+                out[j] = l.clone();
+            }
+            out
+        });
         let mut x = seg.x0.clone();
-        let mut l = lambda.clone();
         let mut t_prev = seg.start;
-        for &t in &times {
+        for (j, &t) in times.iter().enumerate() {
             let tau = t - t_prev;
             if tau > 0.0 {
                 flow.advance_mut(&mut x, tau, &mut tmp);
                 if stuck {
                     x[q] = 0.0;
                 }
-                if let (Some(lv), Some(cf)) = (l.as_mut(), cflow) {
-                    cf.advance_mut(lv, tau, &mut tmp);
-                }
             }
             t_prev = t;
+            let l = costates_here.as_ref().map(|c| &c[j]);
             let u_net = match seg.mode {
                 Mode::Sliding(sigma) => seg.u - fc * sigma,
                 Mode::Stuck => -sys.coupling_force(&x),
@@ -133,7 +148,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
             out.time.push(t);
             out.input.push(seg.u);
             out.net_input.push(u_net);
-            match &l {
+            match l {
                 Some(lv) => {
                     // H = 1 + lambda^T (A_mode x + f_mode)
                     drift.copy_from(flow.f());
@@ -150,9 +165,6 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costate: Optio
                 out.positions[i].push(x[i]);
                 out.velocities[i].push(x[p + i]);
             }
-        }
-        if let Some(lv) = lambda.as_mut() {
-            *lv = l.expect("propagated alongside");
         }
     }
     out

@@ -87,8 +87,14 @@ pub struct Certificate {
     /// Largest `|H|` at the ends of the arcs (`H` is constant on each arc; it should be 0 up to
     /// rounding).
     pub max_abs_hamiltonian: f64,
-    /// `lambda(0)` from the null space of eq. (25)/(43)/(63), scaled so that `H(0) = 0`.
+    /// `lambda(0)` from the null space of eq. (25)/(43)/(63), scaled so that `H(0) = 0` (walked
+    /// back from `final_costate`, which is what the checks and the series start from).
     pub initial_costate: Vec<f64>,
+    /// `lambda(t_f)`, the null vector's costate part ([`crate::costate`] anchors the costate at
+    /// the final time: walked forwards from `lambda(0)` a damped mode's component is lost to
+    /// rounding). Empty for a robust certificate, whose costate is `initial_costate`'s.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub final_costate: Vec<f64>,
     /// Free jumps `nu` of the costate of `v_s` at the start of each stuck interval (eq. (59):
     /// `lambda_{p+s}(T^-) = 0` and a finite jump of undetermined size).
     pub stuck_jumps: Vec<f64>,

@@ -666,3 +666,71 @@ fn a_damped_chain_whose_optimum_has_five_switches_is_solved_cold_and_along_a_dam
     let warm = warm.unwrap();
     assert!(close(warm.final_time, cold.final_time, 1e-9) && warm.certificate.certified, "{warm:?}");
 }
+
+#[test]
+fn a_long_damped_manoeuvre_is_certified_to_its_end() {
+    // U barely above f_c: the pushed mass creeps forwards for 261 s before the first switch
+    // and never stops (the paper's region IV, linear with the net input u - f_c). The costate
+    // of the damped mode grows by e^21 over that arc when walked forwards; walked forwards
+    // from lambda(0), as the certificate did before, its rounding made B^T lambda change sign
+    // at the first switch and the answer "not certified". Reference:
+    // scripts/damped_min_time_reference.py (an LP over 2,400 intervals, then Newton on the
+    // Pontryagin conditions of the biased linear problem): T = 264.51953505755824, switches
+    // 260.9896723852065, 262.18138494497236, 263.5731945782192.
+    let params = SystemParams {
+        masses: vec![4.13229430116621, 2.359026580615645],
+        stiffness: vec![2.455634675055992],
+        damping: vec![0.24221206687718377],
+        friction: 0.1676918152431042,
+        u_max: 0.17044718929131694,
+        ..Default::default()
+    };
+    let sys = System::new(params).unwrap();
+    let d = 14.643088466870998;
+    let sol = solve(&sys, d, None).unwrap();
+    assert!(close(sol.final_time, 264.51953505755824, 1e-9), "{sol:?}");
+    for (got, want) in sol.control_switches.iter().zip([260.9896723852065, 262.18138494497236, 263.5731945782192]) {
+        assert!(close(*got, want, 1e-8), "{:?}", sol.control_switches);
+    }
+    assert!(sol.velocity_zeros.is_empty() && sol.stuck_intervals.is_empty(), "{sol:?}");
+    assert!(sol.certificate.certified, "{:?}", sol.certificate);
+    // The plotted switching function has the sign the input calls for on every sample away
+    // from the switches, and H stays 0 along the whole run.
+    let series = sample(&sys, &sol, 2000).unwrap();
+    let scale = series.switching_function.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    for ((t, g), (u, h)) in series.time.iter().zip(&series.switching_function).zip(series.input.iter().zip(&series.hamiltonian)) {
+        assert!(h.abs() < 1e-6, "H = {h} at t = {t}");
+        if sol.control_switches.iter().all(|s| (t - s).abs() > 1e-3) {
+            assert!(-u.signum() * g > 1e-9 * scale, "B^T lambda = {g} under u = {u} at t = {t}");
+        }
+    }
+}
+
+#[test]
+fn a_pulse_newton_shrinks_to_nothing_does_not_hide_the_descent() {
+    // A damped stick-slip point of the 1,000-point damped coverage run: Newton from the
+    // support function's five-switch biased profile converged with two switches 1e-15 apart,
+    // the three-switch input written with an empty pulse. That profile (11.50305, with a
+    // stick) was chosen, carried two switch conditions at one instant, failed its certificate,
+    // and the kink descent could not start from it. Without the empty pulse the descent runs
+    // and ends at a certified answer on a grazing stop, faster.
+    let params = SystemParams {
+        masses: vec![0.5553971767181186, 2.5761220593887764],
+        stiffness: vec![2.9277889772117214],
+        damping: vec![0.2951932676139462],
+        friction: 0.7454461432411834,
+        u_max: 1.2853454781160514,
+        ..Default::default()
+    };
+    let sys = System::new(params).unwrap();
+    let d = 8.648332894235537;
+    let sol = solve(&sys, d, None).unwrap();
+    assert!(sol.certificate.certified, "{sol:?}");
+    assert!(sol.final_time < 11.5030 - 1e-3, "{sol:?}");
+    for c in &sol.candidates {
+        assert!(c.control_switches.windows(2).all(|w| w[1] - w[0] > 1e-6 * c.final_time), "an empty pulse in {c:?}");
+    }
+    let plant = Plant::new(&sys);
+    let run = plant.simulate(&Input::bang_bang(sys.u_max(), &sol.control_switches), sol.final_time).unwrap();
+    assert!((&run.final_state - sys.target(d)).amax() <= 1e-9 * d, "{:?}", run.final_state);
+}

@@ -4,7 +4,7 @@
 
 use nalgebra::DMatrix;
 
-use super::insertion::{exact_profile, graze_solve, newton_augmented};
+use super::insertion::{exact_profile, graze_solve, newton_augmented, without_empty_pulses};
 use super::{newton_friction, newton_friction_plain, same, simulate_theta, MAX_CONTINUATION_STEPS};
 use crate::error::SolveError;
 use crate::frictionless::{biased_branches, biased_optimum};
@@ -70,8 +70,12 @@ impl<'a> Search<'a> {
             }
             return false;
         }
-        if !self.knows(&out.theta) {
-            self.found.push(Found { theta: out.theta, origin, jacobian: out.jacobian, plain });
+        let (theta, jacobian, plain) = match without_empty_pulses(self.plant, self.d, &out.theta) {
+            Some(short) => (short, None, None),
+            None => (out.theta, out.jacobian, plain),
+        };
+        if !self.knows(&theta) {
+            self.found.push(Found { theta, origin, jacobian, plain });
         }
         true
     }

@@ -4,7 +4,7 @@
 //!
 //! With `n` switches the unknowns `theta = [T_1 .. T_n, t_f]` are `n + 1`; the final state
 //! gives `2p` equations, so `e = n + 1 - 2p` more are needed. They come from the costate: the
-//! conditions on `z = [lambda(0); nu]` ([`crate::costate`]: `B^T lambda(T_i) = 0` at each
+//! conditions on `z = [lambda(t_f); nu]` ([`crate::costate`]: `B^T lambda(T_i) = 0` at each
 //! switch, `lambda_{p+s}(T^-) = 0` at each of the `m` stick starts) are `n + m` homogeneous
 //! rows in `2p + m` unknowns, and an extremal needs a non-zero solution. Smoothly:
 //! - `e` of the switch rows are set aside (the *residual switches*, fixed for one Newton run);
@@ -27,7 +27,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::{newton_friction, residual_run, simulate_theta, MAX_NEWTON_ITERATIONS, RESIDUAL_TOLERANCE};
 use crate::certificate::{certify, wrong_signs, WrongSign};
-use crate::costate::{normalise, null_vector, tagged_conditions, Condition};
+use crate::costate::{normalise, null_vector, tagged_conditions, Condition, Conditions};
 use crate::newton::{forward_jacobian, newton, NewtonOutcome};
 use crate::profile::admissible;
 use crate::sensitivity::final_state_jacobian;
@@ -47,12 +47,12 @@ pub(crate) fn max_switches(plant: &Plant) -> usize {
 
 /// The extra conditions of a profile with more than `2p - 1` switches, on its residual run
 /// `traj`: `U max(d, 1) B^T lambda(T_i)` for each switch `i` of `residual_switches`, with
-/// `z = [lambda(0); nu]` the null vector of the other condition rows scaled by `H(0) = 0`.
+/// `z = [lambda(t_f); nu]` the null vector of the other condition rows scaled by `H(0) = 0`.
 /// Also returns the rows' tags (the friction structure the conditions saw). `None` when a
 /// residual switch has no row (it falls in a stuck interval), the other rows do not leave
 /// exactly one free direction, or `H(0) = 0` cannot be met.
 pub(crate) fn extra_conditions(plant: &Plant, d: f64, traj: &Trajectory, residual_switches: &[usize]) -> Option<(DVector<f64>, Vec<Condition>)> {
-    let (c, tags) = tagged_conditions(plant, traj);
+    let Conditions { matrix: c, tags, initial } = tagged_conditions(plant, traj).ok()?;
     let cols = c.ncols();
     let mut basis: Vec<usize> = Vec::with_capacity(tags.len());
     let mut residual: Vec<Option<usize>> = vec![None; residual_switches.len()];
@@ -71,7 +71,7 @@ pub(crate) fn extra_conditions(plant: &Plant, d: f64, traj: &Trajectory, residua
     }
     let residual: Vec<usize> = residual.into_iter().collect::<Option<_>>()?;
     let v = null_vector(&c.select_rows(&basis)).ok()?;
-    let z = normalise(plant, traj, v).ok()?;
+    let z = normalise(plant, traj, &initial, v).ok()?;
     let scale = plant.system().u_max() * d.max(1.0);
     let r = DVector::from_iterator(residual.len(), residual.iter().map(|&i| scale * (c.row(i) * &z)[0]));
     r.iter().all(|v| v.is_finite()).then_some((r, tags))
@@ -81,7 +81,7 @@ pub(crate) fn extra_conditions(plant: &Plant, d: f64, traj: &Trajectory, residua
 /// second-smallest over largest singular value of the other rows) on `traj`; `None` when
 /// no choice leaves a single free direction.
 fn residual_switches_by_conditioning(plant: &Plant, traj: &Trajectory, switches: usize, extra: usize) -> Option<Vec<usize>> {
-    let (c, tags) = tagged_conditions(plant, traj);
+    let Conditions { matrix: c, tags, .. } = tagged_conditions(plant, traj).ok()?;
     let cols = c.ncols();
     let mut best: Option<(f64, Vec<usize>)> = None;
     let mut pick: Vec<usize> = (0..extra).collect();
@@ -684,12 +684,33 @@ const SADDLE_STEP: f64 = 1e-3;
 
 /// Removes pulses (pairs of consecutive switches) shorter than `COLLAPSED_PULSE t_f`.
 fn without_collapsed_pulses(theta: &[f64]) -> Vec<f64> {
+    without_pulses_shorter_than(theta, COLLAPSED_PULSE)
+}
+
+/// `theta` without its pulses narrower than [`MIN_PULSE`]` t_f` when the profile without them
+/// still meets the target to the solver's tolerance; `None` when it has none or without them
+/// it misses. Newton on a profile with an inserted pair can converge onto a pulse shrunk to
+/// rounding (two switches `1e-15` apart): the same input as without it, but a profile that
+/// carries two switch conditions at one instant, whose costate is then not the input's, and
+/// that the kink descent cannot start from.
+pub(crate) fn without_empty_pulses(plant: &Plant, d: f64, theta: &[f64]) -> Option<Vec<f64>> {
+    let tf = theta[theta.len() - 1];
+    if !theta.windows(2).any(|w| w[1] - w[0] < MIN_PULSE * tf) {
+        return None;
+    }
+    let short = without_pulses_shorter_than(theta, MIN_PULSE);
+    let run = simulate_theta(plant, &short).ok()?;
+    (short.len() < theta.len() && (&run.final_state - plant.system().target(d)).amax() <= RESIDUAL_TOLERANCE * d.max(1.0)).then_some(short)
+}
+
+/// Removes pulses (pairs of consecutive switches) shorter than `width t_f`.
+fn without_pulses_shorter_than(theta: &[f64], width: f64) -> Vec<f64> {
     let n = theta.len() - 1;
     let tf = theta[n];
     let mut out: Vec<f64> = Vec::with_capacity(theta.len());
     let mut k = 0;
     while k < n {
-        if k + 1 < n && theta[k + 1] - theta[k] < COLLAPSED_PULSE * tf {
+        if k + 1 < n && theta[k + 1] - theta[k] < width * tf {
             k += 2;
         } else {
             out.push(theta[k]);
@@ -1018,6 +1039,27 @@ mod tests {
     }
 
     #[test]
+    fn a_pulse_shrunk_to_rounding_is_taken_out_and_a_real_one_kept() {
+        // The benchmark's certified three-switch profile (eq. (35)) with a pair of switches
+        // 1e-15 t_f apart inserted: the same input, so the profile without them is returned.
+        let sys = System::new(SystemParams::default()).unwrap();
+        let plant = Plant::new(&sys);
+        let sol = crate::solver::solve(&sys, 1.0, None).unwrap();
+        let theta = theta_of(&sol.control_switches, sol.final_time);
+        let tf = sol.final_time;
+        let with_pair = |t: f64, width: f64| {
+            let i = theta.partition_point(|&s| s < t);
+            [&theta[..i], &[t, t + width * tf], &theta[i..]].concat()
+        };
+        assert_eq!(without_empty_pulses(&plant, 1.0, &with_pair(0.9, 1e-15)), Some(theta.clone()));
+        assert_eq!(without_empty_pulses(&plant, 1.0, &with_pair(4.5, 1e-15)), Some(theta.clone()));
+        // A pulse 1e-3 t_f wide is a real part of the input: kept.
+        assert_eq!(without_empty_pulses(&plant, 1.0, &with_pair(0.9, 1e-3)), None);
+        // None to take out.
+        assert_eq!(without_empty_pulses(&plant, 1.0, &theta), None);
+    }
+
+    #[test]
     fn augmented_equations_vanish_at_a_certified_five_switch_solution() {
         let (sys, d) = five_switch_point();
         let plant = Plant::new(&sys);
@@ -1067,8 +1109,8 @@ mod tests {
         assert!(!cert.certified);
         let WrongSign { time, value, interval } = worst_wrong_sign(&plant, &traj, &cert).unwrap();
         // (the minimum, g' = 0 at 8.65565 where g = -0.2399757; it lies 1.3e-3 after the start of
-        // an exact step, 8.654373, where g = -0.2399744, which is where the search stopped
-        // while the best sample fell on the step before)
+        // an exact step, 8.654373, where g = -0.2399744: the best sample may fall on the end of
+        // the step before, and the search goes on into the next step)
         assert!((value + 0.2399757).abs() < 1e-6 && (time - 8.65565).abs() < 1e-4, "{value} at {time}");
         assert!((interval[0] - 8.395045).abs() < 1e-5 && (interval[1] - 9.246896).abs() < 1e-5, "{interval:?}");
         let i = theta[..3].partition_point(|&s| s < time);

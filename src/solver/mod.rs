@@ -36,7 +36,7 @@ use crate::model::{validate_displacement, System};
 use crate::newton::{newton, NewtonOutcome};
 use crate::sensitivity::final_state_jacobian;
 use crate::profile::admissible;
-use crate::series::{check_samples, sample_trajectory};
+use crate::series::{check_samples, sample_with_costates};
 use crate::simulation::{Input, Plant, Trajectory};
 use crate::solution::{Candidate, Certificate, FrictionIgnored, IgnoredSeries, Origin, Sampled, Solution};
 use crate::structure::{structure, Structure};
@@ -264,9 +264,7 @@ pub(crate) fn solve_sampled_later(system: &System, d: f64, warm: Option<&Solutio
     let plant = Plant::new(system);
     let thorough = effort == Effort::Thorough;
     let core = solve_core(&plant, d, warm, true, thorough, thorough)?;
-    let c = &core.solution.certificate;
-    let costate = (c.initial_costate.len() == system.dim()).then_some((&c.initial_costate[..], &c.stuck_jumps[..]));
-    let series = sample_trajectory(&plant, &crate::graze::costate_run(&plant, &core.trajectory, c), costate, samples);
+    let series = sample_with_costates(&plant, &core.trajectory, &core.solution.certificate, samples);
     let f = &core.solution.frictionless;
     let run = match core.ignored {
         Some(run) => run,
