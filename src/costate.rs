@@ -173,8 +173,9 @@ pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[O
     // `l`: the map z -> lambda at the current instant, walking backwards from lambda(t_f).
     let mut l = DMatrix::zeros(n, n + m);
     l.view_mut((0, 0), (n, n)).fill_with_identity();
-    // Rows of each boundary in the order of time within it, boundaries latest first.
-    let mut groups: Vec<Vec<(DVector<f64>, Condition)>> = Vec::new();
+    // The rows latest first (reversed at the end: at one boundary a stick's row, which is
+    // before the jump, comes before the switch's, after it).
+    let mut rows: Vec<(DVector<f64>, Condition)> = Vec::new();
     let mut stick = m;
     let mut switch = traj.segments.windows(2).filter(|w| w[0].u != w[1].u).count();
     for (k, seg) in traj.segments.iter().enumerate().rev() {
@@ -185,12 +186,11 @@ pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[O
             break;
         }
         let prev = &traj.segments[k - 1];
-        let mut group = Vec::new();
         if prev.u != seg.u {
             switch -= 1;
         }
         if is_switch_condition(prev, seg) {
-            group.push(((sys.b().transpose() * &l).transpose(), Condition::Switch(switch)));
+            rows.push(((sys.b().transpose() * &l).transpose(), Condition::Switch(switch)));
         }
         match jump_in(plant, traj, k) {
             Jump::Reversal { factor } => {
@@ -205,7 +205,7 @@ pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[O
             Jump::Stick => {
                 stick -= 1;
                 l[(q, n + stick)] -= 1.0;
-                group.insert(0, (l.row(q).transpose(), Condition::Stick(stick)));
+                rows.push((l.row(q).transpose(), Condition::Stick(stick)));
             }
             Jump::Graze => {
                 stick -= 1;
@@ -216,9 +216,8 @@ pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[O
         if !l.row(q).iter().all(|v| v.is_finite()) {
             return Err(format!("the costate cannot be walked back through t = {:.4} (a velocity reversal with no deceleration before it)", seg.start));
         }
-        groups.push(group);
     }
-    let rows: Vec<(DVector<f64>, Condition)> = groups.into_iter().rev().flatten().collect();
+    rows.reverse();
     let mut matrix = DMatrix::zeros(rows.len(), n + m);
     for (i, (r, _)) in rows.iter().enumerate() {
         matrix.set_row(i, &r.transpose());
