@@ -208,22 +208,26 @@ fn arcs(plant: &Plant, traj: &Trajectory, phis: &[Option<DMatrix<f64>>], last: &
 /// exact Taylor steps of the costate flow; otherwise where it fails.
 fn switching_check(plant: &Plant, traj: &Trajectory, arcs: &[Arc], scale: f64) -> Option<String> {
     let margin = SIGN_MARGIN * scale.max(1e-300);
-    sign_steps(plant, traj, arcs, |k, start, step, g| {
+    let mut wrong: Option<(usize, f64)> = None;
+    sign_steps(plant, traj, arcs, &mut |k, start, step, g| {
         let mut c = *g;
         c[0] += margin;
         let root = if c[0] <= 0.0 { Some(0.0) } else { first_descent_root(&c, step) };
         match root {
             Some(r) => {
-                let u = traj.segments[k].u;
-                ControlFlow::Break(format!(
-                    "B^T lambda has the wrong sign at t = {:.4}, away from any control switch: Pontryagin's principle calls for u = {} there, the input is {}, so a faster manoeuvre exists",
-                    start + r,
-                    crate::error::human(-u),
-                    crate::error::human(u)
-                ))
+                wrong = Some((k, start + r));
+                ControlFlow::Break(())
             }
             None => ControlFlow::Continue(()),
         }
+    });
+    wrong.map(|(k, t)| {
+        let u = traj.segments[k].u;
+        format!(
+            "B^T lambda has the wrong sign at t = {t:.4}, away from any control switch: Pontryagin's principle calls for u = {} there, the input is {}, so a faster manoeuvre exists",
+            crate::error::human(-u),
+            crate::error::human(u)
+        )
     })
 }
 
@@ -233,11 +237,11 @@ type StepPolynomial = [f64; crate::propagation::TAYLOR_TERMS + 1];
 /// Walks the exact polynomial steps of `g = -sign(u) B^T lambda` over the sliding arcs of
 /// `traj` (steps of at most `max_step` of the costate flow, from each arc's start):
 /// `visit(arc index, step start time, step length, coefficients of g)` for each, in the order
-/// of time, until it breaks. The costate at each step's start comes from the arc's end,
+/// of time, until it breaks (then true). The costate at each step's start comes from the arc's end,
 /// stepped backwards (one exact step matrix per full step, the Taylor series for the partial
 /// one), for the reason of [`crate::costate`]: over a long damped arc a forward walk would
 /// multiply rounding by `e^{zeta omega tau}`.
-fn sign_steps<B>(plant: &Plant, traj: &Trajectory, arcs: &[Arc], mut visit: impl FnMut(usize, f64, f64, &StepPolynomial) -> ControlFlow<B>) -> Option<B> {
+fn sign_steps(plant: &Plant, traj: &Trajectory, arcs: &[Arc], visit: &mut dyn FnMut(usize, f64, f64, &StepPolynomial) -> ControlFlow<()>) -> bool {
     let sys = plant.system();
     let n = sys.dim();
     let sliding = costate_matrix(plant, Mode::Sliding(1.0));
@@ -283,12 +287,12 @@ fn sign_steps<B>(plant: &Plant, traj: &Trajectory, arcs: &[Arc], mut visit: impl
             lambda.copy_from_slice(&starts[n * j..n * (j + 1)]);
             let mut c = rows.coefficients(&[0.0; TAYLOR_TERMS + 1], &lambda);
             c.iter_mut().for_each(|ci| *ci *= sign);
-            if let ControlFlow::Break(b) = visit(k, seg.start + tau, step, &c) {
-                return Some(b);
+            if visit(k, seg.start + tau, step, &c).is_break() {
+                return true;
             }
         }
     }
-    None
+    false
 }
 
 /// Where the sign condition `u = -U sign(B^T lambda)` fails most on a trajectory.
@@ -332,7 +336,7 @@ pub(crate) fn wrong_signs(plant: &Plant, traj: &Trajectory, certificate: &Certif
     // The most negative sample of each exact step that has one below the margin:
     // (value, time, arc index, step polynomial, step start, step length)
     let mut samples: Vec<(f64, f64, usize, StepPolynomial, f64, f64)> = Vec::new();
-    sign_steps(plant, traj, &arcs, |k, start, step, c| {
+    sign_steps(plant, traj, &arcs, &mut |k, start, step, c| {
         let mut low: Option<(f64, f64)> = None;
         for j in 0..=WRONG_SIGN_SAMPLES {
             let r = step * j as f64 / WRONG_SIGN_SAMPLES as f64;
@@ -344,7 +348,7 @@ pub(crate) fn wrong_signs(plant: &Plant, traj: &Trajectory, certificate: &Certif
         if let Some((g, t)) = low {
             samples.push((g, t, k, *c, start, step));
         }
-        ControlFlow::<()>::Continue(())
+        ControlFlow::Continue(())
     });
     samples.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut out: Vec<WrongSign> = Vec::new();
