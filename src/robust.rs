@@ -604,8 +604,9 @@ fn augmented_matrix(system: &System) -> DMatrix<f64> {
 /// for `nu` (unique when [`NULL_RATIO`] allows), scaled so that `H(0) = 1 + U h(0) = 0`; `H` is then
 /// constant (an autonomous linear system). The verdict: `h` has the sign opposite to `u` on
 /// every arc, checked on [`SIGN_SAMPLES`] instants of each (a sampled check, unlike the plain
-/// certificate's exact root search). The certificate's `initial_costate` is `lambda(0)` of the
-/// doubled system (`4p` values: `x` then `z` costates); `stuck_jumps` is empty.
+/// certificate's exact root search). The certificate's `final_costate` is `lambda(t_f) = E nu`
+/// of the doubled system (`4p` values: `x` then `z` costates), `initial_costate` its
+/// `lambda(0)`; `stuck_jumps` is empty.
 pub fn augmented_certificate(system: &System, theta: &[f64]) -> Certificate {
     let n = system.dim();
     let p = system.masses();
@@ -684,7 +685,7 @@ pub fn augmented_certificate(system: &System, theta: &[f64]) -> Certificate {
         note = Some(format!("the Hamiltonian reaches {max_abs_hamiltonian:.2e} instead of staying 0"));
     }
     let switching_function_ok = note.is_none();
-    Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate: lambda0.iter().copied().collect(), final_costate: vec![], stuck_jumps: vec![], grazes: vec![], note }
+    Certificate { certified: note.is_none(), switching_function_ok, max_abs_hamiltonian, initial_costate: lambda0.iter().copied().collect(), final_costate: lambda_f.iter().copied().collect(), stuck_jumps: vec![], grazes: vec![], note }
 }
 
 /// The robust residual as the needle check reads it ([`crate::needle::Residual`]): `R` with
@@ -708,14 +709,17 @@ fn needle_certificate(plant: &Plant, d: f64, theta: &[f64], trajectory: &Traject
 }
 
 /// The switching function `h(t)` and Hamiltonian `H(t)` of the frictionless robust problem at
-/// `times`, from `lambda(0)` of [`augmented_certificate`] (`theta` the profile).
-fn augmented_series(system: &System, theta: &[f64], lambda0: &[f64], times: &[f64]) -> (Vec<f64>, Vec<f64>) {
+/// `times`, from `lambda(t_f)` of [`augmented_certificate`] (`theta` the profile), walked back
+/// as the certificate's own rows are (see [`crate::costate`]: forwards from `lambda(0)` a
+/// damped mode's component is lost to rounding).
+fn augmented_series(system: &System, theta: &[f64], lambda_f: &[f64], times: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let n = system.dim();
     let m = augmented_matrix(system);
     let mut bt = DVector::zeros(2 * n);
     bt.rows_mut(0, n).copy_from(system.b());
-    let l0 = DVector::from_column_slice(lambda0);
-    let (switches, _) = theta.split_at(theta.len() - 1);
+    let lf = DVector::from_column_slice(lambda_f);
+    let (switches, tf) = theta.split_at(theta.len() - 1);
+    let tf = tf[0];
     let input = crate::profile::input(system.u_max(), switches);
     let mut h = Vec::with_capacity(times.len());
     let mut ham = Vec::with_capacity(times.len());
@@ -732,7 +736,7 @@ fn augmented_series(system: &System, theta: &[f64], lambda0: &[f64], times: &[f6
         let u = input.levels[next];
         let (phi, gamma) = augmented_exp(&m, &(&bt * u), t - t0);
         let w = phi * &w0 + gamma;
-        let lambda = crate::propagation::expm(&(-m.transpose() * t)) * &l0;
+        let lambda = crate::propagation::expm(&(m.transpose() * (tf - t))) * &lf;
         h.push(bt.dot(&lambda));
         ham.push(1.0 + lambda.dot(&(&m * &w + &bt * u)));
     }
@@ -949,8 +953,8 @@ pub fn solve_robust_sampled(system: &System, d: f64, warm: Option<&Solution>, sa
     let traj = simulate_theta(&plant, &solution.profile().unknowns())?;
     let mut series = sample_trajectory(&plant, &traj, None, samples);
     let c = &solution.certificate;
-    if c.initial_costate.len() == 2 * system.dim() {
-        let (h, ham) = augmented_series(system, &solution.profile().unknowns(), &c.initial_costate, &series.time);
+    if c.final_costate.len() == 2 * system.dim() {
+        let (h, ham) = augmented_series(system, &solution.profile().unknowns(), &c.final_costate, &series.time);
         series.switching_function = h;
         series.hamiltonian = ham;
     } else {
@@ -1360,6 +1364,27 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
 mod tests {
     use super::*;
     use crate::simulation::Input;
+
+    #[test]
+    fn a_long_damped_robust_profile_has_its_switching_function_and_hamiltonian_plotted_from_t_f() {
+        // The benchmark with a damper c = 0.5, no friction, U = 0.05, d = 16: the robust
+        // profile that solve_robust returns (64.62 s, five switches). The damped mode's costate
+        // component is e^{-24} smaller at t = 0 than at t_f: the series walked forwards from
+        // lambda(0) drew H up to 1e-3 where the certificate (its rows from t_f) has 3e-11.
+        let sys = System::new(SystemParams { damping: vec![0.5], friction: 0.0, u_max: 0.05, ..Default::default() }).unwrap();
+        let theta = [30.96410662700814, 61.28028993681979, 61.84741210522573, 63.344988799628744, 64.12490694845697, 64.6222938884839];
+        let c = augmented_certificate(&sys, &theta);
+        assert!(c.certified, "{c:?}");
+        let times: Vec<f64> = (0..400).map(|k| theta[5] * k as f64 / 399.0).collect();
+        let (h, ham) = augmented_series(&sys, &theta, &c.final_costate, &times);
+        assert!(ham.iter().all(|v| v.abs() < 1e-9), "H up to {:e}", ham.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+        let input = crate::profile::input(sys.u_max(), &theta[..5]);
+        for (t, h) in times.iter().zip(&h) {
+            if theta[..5].iter().all(|s| (t - s).abs() > 1e-2) {
+                assert!(-input.level_at(*t).signum() * h > 0.0, "h = {h} at t = {t}");
+            }
+        }
+    }
 
     /// `dx(t_f)/dr` by central differences of two exact simulations with every spring scaled
     /// by `1 +- h`.
@@ -1821,9 +1846,9 @@ mod tests {
         let theta = [0.860060756288565, 1.947303404161664, 3.448774986009969, 4.950246567858276, 6.037489215731374, 6.897549972019939];
         let c = augmented_certificate(&sys, &theta);
         assert!(c.certified, "{c:?}");
-        assert_eq!(c.initial_costate.len(), 8);
+        assert_eq!((c.initial_costate.len(), c.final_costate.len()), (8, 8));
         let times: Vec<f64> = theta[..5].iter().copied().chain((0..50).map(|k| 6.8975 * k as f64 / 49.0)).collect();
-        let (h, ham) = augmented_series(&sys, &theta, &c.initial_costate, &times);
+        let (h, ham) = augmented_series(&sys, &theta, &c.final_costate, &times);
         assert!(h[..5].iter().all(|v| v.abs() < 1e-9), "h at the switches: {:?}", &h[..5]);
         assert!(ham.iter().all(|v| v.abs() < 1e-9), "H: {ham:?}");
         let g = augmented_certificate(&sys, &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0]);
@@ -1841,7 +1866,7 @@ mod tests {
         let input = crate::simulation::Input::bang_bang(sys.u_max(), &theta[..5]);
         let taus: Vec<f64> = (1..60).map(|k| 6.8975 * k as f64 / 60.0).filter(|t| theta.iter().all(|s| (s - t).abs() > 1e-3)).collect();
         let needle = crate::needle::switching_function(&r, &theta, &j, &|t| input.level_at(t), &taus);
-        let (h, _) = augmented_series(&sys, &theta, &c.initial_costate, &taus);
+        let (h, _) = augmented_series(&sys, &theta, &c.final_costate, &taus);
         let scale = h.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         for ((t, got), want) in taus.iter().zip(&needle).zip(&h) {
             assert!((got.unwrap() - want).abs() < 1e-5 * scale, "t = {t}: needle {got:?} vs costate {want}");

@@ -92,7 +92,8 @@ pub struct Certificate {
     pub initial_costate: Vec<f64>,
     /// `lambda(t_f)`, the null vector's costate part ([`crate::costate`] anchors the costate at
     /// the final time: walked forwards from `lambda(0)` a damped mode's component is lost to
-    /// rounding). Empty for a robust certificate, whose costate is `initial_costate`'s.
+    /// rounding). A robust certificate's is that of the doubled system (`4p` values,
+    /// [`crate::robust::augmented_certificate`]), or empty with friction.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub final_costate: Vec<f64>,
     /// Free jumps `nu` of the costate of `v_s` at the start of each stuck interval (eq. (59):
