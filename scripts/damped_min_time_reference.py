@@ -124,52 +124,40 @@ def refine(a, b, umax, target, switches, t, bias=0.0):
     return z[:n], z[n], np.max(np.abs(residual(z)))
 
 
+def case(label, m, k, c, pushed, umax, d, bracket, n=1200, bias=0.0):
+    """Minimum time of one chain, rest to rest over d: the LP's structure, then Newton."""
+    a, b = chain(m, k, c, pushed)
+    target = np.array([d] * len(m) + [0.0] * len(m))
+    t_lp, sw_lp = lp_minimum_time(a, b, umax, target, n, bracket[0], bracket[1], bias)
+    sw, t, err = refine(a, b, umax, target, np.array(sw_lp), t_lp, bias)
+    print(f"{label}: LP (N = {n}) T = {t_lp:.5f}, {len(sw_lp)} switches; refined T = {t:.15f}")
+    print("  switches", ", ".join(f"{s:.15f}" for s in sw), f"(residual {err:.1e})")
+
+
 def main():
     # The chain where the Rust solver's continuation in damping used to end at a fold: the
     # second mass pushed; the damping of the test in src/reachable.rs.
     m, k = [0.4850768915175451, 2.9981420702426074], [3.0281845461718366]
-    umax, d, pushed = 0.386342351059731, 12.964333888738572, 2
     for c in [0.1654, 0.3308]:
-        a, b = chain(m, k, [c], pushed)
-        target = np.array([d, d, 0.0, 0.0])
-        t_lp, sw_lp = lp_minimum_time(a, b, umax, target, 1200, 5.0, 60.0)
-        sw, t, err = refine(a, b, umax, target, np.array(sw_lp), t_lp)
-        print(f"c = {c}: LP (N = 1200) T = {t_lp:.5f}, {len(sw_lp)} switches; refined T = {t:.15f}")
-        print("  switches", ", ".join(f"{s:.15f}" for s in sw), f"(residual {err:.1e})")
+        case(f"c = {c}", m, k, [c], 2, 0.386342351059731, 12.964333888738572, (5.0, 60.0))
     # With friction f_c, while the pushed mass slides forwards throughout the plant is linear
     # with the net input u - f_c: the friction-biased profile (the paper's region IV). A damped
     # chain where that profile has five switches (the Rust solver's test
     # `a_damped_chain_whose_optimum_has_five_switches_is_solved_cold_and_along_a_damping_path`
     # checks that the pushed mass never stops on it).
-    m, k, c = [0.720218414904853, 1.5391316836269335], [2.4185831969151836], [0.3465301517298062]
-    umax, fc, d = 0.47471138780681654, 0.2298631475359733, 8.796777392188359
-    a, b = chain(m, k, c, 2)
-    target = np.array([d, d, 0.0, 0.0])
-    t_lp, sw_lp = lp_minimum_time(a, b, umax, target, 1200, 5.0, 60.0, fc)
-    sw, t, err = refine(a, b, umax, target, np.array(sw_lp), t_lp, fc)
-    print(f"biased by f_c = {fc}: LP (N = 1200) T = {t_lp:.5f}, {len(sw_lp)} switches; refined T = {t:.15f}")
-    print("  switches", ", ".join(f"{s:.15f}" for s in sw), f"(residual {err:.1e})")
+    fc = 0.2298631475359733
+    case(f"biased by f_c = {fc}", [0.720218414904853, 1.5391316836269335], [2.4185831969151836], [0.3465301517298062], 2,
+         0.47471138780681654, 8.796777392188359, (5.0, 60.0), bias=fc)
     # A long damped manoeuvre (U barely above f_c): the first arc lasts 261 s, over which the
     # damped mode's costate component grows by e^21 forwards (the Rust solver's test
     # `a_long_damped_manoeuvre_is_certified_to_its_end`; its costate is walked backwards).
-    m, k, c = [4.13229430116621, 2.359026580615645], [2.455634675055992], [0.24221206687718377]
-    umax, fc, d = 0.17044718929131694, 0.1676918152431042, 14.643088466870998
-    a, b = chain(m, k, c, 1)
-    target = np.array([d, d, 0.0, 0.0])
-    t_lp, sw_lp = lp_minimum_time(a, b, umax, target, 2400, 200.0, 300.0, fc)
-    sw, t, err = refine(a, b, umax, target, np.array(sw_lp), t_lp, fc)
-    print(f"long, biased by f_c = {fc}: LP (N = 2400) T = {t_lp:.5f}, {len(sw_lp)} switches; refined T = {t:.15f}")
-    print("  switches", ", ".join(f"{s:.15f}" for s in sw), f"(residual {err:.1e})")
+    fc = 0.1676918152431042
+    case(f"long, biased by f_c = {fc}", [4.13229430116621, 2.359026580615645], [2.455634675055992], [0.24221206687718377], 1,
+         0.17044718929131694, 14.643088466870998, (200.0, 300.0), n=2400, bias=fc)
     # Undamped, three masses: the solver's multi-start Newton on five switches (2p - 1) found
     # 8.043 here, an extremal but not the optimum, which has seven switches.
-    m, k, c = [0.4520127324123644, 3.24032584451719, 0.9791268134389436], [3.8466746731134425] * 2, [0.0, 0.0]
-    umax, d = 0.8209015705742091, 1.2199436348539794
-    a, b = chain(m, k, c, 3)
-    target = np.array([d, d, d, 0.0, 0.0, 0.0])
-    t_lp, sw_lp = lp_minimum_time(a, b, umax, target, 1200, 2.0, 12.0)
-    sw, t, err = refine(a, b, umax, target, np.array(sw_lp), t_lp)
-    print(f"three masses: LP (N = 1200) T = {t_lp:.5f}, {len(sw_lp)} switches; refined T = {t:.15f}")
-    print("  switches", ", ".join(f"{s:.15f}" for s in sw), f"(residual {err:.1e})")
+    case("three masses", [0.4520127324123644, 3.24032584451719, 0.9791268134389436], [3.8466746731134425] * 2, [0.0, 0.0], 3,
+         0.8209015705742091, 1.2199436348539794, (2.0, 12.0))
 
 
 if __name__ == "__main__":
