@@ -275,15 +275,20 @@ struct RobustTally {
 /// `points` seeded random points of the slider box solved cold with the robust option; with
 /// `path_steps > 0` also warm along a slider path of that many steps from the nearby point the
 /// plain coverage uses (`run`), compared with the cold answer.
-fn run_robust(points: usize, seed: u64, static_seed: Option<u64>, path_steps: usize) -> RobustTally {
+fn run_robust(points: usize, seed: u64, static_seed: Option<u64>, damping_seed: Option<u64>, path_steps: usize) -> RobustTally {
     use frictopt::robustness::robustness_on;
     let mut rng = Rng(seed);
     let mut fs_rng = static_seed.map(Rng);
+    let mut c_rng = damping_seed.map(Rng);
     let mut t = RobustTally::default();
     for _ in 0..points {
         let p = Point::random(&mut rng);
         let p = match fs_rng.as_mut() {
             Some(r) => p.with_static_ratio(r.range(1.0, 2.0)),
+            None => p,
+        };
+        let p = match c_rng.as_mut() {
+            Some(r) => p.with_damping(r.range(0.0, MAX_DAMPING)),
             None => p,
         };
         let start = p.nearby(&mut rng); // the same sample as `run`
@@ -394,7 +399,7 @@ fn report_robust(t: &mut RobustTally) -> String {
 #[test]
 #[ignore = "robust option (200 points): cargo test --release --test coverage robust -- --ignored --nocapture"]
 fn robust_coverage_of_the_slider_box() {
-    let mut t = run_robust(200, 7, None, 3);
+    let mut t = run_robust(200, 7, None, None, 3);
     let r = report_robust(&mut t);
     println!("{r}");
 }
@@ -404,7 +409,17 @@ fn robust_coverage_of_the_slider_box() {
 fn robust_coverage_with_static_friction_above_sliding() {
     // The points of `robust_coverage_of_the_slider_box`, each with f_s uniform in [f_c, 2 f_c]
     // (below 0.99 U), as `coverage_with_static_friction_above_sliding` draws them.
-    let mut t = run_robust(200, 7, Some(9), 3);
+    let mut t = run_robust(200, 7, Some(9), None, 3);
+    let r = report_robust(&mut t);
+    println!("{r}");
+}
+
+#[test]
+#[ignore = "robust option with a damper (100 points): cargo test --release --test coverage robust -- --ignored --nocapture"]
+fn robust_coverage_with_damping() {
+    // The first 100 points of `robust_coverage_of_the_slider_box`, each with a damper uniform
+    // in [0, MAX_DAMPING] beside the spring, as `coverage_with_damping` draws them.
+    let mut t = run_robust(100, 7, None, Some(2028), 3);
     let r = report_robust(&mut t);
     println!("{r}");
 }
@@ -416,7 +431,7 @@ fn robust_coverage_of_the_first_points() {
     // 27 leave less vibration than the plain profile at 10% stiffness error; 23 are certified
     // (11 with five switches, 10 with seven, 2 with nine; 16 before the descent's steps could
     // grow and a second pulse could be inserted). On all 200: see the README.
-    let mut t = run_robust(30, 7, None, 0);
+    let mut t = run_robust(30, 7, None, None, 0);
     let r = report_robust(&mut t);
     println!("{r}");
     assert!(t.converged as f64 >= 0.95 * t.points as f64, "{r}");
