@@ -83,19 +83,27 @@ impl Modes {
     /// `e^{A tau}` for this flow (any sign of `tau`).
     pub fn transition(&self, tau: f64) -> DMatrix<f64> {
         let p = self.mu.len();
-        let (mut c, mut sn, mut wsn) = (self.s.clone(), self.s.clone(), self.s.clone());
-        for (k, &mu) in self.mu.iter().enumerate() {
-            let (ck, sk) = functions(mu, tau);
-            c.column_mut(k).scale_mut(ck);
-            sn.column_mut(k).scale_mut(sk);
-            wsn.column_mut(k).scale_mut(-mu * sk);
+        let mut f = [(0.0, 0.0); MAX_MASSES];
+        for (fk, &mu) in f.iter_mut().zip(&self.mu) {
+            *fk = functions(mu, tau);
         }
+        // Each block is S diag(g(mu)) S^{-1}, multiplied into its place (one work matrix, no
+        // product temporaries: this runs for every segment of every run).
+        let mut work = self.s.clone();
         let mut out = DMatrix::zeros(2 * p, 2 * p);
-        let cos = &c * &self.s_inv;
-        out.view_mut((0, 0), (p, p)).copy_from(&cos);
-        out.view_mut((p, p), (p, p)).copy_from(&cos);
-        out.view_mut((0, p), (p, p)).copy_from(&(&sn * &self.s_inv));
-        out.view_mut((p, 0), (p, p)).copy_from(&(&wsn * &self.s_inv));
+        let blocks: [(usize, usize, &dyn Fn(usize) -> f64); 3] = [(0, 0, &|k| f[k].0), (0, p, &|k| f[k].1), (p, 0, &|k| -self.mu[k] * f[k].1)];
+        for (row, col, g) in blocks {
+            for k in 0..p {
+                work.column_mut(k).copy_from(&self.s.column(k));
+                work.column_mut(k).scale_mut(g(k));
+            }
+            out.view_mut((row, col), (p, p)).gemm(1.0, &work, &self.s_inv, 0.0);
+        }
+        for j in 0..p {
+            for i in 0..p {
+                out[(p + i, p + j)] = out[(i, j)];
+            }
+        }
         out
     }
 

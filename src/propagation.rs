@@ -258,11 +258,14 @@ impl EventRows {
         let n = row.len();
         let at = a.transpose();
         let mut r = DMatrix::zeros(TAYLOR_TERMS + 1, n);
-        let mut power = row.clone(); // row A^k (as a column)
+        // row A^k (as a column), each from the last without a product temporary (a plant
+        // builds two of these per solve).
+        let (mut power, mut next) = (row.clone(), DVector::zeros(n));
         let mut fact = 1.0;
         for k in 0..=TAYLOR_TERMS {
             if k > 0 {
-                power = &at * &power;
+                next.gemv(1.0, &at, &power, 0.0);
+                std::mem::swap(&mut power, &mut next);
                 fact *= k as f64;
             }
             for j in 0..n {
