@@ -230,13 +230,15 @@ fn check_damped(points: usize, seed: u64, damping_seed: u64, floor: f64) {
 
 #[test]
 fn coverage_with_damping() {
-    check_damped(40, 7, 13, 0.95);
+    // 40 of 40 certified since the costate is walked backwards from t_f (39 before).
+    check_damped(40, 7, 13, 0.975);
 }
 
 #[test]
 #[ignore = "long run (1,000 damped points): cargo test --release --test coverage damping -- --ignored --nocapture"]
 fn coverage_with_damping_long_run() {
-    check_damped(1000, 2026, 2028, 0.95);
+    // 99.3% certified (session 17; 98.2% before the backward costate walk).
+    check_damped(1000, 2026, 2028, 0.99);
 }
 
 /// What the robust option (`robust: stiffness`, `frictopt::robust`) reaches on the slider box.
