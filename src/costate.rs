@@ -18,9 +18,10 @@
 //! forwards, so in `lambda(0)` it is `e^{-zeta omega t_f}` smaller than the rest (`e^{-20}` on
 //! a long damped manoeuvre), below rounding, and a forward walk multiplies that rounding back
 //! up by the same factor. Backwards the flow shrinks what it does not keep, so the conditions'
-//! entries stay of the size of the costate itself, and each arc's costate is its own start
-//! value from the backward walk (the certificate's sign check then steps forwards over one arc
-//! only). For an undamped chain both directions are the same; the paper's own costates
+//! entries stay of the size of the costate itself, each arc's costate comes from the walk
+//! back to it ([`segment_costates`]), and within an arc the certificate's sign check and the
+//! sampled series step backwards from its end as well (a region IV arc can last hundreds of
+//! seconds). For an undamped chain both directions are the same; the paper's own costates
 //! (eq. (25), (43), (63)) are written from `lambda(0)`, which is reported alongside.
 //!
 //! Both the certificate ([`crate::certificate`]) and the sampled series ([`crate::series`])
