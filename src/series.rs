@@ -2,7 +2,7 @@
 //! Hamiltonian on a uniform grid, with every event instant included from both sides so that
 //! jumps plot as vertical edges.
 
-use nalgebra::DVector;
+use nalgebra::{DVector, DVectorView};
 
 use crate::costate::{costate_matrix, segment_costates, transitions};
 use crate::error::SolveError;
@@ -79,6 +79,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
     let zero = DVector::zeros(sys.dim());
     let mut tmp = zero.clone();
     let mut drift = zero.clone();
+    let mut costate_buffer: Vec<f64> = Vec::new();
     for (k, seg) in traj.segments.iter().enumerate() {
         let lambda = costates.and_then(|c| c.get(k)).map(|[_, end]| end);
         // Zero-length segments carry only jumps; slivers at rounding level (a stop found a hair
@@ -118,17 +119,22 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
         times.push(seg.end);
         // The costate at the sample instants, walked back from the segment's end (see
         // crate::costate: forwards, a long damped arc multiplies rounding by e^{zeta omega tau}).
-        let costates_here: Option<Vec<DVector<f64>>> = lambda.zip(cflow).map(|(end, cf)| {
-            let mut l = end.clone();
-            let mut out = vec![zero.clone(); times.len()];
-            for j in (0..times.len()).rev() {
-                if j + 1 < times.len() {
-                    cf.advance_mut(&mut l, times[j + 1] - times[j], &mut tmp);
+        // (into one buffer kept across segments: the page samples 400 instants per drag step)
+        let dim = sys.dim();
+        let here = match lambda.zip(cflow) {
+            Some((end, cf)) => {
+                let mut l = end.clone();
+                costate_buffer.resize(dim * times.len(), 0.0);
+                for j in (0..times.len()).rev() {
+                    if j + 1 < times.len() {
+                        cf.advance_mut(&mut l, times[j + 1] - times[j], &mut tmp);
+                    }
+                    costate_buffer[dim * j..dim * (j + 1)].copy_from_slice(l.as_slice());
                 }
-                out[j] = l.clone();
+                true
             }
-            out
-        });
+            None => false,
+        };
         let mut x = seg.x0.clone();
         let mut t_prev = seg.start;
         for (j, &t) in times.iter().enumerate() {
@@ -140,7 +146,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
                 }
             }
             t_prev = t;
-            let l = costates_here.as_ref().map(|c| &c[j]);
+            let l = here.then(|| DVectorView::from_slice(&costate_buffer[dim * j..dim * (j + 1)], dim));
             let u_net = match seg.mode {
                 Mode::Sliding(sigma) => seg.u - fc * sigma,
                 Mode::Stuck => -sys.coupling_force(&x),
@@ -153,7 +159,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
                     // H = 1 + lambda^T (A_mode x + f_mode)
                     drift.copy_from(flow.f());
                     drift.gemv(1.0, flow.a(), &x, 1.0);
-                    out.switching_function.push(sys.b().dot(lv));
+                    out.switching_function.push(sys.b().dot(&lv));
                     out.hamiltonian.push(1.0 + lv.dot(&drift));
                 }
                 None => {
