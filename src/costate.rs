@@ -193,29 +193,24 @@ pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[O
         if is_switch_condition(prev, seg) {
             rows.push(((sys.b().transpose() * &l).transpose(), Condition::Switch(switch)));
         }
-        match jump_in(plant, traj, k) {
-            Jump::Reversal { factor } => {
-                let row = l.row(q) / factor;
-                l.set_row(q, &row);
-            }
-            Jump::Breakaway { gain } => {
-                let g = plant.system().force_gradient();
-                let lq = l.row(q) / (1.0 - gain * g[q]);
-                l.ger(gain, &g, &lq.transpose(), 1.0);
-            }
-            Jump::Stick => {
-                stick -= 1;
-                l[(q, n + stick)] -= 1.0;
-                rows.push((l.row(q).transpose(), Condition::Stick(stick)));
-            }
-            Jump::Graze => {
-                stick -= 1;
-                l[(q, n + stick)] -= 1.0;
-            }
-            Jump::None => {}
+        // The jump undone on the map, column by column (it is linear in lambda and in its own
+        // free jump, whose column is the stick's).
+        let jump = jump_in(plant, traj, k);
+        let free = matches!(jump, Jump::Stick | Jump::Graze);
+        if free {
+            stick -= 1;
         }
-        if !l.row(q).iter().all(|v| v.is_finite()) {
+        let mut undone = true;
+        for j in 0..n + m {
+            let mut column = l.column(j).clone_owned();
+            undone &= jump.unapply(plant, &mut column, if free && j == n + stick { 1.0 } else { 0.0 });
+            l.set_column(j, &column);
+        }
+        if !undone || !l.row(q).iter().all(|v| v.is_finite()) {
             return Err(format!("the costate cannot be walked back through t = {:.4} (a velocity reversal with no deceleration before it)", seg.start));
+        }
+        if jump == Jump::Stick {
+            rows.push((l.row(q).transpose(), Condition::Stick(stick)));
         }
     }
     rows.reverse();
