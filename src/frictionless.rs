@@ -396,6 +396,62 @@ pub fn biased_optimum(system: &System, d: f64, bias: f64, start: &[f64]) -> Resu
     Ok((theta, iters))
 }
 
+/// The rigid-body bang-bang of the biased plant (accelerate with `U - bias` until `t_1`, brake
+/// with `U + bias` for `t_2`): `(t_1, t_2)` for a displacement `d`.
+fn rigid_body_switch(system: &System, d: f64, bias: f64) -> (f64, f64) {
+    let m = system.total_mass();
+    let umax = system.u_max();
+    let (acc, dec) = ((umax - bias) / m, (umax + bias) / m);
+    // acc t1 = dec t2 and acc t1^2 / 2 + dec t2^2 / 2 = d.
+    let t1 = (2.0 * d * dec / (acc * (acc + dec))).sqrt();
+    (t1, acc * t1 / dec)
+}
+
+/// Pulse placements of [`pulse_pair_seeds`] in the accelerating or braking arc: where the
+/// first pulse starts, as a fraction of the room left, and the pulse width in periods of the
+/// first flexible mode.
+const PULSE_PLACES: [f64; 3] = [0.2, 0.5, 0.8];
+const PULSE_WIDTHS: [f64; 2] = [0.15, 0.35];
+
+/// The rigid-body bang-bang of the biased plant ([`rigid_body_switch`]) with the `p - 1` pulse
+/// pairs that cancel the vibration placed in its accelerating arc (`before` its switch) or in
+/// its braking arc, at the [`PULSE_PLACES`] and [`PULSE_WIDTHS`]: starting profiles, not
+/// solutions of anything.
+fn pulse_pair_seeds(system: &System, d: f64, bias: f64, before: bool) -> Vec<Vec<f64>> {
+    let p = system.masses();
+    let (t1, t2) = rigid_body_switch(system, d, bias);
+    let Some(&w) = system.flexible_frequencies().first() else { return Vec::new() };
+    let period = 2.0 * std::f64::consts::PI / w;
+    let mut seeds = Vec::new();
+    for &s in &PULSE_PLACES {
+        for &width in &PULSE_WIDTHS {
+            let pulse = (width * period).min(0.3 * if before { t1 } else { t2 } / (p - 1) as f64);
+            let pairs = 2 * (p - 1);
+            let room = if before { t1 } else { t2 } - pulse * pairs as f64;
+            let mut theta = Vec::with_capacity(2 * p);
+            if before {
+                theta.extend((0..pairs).map(|j| s * room + pulse * j as f64));
+                theta.push(t1);
+            } else {
+                theta.push(t1);
+                theta.extend((0..pairs).map(|j| t1 + s * room + pulse * (j + 1) as f64));
+            }
+            theta.push(t1 + t2);
+            seeds.push(theta);
+        }
+    }
+    seeds
+}
+
+/// Starts with the vibration-cancelling pulse pairs in the braking arc of the rigid-body
+/// bang-bang with bias `f_c` ([`pulse_pair_seeds`]), for Newton on the plant with friction
+/// itself: where the pushed mass reverses or sticks while braking (a light pushed mass, strong
+/// friction), such extremals exist on the plant with friction but not on the linear biased
+/// plant, so [`biased_branches`] cannot polish them (see [`crate::solver`]).
+pub fn braking_pulse_seeds(system: &System, d: f64, bias: f64) -> Vec<Vec<f64>> {
+    pulse_pair_seeds(system, d, bias, false).into_iter().filter(|t| crate::profile::admissible(t)).collect()
+}
+
 /// Other branches of the friction-biased problem: the rigid-body bang-bang of the biased plant
 /// (accelerate with `U - bias`, brake with `U + bias`) with the `p - 1` pulse pairs that cancel
 /// the vibration placed before or after its main switch, at several positions, each polished by
@@ -403,34 +459,11 @@ pub fn biased_optimum(system: &System, d: f64, bias: f64, start: &[f64]) -> Resu
 /// [`biased_optimum`] reaches only one of them, not always the fastest).
 pub fn biased_branches(system: &System, d: f64, bias: f64) -> Vec<Vec<f64>> {
     let p = system.masses();
-    let m = system.total_mass();
-    let umax = system.u_max();
-    let (acc, dec) = ((umax - bias) / m, (umax + bias) / m);
-    // Rigid body: acc t1 = dec t2 and acc t1^2 / 2 + dec t2^2 / 2 = d.
-    let t1 = (2.0 * d * dec / (acc * (acc + dec))).sqrt();
-    let t2 = acc * t1 / dec;
+    let (t1, t2) = rigid_body_switch(system, d, bias);
     let Some(&w) = system.flexible_frequencies().first() else { return Vec::new() };
     let period = 2.0 * std::f64::consts::PI / w;
-    let mut seeds: Vec<Vec<f64>> = Vec::new();
-    for &before in &[true, false] {
-        for &s in &[0.2, 0.5, 0.8] {
-            for &width in &[0.15, 0.35] {
-                let pulse = (width * period).min(0.3 * if before { t1 } else { t2 } / (p - 1) as f64);
-                let pairs = 2 * (p - 1);
-                let room = if before { t1 } else { t2 } - pulse * pairs as f64;
-                let mut theta = Vec::with_capacity(2 * p);
-                if before {
-                    theta.extend((0..pairs).map(|j| s * room + pulse * j as f64));
-                    theta.push(t1);
-                } else {
-                    theta.push(t1);
-                    theta.extend((0..pairs).map(|j| t1 + s * room + pulse * (j + 1) as f64));
-                }
-                theta.push(t1 + t2);
-                seeds.push(theta);
-            }
-        }
-    }
+    let mut seeds = pulse_pair_seeds(system, d, bias, true);
+    seeds.extend(pulse_pair_seeds(system, d, bias, false));
     // A certified profile has every zero of its switching function (`c0 + c1 t` plus the
     // modes' oscillations) within about a period of the rigid-body switch: clusters of switches
     // there, at several centres and spacings.

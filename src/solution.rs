@@ -156,6 +156,10 @@ pub enum Origin {
     /// solves): a faster profile, polished into an extremal by Newton where one is there, else
     /// the feasible profile where the descent stopped (not certified).
     KinkDescent,
+    /// Newton on the plant with friction straight from the rigid-body bang-bang with the
+    /// vibration-cancelling pulse pairs in its braking arc, where the pushed mass reverses or
+    /// sticks on that start ([`crate::frictionless::braking_pulse_seeds`]).
+    BrakingPulses,
 }
 
 /// Another extremal the solver found for the same problem (kept so that a warm start can track

@@ -734,3 +734,39 @@ fn a_pulse_newton_shrinks_to_nothing_does_not_hide_the_descent() {
     let run = plant.simulate(&Input::bang_bang(sys.u_max(), &sol.control_switches), sol.final_time).unwrap();
     assert!((&run.final_state - sys.target(d)).amax() <= 1e-9 * d, "{:?}", run.final_state);
 }
+
+#[test]
+fn a_certified_extremal_is_not_the_answer_where_a_faster_profile_exists() {
+    // A path mismatch of the 5,000-point coverage run (issue #7), in the corner of a light
+    // pushed mass on a stiff spring under strong friction: the cold solve's only extremal was
+    // the friction continuation's three-switch 6.0802135838, certified (Pontryagin's
+    // conditions are necessary only), while a slider path reached a faster three-switch
+    // extremal (6.0214169800, not certified: the pushed mass reverses while braking, so the
+    // linear biased plant has no such branch) and from it a certified five-switch answer.
+    // Newton on the plant with friction from the rigid-body bang-bang with its pulse pair in
+    // the braking arc (origin BrakingPulses) now finds that branch cold.
+    let (m1, m2, k, u, fc, d) = (0.11627557862580754, 3.8693690903687066, 3.8293168711801604, 2.247146003774515, 0.6639537929037312, 4.7326268277070085);
+    let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
+    let cold = solve(&sys, d, None).unwrap();
+    assert!(cold.certificate.certified, "{:?}", cold.certificate.note);
+    let slower = cold.candidates.iter().find(|c| close(c.final_time, 6.0802135838, 1e-9)).unwrap_or_else(|| panic!("the certified three-switch extremal is not among {:?}", cold.candidates));
+    assert_eq!(slower.control_switches.len(), 3);
+    assert!(cold.candidates.iter().any(|c| c.origin == frictopt::Origin::BrakingPulses && close(c.final_time, 6.02141698, 1e-8)), "{:?}", cold.candidates);
+    assert!(cold.final_time < 0.98 * slower.final_time, "{} vs {}", cold.final_time, slower.final_time);
+    // Independently of the solver: a crude Euler simulation with its own stick-slip logic
+    // ends at the target at rest under the faster input (to its first-order error), and the
+    // same input stopped 1% early misses by far more; so the certified 6.0802 is no optimum.
+    let miss = |end: [f64; 4]| [end[0] - d, end[1] - d, end[2], end[3]].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let end = euler_stick_slip([m1, m2], k, u, fc, cold.profile().initial_sign, &cold.control_switches, cold.final_time, 2e-6);
+    let early = euler_stick_slip([m1, m2], k, u, fc, cold.profile().initial_sign, &cold.control_switches, 0.99 * cold.final_time, 2e-6);
+    println!("t_f {:.10} ({} switches): Euler miss {:.2e}, stopped 1% early {:.2e}", cold.final_time, cold.control_switches.len(), miss(end), miss(early));
+    assert!(miss(end) <= 1e-4 * d && miss(early) > 10.0 * miss(end), "{end:?} {early:?}");
+    // A slider step of 1% in d from here, warm-started from this answer as the page does,
+    // gives what a cold solve gives there. (A warm start that knows only the slower certified
+    // extremal keeps it: the cold starts are skipped where every tracked branch is still there
+    // and certified; the slider paths of the coverage run measure what that leaves.)
+    let warm = solve(&sys, 1.01 * d, Some(&cold)).unwrap();
+    let again = solve(&sys, 1.01 * d, None).unwrap();
+    assert!(close(warm.final_time, again.final_time, 1e-9 * again.final_time), "warm {} vs cold {}", warm.final_time, again.final_time);
+    assert!(warm.certificate.certified, "{:?}", warm.certificate.note);
+}

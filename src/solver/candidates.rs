@@ -7,7 +7,7 @@ use nalgebra::DMatrix;
 use super::insertion::{exact_profile, graze_solve, newton_augmented, without_empty_pulses};
 use super::{newton_friction, newton_friction_plain, same, simulate_theta, MAX_CONTINUATION_STEPS};
 use crate::error::SolveError;
-use crate::frictionless::{biased_branches, biased_optimum};
+use crate::frictionless::{biased_branches, biased_optimum, braking_pulse_seeds};
 use crate::profile::admissible;
 use crate::simulation::{Plant, Trajectory};
 use crate::solution::Origin;
@@ -114,6 +114,24 @@ impl<'a> Search<'a> {
         for theta in starts {
             if !self.knows(&theta) {
                 self.newton_from(theta, None, Origin::FrictionBiased);
+            }
+        }
+        self.braking_pulses();
+    }
+
+    /// Newton on the plant with friction from the [`braking_pulse_seeds`] on which the pushed
+    /// mass reverses or sticks before the last arc (elsewhere the seed is a start for the
+    /// linear biased plant, which [`Self::friction_biased`] has polished): there the plant
+    /// with friction has extremals that the linear biased plant lacks, and one of them can be
+    /// faster than every other start's (measured on the 5,000-point coverage run: at 11 points a
+    /// certified answer was slower than one that a slider path reached from such a branch).
+    fn braking_pulses(&mut self) {
+        let sys = self.plant.system();
+        for theta in braking_pulse_seeds(sys, self.d, sys.friction()) {
+            let n = theta.len() - 1;
+            let Ok(run) = simulate_theta(self.plant, &theta) else { continue };
+            if run.velocity_zeros(0.0).iter().any(|&t| t < theta[n - 1]) && !self.knows(&theta) {
+                self.newton_from(theta, None, Origin::BrakingPulses);
             }
         }
     }
