@@ -449,7 +449,14 @@ fn pulse_pair_seeds(system: &System, d: f64, bias: f64, before: bool) -> Vec<Vec
 /// friction), such extremals exist on the plant with friction but not on the linear biased
 /// plant, so [`biased_branches`] cannot polish them (see [`crate::solver`]).
 pub fn braking_pulse_seeds(system: &System, d: f64, bias: f64) -> Vec<Vec<f64>> {
-    pulse_pair_seeds(system, d, bias, false).into_iter().filter(|t| crate::profile::admissible(t)).collect()
+    let mut seeds: Vec<Vec<f64>> = Vec::new();
+    // (two widths give the same seed where both are capped by the braking arc's length)
+    for theta in pulse_pair_seeds(system, d, bias, false) {
+        if crate::profile::admissible(&theta) && !seeds.contains(&theta) {
+            seeds.push(theta);
+        }
+    }
+    seeds
 }
 
 /// Other branches of the friction-biased problem: the rigid-body bang-bang of the biased plant

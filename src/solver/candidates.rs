@@ -125,13 +125,19 @@ impl<'a> Search<'a> {
     /// with friction has extremals that the linear biased plant lacks, and one of them can be
     /// faster than every other start's (measured on the 5,000-point coverage run: at 11 points a
     /// certified answer was slower than one that a slider path reached from such a branch).
+    /// The seeds are tried in turn until one converges to an extremal already found (the
+    /// others then mostly land there too: at the paper's benchmark, d = 1, all of them do).
     fn braking_pulses(&mut self) {
         let sys = self.plant.system();
         for theta in braking_pulse_seeds(sys, self.d, sys.friction()) {
             let n = theta.len() - 1;
             let Ok(run) = simulate_theta(self.plant, &theta) else { continue };
-            if run.velocity_zeros(0.0).iter().any(|&t| t < theta[n - 1]) && !self.knows(&theta) {
-                self.newton_from(theta, None, Origin::BrakingPulses);
+            if !run.velocity_zeros(0.0).iter().any(|&t| t < theta[n - 1]) || self.knows(&theta) {
+                continue;
+            }
+            let before = self.found.len();
+            if self.newton_from(theta, None, Origin::BrakingPulses) && self.found.len() == before {
+                break;
             }
         }
     }
