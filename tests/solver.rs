@@ -753,9 +753,14 @@ fn a_certified_extremal_is_not_the_answer_where_a_faster_profile_exists() {
     assert_eq!(slower.control_switches.len(), 3);
     assert!(cold.candidates.iter().any(|c| c.origin == frictopt::Origin::BrakingPulses && close(c.final_time, 6.02141698, 1e-8)), "{:?}", cold.candidates);
     assert!(cold.final_time < 0.98 * slower.final_time, "{} vs {}", cold.final_time, slower.final_time);
-    // Independently of the solver, the faster input reaches the target: so the certified
-    // 6.0802 is no optimum.
-    reaches_the_target_by_euler([m1, m2], k, u, fc, d, &cold);
+    // Independently of the solver: a crude Euler simulation with its own stick-slip logic
+    // ends at the target at rest under the faster input (to its first-order error), and the
+    // same input stopped 1% early misses by far more; so the certified 6.0802 is no optimum.
+    let miss = |end: [f64; 4]| [end[0] - d, end[1] - d, end[2], end[3]].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let end = euler_stick_slip([m1, m2], k, u, fc, cold.profile().initial_sign, &cold.control_switches, cold.final_time, 2e-6);
+    let early = euler_stick_slip([m1, m2], k, u, fc, cold.profile().initial_sign, &cold.control_switches, 0.99 * cold.final_time, 2e-6);
+    println!("t_f {:.10} ({} switches): Euler miss {:.2e}, stopped 1% early {:.2e}", cold.final_time, cold.control_switches.len(), miss(end), miss(early));
+    assert!(miss(end) <= 1e-4 * d && miss(early) > 10.0 * miss(end), "{end:?} {early:?}");
     // A slider step of 1% in d from here, warm-started from this answer as the page does,
     // gives what a cold solve gives there. (A warm start that knows only the slower certified
     // extremal keeps it: the cold starts are skipped where every tracked branch is still there
@@ -764,37 +769,4 @@ fn a_certified_extremal_is_not_the_answer_where_a_faster_profile_exists() {
     let again = solve(&sys, 1.01 * d, None).unwrap();
     assert!(close(warm.final_time, again.final_time, 1e-9 * again.final_time), "warm {} vs cold {}", warm.final_time, again.final_time);
     assert!(warm.certificate.certified, "{:?}", warm.certificate.note);
-}
-
-/// A crude Euler simulation with its own stick-slip logic ([`euler_stick_slip`]) ends at the
-/// target at rest under the input of `sol` (to its first-order error), and the same input
-/// stopped 1% early misses by far more: an independent check that `sol` is feasible.
-fn reaches_the_target_by_euler(m: [f64; 2], k: f64, u: f64, fc: f64, d: f64, sol: &Solution) {
-    let miss = |end: [f64; 4]| [end[0] - d, end[1] - d, end[2], end[3]].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let end = euler_stick_slip(m, k, u, fc, sol.profile().initial_sign, &sol.control_switches, sol.final_time, 2e-6);
-    let early = euler_stick_slip(m, k, u, fc, sol.profile().initial_sign, &sol.control_switches, 0.99 * sol.final_time, 2e-6);
-    println!("t_f {:.10} ({} switches): Euler miss {:.2e}, stopped 1% early {:.2e}", sol.final_time, sol.control_switches.len(), miss(end), miss(early));
-    assert!(miss(end) <= 1e-4 * d && miss(early) > 10.0 * miss(end), "{end:?} {early:?}");
-}
-
-#[test]
-fn a_certified_answer_is_left_for_a_faster_one_below_a_slower_failing_candidate() {
-    // A path mismatch of the 5,000-point coverage run (issue #7): the cold solve's answer was
-    // the certified three-switch 8.8179826624, while a slider path ended on a certified
-    // five-switch 8.7166102898. The cold solve had that profile's start all along: its slower
-    // candidate 8.8924426 fails its certificate, and the kink-crossing descent from it ends on
-    // the five-switch answer, below the certified one.
-    let (m1, m2, k, u, fc, d) = (0.448755028947719, 2.927961045161198, 4.694370168995773, 2.375103905312941, 0.6676802861743899, 12.144830895603844);
-    let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
-    let cold = solve(&sys, d, None).unwrap();
-    assert!(cold.certificate.certified, "{:?}", cold.certificate.note);
-    assert_eq!((cold.origin, cold.control_switches.len()), (frictopt::Origin::KinkDescent, 5), "{:?}", cold.candidates);
-    assert!(close(cold.final_time, 8.7166102898, 1e-9), "{:.10}", cold.final_time);
-    for slower in [8.8179826624, 8.8924426] {
-        assert!(cold.candidates.iter().any(|c| c.control_switches.len() == 3 && close(c.final_time, slower, 1e-6)), "{slower} not among {:?}", cold.candidates);
-    }
-    reaches_the_target_by_euler([m1, m2], k, u, fc, d, &cold);
-    // The quick solve of a dragged slider (no descents) keeps the certified three-switch one.
-    let quick = frictopt::solve_sampled_with(&sys, d, None, 2, frictopt::Effort::Interactive).unwrap().solution;
-    assert!(close(quick.final_time, 8.8179826624, 1e-9), "{}", quick.final_time);
 }

@@ -371,12 +371,6 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
         Some(c) if descent && !c.certificate.certified && kink_descent(&mut search, &c) => Some(choose(plant, d, search.found.clone()).unwrap_or(c)),
         other => other,
     };
-    // A certified answer is an extremal, not necessarily the optimum: where a slower candidate
-    // fails its certificate, the descent from it can end below the answer (thorough effort).
-    let chosen = match chosen {
-        Some(c) if descent && c.certificate.certified && descend_from_slower(&mut search, &c) => Some(choose(plant, d, search.found.clone()).unwrap_or(c)),
-        other => other,
-    };
     let Some(chosen) = chosen else { return Err(no_solution(plant, d, &search)) };
     let iterations = search.iterations;
     let Chosen { theta, origin, jacobian, trajectory, certificate, residual, candidates } = chosen;
@@ -553,52 +547,6 @@ fn kink_descent(search: &mut Search, chosen: &Chosen) -> bool {
         if !search.knows(&r.theta) {
             search.found.push(Found { theta: r.theta, origin: Origin::KinkDescent, jacobian: None, plain: None });
             added = true;
-        }
-    }
-    added
-}
-
-/// Slower candidates [`descend_from_slower`] descends from, at most (fastest first).
-const SLOWER_STARTS: usize = 2;
-
-/// How much slower than the answer, relative to its `t_f`, a candidate [`descend_from_slower`]
-/// descends from may be (the descents measured below gained 2-8% on their start).
-const SLOWER_REACH: f64 = 0.1;
-
-/// Pontryagin's conditions are necessary only: a certified answer can be slower than the
-/// optimum. Where the answer's pushed mass reverses or sticks (the stick-slip corner) and a
-/// slower exact candidate fails its certificate, the failure says where a profile faster than
-/// that candidate exists, and [`insertion::kink_descent`] from it can end below the answer
-/// (at most [`SLOWER_STARTS`] candidates, within [`SLOWER_REACH`] of the answer). Measured on
-/// the 5,000-point coverage run: at the 4 path mismatches where a slider path beat a certified
-/// cold answer (e.g. `m = 0.449, 2.928`, `k = 4.69`: 8.8180 cold, 8.7166 on the path), the
-/// descent from the slower candidate found the path's answer or a faster one, certified, in
-/// 35-140 ms. What it finds joins the search (origin [`Origin::KinkDescent`]) when it is faster
-/// than the answer; returns true when something was added.
-#[cold]
-#[inline(never)]
-fn descend_from_slower(search: &mut Search, chosen: &Chosen) -> bool {
-    let tf = chosen.theta[chosen.theta.len() - 1];
-    let tol = 1e-9 * tf;
-    if chosen.trajectory.velocity_zeros(tol).is_empty() && chosen.trajectory.stuck_intervals(tol).is_empty() {
-        return false;
-    }
-    let plant = search.plant;
-    let mut added = false;
-    let slower = chosen.candidates.iter().skip(1).filter(|c| c.certified != Some(true) && c.final_time <= (1.0 + SLOWER_REACH) * tf);
-    for c in slower.take(SLOWER_STARTS) {
-        let mut theta = c.control_switches.clone();
-        theta.push(c.final_time);
-        let Ok(traj) = simulate_theta(plant, &theta) else { continue };
-        let certificate = certify(plant, &traj);
-        if certificate.certified {
-            continue;
-        }
-        for r in insertion::kink_descent(plant, search.d, &theta, &traj, &certificate, &mut search.iterations) {
-            if r.theta[r.theta.len() - 1] < tf && !search.knows(&r.theta) {
-                search.found.push(Found { theta: r.theta, origin: Origin::KinkDescent, jacobian: None, plain: None });
-                added = true;
-            }
         }
     }
     added
