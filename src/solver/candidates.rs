@@ -33,11 +33,15 @@ pub(crate) struct Search<'a> {
     pub found: Vec<Found>,
     /// `(final-state error, iterate)` of the failed start that came closest.
     pub closest: Option<(f64, Found)>,
+    /// Whether the cold starts include [`Self::braking_pulses`] (the thorough solve only: in
+    /// the stick-slip corner its Newton runs cost tens of milliseconds a point, and a sweep
+    /// there runs the cold starts at dozens of its points).
+    pub thorough: bool,
 }
 
 impl<'a> Search<'a> {
     pub fn new(plant: &'a Plant, d: f64) -> Self {
-        Self { plant, d, iterations: 0, found: Vec::new(), closest: None }
+        Self { plant, d, iterations: 0, found: Vec::new(), closest: None, thorough: false }
     }
 
     /// True when `theta` is already among the found extremals.
@@ -116,7 +120,9 @@ impl<'a> Search<'a> {
                 self.newton_from(theta, None, Origin::FrictionBiased);
             }
         }
-        self.braking_pulses();
+        if self.thorough {
+            self.braking_pulses();
+        }
     }
 
     /// Newton on the plant with friction from the [`braking_pulse_seeds`] on which the pushed

@@ -334,6 +334,7 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     validate_displacement(d)?;
     let system = plant.system();
     let mut search = Search::new(plant, d);
+    search.thorough = descent;
     let frictionless = frictionless_start(system, d, warm, &mut search.iterations)?;
     // A warm start tracks every extremal the previous solution knew; when all of them are
     // still there and the fastest is still certified, no branch can have been lost on the way,
