@@ -85,9 +85,12 @@ export async function chartsDrawn(page) {
   await frames(page);
 }
 
-/** Waits until no background result (the sweep, the robustness curves) is being recomputed. */
-export async function sweepSettled(page) {
-  await page.waitForFunction(() => !document.querySelector('#plots figure.pending'), null, { timeout: 20000 });
+/**
+ * Waits until no background result (the sweep, the robustness curves) is being recomputed
+ * (`timeout` in ms).
+ */
+export async function sweepSettled(page, timeout = 20000) {
+  await page.waitForFunction(() => !document.querySelector('#plots figure.pending'), null, { timeout });
   await chartsDrawn(page);
   await frames(page);
 }

@@ -456,7 +456,9 @@ test('the robust checkbox: more switches, a longer t_f with its price, both prof
   await failing.uncheck('#robust');
   await failing.waitForFunction(() => document.getElementById('robust-error').textContent === '' && document.getElementById('status').textContent === 'ok', null, { timeout: 20000 });
   check((await text(failing, '#tf')) === fallbackTf, `unticked t_f ${await text(failing, '#tf')} is not the plain profile drawn before, ${fallbackTf}`);
-  await sweepSettled(failing);
+  // (the Figure 10 sweep of this stick-slip corner runs the cold starts at many of its points:
+  // 7-11 s natively on the 2-core machine, longer in wasm, so more than the usual 20 s)
+  await sweepSettled(failing, 60000);
   noProblems(failing);
   await closePage(failing);
 });
