@@ -40,8 +40,8 @@ pub(crate) struct Search<'a> {
 }
 
 impl<'a> Search<'a> {
-    pub fn new(plant: &'a Plant, d: f64) -> Self {
-        Self { plant, d, iterations: 0, found: Vec::new(), closest: None, thorough: false }
+    pub fn new(plant: &'a Plant, d: f64, thorough: bool) -> Self {
+        Self { plant, d, iterations: 0, found: Vec::new(), closest: None, thorough }
     }
 
     /// True when `theta` is already among the found extremals.
@@ -136,9 +136,12 @@ impl<'a> Search<'a> {
     fn braking_pulses(&mut self) {
         let sys = self.plant.system();
         for theta in braking_pulse_seeds(sys, self.d, sys.friction()) {
+            if self.knows(&theta) {
+                continue;
+            }
             let n = theta.len() - 1;
             let Ok(run) = simulate_theta(self.plant, &theta) else { continue };
-            if !run.velocity_zeros(0.0).iter().any(|&t| t < theta[n - 1]) || self.knows(&theta) {
+            if !run.velocity_zeros(0.0).iter().any(|&t| t < theta[n - 1]) {
                 continue;
             }
             let before = self.found.len();

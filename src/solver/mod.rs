@@ -333,8 +333,7 @@ fn from_lower_friction(search: &mut Search) -> bool {
 fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, fallback: bool, descent: bool) -> Result<Core, SolveError> {
     validate_displacement(d)?;
     let system = plant.system();
-    let mut search = Search::new(plant, d);
-    search.thorough = descent;
+    let mut search = Search::new(plant, d, descent);
     let frictionless = frictionless_start(system, d, warm, &mut search.iterations)?;
     // A warm start tracks every extremal the previous solution knew; when all of them are
     // still there and the fastest is still certified, no branch can have been lost on the way,
