@@ -4,7 +4,7 @@
 
 use frictopt::frictionless::{frictionless_optimum, linear_final_state};
 use frictopt::simulation::{Input, Plant};
-use frictopt::{sample, solve, sweep, Region, Solution, System, SystemParams};
+use frictopt::{sample, solve, sweep, Candidate, Region, Solution, System, SystemParams};
 
 fn benchmark(d: f64) -> Solution {
     solve(&System::benchmark(), d, None).unwrap_or_else(|e| panic!("d = {d}: {e}"))
@@ -769,4 +769,45 @@ fn a_certified_extremal_is_not_the_answer_where_a_faster_profile_exists() {
     let again = solve(&sys, 1.01 * d, None).unwrap();
     assert!(close(warm.final_time, again.final_time, 1e-9 * again.final_time), "warm {} vs cold {}", warm.final_time, again.final_time);
     assert!(warm.certificate.certified, "{:?}", warm.certificate.note);
+}
+
+#[test]
+fn where_a_slower_extremal_fails_its_certificate_the_cold_solve_descends_from_it_below_the_certified_one() {
+    // A path mismatch of the 5,000-point coverage run (issue #7, session 18): the cold solve
+    // answered the certified three-switch friction-biased extremal 8.8179826624, while a
+    // slider path reached a certified five-switch profile 8.7166102898 (that route's value,
+    // before this change). The cold starts land on a slower three-switch extremal too
+    // (8.8924), which fails its certificate; the kink-crossing descent from it ends at the
+    // faster certified profile.
+    let (m1, m2, k, u, fc, d) = (0.448755028947719, 2.927961045161198, 4.694370168995773, 2.375103905312941, 0.6676802861743899, 12.144830895603844);
+    let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
+    let cold = solve(&sys, d, None).unwrap();
+    assert!(cold.certificate.certified, "{:?}", cold.certificate.note);
+    assert_eq!(cold.control_switches.len(), 5, "{:?}", cold.control_switches);
+    assert!(close(cold.final_time, 8.7166102898, 1e-9 * d), "t_f {} ({:?})", cold.final_time, cold.candidates);
+    let slower = cold.candidates.iter().find(|c| close(c.final_time, 8.8179826624, 1e-8 * d)).unwrap_or_else(|| panic!("the three-switch extremal is not among {:?}", cold.candidates));
+    assert_eq!(slower.control_switches.len(), 3);
+    // Independently of the solver, as above: the Euler stick-slip simulation ends at the
+    // target under the faster input, and misses it by far more when stopped 1% early.
+    let miss = |end: [f64; 4]| [end[0] - d, end[1] - d, end[2], end[3]].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let end = euler_stick_slip([m1, m2], k, u, fc, cold.profile().initial_sign, &cold.control_switches, cold.final_time, 2e-6);
+    let early = euler_stick_slip([m1, m2], k, u, fc, cold.profile().initial_sign, &cold.control_switches, 0.99 * cold.final_time, 2e-6);
+    assert!(miss(end) <= 1e-4 * d && miss(early) > 10.0 * miss(end), "{end:?} {early:?}");
+    // A warm start that knows only the slower branch, as a slider path brought it before this
+    // change (the certified 8.8180 first, the failing 8.8924 after it): the warm solve runs
+    // the cold starts and their descents as well (the answer reverses or sticks and a slower
+    // candidate is not known to be certified), here and after a 1% step in d.
+    let mut from_slower = cold.clone();
+    let third = cold.candidates.iter().find(|c| c.control_switches.len() == 3 && c.final_time > slower.final_time).expect("a slower three-switch extremal").clone();
+    from_slower.control_switches = slower.control_switches.clone();
+    from_slower.final_time = slower.final_time;
+    from_slower.origin = slower.origin;
+    from_slower.jacobian = None;
+    from_slower.candidates = vec![Candidate { certified: Some(true), ..slower.clone() }, third];
+    for step in [1.0, 1.01] {
+        let warm = solve(&sys, step * d, Some(&from_slower)).unwrap();
+        let again = solve(&sys, step * d, None).unwrap();
+        assert!(close(warm.final_time, again.final_time, 1e-9 * again.final_time), "d x {step}: warm {} vs cold {}", warm.final_time, again.final_time);
+        assert!(warm.certificate.certified && warm.final_time < slower.final_time, "d x {step}: {} {:?}", warm.final_time, warm.certificate.note);
+    }
 }

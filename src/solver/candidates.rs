@@ -37,11 +37,15 @@ pub(crate) struct Search<'a> {
     /// the stick-slip corner its Newton runs cost tens of milliseconds a point, and a sweep
     /// there runs the cold starts at dozens of its points).
     pub thorough: bool,
+    /// Every extremal the cold starts of this solve converged to, whether or not another
+    /// route had found it first (in order of landing): what [`Self::cold`] reaches at this
+    /// point alone, the same whichever warm start the solve had.
+    pub landings: Vec<Vec<f64>>,
 }
 
 impl<'a> Search<'a> {
     pub fn new(plant: &'a Plant, d: f64, thorough: bool) -> Self {
-        Self { plant, d, iterations: 0, found: Vec::new(), closest: None, thorough }
+        Self { plant, d, iterations: 0, found: Vec::new(), closest: None, thorough, landings: Vec::new() }
     }
 
     /// True when `theta` is already among the found extremals.
@@ -49,11 +53,36 @@ impl<'a> Search<'a> {
         self.found.iter().any(|f| same(&f.theta, theta))
     }
 
+    /// True when a cold start of this solve has already landed on `theta`.
+    fn landed(&self, theta: &[f64]) -> bool {
+        self.landings.iter().any(|l| same(l, theta))
+    }
+
+    /// Newton from a cold start ([`Self::newton_to`]), with the extremal it converges to
+    /// recorded in [`Self::landings`]. Returns true when that extremal is new to them.
+    fn land_from(&mut self, start: Vec<f64>, origin: Origin) -> bool {
+        self.newton_to(start, None, origin).is_some_and(|theta| self.land(theta))
+    }
+
+    /// Records `theta` in [`Self::landings`]; true when it is new to them.
+    fn land(&mut self, theta: Vec<f64>) -> bool {
+        let new = !self.landed(&theta);
+        if new {
+            self.landings.push(theta);
+        }
+        new
+    }
+
     /// Newton from `start` on the plant with friction. Returns true when it converged; a new
     /// extremal is kept, a failure may become the closest iterate.
     pub fn newton_from(&mut self, start: Vec<f64>, jacobian: Option<DMatrix<f64>>, origin: Origin) -> bool {
+        self.newton_to(start, jacobian, origin).is_some()
+    }
+
+    /// [`Self::newton_from`], returning the extremal it converged to.
+    fn newton_to(&mut self, start: Vec<f64>, jacobian: Option<DMatrix<f64>>, origin: Origin) -> Option<Vec<f64>> {
         if !admissible(&start) {
-            return false;
+            return None;
         }
         // A profile where a kink-crossing descent stopped is no extremal for Newton to track:
         // a warm start brings it back to the target as it is.
@@ -72,24 +101,24 @@ impl<'a> Search<'a> {
             if out.residual.is_finite() && self.closest.as_ref().map_or(true, |(r, _)| out.residual < *r) {
                 self.closest = Some((out.residual, Found { theta: out.theta, origin, jacobian: None, plain: None }));
             }
-            return false;
+            return None;
         }
         let (theta, jacobian, plain) = match without_empty_pulses(self.plant, self.d, &out.theta) {
             Some(short) => (short, None, None),
             None => (out.theta, out.jacobian, plain),
         };
         if !self.knows(&theta) {
-            self.found.push(Found { theta, origin, jacobian, plain });
+            self.found.push(Found { theta: theta.clone(), origin, jacobian, plain });
         }
-        true
+        Some(theta)
     }
 
     /// `theta` (where a kink-crossing descent stopped: a feasible profile, no extremal)
     /// brought back to the target as it is ([`exact_profile`]) and kept; true when it could be.
     #[cold]
     #[inline(never)]
-    fn keep_feasible(&mut self, theta: Vec<f64>, origin: Origin) -> bool {
-        let Some(exact) = exact_profile(self.plant, self.d, theta) else { return false };
+    fn keep_feasible(&mut self, theta: Vec<f64>, origin: Origin) -> Option<Vec<f64>> {
+        let exact = exact_profile(self.plant, self.d, theta)?;
         // A certified minimum at a grazing stop is a solution of the kink's equations: Newton
         // on them, from the profile brought to the target, tracks it.
         let theta = match graze_solve(self.plant, self.d, &exact, &mut self.iterations) {
@@ -97,9 +126,9 @@ impl<'a> Search<'a> {
             None => exact,
         };
         if !self.knows(&theta) {
-            self.found.push(Found { theta, origin, jacobian: None, plain: None });
+            self.found.push(Found { theta: theta.clone(), origin, jacobian: None, plain: None });
         }
-        true
+        Some(theta)
     }
 
     /// The friction-biased profiles (no reversal, no sticking): exact for the linear plant with
@@ -116,8 +145,8 @@ impl<'a> Search<'a> {
             starts.push(theta);
         }
         for theta in starts {
-            if !self.knows(&theta) {
-                self.newton_from(theta, None, Origin::FrictionBiased);
+            if !self.landed(&theta) {
+                self.land_from(theta, Origin::FrictionBiased);
             }
         }
         if self.thorough {
@@ -136,7 +165,7 @@ impl<'a> Search<'a> {
     fn braking_pulses(&mut self) {
         let sys = self.plant.system();
         for theta in braking_pulse_seeds(sys, self.d, sys.friction()) {
-            if self.knows(&theta) {
+            if self.landed(&theta) {
                 continue;
             }
             let n = theta.len() - 1;
@@ -144,9 +173,10 @@ impl<'a> Search<'a> {
             if !run.velocity_zeros(0.0).iter().any(|&t| t < theta[n - 1]) {
                 continue;
             }
-            let before = self.found.len();
-            if self.newton_from(theta, None, Origin::BrakingPulses) && self.found.len() == before {
-                break;
+            if let Some(t) = self.newton_to(theta, None, Origin::BrakingPulses) {
+                if !self.land(t) {
+                    break;
+                }
             }
         }
     }
@@ -169,7 +199,8 @@ impl<'a> Search<'a> {
             if next == target_fc {
                 // The last step is an ordinary start on this plant (it records a failure).
                 let guess = predict(&theta, &prev, fc, next);
-                if self.newton_from(guess, None, Origin::FrictionContinuation) {
+                if let Some(t) = self.newton_to(guess, None, Origin::FrictionContinuation) {
+                    self.land(t);
                     return Ok(());
                 }
                 step *= 0.25;
@@ -200,11 +231,12 @@ impl<'a> Search<'a> {
             if !self.knows(frictionless) {
                 self.found.push(Found { theta: frictionless.to_vec(), origin: Origin::FrictionlessStart, jacobian: None, plain: None });
             }
+            self.land(frictionless.to_vec());
             return Ok(());
         }
         simulate_theta(self.plant, frictionless)?;
         self.friction_biased(frictionless);
-        self.newton_from(frictionless.to_vec(), None, Origin::FrictionlessStart);
+        self.land_from(frictionless.to_vec(), Origin::FrictionlessStart);
         self.friction_continuation(frictionless)
     }
 }

@@ -342,9 +342,12 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // end without joining) the cold starts run as well.
     let all_tracked = warm.is_some_and(|w| track(&mut search, w));
     let chosen = match all_tracked.then(|| choose(plant, d, search.found.clone())) {
-        Some(Some(c)) if c.certificate.certified && !near_static_threshold(plant, &c.trajectory) => Some(c),
+        Some(Some(c)) if c.certificate.certified && !near_static_threshold(plant, &c.trajectory) && !(descent && may_descend_below(&c)) => Some(c),
         _ => {
             search.cold(&frictionless)?;
+            if descent {
+                descend_from_slower_landings(&mut search);
+            }
             choose(plant, d, search.found.clone())
         }
     };
@@ -538,18 +541,98 @@ fn track(search: &mut Search, warm: &Solution) -> bool {
 
 /// [`insertion::kink_descent`] from the chosen candidate; what it finds joins the search
 /// (origin [`Origin::KinkDescent`]). Returns true when something new was found.
+fn kink_descent(search: &mut Search, chosen: &Chosen) -> bool {
+    descend_from(search, &chosen.theta, &chosen.trajectory, &chosen.certificate, f64::INFINITY)
+}
+
+/// [`insertion::kink_descent`] from `theta` (its run and certificate); what ends below `below`
+/// joins the search (origin [`Origin::KinkDescent`]). Returns true when something new was found.
 #[cold]
 #[inline(never)]
-fn kink_descent(search: &mut Search, chosen: &Chosen) -> bool {
-    let found = insertion::kink_descent(search.plant, search.d, &chosen.theta, &chosen.trajectory, &chosen.certificate, &mut search.iterations);
+fn descend_from(search: &mut Search, theta: &[f64], run: &Trajectory, certificate: &Certificate, below: f64) -> bool {
+    let found = insertion::kink_descent(search.plant, search.d, theta, run, certificate, &mut search.iterations);
     let mut added = false;
     for r in found {
-        if !search.knows(&r.theta) {
+        if r.theta[r.theta.len() - 1] < below && !search.knows(&r.theta) {
             search.found.push(Found { theta: r.theta, origin: Origin::KinkDescent, jacobian: None, plain: None });
             added = true;
         }
     }
     added
+}
+
+/// Slower landings of the cold starts [`descend_from_slower_landings`] descends from, at most
+/// (fastest first).
+const SLOWER_STARTS: usize = 2;
+
+/// How much slower than the fastest certified landing, relative to its `t_f`, a landing
+/// [`descend_from_slower_landings`] descends from may be.
+const SLOWER_REACH: f64 = 0.1;
+
+/// True where [`descend_from_slower_landings`] could find something faster than `chosen` (a
+/// certified answer whose pushed mass reverses or sticks, with a slower candidate within
+/// [`SLOWER_REACH`] that is not known to be certified): a thorough warm solve then runs the
+/// cold starts (and the descents) too, so that it reaches what the cold solve at the same
+/// point reaches.
+fn may_descend_below(chosen: &Chosen) -> bool {
+    let tf = chosen.theta[chosen.theta.len() - 1];
+    let slower = chosen.candidates.iter().skip(1).any(|c| c.certified != Some(true) && c.final_time <= (1.0 + SLOWER_REACH) * tf);
+    slower && reverses_or_sticks(&chosen.trajectory, tf)
+}
+
+/// True when the pushed mass reverses or sticks on `run` (final time `tf`).
+fn reverses_or_sticks(run: &Trajectory, tf: f64) -> bool {
+    let tol = 1e-9 * tf;
+    !run.velocity_zeros(tol).is_empty() || !run.stuck_intervals(tol).is_empty()
+}
+
+/// Pontryagin's conditions are necessary only: a certified extremal can be slower than the
+/// optimum. Where the fastest certified extremal the cold starts landed on has a pushed mass
+/// that reverses or sticks (the stick-slip corner), and a slower landing fails its
+/// certificate, the failure says where a profile faster than that landing exists, and
+/// [`insertion::kink_descent`] from it can end below the certified one (at most
+/// [`SLOWER_STARTS`] landings, within [`SLOWER_REACH`]). What it finds joins the search
+/// (origin [`Origin::KinkDescent`]) when it is faster than the certified landing.
+///
+/// Everything here is read from the cold starts' own landings ([`Search::landings`]), not from
+/// the candidates a warm start brought: a warm solve that runs the cold starts descends from
+/// the same profiles as the cold solve at the same point, so both reach the same answers
+/// (a descent from the candidates of whichever route came first made the answer depend on the
+/// route: session 18 measured 18 path mismatches with it, 7 without).
+#[cold]
+#[inline(never)]
+fn descend_from_slower_landings(search: &mut Search) {
+    let plant = search.plant;
+    let d = search.d;
+    let tf = |t: &[f64]| t[t.len() - 1];
+    let target = plant.system().target(d);
+    let tol = 10.0 * RESIDUAL_TOLERANCE * d.max(1.0);
+    // The exact landings with their runs, fastest first (an ordered insert: a few landings).
+    let mut exact: Vec<(Vec<f64>, Trajectory)> = Vec::with_capacity(search.landings.len());
+    for theta in &search.landings {
+        let Ok(run) = simulate_theta(plant, theta) else { continue };
+        if (&run.final_state - &target).amax() <= tol {
+            let at = exact.partition_point(|(e, _)| tf(e) <= tf(theta));
+            exact.insert(at, (theta.clone(), run));
+        }
+    }
+    let Some(best) = exact.iter().position(|(theta, run)| insertion::certify_profile(plant, d, theta, run).0.certified) else { return };
+    let best_tf = tf(&exact[best].0);
+    if !reverses_or_sticks(&exact[best].1, best_tf) {
+        return;
+    }
+    let mut tried = 0;
+    for (theta, run) in exact[best + 1..].iter().filter(|(theta, _)| tf(theta) <= (1.0 + SLOWER_REACH) * best_tf) {
+        if tried == SLOWER_STARTS {
+            break;
+        }
+        let certificate = insertion::certify_profile(plant, d, theta, run).0;
+        if certificate.certified {
+            continue;
+        }
+        tried += 1;
+        descend_from(search, theta, run, &certificate, best_tf);
+    }
 }
 
 /// The error when no start converged, with the closest iterate as a (not certified) solution.
