@@ -171,6 +171,20 @@ function searchFurther() {
   solveJobs.request({ params: { ...params, effort: 'thorough' }, key: JSON.stringify(params) });
 }
 
+// A certified quick answer is an extremal, not necessarily the fastest: where the pushed mass
+// reverses or sticks, the thorough solve has starts and descents that the quick one skips, and
+// can find a faster certified profile (the solver's `descend_from_slower_landings`). There it
+// runs in the worker once the controls rest, without a status message, and its answer is taken
+// only where it is faster; so the answer at rest is the one the library and the CLI give.
+function checkFaster() {
+  const params = request(readParams());
+  solveJobs.request({ params: { ...params, effort: 'thorough' }, key: JSON.stringify(params), faster: true });
+}
+
+function reversesOrSticks(s) {
+  return s.velocity_zeros.length > 0 || s.stuck_intervals.length > 0;
+}
+
 // The page's own solve is always the quick one ("interactive": without the solver's slow last
 // resort); the thorough search runs in the worker (`searchFurther`), whose answer comes back as
 // `from` to warm-start it.
@@ -190,6 +204,8 @@ function update(from = null) {
   }
   if (!from && (r.failure || !r.solution.certificate.certified)) {
     thoroughTimer = setTimeout(searchFurther, 2 * LAZY_DELAY_MS);
+  } else if (!from && !p.robust && reversesOrSticks(r.solution)) {
+    thoroughTimer = setTimeout(checkFaster, 2 * LAZY_DELAY_MS);
   }
   const t1 = performance.now();
   result = r;
@@ -493,6 +509,8 @@ function startBackground() {
     // Taken only if the controls still ask for what was searched for.
     receive: (value, job) => {
       if (JSON.stringify(request(readParams())) !== job.key) return;
+      // A check for a faster profile (checkFaster) changes nothing where it found none.
+      if (job.faster && !(value.solution && result && value.solution.final_time < result.solution.final_time * (1 - 1e-9))) return;
       // No robust profile found by the thorough search either: the plain one is drawn already.
       if (robustFallback(value, readParams())) {
         out.status.textContent = `searching further found no robust profile either: ${value.failure}`;
@@ -502,7 +520,7 @@ function startBackground() {
       update(value);
     },
     fail: (message, job) => {
-      if (JSON.stringify(request(readParams())) !== job.key) return;
+      if (job.faster || JSON.stringify(request(readParams())) !== job.key) return;
       out.status.textContent = `searching further found no answer either: ${message}`;
       out.status.className = 'warning';
     },

@@ -388,6 +388,19 @@ test('the robustness chart follows the stiffness; its curves are exported as CSV
   await closePage(page);
 });
 
+test('in the stick-slip corner the page at rest gives the thorough answer: a faster certified profile than the quick one', async (env) => {
+  // Native reference (tests/solver.rs, where_a_slower_extremal_fails_its_certificate_...):
+  // the cold solve gives the certified five-switch t_f = 8.7166102898; the quick solve,
+  // without the descents, answers the certified three-switch extremal 8.8180, no optimum.
+  const q = 'm1=0.448755028947719&m2=2.927961045161198&k=4.694370168995773&U=2.375103905312941&fc=0.6676802861743899&d=12.144830895603844';
+  const page = await open(env, `index.html?${q}`);
+  await page.waitForFunction(() => document.getElementById('tf').textContent === '8.7166', null, { timeout: 30000 });
+  check((await text(page, '#status')) === 'ok', `status ${await text(page, '#status')}`);
+  check((await text(page, '#cert-ok')).startsWith('yes'), `certified: ${await text(page, '#cert-ok')}`);
+  noProblems(page);
+  await closePage(page);
+});
+
 test('the robust checkbox: more switches, a longer t_f with its price, both profiles on the robustness chart; URL round-trip', async (env) => {
   // Native reference (`frictopt solve --robust stiffness`, benchmark d = 1): t_f = 7.1002
   // against 5.2298 for the plain optimum (+35.8%), five switches.
