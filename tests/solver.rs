@@ -735,6 +735,19 @@ fn a_pulse_newton_shrinks_to_nothing_does_not_hide_the_descent() {
     assert!((&run.final_state - sys.target(d)).amax() <= 1e-9 * d, "{:?}", run.final_state);
 }
 
+/// The crude Euler simulation with its own stick-slip logic ([`euler_stick_slip`], step
+/// `2e-6`) ends at the target at rest under `sol`'s input (to its first-order error), and the
+/// same input stopped 1% early misses by far more: `sol` is a feasible manoeuvre, found
+/// independently of the solver's exact simulation.
+fn reaches_the_target_by_euler(m: [f64; 2], k: f64, u: f64, fc: f64, d: f64, sol: &Solution) {
+    let miss = |end: [f64; 4]| [end[0] - d, end[1] - d, end[2], end[3]].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let sign = sol.profile().initial_sign;
+    let end = euler_stick_slip(m, k, u, fc, sign, &sol.control_switches, sol.final_time, 2e-6);
+    let early = euler_stick_slip(m, k, u, fc, sign, &sol.control_switches, 0.99 * sol.final_time, 2e-6);
+    println!("t_f {:.10} ({} switches): Euler miss {:.2e}, stopped 1% early {:.2e}", sol.final_time, sol.control_switches.len(), miss(end), miss(early));
+    assert!(miss(end) <= 1e-4 * d && miss(early) > 10.0 * miss(end), "t_f {}: {end:?} {early:?}", sol.final_time);
+}
+
 #[test]
 fn a_certified_extremal_is_not_the_answer_where_a_faster_profile_exists() {
     // A path mismatch of the 5,000-point coverage run (issue #7), in the corner of a light
@@ -754,13 +767,8 @@ fn a_certified_extremal_is_not_the_answer_where_a_faster_profile_exists() {
     assert!(cold.candidates.iter().any(|c| c.origin == frictopt::Origin::BrakingPulses && close(c.final_time, 6.02141698, 1e-8)), "{:?}", cold.candidates);
     assert!(cold.final_time < 0.98 * slower.final_time, "{} vs {}", cold.final_time, slower.final_time);
     // Independently of the solver: a crude Euler simulation with its own stick-slip logic
-    // ends at the target at rest under the faster input (to its first-order error), and the
-    // same input stopped 1% early misses by far more; so the certified 6.0802 is no optimum.
-    let miss = |end: [f64; 4]| [end[0] - d, end[1] - d, end[2], end[3]].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let end = euler_stick_slip([m1, m2], k, u, fc, cold.profile().initial_sign, &cold.control_switches, cold.final_time, 2e-6);
-    let early = euler_stick_slip([m1, m2], k, u, fc, cold.profile().initial_sign, &cold.control_switches, 0.99 * cold.final_time, 2e-6);
-    println!("t_f {:.10} ({} switches): Euler miss {:.2e}, stopped 1% early {:.2e}", cold.final_time, cold.control_switches.len(), miss(end), miss(early));
-    assert!(miss(end) <= 1e-4 * d && miss(early) > 10.0 * miss(end), "{end:?} {early:?}");
+    // ends at the target at rest under the faster input; so the certified 6.0802 is no optimum.
+    reaches_the_target_by_euler([m1, m2], k, u, fc, d, &cold);
     // A slider step of 1% in d from here, warm-started from this answer as the page does,
     // gives what a cold solve gives there. (A warm start that knows only the slower certified
     // extremal keeps it: the cold starts are skipped where every tracked branch is still there
@@ -788,11 +796,8 @@ fn where_a_slower_extremal_fails_its_certificate_the_cold_solve_descends_from_it
     let slower = cold.candidates.iter().find(|c| close(c.final_time, 8.8179826624, 1e-8 * d)).unwrap_or_else(|| panic!("the three-switch extremal is not among {:?}", cold.candidates));
     assert_eq!(slower.control_switches.len(), 3);
     // Independently of the solver, as above: the Euler stick-slip simulation ends at the
-    // target under the faster input, and misses it by far more when stopped 1% early.
-    let miss = |end: [f64; 4]| [end[0] - d, end[1] - d, end[2], end[3]].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let end = euler_stick_slip([m1, m2], k, u, fc, cold.profile().initial_sign, &cold.control_switches, cold.final_time, 2e-6);
-    let early = euler_stick_slip([m1, m2], k, u, fc, cold.profile().initial_sign, &cold.control_switches, 0.99 * cold.final_time, 2e-6);
-    assert!(miss(end) <= 1e-4 * d && miss(early) > 10.0 * miss(end), "{end:?} {early:?}");
+    // target under the faster input.
+    reaches_the_target_by_euler([m1, m2], k, u, fc, d, &cold);
     // A warm start that knows only the slower branch, as a slider path brought it before this
     // change (the certified 8.8180 first, the failing 8.8924 after it): the warm solve runs
     // the cold starts and their descents as well (the answer reverses or sticks and a slower
