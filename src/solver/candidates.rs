@@ -59,9 +59,20 @@ impl<'a> Search<'a> {
     }
 
     /// Newton from a cold start ([`Self::newton_to`]), with the extremal it converges to
-    /// recorded in [`Self::landings`]. Returns true when that extremal is new to them.
-    fn land_from(&mut self, start: Vec<f64>, origin: Origin) -> bool {
-        self.newton_to(start, None, origin).is_some_and(|theta| self.land(theta))
+    /// recorded in [`Self::landings`].
+    fn land_from(&mut self, start: Vec<f64>, origin: Origin) {
+        if let Some(theta) = self.newton_to(start, None, origin) {
+            self.land(theta);
+        }
+    }
+
+    /// The plain run at `theta` ([`simulate_theta`]): the one Newton kept for that very
+    /// extremal ([`Found::plain`]), else simulated.
+    pub fn run_at(&self, theta: &[f64]) -> Option<Trajectory> {
+        match self.found.iter().find(|f| f.theta == theta).and_then(|f| f.plain.clone()) {
+            Some(run) => Some(run),
+            None => simulate_theta(self.plant, theta).ok(),
+        }
     }
 
     /// Records `theta` in [`Self::landings`]; true when it is new to them.

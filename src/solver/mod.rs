@@ -610,7 +610,7 @@ fn descend_from_slower_landings(search: &mut Search) {
     // The exact landings with their runs, fastest first (an ordered insert: a few landings).
     let mut exact: Vec<(Vec<f64>, Trajectory)> = Vec::with_capacity(search.landings.len());
     for theta in &search.landings {
-        let Ok(run) = simulate_theta(plant, theta) else { continue };
+        let Some(run) = search.run_at(theta) else { continue };
         if (&run.final_state - &target).amax() <= tol {
             let at = exact.partition_point(|(e, _)| tf(e) <= tf(theta));
             exact.insert(at, (theta.clone(), run));
