@@ -358,15 +358,23 @@ fn a_switch_pair_inserted_where_the_switching_function_has_the_wrong_sign_gives_
     // A slider-box point (light pushed mass, heavy second mass) where no extremal with three
     // switches is certified: the fastest, 4.8229490509, has B^T lambda of the wrong sign by
     // 0.40 on [1.723, 2.480]. A pulse of -U inserted there, and Newton on the final state plus
-    // the two extra Pontryagin conditions, give five switches, certified and faster.
+    // the two extra Pontryagin conditions, give five switches, 4.7661293194, certified and
+    // faster (checked below independently of the solver). Its pushed mass sticks, and no cold
+    // start landed on a certified extremal, so the descents from the landings run below it as
+    // well and end at a faster certified five-switch answer, 4.7072924111.
     let (m1, m2, k, u, fc, d) = (0.1283377226800529, 4.232169155270042, 4.2768026817868305, 3.155856296843995, 0.7796074380011032, 3.823335551595268);
     let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
-    let sol = solve(&sys, d, None).unwrap();
-    assert_eq!(sol.origin, frictopt::Origin::SwitchPairInserted);
+    let answer = solve(&sys, d, None).unwrap();
+    assert!(answer.certificate.certified, "{:?}", answer.certificate.note);
+    assert_eq!(answer.origin, frictopt::Origin::KinkDescent);
+    assert_eq!(answer.control_switches.len(), 5);
+    assert!(close(answer.final_time, 4.7072924111, 1e-9), "{:.10}", answer.final_time);
+    reaches_the_target_by_euler([m1, m2], k, u, fc, d, &answer);
+    let three = answer.candidates.iter().filter(|c| c.control_switches.len() == 3).map(|c| c.final_time).fold(f64::INFINITY, f64::min);
+    assert!(close(three, 4.8229490509, 1e-9), "{:?}", answer.candidates);
+    let inserted = answer.candidates.iter().find(|c| c.origin == frictopt::Origin::SwitchPairInserted).expect("the inserted profile is a candidate");
+    let sol = Solution { control_switches: inserted.control_switches.clone(), final_time: inserted.final_time, ..answer.clone() };
     assert_eq!(sol.control_switches.len(), 5, "{:?}", sol.control_switches);
-    assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
-    let three = sol.candidates.iter().filter(|c| c.control_switches.len() == 3).map(|c| c.final_time).fold(f64::INFINITY, f64::min);
-    assert!(close(three, 4.8229490509, 1e-9), "{:?}", sol.candidates);
     assert!(close(sol.final_time, 4.7661293194, 1e-9), "{:.10}", sol.final_time);
 
     // Independently of the solver: the plain simulation ends at the target at rest, and the
@@ -418,11 +426,9 @@ fn a_switch_pair_inserted_where_the_switching_function_has_the_wrong_sign_gives_
         assert!(th[5] > sol.final_time + 1e-8, "direction {a}: t_f {:.12} vs {:.12}", th[5], sol.final_time);
     }
 
-    // A warm start from it finds it again (a profile with five switches is tracked by the
-    // augmented Newton).
-    let warm = solve(&sys, d, Some(&sol)).unwrap();
-    assert!(close(warm.final_time, sol.final_time, 1e-10) && warm.certificate.certified, "{:.10}", warm.final_time);
-    assert_eq!(warm.origin, frictopt::Origin::SwitchPairInserted);
+    // A warm start from the answer finds it again.
+    let warm = solve(&sys, d, Some(&answer)).unwrap();
+    assert!(close(warm.final_time, answer.final_time, 1e-10) && warm.certificate.certified, "{:.10}", warm.final_time);
 }
 
 #[test]
@@ -461,17 +467,23 @@ fn a_saddle_among_five_switch_profiles_is_not_certified_and_is_left_for_a_faster
     assert!(lowest < saddle[5] - 1e-7, "no direction shortens t_f: {lowest:.12}");
 
     let sol = solve(&sys, d, None).unwrap();
-    assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
-    assert_eq!(sol.origin, frictopt::Origin::SwitchPairInserted);
-    assert_eq!(sol.control_switches.len(), 3);
-    assert!(close(sol.final_time, 11.7858503, 1e-6), "{:.10}", sol.final_time);
-    let traj = plant.simulate(&Input::bang_bang(u, &sol.control_switches), sol.final_time).unwrap();
+    let three = sol.candidates.iter().find(|c| c.origin == frictopt::Origin::SwitchPairInserted && c.control_switches.len() == 3).expect("the three-switch extremal below the saddle");
+    assert!(close(three.final_time, 11.7858503, 1e-6), "{:.10}", three.final_time);
+    let traj = plant.simulate(&Input::bang_bang(u, &three.control_switches), three.final_time).unwrap();
     assert!((&traj.final_state - sys.target(d)).amax() <= 1e-10 * d);
     assert!(frictopt::certificate::certify(&plant, &traj).certified);
+    // It sticks, and no cold start landed on a certified extremal: the descents from the
+    // landings below it end at a faster certified five-switch answer (feasible by the
+    // independent Euler simulation).
+    assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+    assert_eq!(sol.origin, frictopt::Origin::KinkDescent);
+    assert_eq!(sol.control_switches.len(), 5);
+    assert!(close(sol.final_time, 11.5257260308, 1e-9), "{:.10}", sol.final_time);
+    reaches_the_target_by_euler([m1, m2], k, u, fc, d, &sol);
 }
 
 #[test]
-fn where_every_start_ends_uncertified_continuation_from_lower_friction_certifies_a_faster_answer() {
+fn where_every_start_ends_uncertified_continuation_from_lower_friction_certifies_a_faster_answer_and_a_descent_one_faster_still() {
     // A point of the stick-slip corner (light pushed mass, heavy load, strong friction) from the
     // 5,000-point coverage run: every cold start and switch-pair insertion ended on uncertified
     // extremals, the fastest the friction-biased 5.5977400352 (its switching function has the
@@ -488,13 +500,21 @@ fn where_every_start_ends_uncertified_continuation_from_lower_friction_certifies
     .unwrap();
     let d = 6.516523003549372;
     let cold = solve(&sys, d, None).unwrap();
-    assert!(cold.certificate.certified, "{:?}", cold.certificate.note);
-    assert_eq!(cold.origin, frictopt::Origin::FromLowerFriction);
-    assert_eq!(cold.control_switches.len(), 5);
-    assert!(cold.final_time < 5.5977400352 && close(cold.final_time, 5.5779672122, 1e-8), "{:.10}", cold.final_time);
+    let lower = cold.candidates.iter().find(|c| c.origin == frictopt::Origin::FromLowerFriction && c.control_switches.len() == 5).expect("the extremal continued from lower friction");
+    assert!(close(lower.final_time, 5.5779672122, 1e-8), "{:.10}", lower.final_time);
     let plant = Plant::new(&sys);
-    let traj = plant.simulate(&Input::bang_bang(sys.u_max(), &cold.control_switches), cold.final_time).unwrap();
+    let traj = plant.simulate(&Input::bang_bang(sys.u_max(), &lower.control_switches), lower.final_time).unwrap();
     assert!((&traj.final_state - sys.target(d)).amax() <= 1e-9 * d);
+    assert!(frictopt::certificate::certify(&plant, &traj).certified);
+    // Its pushed mass sticks, and no cold start landed on a certified extremal: the descents
+    // from the landings below it end at a faster certified five-switch answer (a slider path
+    // of the coverage run reached a 5.4566 here before they did; feasible by the independent
+    // Euler simulation).
+    assert!(cold.certificate.certified, "{:?}", cold.certificate.note);
+    assert_eq!(cold.origin, frictopt::Origin::KinkDescent);
+    assert_eq!(cold.control_switches.len(), 5);
+    assert!(close(cold.final_time, 5.4529420551, 1e-9), "{:.10}", cold.final_time);
+    reaches_the_target_by_euler([0.13859417448991462, 2.699858714202147], 4.053336592340584, 2.7298071686901886, 0.8845758916589078, d, &cold);
     // A warm start from a nearby displacement gives the same answer.
     let near = solve(&sys, 0.99 * d, None).unwrap();
     let warm = solve(&sys, d, Some(&near)).unwrap();

@@ -41,11 +41,13 @@ pub(crate) struct Search<'a> {
     /// route had found it first (in order of landing): what [`Self::cold`] reaches at this
     /// point alone, the same whichever warm start the solve had.
     pub landings: Vec<Vec<f64>>,
+    /// The profiles a kink-crossing descent of this solve started from (none starts twice).
+    pub descended: Vec<Vec<f64>>,
 }
 
 impl<'a> Search<'a> {
     pub fn new(plant: &'a Plant, d: f64, thorough: bool) -> Self {
-        Self { plant, d, iterations: 0, found: Vec::new(), closest: None, thorough, landings: Vec::new() }
+        Self { plant, d, iterations: 0, found: Vec::new(), closest: None, thorough, landings: Vec::new(), descended: Vec::new() }
     }
 
     /// True when `theta` is already among the found extremals.

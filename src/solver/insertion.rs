@@ -1063,13 +1063,15 @@ mod tests {
     fn augmented_equations_vanish_at_a_certified_five_switch_solution() {
         let (sys, d) = five_switch_point();
         let plant = Plant::new(&sys);
+        // (The answer there is a faster profile the descents below this one reach; the
+        // inserted extremal stays among the candidates.)
         let sol = crate::solver::solve(&sys, d, None).unwrap();
-        assert_eq!(sol.origin, Origin::SwitchPairInserted);
-        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
-        assert_eq!(sol.control_switches.len(), 5);
-        let theta = theta_of(&sol.control_switches, sol.final_time);
+        let inserted = sol.candidates.iter().find(|c| c.origin == Origin::SwitchPairInserted).expect("the inserted extremal");
+        assert_eq!(inserted.control_switches.len(), 5);
+        let theta = theta_of(&inserted.control_switches, inserted.final_time);
         let (_, run) = residual_run(&plant, &theta).unwrap();
         assert!((&run.final_state - sys.target(d)).amax() <= RESIDUAL_TOLERANCE * d.max(1.0));
+        assert!(certify_profile(&plant, d, &theta, &run).0.certified);
         // Whichever two switch rows are set aside, the others give the same costate and the
         // two residuals vanish (to the solver's tolerance, a little more for the worse
         // conditioned choices).
@@ -1145,10 +1147,12 @@ mod tests {
         let SecondOrder::Saddle { eigenvalue, .. } = order else { panic!("{order:?}") };
         assert!((eigenvalue + 1.03).abs() < 0.02, "{eigenvalue}");
         let sol = crate::solver::solve(&sys, d, None).unwrap();
-        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
-        assert_eq!(sol.origin, Origin::SwitchPairInserted);
-        assert_eq!(sol.control_switches.len(), 3);
-        assert!((sol.final_time - 11.7858503).abs() < 1e-6, "{:.10}", sol.final_time);
+        let three = sol.candidates.iter().find(|c| c.origin == Origin::SwitchPairInserted && c.control_switches.len() == 3).expect("the extremal below the saddle");
+        assert!((three.final_time - 11.7858503).abs() < 1e-6, "{:.10}", three.final_time);
+        let theta = theta_of(&three.control_switches, three.final_time);
+        assert!(certify(&plant, &simulate_theta(&plant, &theta).unwrap()).certified);
+        // (The answer is faster still: the descents below it; tests/solver.rs checks it.)
+        assert!(sol.certificate.certified && sol.final_time < three.final_time, "{:.10}", sol.final_time);
     }
 
     #[test]

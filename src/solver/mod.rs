@@ -341,13 +341,13 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // certificate, or a stop is near the static friction threshold, where branches begin and
     // end without joining) the cold starts run as well.
     let all_tracked = warm.is_some_and(|w| track(&mut search, w));
+    // Whether a landing of the cold starts was certified (true where they did not run).
+    let mut certified_landing = true;
     let chosen = match all_tracked.then(|| choose(plant, d, search.found.clone())) {
         Some(Some(c)) if c.certificate.certified && !near_static_threshold(plant, &c.trajectory) && !(descent && may_descend_below(&c)) => Some(c),
         _ => {
             search.cold(&frictionless)?;
-            if descent {
-                descend_from_slower_landings(&mut search);
-            }
+            certified_landing = !descent || descend_from_slower_landings(&mut search);
             choose(plant, d, search.found.clone())
         }
     };
@@ -372,6 +372,12 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // the fastest candidate.
     let chosen = match chosen {
         Some(c) if descent && !c.certificate.certified && kink_descent(&mut search, &c) => Some(choose(plant, d, search.found.clone()).unwrap_or(c)),
+        other => other,
+    };
+    // The fastest certified candidate found by a later stage only: the descents from the
+    // landings, below it.
+    let chosen = match chosen {
+        Some(c) if descent && !certified_landing && descend_below_later_answer(&mut search, &c) => Some(choose(plant, d, search.found.clone()).unwrap_or(c)),
         other => other,
     };
     let Some(chosen) = chosen else { return Err(no_solution(plant, d, &search)) };
@@ -539,17 +545,41 @@ fn track(search: &mut Search, warm: &Solution) -> bool {
     all
 }
 
-/// [`insertion::kink_descent`] from the chosen candidate; what it finds joins the search
-/// (origin [`Origin::KinkDescent`]). Returns true when something new was found.
+/// [`insertion::kink_descent`] from the chosen candidate, and from the fastest exact landing of
+/// the cold starts that fails its certificate when that is another profile; what they find
+/// joins the search (origin [`Origin::KinkDescent`]). A warm solve's chosen candidate can be
+/// one its route brought; the landing is the one the cold solve at this point descends from,
+/// so both reach what it reaches. Returns true when something new was found.
 fn kink_descent(search: &mut Search, chosen: &Chosen) -> bool {
-    descend_from(search, &chosen.theta, &chosen.trajectory, &chosen.certificate, f64::INFINITY)
+    let before = search.found.len();
+    descend_from(search, &chosen.theta, &chosen.trajectory, &chosen.certificate, f64::INFINITY);
+    let exact = exact_landings(search);
+    descend_from_landings_above(search, &exact, f64::INFINITY, 1);
+    // Where the descents stopped at a kink short of a certified profile, descend again from
+    // the fastest place one stopped (a slider path does so at each of its steps, from the
+    // answer it carries).
+    for _ in 0..DESCENT_ROUNDS {
+        let Some(next) = choose(search.plant, search.d, search.found.clone()) else { break };
+        if next.certificate.certified || next.origin != Origin::KinkDescent || !descend_from(search, &next.theta, &next.trajectory, &next.certificate, f64::INFINITY) {
+            break;
+        }
+    }
+    search.found.len() > before
 }
 
-/// [`insertion::kink_descent`] from `theta` (its run and certificate); what ends below `below`
-/// joins the search (origin [`Origin::KinkDescent`]). Returns true when something new was found.
+/// Descents [`kink_descent`] starts again from where the last one stopped, at most.
+const DESCENT_ROUNDS: usize = 2;
+
+/// [`insertion::kink_descent`] from `theta` (its run and certificate), unless one of this
+/// solve already started there; what ends below `below` joins the search (origin
+/// [`Origin::KinkDescent`]). Returns true when something new was found.
 #[cold]
 #[inline(never)]
 fn descend_from(search: &mut Search, theta: &[f64], run: &Trajectory, certificate: &Certificate, below: f64) -> bool {
+    if search.descended.iter().any(|t| same(t, theta)) {
+        return false;
+    }
+    search.descended.push(theta.to_vec());
     let found = insertion::kink_descent(search.plant, search.d, theta, run, certificate, &mut search.iterations);
     let mut added = false;
     for r in found {
@@ -598,16 +628,28 @@ fn reverses_or_sticks(run: &Trajectory, tf: f64) -> bool {
 /// the candidates a warm start brought: a warm solve that runs the cold starts descends from
 /// the same profiles as the cold solve at the same point, so both reach the same answers
 /// (a descent from the candidates of whichever route came first made the answer depend on the
-/// route: session 18 measured 18 path mismatches with it, 7 without).
+/// route: session 18 measured 18 path mismatches with it, 7 without). Returns true when a
+/// landing is certified.
 #[cold]
 #[inline(never)]
-fn descend_from_slower_landings(search: &mut Search) {
-    let plant = search.plant;
-    let d = search.d;
+fn descend_from_slower_landings(search: &mut Search) -> bool {
+    let exact = exact_landings(search);
     let tf = |t: &[f64]| t[t.len() - 1];
-    let target = plant.system().target(d);
-    let tol = 10.0 * RESIDUAL_TOLERANCE * d.max(1.0);
-    // The exact landings with their runs, fastest first (an ordered insert: a few landings).
+    let Some(best) = exact.iter().position(|(theta, run)| insertion::certify_profile(search.plant, search.d, theta, run).0.certified) else { return false };
+    let best_tf = tf(&exact[best].0);
+    if reverses_or_sticks(&exact[best].1, best_tf) {
+        descend_from_landings_above(search, &exact[best + 1..], best_tf, SLOWER_STARTS);
+    }
+    true
+}
+
+/// The exact landings of the cold starts ([`Search::landings`]) with their runs, fastest first
+/// (an ordered insert: a few landings).
+#[inline(never)]
+fn exact_landings(search: &Search) -> Vec<(Vec<f64>, Trajectory)> {
+    let tf = |t: &[f64]| t[t.len() - 1];
+    let target = search.plant.system().target(search.d);
+    let tol = 10.0 * RESIDUAL_TOLERANCE * search.d.max(1.0);
     let mut exact: Vec<(Vec<f64>, Trajectory)> = Vec::with_capacity(search.landings.len());
     for theta in &search.landings {
         let Some(run) = search.run_at(theta) else { continue };
@@ -616,23 +658,47 @@ fn descend_from_slower_landings(search: &mut Search) {
             exact.insert(at, (theta.clone(), run));
         }
     }
-    let Some(best) = exact.iter().position(|(theta, run)| insertion::certify_profile(plant, d, theta, run).0.certified) else { return };
-    let best_tf = tf(&exact[best].0);
-    if !reverses_or_sticks(&exact[best].1, best_tf) {
-        return;
-    }
+    exact
+}
+
+/// [`descend_from`] the first `starts` of the `slower` landings (fastest first) within
+/// [`SLOWER_REACH`] of `best_tf` that fail their certificate, keeping what ends below `best_tf`.
+#[inline(never)]
+fn descend_from_landings_above(search: &mut Search, slower: &[(Vec<f64>, Trajectory)], best_tf: f64, starts: usize) {
+    let tf = |t: &[f64]| t[t.len() - 1];
     let mut tried = 0;
-    for (theta, run) in exact[best + 1..].iter().filter(|(theta, _)| tf(theta) <= (1.0 + SLOWER_REACH) * best_tf) {
-        if tried == SLOWER_STARTS {
+    for (theta, run) in slower.iter().filter(|(theta, _)| tf(theta) <= (1.0 + SLOWER_REACH) * best_tf) {
+        if tried == starts {
             break;
         }
-        let certificate = insertion::certify_profile(plant, d, theta, run).0;
+        let certificate = insertion::certify_profile(search.plant, search.d, theta, run).0;
         if certificate.certified {
             continue;
         }
         tried += 1;
         descend_from(search, theta, run, &certificate, best_tf);
     }
+}
+
+/// Where no landing of the cold starts was certified and a later stage (the lower-friction
+/// continuation, an inserted switch pair, a move across the static threshold, a warm start)
+/// found the fastest certified candidate of `chosen`, whose pushed mass reverses or sticks:
+/// the descents of [`descend_from_slower_landings`] from the landings within [`SLOWER_REACH`]
+/// of it, keeping what ends below it. Returns true when something new was found.
+#[cold]
+#[inline(never)]
+fn descend_below_later_answer(search: &mut Search, chosen: &Chosen) -> bool {
+    let Some(best) = chosen.candidates.iter().find(|c| c.certified == Some(true)) else { return false };
+    let tf = best.final_time;
+    let mut theta = best.control_switches.clone();
+    theta.push(tf);
+    if search.landings.is_empty() || !search.run_at(&theta).is_some_and(|run| reverses_or_sticks(&run, tf)) {
+        return false;
+    }
+    let before = search.found.len();
+    let exact = exact_landings(search);
+    descend_from_landings_above(search, &exact, tf, SLOWER_STARTS);
+    search.found.len() > before
 }
 
 /// The error when no start converged, with the closest iterate as a (not certified) solution.
