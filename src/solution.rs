@@ -145,6 +145,9 @@ pub enum Origin {
     /// Continuation in `f_c` from the answer at a third of the friction (warm-started solves
     /// at rising friction), when nothing else was certified.
     FromLowerFriction,
+    /// Tracked by Newton from the answers at displacements 1% either side (solved cold), where
+    /// no start reached the target at this one.
+    FromNearbyDisplacement,
     /// Newton from an extremal with one switch moved by 0.1-0.3%, where a stop of the pushed
     /// mass is near the static friction threshold (`f_s > f_c`) and another branch may begin.
     AcrossStaticThreshold,

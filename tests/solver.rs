@@ -836,3 +836,24 @@ fn where_a_slower_extremal_fails_its_certificate_the_cold_solve_descends_from_it
         assert!(warm.certificate.certified && warm.final_time < slower.final_time, "d x {step}: {} {:?}", warm.final_time, warm.certificate.note);
     }
 }
+
+#[test]
+fn where_no_start_reaches_the_target_the_answers_at_nearby_displacements_give_one() {
+    // The one point of the 5,000-point slider-box coverage run without an answer (issue #7;
+    // light pushed mass, heavy load): every start, the switch-pair insertion and the
+    // lower-friction continuation ended off the target (the closest by 9.7e-4), while the
+    // problems at 0.99 d and 1.01 d have answers. Tracked from them to d, then the kink
+    // descent, the cold solve has a certified five-switch answer (value from this solver;
+    // feasible by the independent Euler stick-slip simulation).
+    let (m1, m2, k, u, fc, d) = (0.10406956531645821, 3.730847695543465, 3.0463745230626698, 0.5943723014466412, 0.3574891977414586, 9.281550430873983);
+    let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
+    let sol = solve(&sys, d, None).unwrap();
+    assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+    assert_eq!(sol.control_switches.len(), 5);
+    assert!(close(sol.final_time, 19.1029437580, 1e-8), "{:.10}", sol.final_time);
+    assert!(sol.candidates.iter().any(|c| c.origin == frictopt::Origin::FromNearbyDisplacement), "{:?}", sol.candidates);
+    let plant = Plant::new(&sys);
+    let traj = plant.simulate(&Input::bang_bang(u, &sol.control_switches), sol.final_time).unwrap();
+    assert!((&traj.final_state - sys.target(d)).amax() <= 1e-9 * d);
+    reaches_the_target_by_euler([m1, m2], k, u, fc, d, &sol);
+}

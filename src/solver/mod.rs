@@ -327,9 +327,35 @@ fn from_lower_friction(search: &mut Search) -> bool {
     search.found.len() > before
 }
 
-/// The solve: every start, then (with `fallback`) the lower-friction last resort, then (with
-/// `descent`) the kink-crossing descent where nothing is certified; with `comparison`, the
-/// friction-ignored run as well.
+/// Relative displacements of the neighbouring problems [`from_nearby_displacement`] solves.
+const NEARBY_DISPLACEMENTS: [f64; 2] = [1.01, 0.99];
+
+/// The last resort where no start reached the target: the problems at the displacements of
+/// [`NEARBY_DISPLACEMENTS`], solved cold (without this resort or the lower-friction one), and
+/// every extremal of their answers tracked to `d` ([`track`]; origin
+/// [`Origin::FromNearbyDisplacement`]). Branches begin and end as `d` moves, and a start that
+/// lands on one at `d (1 + 1%)` can miss at `d`: at the one point of the 5,000-point slider-box
+/// run without an answer (`m = 0.104, 3.731`) both neighbours have one. Returns true when
+/// something was found.
+#[cold]
+#[inline(never)]
+fn from_nearby_displacement(search: &mut Search) -> bool {
+    let before = search.found.len();
+    for f in NEARBY_DISPLACEMENTS {
+        if let Ok(core) = solve_core(search.plant, f * search.d, None, false, false, search.thorough) {
+            search.iterations += core.solution.iterations;
+            track(search, &core.solution);
+        }
+    }
+    for f in &mut search.found[before..] {
+        f.origin = Origin::FromNearbyDisplacement;
+    }
+    search.found.len() > before
+}
+
+/// The solve: every start, then (with `fallback`) the lower-friction and nearby-displacement
+/// last resorts, then (with `descent`) the kink-crossing descent where nothing is certified;
+/// with `comparison`, the friction-ignored run as well.
 fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, fallback: bool, descent: bool) -> Result<Core, SolveError> {
     validate_displacement(d)?;
     let system = plant.system();
@@ -368,6 +394,11 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // (warm solves too, so that they give the cold answer).
     let certified = chosen.as_ref().is_some_and(|c| c.certificate.certified);
     let chosen = if fallback && !certified && from_lower_friction(&mut search) { choose(plant, d, search.found.clone()).or(chosen) } else { chosen };
+    // No start reached the target: the answers at the displacements either side, tracked here.
+    let chosen = match chosen {
+        None if fallback && from_nearby_displacement(&mut search) => choose(plant, d, search.found.clone()),
+        other => other,
+    };
     // Still nothing certified (thorough effort): a descent that crosses the kinks of t_f, from
     // the fastest candidate.
     let chosen = match chosen {
