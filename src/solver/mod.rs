@@ -330,13 +330,13 @@ fn from_lower_friction(search: &mut Search) -> bool {
 /// Relative displacements of the neighbouring problems [`from_nearby_displacement`] solves.
 const NEARBY_DISPLACEMENTS: [f64; 2] = [1.01, 0.99];
 
-/// The last resort where no start reached the target: the problems at the displacements of
-/// [`NEARBY_DISPLACEMENTS`], solved cold (without this resort or the lower-friction one), and
-/// every extremal of their answers tracked to `d` ([`track`]; origin
-/// [`Origin::FromNearbyDisplacement`]). Branches begin and end as `d` moves, and a start that
-/// lands on one at `d (1 + 1%)` can miss at `d`: at the one point of the 5,000-point slider-box
-/// run without an answer (`m = 0.104, 3.731`) both neighbours have one. Returns true when
-/// something was found.
+/// The last resort where no cold start reached the target and nothing is certified: the
+/// problems at the displacements of [`NEARBY_DISPLACEMENTS`], solved cold (without this resort
+/// or the lower-friction one), and every extremal of their answers tracked to `d` ([`track`];
+/// origin [`Origin::FromNearbyDisplacement`]). Branches begin and end as `d` moves, and a start
+/// that lands on one at `d (1 + 1%)` can miss at `d`: at the one point of the 5,000-point
+/// slider-box run without an answer (`m = 0.104, 3.731`) both neighbours have one. Returns
+/// true when something was found.
 #[cold]
 #[inline(never)]
 fn from_nearby_displacement(search: &mut Search) -> bool {
@@ -367,12 +367,15 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // certificate, or a stop is near the static friction threshold, where branches begin and
     // end without joining) the cold starts run as well.
     let all_tracked = warm.is_some_and(|w| track(&mut search, w));
-    // Whether a landing of the cold starts was certified (true where they did not run).
+    // Whether the cold starts ran, and whether one of their landings was certified (true
+    // where they did not run).
+    let mut cold_ran = false;
     let mut certified_landing = true;
     let chosen = match all_tracked.then(|| choose(plant, d, search.found.clone())) {
         Some(Some(c)) if c.certificate.certified && !near_static_threshold(plant, &c.trajectory) && !(descent && may_descend_below(&c)) => Some(c),
         _ => {
             search.cold(&frictionless)?;
+            cold_ran = true;
             certified_landing = !descent || descend_from_slower_landings(&mut search);
             choose(plant, d, search.found.clone())
         }
@@ -394,9 +397,13 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // (warm solves too, so that they give the cold answer).
     let certified = chosen.as_ref().is_some_and(|c| c.certificate.certified);
     let chosen = if fallback && !certified && from_lower_friction(&mut search) { choose(plant, d, search.found.clone()).or(chosen) } else { chosen };
-    // No start reached the target: the answers at the displacements either side, tracked here.
+    // No cold start reached the target and nothing is certified: the answers at the
+    // displacements either side, tracked here (in a warm solve too, which so reaches what the
+    // cold solve reaches, whatever its route brought).
     let chosen = match chosen {
-        None if fallback && from_nearby_displacement(&mut search) => choose(plant, d, search.found.clone()),
+        c if fallback && cold_ran && search.landings.is_empty() && !c.as_ref().is_some_and(|c| c.certificate.certified) && from_nearby_displacement(&mut search) => {
+            choose(plant, d, search.found.clone()).or(c)
+        }
         other => other,
     };
     // Still nothing certified (thorough effort): a descent that crosses the kinks of t_f, from
