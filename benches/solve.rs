@@ -1,7 +1,7 @@
 //! `cargo bench`: cold solve of the paper's benchmark, warm re-solves after a 1% change of
-//! f_c, k or d (a slider step), and a 200-point sweep over d in [0.5, 14] (Figure 10); also one
-//! residual simulation and one exact Jacobian at the paper's solution (the cost of a Newton
-//! iteration's parts).
+//! f_c, k or d (a slider step: the page's quick solve, and one thorough warm re-solve), and a
+//! 200-point sweep over d in [0.5, 14] (Figure 10); also one residual simulation and one exact
+//! Jacobian at the paper's solution (the cost of a Newton iteration's parts).
 //! Then cold solves anywhere in the page's slider box (200 seeded points): criterion times the
 //! whole set, and the median and 99th percentile of single solves are printed.
 //! Then the robust option: a cold solve and a warm re-solve at the benchmark, and one
@@ -12,7 +12,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use frictopt::sensitivity::final_state_jacobian;
 use frictopt::simulation::{Input, Plant};
-use frictopt::{solve, sweep, System, SystemParams};
+use frictopt::{solve, solve_with, sweep, Effort, System, SystemParams};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -23,11 +23,16 @@ fn benches(c: &mut Criterion) {
     let bench = System::benchmark();
     let base = solve(&bench, 1.0, None).unwrap();
     c.bench_function("cold solve, benchmark d = 1", |b| b.iter(|| solve(black_box(&bench), 1.0, None).unwrap()));
+    // A slider step on the page: the quick solve (Effort::Interactive), warm. The thorough warm
+    // solve runs the cold starts as well wherever the pushed mass reverses or sticks (the
+    // benchmark reverses), so it costs about a cold solve there.
+    let quick = |s: &System, d: f64| solve_with(s, d, Some(&base), Effort::Interactive).unwrap();
     let fc = System::new(SystemParams { friction: 0.404, ..Default::default() }).unwrap();
-    c.bench_function("warm re-solve, fc +1%", |b| b.iter(|| solve(black_box(&fc), 1.0, Some(&base)).unwrap()));
+    c.bench_function("warm re-solve, fc +1%", |b| b.iter(|| quick(black_box(&fc), 1.0)));
     let k = System::new(SystemParams { stiffness: vec![1.01], ..Default::default() }).unwrap();
-    c.bench_function("warm re-solve, k +1%", |b| b.iter(|| solve(black_box(&k), 1.0, Some(&base)).unwrap()));
-    c.bench_function("warm re-solve, d +1%", |b| b.iter(|| solve(black_box(&bench), 1.01, Some(&base)).unwrap()));
+    c.bench_function("warm re-solve, k +1%", |b| b.iter(|| quick(black_box(&k), 1.0)));
+    c.bench_function("warm re-solve, d +1%", |b| b.iter(|| quick(black_box(&bench), 1.01)));
+    c.bench_function("thorough warm re-solve, fc +1%", |b| b.iter(|| solve(black_box(&fc), 1.0, Some(&base)).unwrap()));
     let plant = Plant::new(&bench);
     let input = Input::bang_bang(1.0, &base.control_switches);
     let (tf, slide_after) = (base.final_time, base.control_switches[2]);

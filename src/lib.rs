@@ -62,5 +62,5 @@ pub use solution::{
     Candidate, Certificate, Origin, FrictionIgnored, IgnoredSeries, NetInput, NetSegment, NetSegmentKind, Region, RegionBoundary,
     Sampled, Solution, Sweep, SweepPoint, TimeSeries,
 };
-pub use solver::{solve, solve_sampled, solve_sampled_with, Effort};
+pub use solver::{solve, solve_sampled, solve_sampled_with, solve_with, Effort};
 pub use sweep::sweep;

@@ -4,7 +4,7 @@
 
 use frictopt::frictionless::{frictionless_optimum, linear_final_state};
 use frictopt::simulation::{Input, Plant};
-use frictopt::{sample, solve, sweep, Candidate, Region, Solution, System, SystemParams};
+use frictopt::{sample, solve, solve_with, sweep, Candidate, Effort, Region, Solution, System, SystemParams};
 
 fn benchmark(d: f64) -> Solution {
     solve(&System::benchmark(), d, None).unwrap_or_else(|e| panic!("d = {d}: {e}"))
@@ -183,8 +183,13 @@ fn warm_restart_matches_cold_solve() {
         let warm = solve(&sys, 1.0, Some(&base)).unwrap();
         let cold = solve(&sys, 1.0, None).unwrap();
         assert!(close(warm.final_time, cold.final_time, 1e-9));
-        // Every branch was tracked, so the cold starts were not needed.
-        assert!(warm.iterations < cold.iterations && warm.iterations <= 15, "{} vs {}", warm.iterations, cold.iterations);
+        // The pushed mass reverses (region I), so the thorough warm solve runs the cold starts
+        // too (certified extremals may coexist there): at least the cold solve's iterations.
+        assert!(warm.iterations >= cold.iterations, "{} vs {}", warm.iterations, cold.iterations);
+        // The quick solve of a dragged slider tracked every branch and skips them.
+        let quick = solve_with(&sys, 1.0, Some(&base), Effort::Interactive).unwrap();
+        assert!(close(quick.final_time, cold.final_time, 1e-9));
+        assert!(quick.iterations < cold.iterations && quick.iterations <= 15, "{} vs {}", quick.iterations, cold.iterations);
     }
     let warm = solve(&System::benchmark(), 1.01, Some(&base)).unwrap();
     assert!(close(warm.final_time, benchmark(1.01).final_time, 1e-9));
@@ -585,7 +590,9 @@ fn where_no_smooth_extremal_is_certified_the_descent_across_kinks_ends_on_a_cert
     assert_eq!(sol.origin, frictopt::Origin::KinkDescent, "{:?}", sol.candidates);
     assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
     assert_eq!(sol.certificate.grazes.len(), 1, "{:?}", sol.certificate);
-    let extremal = sol.candidates.iter().filter(|c| c.origin != frictopt::Origin::KinkDescent).map(|c| c.final_time).fold(f64::INFINITY, f64::min);
+    // (The extremals of the neighbouring displacements tracked here, the nearby-displacement
+    // resort, are not among the starts named above.)
+    let extremal = sol.candidates.iter().filter(|c| !matches!(c.origin, frictopt::Origin::KinkDescent | frictopt::Origin::FromNearbyDisplacement)).map(|c| c.final_time).fold(f64::INFINITY, f64::min);
     assert!(close(extremal, 11.8068180781, 1e-9), "{:?}", sol.candidates);
     assert!(sol.final_time < 0.97 * extremal, "{} vs {extremal}", sol.final_time);
     // Independently: an Euler run of the sliding dynamics (no events) from the exact state at

@@ -206,9 +206,23 @@ fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DM
 /// exists. Every `Ok` solution has been re-simulated exactly (its `residual` is that
 /// final-state error) and carries its optimality [`crate::Certificate`]: the fastest certified
 /// extremal found, or, when none is certified, the fastest exact one with the reason.
+///
+/// A warm start gives the cold answer. It saves the cold starts where its tracked answer is
+/// certified and the pushed mass neither reverses nor sticks; where it does (the benchmark at
+/// `d = 1` reverses), certified extremals coexist and a route can carry one alone, so the cold
+/// starts run as well. [`solve_with`] and [`Effort::Interactive`] (the page's solve while a
+/// slider moves) keep the tracked certified answer there and stay fast.
 pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solution, SolveError> {
+    solve_with(system, d, warm, Effort::Thorough)
+}
+
+/// [`solve`] with the given [`Effort`]: `Effort::Interactive` is the page's solve while a
+/// slider moves (the same answer wherever a start other than the last resorts and the
+/// descents gives a certified one).
+pub fn solve_with(system: &System, d: f64, warm: Option<&Solution>, effort: Effort) -> Result<Solution, SolveError> {
     let plant = Plant::new(system);
-    solve_core(&plant, d, warm, true, true, true).map(|c| c.solution)
+    let thorough = effort == Effort::Thorough;
+    solve_core(&plant, d, warm, true, thorough, thorough).map(|c| c.solution)
 }
 
 /// [`solve`] without the friction-ignored comparison (its `frictionless` field has the
@@ -330,13 +344,15 @@ fn from_lower_friction(search: &mut Search) -> bool {
 /// Relative displacements of the neighbouring problems [`from_nearby_displacement`] solves.
 const NEARBY_DISPLACEMENTS: [f64; 2] = [1.01, 0.99];
 
-/// The last resort where no cold start reached the target and nothing is certified: the
-/// problems at the displacements of [`NEARBY_DISPLACEMENTS`], solved cold (without this resort
-/// or the lower-friction one), and every extremal of their answers tracked to `d` ([`track`];
-/// origin [`Origin::FromNearbyDisplacement`]). Branches begin and end as `d` moves, and a start
-/// that lands on one at `d (1 + 1%)` can miss at `d`: at the one point of the 5,000-point
-/// slider-box run without an answer (`m = 0.104, 3.731`) both neighbours have one. Returns
-/// true when something was found.
+/// The last resort where nothing is certified after the cold starts and the lower-friction
+/// continuation: the problems at the displacements of [`NEARBY_DISPLACEMENTS`], solved cold
+/// (without this resort or the lower-friction one), and every extremal of their answers
+/// tracked to `d` ([`track`]; origin [`Origin::FromNearbyDisplacement`]). Branches begin and
+/// end as `d` moves, and a start that lands on one at `d (1 + 1%)` can miss at `d`: at the one
+/// point of the 5,000-point slider-box run without an answer (`m = 0.104, 3.731`) both
+/// neighbours have one, and at `m = 0.162` (session 20's one path mismatch) the cold starts
+/// land only on an uncertified 16.5963 while the neighbours' branch gives a certified
+/// 16.5365 at `d`. Returns true when something was found.
 #[cold]
 #[inline(never)]
 fn from_nearby_displacement(search: &mut Search) -> bool {
@@ -364,8 +380,9 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // A warm start tracks every extremal the previous solution knew; when all of them are
     // still there and the fastest is still certified, no branch can have been lost on the way,
     // and the cold starts are skipped. Otherwise (a branch ended, the answer lost its
-    // certificate, or a stop is near the static friction threshold, where branches begin and
-    // end without joining) the cold starts run as well.
+    // certificate, a stop is near the static friction threshold, where branches begin and end
+    // without joining, or, in a thorough solve, the pushed mass reverses or sticks, where
+    // certified extremals coexist) the cold starts run as well.
     let all_tracked = warm.is_some_and(|w| track(&mut search, w));
     // Whether the cold starts ran, and whether one of their landings was certified (true
     // where they did not run).
@@ -397,11 +414,10 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // (warm solves too, so that they give the cold answer).
     let certified = chosen.as_ref().is_some_and(|c| c.certificate.certified);
     let chosen = if fallback && !certified && from_lower_friction(&mut search) { choose(plant, d, search.found.clone()).or(chosen) } else { chosen };
-    // No cold start reached the target and nothing is certified: the answers at the
-    // displacements either side, tracked here (in a warm solve too, which so reaches what the
+    // Nothing is certified yet: the answers at the displacements either side, tracked here (in a warm solve too, which so reaches what the
     // cold solve reaches, whatever its route brought).
     let chosen = match chosen {
-        c if fallback && cold_ran && search.landings.is_empty() && !c.as_ref().is_some_and(|c| c.certificate.certified) && from_nearby_displacement(&mut search) => {
+        c if fallback && cold_ran && !c.as_ref().is_some_and(|c| c.certificate.certified) && from_nearby_displacement(&mut search) => {
             choose(plant, d, search.found.clone()).or(c)
         }
         other => other,
@@ -638,14 +654,16 @@ const SLOWER_STARTS: usize = 2;
 const SLOWER_REACH: f64 = 0.1;
 
 /// True where [`descend_from_slower_landings`] could find something faster than `chosen` (a
-/// certified answer whose pushed mass reverses or sticks, with a slower candidate within
-/// [`SLOWER_REACH`] that is not known to be certified): a thorough warm solve then runs the
+/// certified answer whose pushed mass reverses or sticks): a thorough warm solve then runs the
 /// cold starts (and the descents) too, so that it reaches what the cold solve at the same
-/// point reaches.
+/// point reaches. Certified extremals coexist there, and a route can carry one of them alone:
+/// at `m = 0.378, 3.104`, `f_s = 1.54 f_c` (the static-friction long run) a path tracked a
+/// lone certified 5.1024 that sticks, while the cold starts also land on a slower 5.5375 whose
+/// descent ends at a certified 5.0270. (Session 19 ran the cold starts only where a slower
+/// uncertified candidate was known, which such a route never has.) The quick solve of a
+/// dragged slider ([`Effort::Interactive`]) keeps the tracked answer.
 fn may_descend_below(chosen: &Chosen) -> bool {
-    let tf = chosen.theta[chosen.theta.len() - 1];
-    let slower = chosen.candidates.iter().skip(1).any(|c| c.certified != Some(true) && c.final_time <= (1.0 + SLOWER_REACH) * tf);
-    slower && reverses_or_sticks(&chosen.trajectory, tf)
+    reverses_or_sticks(&chosen.trajectory, chosen.theta[chosen.theta.len() - 1])
 }
 
 /// True when the pushed mass reverses or sticks on `run` (final time `tf`).
