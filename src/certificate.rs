@@ -359,32 +359,88 @@ pub(crate) fn wrong_signs(plant: &Plant, traj: &Trajectory, certificate: &Certif
         if out.iter().any(|w| w.interval[0] <= t_sample && t_sample <= w.interval[1]) {
             continue;
         }
-        // Golden-section search for the minimum around the best sample, on the step's
-        // polynomial, which stays exact a sample spacing beyond its step (at most 9/8 of the
-        // Taylor step) but not beyond its arc: a best sample at a step's end finds a minimum
-        // just inside the next step, and the sample shared by two steps may fall to either.
-        let spacing = step / WRONG_SIGN_SAMPLES as f64;
         let seg = &traj.segments[k];
-        let (mut a, mut b) = (((t_sample - step_start) - spacing).max(seg.start - step_start), ((t_sample - step_start) + spacing).min(seg.end - step_start));
-        let ratio = 0.5 * (5f64.sqrt() - 1.0);
-        for _ in 0..80 {
-            if b - a <= 4.0 * f64::EPSILON * (step_start + b).abs() {
-                break;
-            }
-            let x1 = b - ratio * (b - a);
-            let x2 = a + ratio * (b - a);
-            if poly_eval(&c, x1).0 <= poly_eval(&c, x2).0 {
-                b = x2;
-            } else {
-                a = x1;
-            }
-        }
-        let r = 0.5 * (a + b);
-        let (value, time) = (poly_eval(&c, r).0, step_start + r);
+        let (value, time) = refine_minimum(&c, seg, t_sample, step_start, step);
         let interval = [negative_end(plant, seg, &arcs[k].end, time, -1.0), negative_end(plant, seg, &arcs[k].end, time, 1.0)];
         out.push(WrongSign { time, value, interval });
     }
     out
+}
+
+/// The minimum of the step polynomial `c` (step from `step_start`, length `step`) around its
+/// sample at `t_sample`, by golden-section search on the polynomial, which stays exact a sample
+/// spacing beyond its step (at most 9/8 of the Taylor step) but not beyond its segment `seg`:
+/// a best sample at a step's end finds a minimum just inside the next step, and the sample
+/// shared by two steps may fall to either. Returns `(g, t)` there.
+fn refine_minimum(c: &StepPolynomial, seg: &crate::simulation::Segment, t_sample: f64, step_start: f64, step: f64) -> (f64, f64) {
+    let spacing = step / WRONG_SIGN_SAMPLES as f64;
+    let (mut a, mut b) = (((t_sample - step_start) - spacing).max(seg.start - step_start), ((t_sample - step_start) + spacing).min(seg.end - step_start));
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..80 {
+        if b - a <= 4.0 * f64::EPSILON * (step_start + b).abs() {
+            break;
+        }
+        let x1 = b - ratio * (b - a);
+        let x2 = a + ratio * (b - a);
+        if poly_eval(c, x1).0 <= poly_eval(c, x2).0 {
+            b = x2;
+        } else {
+            a = x1;
+        }
+    }
+    let r = 0.5 * (a + b);
+    (poly_eval(c, r).0, step_start + r)
+}
+
+/// The deepest interior dip of `g = -sign(u) B^T lambda` on the sliding arcs of a certified
+/// trajectory: a local minimum of `g` inside an arc (not at its ends, where `g` meets a switch
+/// or an event) that comes within `fraction` of the largest `g` on the trajectory. Returns its
+/// instant, the arc's ends and `g` there, relative to that largest `g`; `None` where there is
+/// none (or the costates are missing). Pontryagin's conditions hold at such a dip, but a finite
+/// pulse of the opposite input there can lead to another extremal, faster than this one.
+pub(crate) fn deepest_dip(plant: &Plant, traj: &Trajectory, certificate: &Certificate, fraction: f64) -> Option<Dip> {
+    let n = plant.system().dim();
+    if certificate.final_costate.len() != n || certificate.final_costate.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let arcs = arcs(plant, traj, &transitions(plant, traj), &certificate.final_costate, &certificate.stuck_jumps)?;
+    // The samples of every exact step: (g, t, arc index, step polynomial, step start, length).
+    let mut samples: Vec<(f64, f64, usize, StepPolynomial, f64, f64)> = Vec::new();
+    sign_steps(plant, traj, &arcs, &mut |k, start, step, c| {
+        let first = if samples.last().is_some_and(|s| s.2 == k) { 1 } else { 0 };
+        for j in first..=WRONG_SIGN_SAMPLES {
+            let r = step * j as f64 / WRONG_SIGN_SAMPLES as f64;
+            samples.push((poly_eval(c, r).0, start + r, k, *c, start, step));
+        }
+        ControlFlow::Continue(())
+    });
+    let largest = samples.iter().fold(0.0_f64, |m, s| m.max(s.0));
+    if !(largest > 0.0) {
+        return None;
+    }
+    let mut best: Option<Dip> = None;
+    for w in samples.windows(3) {
+        let (before, at, after) = (&w[0], &w[1], &w[2]);
+        if before.2 != at.2 || after.2 != at.2 || !(at.0 < before.0 && at.0 <= after.0) || at.0 > fraction * largest {
+            continue;
+        }
+        let seg = &traj.segments[at.2];
+        let (value, time) = refine_minimum(&at.3, seg, at.1, at.4, at.5);
+        if best.as_ref().map_or(true, |b| value < b.value * largest) {
+            best = Some(Dip { time, arc: [seg.start, seg.end], value: value / largest });
+        }
+    }
+    best
+}
+
+/// An interior dip of the switching function on a certified trajectory ([`deepest_dip`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Dip {
+    pub time: f64,
+    /// The sliding arc it lies on.
+    pub arc: [f64; 2],
+    /// `g` there over the largest `g` on the trajectory.
+    pub value: f64,
 }
 
 /// From an instant `t` of a sliding segment where `g = -sign(u) B^T lambda < 0`, the first instant

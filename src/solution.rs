@@ -146,7 +146,7 @@ pub enum Origin {
     /// at rising friction), when nothing else was certified.
     FromLowerFriction,
     /// Tracked by Newton from the answers at displacements 1% either side (solved cold), where
-    /// no start reached the target at this one.
+    /// nothing was certified at this one after the other starts.
     FromNearbyDisplacement,
     /// Newton from an extremal with one switch moved by 0.1-0.3%, where a stop of the pushed
     /// mass is near the static friction threshold (`f_s > f_c`) and another branch may begin.
@@ -163,6 +163,10 @@ pub enum Origin {
     /// vibration-cancelling pulse pairs in its braking arc, where the pushed mass reverses or
     /// sticks on that start ([`crate::frictionless::braking_pulse_seeds`]).
     BrakingPulses,
+    /// The descent of [`Origin::KinkDescent`] from a certified extremal whose pushed mass
+    /// reverses or sticks, through a wide pulse of the opposite input at the deepest interior
+    /// dip of its switching function (thorough solves): another extremal, faster, where one is.
+    DipDescent,
 }
 
 /// Another extremal the solver found for the same problem (kept so that a warm start can track

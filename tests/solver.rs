@@ -527,6 +527,39 @@ fn where_every_start_ends_uncertified_continuation_from_lower_friction_certifies
 }
 
 #[test]
+fn a_wide_pulse_at_a_dip_of_the_switching_function_leads_from_a_certified_extremal_to_a_faster_one() {
+    // Session 21's one path mismatch of the 5,000-point slider-box run: the cold starts land
+    // only on three-switch profiles, the fastest a certified 7.3294153357 whose pushed mass
+    // sticks twice, and a slider path reached a faster certified five-switch 7.2709043127
+    // (through the nearby-displacement resort and a descent at a point on the way, where
+    // nothing landed certified). Pontryagin's conditions hold on both. The switching function
+    // of the first dips to a fifth of its largest value at t = 6.87 without changing sign; a
+    // wide pulse of the opposite input there, then the descent, ends at the second. Values
+    // from this solver, checked here by the independent Euler simulation, each profile's
+    // certificate and the slider path's answer.
+    let (m1, m2, k, u, fc, d) = (0.42373254452311115, 2.5994550216000563, 4.308665325050668, 3.165440055940594, 0.6079533953807464, 12.914518526706575);
+    let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
+    let cold = solve(&sys, d, None).unwrap();
+    assert!(cold.certificate.certified, "{:?}", cold.certificate.note);
+    assert_eq!(cold.origin, frictopt::Origin::DipDescent);
+    assert_eq!(cold.control_switches.len(), 5);
+    assert!(close(cold.final_time, 7.2709043127, 1e-9), "{:.10}", cold.final_time);
+    reaches_the_target_by_euler([m1, m2], k, u, fc, d, &cold);
+    let three = cold.candidates.iter().find(|c| c.control_switches.len() == 3 && close(c.final_time, 7.3294153357, 1e-9)).expect("the certified three-switch landing");
+    let plant = Plant::new(&sys);
+    let traj = plant.simulate(&Input::bang_bang(sys.u_max(), &three.control_switches), three.final_time).unwrap();
+    assert!((&traj.final_state - sys.target(d)).amax() <= 1e-9 * d);
+    assert!(frictopt::certificate::certify(&plant, &traj).certified, "the slower landing is an extremal too");
+    assert!(traj.stuck_intervals(1e-9 * three.final_time).len() == 2);
+    // The quick solve of a dragged slider (no descents) stays on the slower branch, and a
+    // thorough warm start from it gives the cold answer.
+    let quick = solve_with(&sys, d, None, Effort::Interactive).unwrap();
+    assert!(close(quick.final_time, three.final_time, 1e-9) && quick.certificate.certified, "{:.10}", quick.final_time);
+    let warm = solve(&sys, d, Some(&quick)).unwrap();
+    assert!(close(warm.final_time, cold.final_time, 1e-9 * cold.final_time), "{:.10} vs {:.10}", warm.final_time, cold.final_time);
+}
+
+#[test]
 fn a_chain_symmetric_about_the_pushed_mass_is_checked_with_non_unique_costates() {
     // Three equal masses and springs, the middle one pushed: the antisymmetric mode (masses 1
     // and 3 moving against each other) cannot be moved by the input, so the costate conditions

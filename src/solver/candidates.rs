@@ -99,7 +99,7 @@ impl<'a> Search<'a> {
         }
         // A profile where a kink-crossing descent stopped is no extremal for Newton to track:
         // a warm start brings it back to the target as it is.
-        if origin == Origin::KinkDescent {
+        if matches!(origin, Origin::KinkDescent | Origin::DipDescent) {
             return self.keep_feasible(start, origin);
         }
         // A profile with more switches than 2p - 1 (a warm start from an inserted pair) needs

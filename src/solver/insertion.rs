@@ -949,9 +949,8 @@ fn exact_run(plant: &Plant, d: f64, theta: &[f64]) -> Option<Trajectory> {
 /// returned: a feasible profile, not certified. Returns every distinct profile found that is
 /// faster than `theta`, and stops at the first certified one.
 pub(crate) fn kink_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajectory, certificate: &Certificate, iterations: &mut usize) -> Vec<Inserted> {
-    let mut out: Vec<Inserted> = Vec::new();
     if theta.len() < 2 || !admissible(theta) {
-        return out;
+        return Vec::new();
     }
     let n = theta.len() - 1;
     let tf0 = theta[n];
@@ -971,6 +970,54 @@ pub(crate) fn kink_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajecto
             }
         }
     }
+    descend_starts(plant, d, starts, tf0, iterations)
+}
+
+/// Relative widths (of `t_f`) of the pulses [`dip_descent`] opens at a dip, tried in turn: the
+/// descent's end depends on the width (at the example of [`dip_descent`], 5%, 6% and 10%
+/// reach the faster extremal, 1-3.4% and 8% shrink back to the certified one).
+const DIP_PULSES: [f64; 2] = [0.05, 0.1];
+
+/// How close to zero, relative to the largest value of the switching function, an interior
+/// dip must come for [`dip_descent`] to open a pulse there.
+const DIP_FRACTION: f64 = 0.25;
+
+/// A descent from a certified extremal `theta` (plain run `traj`) through a pulse of the
+/// opposite input, [`DIP_PULSES`]` t_f` wide (clipped to its arc), at the deepest interior dip
+/// of its switching function ([`crate::certificate::deepest_dip`]), then as in
+/// [`kink_descent`]. Pontryagin's conditions hold there, so a thin pulse only shrinks back; a
+/// wide one can cross to another extremal: at `m = 0.424, 2.599`, `k = 4.31`, `U = 3.17`,
+/// `f_c = 0.608`, `d = 12.91` (the 5,000-point slider-box run) the certified three-switch
+/// 7.3294, which sticks twice, has `g` dipping to a fifth of its largest value at `t = 6.87`,
+/// and a pulse there descends to a certified five-switch 7.2709 that sticks once. Returns what
+/// is faster than `theta`.
+pub(crate) fn dip_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajectory, certificate: &Certificate, iterations: &mut usize) -> Vec<Inserted> {
+    if theta.len() < 2 || theta.len() + 1 > max_switches(plant) || !admissible(theta) {
+        return Vec::new();
+    }
+    let n = theta.len() - 1;
+    let tf0 = theta[n];
+    let Some(dip) = crate::certificate::deepest_dip(plant, traj, certificate, DIP_FRACTION) else { return Vec::new() };
+    let i = theta[..n].partition_point(|&s| s < dip.time);
+    let room = 1e-6 * tf0;
+    let lo = dip.arc[0].max(if i > 0 { theta[i - 1] } else { 0.0 }) + room;
+    let hi = dip.arc[1].min(theta[i]) - room;
+    let starts = DIP_PULSES
+        .iter()
+        .filter_map(|w| {
+            let half = 0.5 * w * tf0;
+            let (p0, p1) = ((dip.time - half).max(lo), (dip.time + half).min(hi));
+            (p0 < p1).then(|| [&theta[..i], &[p0, p1], &theta[i..]].concat())
+        })
+        .collect();
+    descend_starts(plant, d, starts, tf0, iterations)
+}
+
+/// [`descend_compass`] from each of `starts`, then Newton with the extra Pontryagin conditions
+/// from where it stopped (or the graze solve, or the end point itself, feasible but not
+/// certified): every distinct profile found faster than `tf0`, stopping at the first certified.
+fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, iterations: &mut usize) -> Vec<Inserted> {
+    let mut out: Vec<Inserted> = Vec::new();
     let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
     let faster = |out: &mut Vec<Inserted>| out.retain(|o| o.theta[o.theta.len() - 1] < tf0);
     for start in starts {

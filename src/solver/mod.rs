@@ -691,10 +691,16 @@ fn reverses_or_sticks(run: &Trajectory, tf: f64) -> bool {
 fn descend_from_slower_landings(search: &mut Search) -> bool {
     let exact = exact_landings(search);
     let tf = |t: &[f64]| t[t.len() - 1];
-    let Some(best) = exact.iter().position(|(theta, run)| insertion::certify_profile(search.plant, search.d, theta, run).0.certified) else { return false };
+    let Some((best, certificate)) = exact.iter().enumerate().find_map(|(i, (theta, run))| Some(insertion::certify_profile(search.plant, search.d, theta, run).0).filter(|c| c.certified).map(|c| (i, c))) else { return false };
     let best_tf = tf(&exact[best].0);
     if reverses_or_sticks(&exact[best].1, best_tf) {
         descend_from_landings_above(search, &exact[best + 1..], best_tf, SLOWER_STARTS);
+        let found = insertion::dip_descent(search.plant, search.d, &exact[best].0, &exact[best].1, &certificate, &mut search.iterations);
+        for r in found {
+            if !search.knows(&r.theta) {
+                search.found.push(Found { theta: r.theta, origin: Origin::DipDescent, jacobian: None, plain: None });
+            }
+        }
     }
     true
 }
