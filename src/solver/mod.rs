@@ -695,12 +695,8 @@ fn descend_from_slower_landings(search: &mut Search) -> bool {
     let best_tf = tf(&exact[best].0);
     if reverses_or_sticks(&exact[best].1, best_tf) {
         descend_from_landings_above(search, &exact[best + 1..], best_tf, SLOWER_STARTS);
-        let found = insertion::dip_descent(search.plant, search.d, &exact[best].0, &exact[best].1, &certificate, &mut search.iterations);
-        for r in found {
-            if !search.knows(&r.theta) {
-                search.found.push(Found { theta: r.theta, origin: Origin::DipDescent, jacobian: None, plain: None });
-            }
-        }
+        let (theta, run) = &exact[best];
+        descend_from_dip(search, theta, run, &certificate);
     }
     true
 }
@@ -754,13 +750,26 @@ fn descend_below_later_answer(search: &mut Search, chosen: &Chosen) -> bool {
     let tf = best.final_time;
     let mut theta = best.control_switches.clone();
     theta.push(tf);
-    if search.landings.is_empty() || !search.run_at(&theta).is_some_and(|run| reverses_or_sticks(&run, tf)) {
+    let Some(run) = search.run_at(&theta).filter(|run| reverses_or_sticks(run, tf)) else { return false };
+    if search.landings.is_empty() {
         return false;
     }
     let before = search.found.len();
     let exact = exact_landings(search);
     descend_from_landings_above(search, &exact, tf, SLOWER_STARTS);
+    let certificate = insertion::certify_profile(search.plant, search.d, &theta, &run).0;
+    descend_from_dip(search, &theta, &run, &certificate);
     search.found.len() > before
+}
+
+/// [`insertion::dip_descent`] from the certified extremal `theta` (run `run`): what it finds
+/// joins the search (origin [`Origin::DipDescent`]).
+fn descend_from_dip(search: &mut Search, theta: &[f64], run: &Trajectory, certificate: &Certificate) {
+    for r in insertion::dip_descent(search.plant, search.d, theta, run, certificate, &mut search.iterations) {
+        if !search.knows(&r.theta) {
+            search.found.push(Found { theta: r.theta, origin: Origin::DipDescent, jacobian: None, plain: None });
+        }
+    }
 }
 
 /// The error when no start converged, with the closest iterate as a (not certified) solution.
