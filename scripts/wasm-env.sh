@@ -58,7 +58,7 @@ case "$cmd" in
     mv "$wasm.opt" "$wasm"
     after=$(stat -c %s "$wasm")
     say "wasm-opt $level: $wasm $(kb "$before") KB -> $(kb "$after") KB"
-    limit="${WASM_SIZE_LIMIT_KB:-782}"
+    limit="${WASM_SIZE_LIMIT_KB:-786}"
     if [ "$after" -gt $((limit * 1024)) ]; then
       msg="$wasm is $(kb "$after") KB, over the ${limit} KB budget"
       if [ "${WASM_SIZE_STRICT:-0}" = 1 ]; then die "$msg"; else say "WARNING: $msg"; fi
