@@ -628,9 +628,15 @@ test('hover read-outs equal the exported CSV at that instant; the cursor and the
   await closePage(phone);
 });
 
-// A point of the slider box where no candidate passes Pontryagin's conditions (found by the
-// long coverage run, tests/coverage.rs): light pushed mass, heavy load, strong friction.
-const UNCERTIFIED = 'm1=0.23182287064376925&m2=4.0838591141530145&k=3.7181726099760173&U=2.1333001506812197&fc=0.8591414750774191&d=15.546183486148838';
+// A point of the slider box where the fastest candidate fails Pontryagin's conditions (found
+// by the long coverage run, tests/coverage.rs; natively the quick solve gives 5.7800, not
+// certified, and the thorough one 5.6836, not certified, faster than a certified 5.7520):
+// light pushed mass, strong friction. (Session 20's point, m = 0.232, 4.084, is certified
+// since session 21: the nearby-displacement resort runs wherever nothing is certified.)
+const UNCERTIFIED = 'm1=0.10975410667547962&m2=1.6549515665253884&k=2.8882100899155874&U=1.8833111609970028&fc=0.48890079439007933&d=8.047501557242812';
+// A displacement beside it where the quick solve is not certified either and the thorough
+// one, natively 0.2 s, certifies a faster 5.6796.
+const UNCERTIFIED_NEXT_D = '8.047';
 
 // A point of the stick-slip corner whose fastest manoeuvre is certified at a grazing stop
 // (tests/solver.rs, rounded as a shared link rounds it; 11.3071 natively).
@@ -763,10 +769,9 @@ test('a point without a certified answer draws its best candidate, marked, and s
       else if (window.searchStarted && !window.searchEnded) window.searchEnded = performance.now();
     }).observe(document.getElementById('status'), { childList: true, characterData: true, subtree: true });
   });
-  await type(page, 'd', '15.55');
-  await page.waitForFunction(() => window.statusLog.some((t) => t.includes('searching further'))
-    && document.getElementById('status').textContent.includes("meets Pontryagin's conditions exists"), null, { timeout: 30000 });
-  // The further search (about a second here) runs in a worker: the page's own timer kept
+  await type(page, 'd', UNCERTIFIED_NEXT_D);
+  await page.waitForFunction(() => window.searchEnded, null, { timeout: 30000 });
+  // The further search (a few tenths of a second here) runs in a worker: the page's own timer kept
   // ticking every 20 ms meanwhile (a search on the main thread would leave a gap as long as
   // it; what remains is the page's own solve warm-started from the worker's answer).
   const { gap, searched } = await page.evaluate(() => {
