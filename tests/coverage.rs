@@ -154,7 +154,7 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
 fn report(t: &mut Tally) -> String {
     let frac = t.certified as f64 / t.points as f64;
     let mut s = format!(
-        "{} points: {} certified ({:.2}%), {} not certified, {} failed, {} inexact, {} path mismatches ({} of them a faster exact, uncertified profile found on one route only, the other route's certified answer being among its candidates; {} more between uncertified candidates)\nwinners: {:?}\nswitch pairs inserted and converged in {} cold solves\ncold solve ms: median {:.3}, p99 {:.3}, max {:.3} (at {})\n",
+        "{} points: {} certified ({:.2}%), {} not certified, {} failed, {} inexact, {} path mismatches ({} of them a faster exact, uncertified profile found on one route only, the other route's certified answer being among its candidates; {} more between uncertified candidates)\nwinners: {:?}\nswitch pairs inserted and converged in {} cold solves\ncold solve ms: median {:.3}, p99 {:.3}, max {:.3} (at {}); {} over 30 ms (the issue's p99 target)\n",
         t.points,
         t.certified,
         100.0 * frac,
@@ -170,6 +170,7 @@ fn report(t: &mut Tally) -> String {
         percentile(&mut t.cold_ms, 0.99),
         percentile(&mut t.cold_ms, 1.0),
         t.slowest.1,
+        t.cold_ms.iter().filter(|&&ms| ms > 30.0).count(),
     );
     for (what, lines) in [("not certified", &t.uncertified), ("failed", &t.failed), ("inexact", &t.inexact), ("path mismatch", &t.path_mismatch)] {
         // COVERAGE_ALL=1 prints every failing point (for classifying them), not only the first 12.
