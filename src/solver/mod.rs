@@ -414,10 +414,12 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // (warm solves too, so that they give the cold answer).
     let certified = chosen.as_ref().is_some_and(|c| c.certificate.certified);
     let chosen = if fallback && !certified && from_lower_friction(&mut search) { choose(plant, d, search.found.clone()).or(chosen) } else { chosen };
-    // Nothing is certified yet: the answers at the displacements either side, tracked here (in a warm solve too, which so reaches what the
-    // cold solve reaches, whatever its route brought).
+    // No start reached the target: the answers at the displacements either side, tracked here
+    // (in a warm solve too, which so reaches what the cold solve reaches, whatever its route
+    // brought).
+    let nearby_first = search.landings.is_empty();
     let chosen = match chosen {
-        c if fallback && cold_ran && !c.as_ref().is_some_and(|c| c.certificate.certified) && from_nearby_displacement(&mut search) => {
+        c if nearby_first && fallback && cold_ran && !c.as_ref().is_some_and(|c| c.certificate.certified) && from_nearby_displacement(&mut search) => {
             choose(plant, d, search.found.clone()).or(c)
         }
         other => other,
@@ -426,6 +428,19 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // the fastest candidate.
     let chosen = match chosen {
         Some(c) if descent && !c.certificate.certified && kink_descent(&mut search, &c) => Some(choose(plant, d, search.found.clone()).unwrap_or(c)),
+        other => other,
+    };
+    // Still nothing certified where the starts reached the target: the displacements either
+    // side (after the descent, which certifies most of the stick-slip corner at a fraction of
+    // their cost), and the descent again from the fastest of what they give.
+    let chosen = match chosen {
+        c if !nearby_first && fallback && cold_ran && !c.as_ref().is_some_and(|c| c.certificate.certified) && from_nearby_displacement(&mut search) => {
+            let near: Vec<Found> = search.found.iter().filter(|f| f.origin == Origin::FromNearbyDisplacement).cloned().collect();
+            if let Some(start) = choose(plant, d, near).filter(|s| descent && !s.certificate.certified) {
+                kink_descent(&mut search, &start);
+            }
+            choose(plant, d, search.found.clone()).or(c)
+        }
         other => other,
     };
     // The fastest certified candidate found by a later stage only: the descents from the
