@@ -345,7 +345,8 @@ fn from_lower_friction(search: &mut Search) -> bool {
 const NEARBY_DISPLACEMENTS: [f64; 2] = [1.01, 0.99];
 
 /// The last resort where nothing is certified after the cold starts and the lower-friction
-/// continuation: the problems at the displacements of [`NEARBY_DISPLACEMENTS`], solved cold
+/// continuation (before the kink descent where no start reached the target, after it
+/// elsewhere): the problems at the displacements of [`NEARBY_DISPLACEMENTS`], solved cold
 /// (without this resort or the lower-friction one), and every extremal of their answers
 /// tracked to `d` ([`track`]; origin [`Origin::FromNearbyDisplacement`]). Branches begin and
 /// end as `d` moves, and a start that lands on one at `d (1 + 1%)` can miss at `d`: at the one
