@@ -404,14 +404,17 @@ pub(crate) fn deepest_dip(plant: &Plant, traj: &Trajectory, certificate: &Certif
         return None;
     }
     let arcs = arcs(plant, traj, &transitions(plant, traj), &certificate.final_costate, &certificate.stuck_jumps)?;
-    // The samples of every exact step: (g, t, arc index, step polynomial, step start, length).
-    let mut samples: Vec<(f64, f64, usize, StepPolynomial, f64, f64)> = Vec::new();
+    // Every exact step (arc index, step polynomial, step start, length), and its samples
+    // (g, t, arc index, step index).
+    let mut steps: Vec<(StepPolynomial, f64, f64)> = Vec::new();
+    let mut samples: Vec<(f64, f64, usize, usize)> = Vec::new();
     sign_steps(plant, traj, &arcs, &mut |k, start, step, c| {
         let first = if samples.last().is_some_and(|s| s.2 == k) { 1 } else { 0 };
         for j in first..=WRONG_SIGN_SAMPLES {
             let r = step * j as f64 / WRONG_SIGN_SAMPLES as f64;
-            samples.push((poly_eval(c, r).0, start + r, k, *c, start, step));
+            samples.push((poly_eval(c, r).0, start + r, k, steps.len()));
         }
+        steps.push((*c, start, step));
         ControlFlow::Continue(())
     });
     let largest = samples.iter().fold(0.0_f64, |m, s| m.max(s.0));
@@ -425,7 +428,8 @@ pub(crate) fn deepest_dip(plant: &Plant, traj: &Trajectory, certificate: &Certif
             continue;
         }
         let seg = &traj.segments[at.2];
-        let (value, time) = refine_minimum(&at.3, seg, at.1, at.4, at.5);
+        let (c, step_start, step) = &steps[at.3];
+        let (value, time) = refine_minimum(c, seg, at.1, *step_start, *step);
         if best.as_ref().map_or(true, |b| value < b.value * largest) {
             best = Some(Dip { time, arc: [seg.start, seg.end], value: value / largest });
         }

@@ -341,6 +341,22 @@ fn from_lower_friction(search: &mut Search) -> bool {
     search.found.len() > before
 }
 
+/// [`from_nearby_displacement`] where `chosen` is not certified, then (with `descend`) the
+/// kink descent from the fastest of what it tracked, where that is not certified either; the
+/// choice among everything found (or `chosen` where nothing was).
+fn from_nearby_displacements(search: &mut Search, chosen: Option<Chosen>, descend: bool) -> Option<Chosen> {
+    if chosen.as_ref().is_some_and(|c| c.certificate.certified) || !from_nearby_displacement(search) {
+        return chosen;
+    }
+    if descend {
+        let near: Vec<Found> = search.found.iter().filter(|f| f.origin == Origin::FromNearbyDisplacement).cloned().collect();
+        if let Some(start) = choose(search.plant, search.d, near).filter(|s| !s.certificate.certified) {
+            kink_descent(search, &start);
+        }
+    }
+    choose(search.plant, search.d, search.found.clone()).or(chosen)
+}
+
 /// Relative displacements of the neighbouring problems [`from_nearby_displacement`] solves.
 const NEARBY_DISPLACEMENTS: [f64; 2] = [1.01, 0.99];
 
@@ -419,12 +435,8 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // (in a warm solve too, which so reaches what the cold solve reaches, whatever its route
     // brought).
     let nearby_first = search.landings.is_empty();
-    let chosen = match chosen {
-        c if nearby_first && fallback && cold_ran && !c.as_ref().is_some_and(|c| c.certificate.certified) && from_nearby_displacement(&mut search) => {
-            choose(plant, d, search.found.clone()).or(c)
-        }
-        other => other,
-    };
+    let resort = fallback && cold_ran;
+    let chosen = if resort && nearby_first { from_nearby_displacements(&mut search, chosen, false) } else { chosen };
     // Still nothing certified (thorough effort): a descent that crosses the kinks of t_f, from
     // the fastest candidate.
     let chosen = match chosen {
@@ -434,16 +446,7 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // Still nothing certified where the starts reached the target: the displacements either
     // side (after the descent, which certifies most of the stick-slip corner at a fraction of
     // their cost), and the descent again from the fastest of what they give.
-    let chosen = match chosen {
-        c if !nearby_first && fallback && cold_ran && !c.as_ref().is_some_and(|c| c.certificate.certified) && from_nearby_displacement(&mut search) => {
-            let near: Vec<Found> = search.found.iter().filter(|f| f.origin == Origin::FromNearbyDisplacement).cloned().collect();
-            if let Some(start) = choose(plant, d, near).filter(|s| descent && !s.certificate.certified) {
-                kink_descent(&mut search, &start);
-            }
-            choose(plant, d, search.found.clone()).or(c)
-        }
-        other => other,
-    };
+    let chosen = if resort && !nearby_first { from_nearby_displacements(&mut search, chosen, descent) } else { chosen };
     // The fastest certified candidate found by a later stage only: the descents from the
     // landings, below it.
     let chosen = match chosen {
@@ -651,10 +654,16 @@ fn descend_from(search: &mut Search, theta: &[f64], run: &Trajectory, certificat
     }
     search.descended.push(theta.to_vec());
     let found = insertion::kink_descent(search.plant, search.d, theta, run, certificate, &mut search.iterations);
+    join(search, found, Origin::KinkDescent, below)
+}
+
+/// What a descent found, faster than `below` and not known yet, joins the search with
+/// `origin`. Returns true when something was added.
+fn join(search: &mut Search, found: Vec<insertion::Inserted>, origin: Origin, below: f64) -> bool {
     let mut added = false;
     for r in found {
         if r.theta[r.theta.len() - 1] < below && !search.knows(&r.theta) {
-            search.found.push(Found { theta: r.theta, origin: Origin::KinkDescent, jacobian: None, plain: None });
+            search.found.push(Found { theta: r.theta, origin, jacobian: None, plain: None });
             added = true;
         }
     }
@@ -766,10 +775,10 @@ fn descend_below_later_answer(search: &mut Search, chosen: &Chosen) -> bool {
     let tf = best.final_time;
     let mut theta = best.control_switches.clone();
     theta.push(tf);
-    let Some(run) = search.run_at(&theta).filter(|run| reverses_or_sticks(run, tf)) else { return false };
     if search.landings.is_empty() {
         return false;
     }
+    let Some(run) = search.run_at(&theta).filter(|run| reverses_or_sticks(run, tf)) else { return false };
     let before = search.found.len();
     let exact = exact_landings(search);
     descend_from_landings_above(search, &exact, tf, SLOWER_STARTS);
@@ -781,11 +790,8 @@ fn descend_below_later_answer(search: &mut Search, chosen: &Chosen) -> bool {
 /// [`insertion::dip_descent`] from the certified extremal `theta` (run `run`): what it finds
 /// joins the search (origin [`Origin::DipDescent`]).
 fn descend_from_dip(search: &mut Search, theta: &[f64], run: &Trajectory, certificate: &Certificate) {
-    for r in insertion::dip_descent(search.plant, search.d, theta, run, certificate, &mut search.iterations) {
-        if !search.knows(&r.theta) {
-            search.found.push(Found { theta: r.theta, origin: Origin::DipDescent, jacobian: None, plain: None });
-        }
-    }
+    let found = insertion::dip_descent(search.plant, search.d, theta, run, certificate, &mut search.iterations);
+    join(search, found, Origin::DipDescent, f64::INFINITY);
 }
 
 /// The error when no start converged, with the closest iterate as a (not certified) solution.
