@@ -275,7 +275,7 @@ fn sign_steps(plant: &Plant, traj: &Trajectory, arcs: &[Arc], visit: &mut dyn Fn
         lambda.copy_from(&arc.end);
         for (j, &(_, step)) in grid.iter().enumerate().rev() {
             if step == h {
-                next.gemv(1.0, &phi_h, &lambda, 0.0);
+                crate::propagation::gemv(&mut next, &phi_h, &lambda, 0.0);
                 std::mem::swap(&mut lambda, &mut next);
             } else {
                 taylor_into(&backward, &zero, &lambda, step, &mut steps);

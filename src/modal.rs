@@ -27,6 +27,11 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::model::{System, MAX_MASSES};
 
+/// Largest block size that nalgebra multiplies column by column (above it, `matrixmultiply`'s
+/// kernels, whose order of summation differs): [`Modes::transition`] multiplies blocks up to
+/// this size itself, in the same order, so bit for bit as nalgebra would.
+const SMALL: usize = 5;
+
 /// The modes of one second-order flow matrix `[[0, I], [-W, 0]]`.
 #[derive(Debug, Clone)]
 pub struct Modes {
@@ -87,17 +92,44 @@ impl Modes {
         for (fk, &mu) in f.iter_mut().zip(&self.mu) {
             *fk = functions(mu, tau);
         }
-        // Each block is S diag(g(mu)) S^{-1}, multiplied into its place (one work matrix, no
-        // product temporaries: this runs for every segment of every run).
-        let mut work = self.s.clone();
+        // Each block is S diag(g(mu)) S^{-1}, multiplied into its place (no product
+        // temporaries: this runs for every segment of every run).
         let mut out = DMatrix::zeros(2 * p, 2 * p);
         let blocks: [(usize, usize, &dyn Fn(usize) -> f64); 3] = [(0, 0, &|k| f[k].0), (0, p, &|k| f[k].1), (p, 0, &|k| -self.mu[k] * f[k].1)];
-        for (row, col, g) in blocks {
-            for k in 0..p {
-                work.column_mut(k).copy_from(&self.s.column(k));
-                work.column_mut(k).scale_mut(g(k));
+        if p > SMALL {
+            let mut work = self.s.clone();
+            for (row, col, g) in blocks {
+                for k in 0..p {
+                    work.column_mut(k).copy_from(&self.s.column(k));
+                    work.column_mut(k).scale_mut(g(k));
+                }
+                out.view_mut((row, col), (p, p)).gemm(1.0, &work, &self.s_inv, 0.0);
             }
-            out.view_mut((row, col), (p, p)).gemm(1.0, &work, &self.s_inv, 0.0);
+        } else {
+            // The same products as nalgebra's gemm at these sizes (column by column, the sum
+            // over k in order from k = 0), on the stack and on plain slices.
+            let (s, s_inv, n) = (self.s.as_slice(), self.s_inv.as_slice(), 2 * p);
+            let mut work = [0.0; SMALL * SMALL];
+            let o = out.as_mut_slice();
+            for (row, col, g) in blocks {
+                for k in 0..p {
+                    let gk = g(k);
+                    for i in 0..p {
+                        work[k * p + i] = s[k * p + i] * gk;
+                    }
+                }
+                for j in 0..p {
+                    let sj = &s_inv[j * p..(j + 1) * p];
+                    let oj = &mut o[(col + j) * n + row..(col + j) * n + row + p];
+                    for i in 0..p {
+                        let mut acc = work[i] * sj[0];
+                        for k in 1..p {
+                            acc = work[k * p + i] * sj[k] + acc;
+                        }
+                        oj[i] = acc;
+                    }
+                }
+            }
         }
         for j in 0..p {
             for i in 0..p {

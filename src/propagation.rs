@@ -16,6 +16,59 @@ use nalgebra::{DMatrix, DVector};
 /// With `||A||_1 tau <= 1/2`, the remainder is below `0.5^19 / 19! < 2e-23`.
 pub const TAYLOR_TERMS: usize = 18;
 
+/// `y <- A x + beta y`: the operations of nalgebra's `y.gemv(1.0, a, x, beta)` in its order
+/// (column by column, `A_ij x_j + y_i`; with `beta = 0` the old `y` is not read), so bit for
+/// bit its result, on plain slices: without the generic strides and checks of the general
+/// routine, which cost several times the arithmetic on these 4 x 4 products. They run at
+/// every exact step of every simulation, Taylor term and sample.
+#[inline]
+pub(crate) fn gemv(y: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, beta: f64) {
+    let n = y.len();
+    assert!(a.nrows() == n && a.ncols() == x.len(), "gemv: dimensions mismatch");
+    let (ys, xs, cols) = (y.as_mut_slice(), x.as_slice(), a.as_slice());
+    // Square products of the chains' states (two to four masses) with their sizes known to
+    // the compiler, which unrolls them; any other size takes the general loop.
+    match n {
+        4 if xs.len() == 4 => gemv_fixed::<4>(ys, cols, xs, beta),
+        6 if xs.len() == 6 => gemv_fixed::<6>(ys, cols, xs, beta),
+        8 if xs.len() == 8 => gemv_fixed::<8>(ys, cols, xs, beta),
+        _ => gemv_general(ys, cols, xs, beta),
+    }
+}
+
+/// [`gemv`] for an `N x N` matrix.
+#[inline(always)]
+fn gemv_fixed<const N: usize>(ys: &mut [f64], cols: &[f64], xs: &[f64], beta: f64) {
+    let (Ok(ys), Ok(xs)) = (<&mut [f64; N]>::try_from(ys), <&[f64; N]>::try_from(xs)) else { unreachable!("sizes checked by gemv") };
+    let cols: &[f64] = &cols[..N * N];
+    for i in 0..N {
+        ys[i] = if beta == 0.0 { cols[i] * xs[0] } else { cols[i] * xs[0] + beta * ys[i] };
+    }
+    for j in 1..N {
+        for i in 0..N {
+            ys[i] = cols[j * N + i] * xs[j] + ys[i];
+        }
+    }
+}
+
+/// [`gemv`] for any size.
+fn gemv_general(ys: &mut [f64], cols: &[f64], xs: &[f64], beta: f64) {
+    let n = ys.len();
+    let Some((&x0, rest)) = xs.split_first() else {
+        ys.iter_mut().for_each(|v| *v = if beta == 0.0 { 0.0 } else { *v * beta });
+        return;
+    };
+    let (first, later) = cols.split_at(n);
+    if beta == 0.0 {
+        ys.iter_mut().zip(first).for_each(|(v, &aij)| *v = aij * x0);
+    } else {
+        ys.iter_mut().zip(first).for_each(|(v, &aij)| *v = aij * x0 + beta * *v);
+    }
+    for (col, &xj) in later.chunks_exact(n).zip(rest) {
+        ys.iter_mut().zip(col).for_each(|(v, &aij)| *v = aij * xj + *v);
+    }
+}
+
 /// `e^{At}` and `int_0^t e^{A(t - tau)} f dtau` from the augmented exponential (eq. (51)).
 pub fn augmented_exp(a: &DMatrix<f64>, f: &DVector<f64>, t: f64) -> (DMatrix<f64>, DVector<f64>) {
     let n = a.nrows();
@@ -169,8 +222,8 @@ impl Flow {
     /// cached step).
     pub fn advance_mut(&self, x: &mut DVector<f64>, tau: f64, tmp: &mut DVector<f64>) {
         if (tau - self.step).abs() <= 1e-13 * self.step {
-            tmp.copy_from(&self.gamma);
-            tmp.gemv(1.0, &self.phi, x, 1.0);
+            tmp.as_mut_slice().copy_from_slice(self.gamma.as_slice());
+            gemv(tmp, &self.phi, x, 1.0);
             std::mem::swap(x, tmp);
         } else {
             *x = self.advance(x, tau);
@@ -211,9 +264,9 @@ impl TaylorScratch {
 /// [`taylor`] into `scratch.out`, allocating nothing.
 pub fn taylor_into(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
     let TaylorScratch { out, d, next } = scratch;
-    d.copy_from(f);
-    d.gemv(1.0, a, x, 1.0);
-    out.copy_from(x);
+    d.as_mut_slice().copy_from_slice(f.as_slice());
+    gemv(d, a, x, 1.0);
+    out.as_mut_slice().copy_from_slice(x.as_slice());
     // Terms shrink at least geometrically (ratio ||A|| tau / k <= 1/2): stop once the last one
     // is below rounding of the result, whose size is that of `x + tau x'` to within a factor
     // e^(1/2) (measured once: two `amax` per term cost as much as the term).
@@ -225,7 +278,7 @@ pub fn taylor_into(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f6
         if k == TAYLOR_TERMS || (c * amax(d)).abs() <= 1e-19 * size {
             break;
         }
-        next.gemv(1.0, a, d, 0.0);
+        gemv(next, a, d, 0.0);
         std::mem::swap(d, next);
     }
 }
@@ -264,7 +317,7 @@ impl EventRows {
         let mut fact = 1.0;
         for k in 0..=TAYLOR_TERMS {
             if k > 0 {
-                next.gemv(1.0, &at, &power, 0.0);
+                gemv(&mut next, &at, &power, 0.0);
                 std::mem::swap(&mut power, &mut next);
                 fact *= k as f64;
             }

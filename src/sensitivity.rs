@@ -154,7 +154,7 @@ pub fn final_state_jacobian(plant: &Plant, input: &Input, traj: &Trajectory) -> 
 /// The vector field `M x + c` of `mode` under input `u` at `x` (state units per time unit).
 fn field(plant: &Plant, mode: Mode, u: f64, x: &DVector<f64>) -> DVector<f64> {
     let (m, mut c) = plant.dynamics(mode, u);
-    c.gemv(1.0, m, x, 1.0);
+    crate::propagation::gemv(&mut c, m, x, 1.0);
     c
 }
 

@@ -68,10 +68,18 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
     let q = sys.velocity_index();
     let fc = sys.friction();
     let dt = traj.end / (n - 1) as f64;
+    // Every column gets the grid plus two instants per segment (its start and end), so that
+    // no push reallocates (the page samples 400 instants on every drag step).
+    let len = n + 2 * traj.segments.len();
+    let column = || Vec::with_capacity(len);
     let mut out = TimeSeries {
-        positions: vec![Vec::with_capacity(n + 16); p],
-        velocities: vec![Vec::with_capacity(n + 16); p],
-        ..Default::default()
+        time: column(),
+        input: column(),
+        net_input: column(),
+        switching_function: column(),
+        hamiltonian: column(),
+        positions: (0..p).map(|_| column()).collect(),
+        velocities: (0..p).map(|_| column()).collect(),
     };
     // Flows cached by mode and input level (a bang-bang run has at most five).
     let mut state_flows: Vec<(Mode, f64, Flow)> = Vec::new();
@@ -80,6 +88,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
     let mut tmp = zero.clone();
     let mut drift = zero.clone();
     let mut costate_buffer: Vec<f64> = Vec::new();
+    let mut times: Vec<f64> = Vec::new();
     for (k, seg) in traj.segments.iter().enumerate() {
         let lambda = costates.and_then(|c| c.get(k)).map(|[_, end]| end);
         // Zero-length segments carry only jumps; slivers at rounding level (a stop found a hair
@@ -110,7 +119,8 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
         let flow = &state_flows[fi].2;
         // Sample instants: the segment's start, the grid points strictly inside, its end.
         let first = (seg.start / dt).floor() as usize + 1;
-        let mut times = vec![seg.start];
+        times.clear();
+        times.push(seg.start);
         let mut g = first;
         while (g as f64) * dt < seg.end - 1e-12 * dt {
             times.push(g as f64 * dt);
@@ -157,8 +167,8 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
             match l {
                 Some(lv) => {
                     // H = 1 + lambda^T (A_mode x + f_mode)
-                    drift.copy_from(flow.f());
-                    drift.gemv(1.0, flow.a(), &x, 1.0);
+                    drift.as_mut_slice().copy_from_slice(flow.f().as_slice());
+                    crate::propagation::gemv(&mut drift, flow.a(), &x, 1.0);
                     out.switching_function.push(sys.b().dot(&lv));
                     out.hamiltonian.push(1.0 + lv.dot(&drift));
                 }

@@ -24,7 +24,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::error::SolveError;
 use crate::model::System;
 use crate::modal::Modes;
-use crate::propagation::{augmented_exp, expm, first_descent_root, max_step, taylor_into, EventRows, Flow, TaylorScratch, TAYLOR_TERMS};
+use crate::propagation::{augmented_exp, expm, first_descent_root, gemv, max_step, taylor_into, EventRows, Flow, TaylorScratch, TAYLOR_TERMS};
 
 /// Piecewise-constant input: `levels[0]` on `[0, times[0])`, `levels[i]` on
 /// `[times[i-1], times[i])`, the last level up to the end of the run.
@@ -276,6 +276,18 @@ impl Plant {
         }
     }
 
+    /// [`Plant::dynamics`]'s forcing written into `f` (no allocation: the simulation sets it at
+    /// every segment).
+    fn forcing_into(&self, mode: Mode, u: f64, f: &mut DVector<f64>) {
+        match mode {
+            Mode::Sliding(sigma) => {
+                f.as_mut_slice().copy_from_slice(self.system.b().as_slice());
+                *f *= u - self.system.friction() * sigma;
+            }
+            Mode::Stuck => f.fill(0.0),
+        }
+    }
+
     /// Simulates from rest at the origin under `input` up to `t_end`.
     ///
     /// Returns `Err(Infeasible)` when `t_end` is not finite and positive, the input times are
@@ -337,8 +349,12 @@ impl Plant {
         let mut next = 0; // index of the next input breakpoint
         let mut u = input.levels[0];
         let mut mode = self.mode_at_rest(self.applied_force(&x, u));
-        let mut segments = Vec::new();
-        let mut events = Vec::new();
+        // Room for a switch and an event of the pushed mass per input breakpoint, so that a
+        // run's pushes seldom reallocate (Newton simulates several per solve).
+        let room = 2 * input.times.len() + 4;
+        let mut segments = Vec::with_capacity(room);
+        let mut events = Vec::with_capacity(room);
+        let mut f = DVector::zeros(self.system.dim());
         let mut seg = Segment { start: 0.0, end: 0.0, x0: x.clone(), u, mode };
         let mut slid_through: Option<f64> = None;
 
@@ -360,7 +376,7 @@ impl Plant {
         while t < t_end {
             let t_stop = if next < input.times.len() { input.times[next].min(t_end) } else { t_end };
             // Advance in the current mode until t_stop or an event.
-            let f = self.dynamics(mode, u).1;
+            self.forcing_into(mode, u, &mut f);
             let forcing = match mode {
                 Mode::Sliding(_) => self.rows_velocity.forcing(&f),
                 Mode::Stuck => [0.0; TAYLOR_TERMS + 1],
@@ -412,8 +428,8 @@ impl Plant {
                             break 'advance;
                         }
                         if tau_max == self.step {
-                            tmp.copy_from(&self.gamma_b);
-                            tmp.gemv(1.0, &self.phi, &x, u - fc * sigma);
+                            tmp.as_mut_slice().copy_from_slice(self.gamma_b.as_slice());
+                            gemv(&mut tmp, &self.phi, &x, u - fc * sigma);
                             std::mem::swap(&mut x, &mut tmp);
                         } else {
                             self.advance(mode, &f, &mut x, tau_max, &mut steps);
@@ -444,7 +460,7 @@ impl Plant {
                             break 'advance;
                         }
                         if tau_max == self.step {
-                            tmp.gemv(1.0, &self.phi_stuck, &x, 0.0);
+                            gemv(&mut tmp, &self.phi_stuck, &x, 0.0);
                             std::mem::swap(&mut x, &mut tmp);
                         } else {
                             self.advance(mode, &f, &mut x, tau_max, &mut steps);
