@@ -329,9 +329,16 @@ pub fn frictionless_optimum(system: &System, d: f64) -> Result<(Vec<f64>, usize)
             }
         }
     }
-    let undamped = free.with_damping_scaled(0.0);
-    let guess = symmetric_undamped(&undamped, d)?;
-    let (mut theta, mut iters) = polish(&undamped, d, guess, 30)?;
+    // (an undamped chain is its own undamped form: no second system to build)
+    let scaled;
+    let undamped = if free.is_undamped() {
+        &free
+    } else {
+        scaled = free.with_damping_scaled(0.0);
+        &scaled
+    };
+    let guess = symmetric_undamped(undamped, d)?;
+    let (mut theta, mut iters) = polish(undamped, d, guess, 30)?;
     if free.is_undamped() {
         return Ok((theta, iters));
     }

@@ -5,7 +5,7 @@
 use nalgebra::DVector;
 
 use crate::error::SolveError;
-use crate::propagation::Flow;
+use crate::propagation::{Flow, TaylorScratch};
 use crate::series::sample_trajectory;
 use crate::simulation::{Input, Mode, Plant, Trajectory};
 use crate::solution::{FrictionIgnored, IgnoredSeries};
@@ -42,7 +42,7 @@ pub(crate) fn compare(plant: &Plant, d: f64, traj: &Trajectory, switches: &[f64]
     };
     // Flows cached by mode and input level (after t_f the input is off: at most three).
     let mut flows: Vec<(Mode, f64, Flow)> = Vec::new();
-    let mut tmp = DVector::zeros(sys.dim());
+    let mut scratch = TaylorScratch::new(sys.dim());
     // tf is a segment boundary (the input switches off there), so the tail starts exactly at a
     // segment's start; slivers at rounding level are skipped, as the series does.
     for seg in traj.segments.iter().filter(|s| s.start >= tf && s.end - s.start > 1e-12 * traj.end) {
@@ -60,7 +60,7 @@ pub(crate) fn compare(plant: &Plant, d: f64, traj: &Trajectory, switches: &[f64]
         let mut t_prev = seg.start;
         let mut g = (seg.start / dt).floor() as usize + 1;
         let mut advance = |x: &mut DVector<f64>, t: f64, t_prev: &mut f64| {
-            flow.advance_mut(x, t - *t_prev, &mut tmp);
+            flow.advance_mut(x, t - *t_prev, &mut scratch);
             if seg.mode == Mode::Stuck {
                 x[q] = 0.0;
             }

@@ -26,28 +26,25 @@ pub(crate) fn gemv(y: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, bet
     let n = y.len();
     assert!(a.nrows() == n && a.ncols() == x.len(), "gemv: dimensions mismatch");
     let (ys, xs, cols) = (y.as_mut_slice(), x.as_slice(), a.as_slice());
-    // Square products of the chains' states (two to four masses) with their sizes known to
-    // the compiler, which unrolls them; any other size takes the general loop.
-    match n {
-        4 if xs.len() == 4 => gemv_fixed::<4>(ys, cols, xs, beta),
-        6 if xs.len() == 6 => gemv_fixed::<6>(ys, cols, xs, beta),
-        8 if xs.len() == 8 => gemv_fixed::<8>(ys, cols, xs, beta),
-        _ => gemv_general(ys, cols, xs, beta),
+    // The two-mass chain's 4 x 4 products (the page's default) with their size known to the
+    // compiler, which unrolls them; any other size takes the general loop.
+    if n == 4 && xs.len() == 4 {
+        gemv4(ys, cols, xs, beta)
+    } else {
+        gemv_general(ys, cols, xs, beta)
     }
 }
 
-/// [`gemv`] for an `N x N` matrix.
+/// [`gemv`] for a 4 x 4 matrix, each entry's sum written out (constant indices: no bounds
+/// checks, and no loop for the optimiser to keep, in wasm too).
 #[inline(always)]
-fn gemv_fixed<const N: usize>(ys: &mut [f64], cols: &[f64], xs: &[f64], beta: f64) {
-    let (Ok(ys), Ok(xs)) = (<&mut [f64; N]>::try_from(ys), <&[f64; N]>::try_from(xs)) else { unreachable!("sizes checked by gemv") };
-    let cols: &[f64] = &cols[..N * N];
-    for i in 0..N {
-        ys[i] = if beta == 0.0 { cols[i] * xs[0] } else { cols[i] * xs[0] + beta * ys[i] };
-    }
-    for j in 1..N {
-        for i in 0..N {
-            ys[i] = cols[j * N + i] * xs[j] + ys[i];
-        }
+fn gemv4(ys: &mut [f64], cols: &[f64], xs: &[f64], beta: f64) {
+    let (Ok(y), Ok(&[x0, x1, x2, x3]), Ok(c)) = (<&mut [f64; 4]>::try_from(ys), <&[f64; 4]>::try_from(xs), <&[f64; 16]>::try_from(cols)) else {
+        unreachable!("sizes checked by gemv")
+    };
+    for i in 0..4 {
+        let first = if beta == 0.0 { c[i] * x0 } else { c[i] * x0 + beta * y[i] };
+        y[i] = c[12 + i] * x3 + (c[8 + i] * x2 + (c[4 + i] * x1 + first));
     }
 }
 
@@ -218,13 +215,17 @@ impl Flow {
         }
     }
 
-    /// In-place [`Flow::advance`]: `x <- x(tau)`, using `tmp` as scratch (no allocation on the
-    /// cached step).
-    pub fn advance_mut(&self, x: &mut DVector<f64>, tau: f64, tmp: &mut DVector<f64>) {
+    /// In-place [`Flow::advance`]: `x <- x(tau)`, using `scratch` as work space (no allocation
+    /// on the cached step nor on a Taylor step: the samplers take one of each per segment).
+    pub fn advance_mut(&self, x: &mut DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
         if (tau - self.step).abs() <= 1e-13 * self.step {
+            let tmp = &mut scratch.out;
             tmp.as_mut_slice().copy_from_slice(self.gamma.as_slice());
             gemv(tmp, &self.phi, x, 1.0);
             std::mem::swap(x, tmp);
+        } else if tau.abs() <= max_step(&self.a) {
+            taylor_into(&self.a, &self.f, x, tau, scratch);
+            std::mem::swap(x, &mut scratch.out);
         } else {
             *x = self.advance(x, tau);
         }

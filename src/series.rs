@@ -7,7 +7,7 @@ use nalgebra::{DVector, DVectorView};
 use crate::costate::{costate_matrix, segment_costates, transitions};
 use crate::error::SolveError;
 use crate::model::System;
-use crate::propagation::Flow;
+use crate::propagation::{Flow, TaylorScratch};
 use crate::simulation::{Input, Mode, Plant, Trajectory};
 use crate::solution::{Certificate, IgnoredSeries, Solution, TimeSeries};
 
@@ -85,7 +85,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
     let mut state_flows: Vec<(Mode, f64, Flow)> = Vec::new();
     let mut costate_flows: Vec<(bool, Flow)> = Vec::new();
     let zero = DVector::zeros(sys.dim());
-    let mut tmp = zero.clone();
+    let mut scratch = TaylorScratch::new(sys.dim());
     let mut drift = zero.clone();
     let mut costate_buffer: Vec<f64> = Vec::new();
     let mut times: Vec<f64> = Vec::new();
@@ -137,7 +137,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
                 costate_buffer.resize(dim * times.len(), 0.0);
                 for j in (0..times.len()).rev() {
                     if j + 1 < times.len() {
-                        cf.advance_mut(&mut l, times[j + 1] - times[j], &mut tmp);
+                        cf.advance_mut(&mut l, times[j + 1] - times[j], &mut scratch);
                     }
                     costate_buffer[dim * j..dim * (j + 1)].copy_from_slice(l.as_slice());
                 }
@@ -150,7 +150,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
         for (j, &t) in times.iter().enumerate() {
             let tau = t - t_prev;
             if tau > 0.0 {
-                flow.advance_mut(&mut x, tau, &mut tmp);
+                flow.advance_mut(&mut x, tau, &mut scratch);
                 if stuck {
                     x[q] = 0.0;
                 }
