@@ -285,6 +285,37 @@ mod tests {
     }
 
     #[test]
+    fn the_transition_is_bit_for_bit_the_block_product_of_nalgebra() {
+        // Each block S diag(g(mu)) S^-1 as nalgebra multiplies it (the code before the blocks
+        // were multiplied on the stack): the same bits for every chain, two to six masses (six
+        // takes nalgebra's own path above SMALL).
+        for sys in systems() {
+            for modes in [Modes::sliding(&sys).unwrap(), Modes::stuck(&sys).unwrap()] {
+                let p = modes.mu.len();
+                for tau in [0.0, 1e-9, 1e-3, 0.37, 2.0, 17.0, -1.3] {
+                    let f: Vec<(f64, f64)> = modes.mu.iter().map(|&mu| functions(mu, tau)).collect();
+                    let mut reference = DMatrix::zeros(2 * p, 2 * p);
+                    let blocks: [(usize, usize, &dyn Fn(usize) -> f64); 3] = [(0, 0, &|k| f[k].0), (0, p, &|k| f[k].1), (p, 0, &|k| -modes.mu[k] * f[k].1)];
+                    for (row, col, g) in blocks {
+                        let mut work = modes.s.clone();
+                        for k in 0..p {
+                            work.column_mut(k).scale_mut(g(k));
+                        }
+                        reference.view_mut((row, col), (p, p)).gemm(1.0, &work, &modes.s_inv, 0.0);
+                    }
+                    for j in 0..p {
+                        for i in 0..p {
+                            reference[(p + i, p + j)] = reference[(i, j)];
+                        }
+                    }
+                    let ours = modes.transition(tau);
+                    assert!(ours.iter().zip(reference.iter()).all(|(a, b)| a.to_bits() == b.to_bits()), "{:?} tau {tau}: {ours} vs {reference}", sys.params());
+                }
+            }
+        }
+    }
+
+    #[test]
     fn modal_steps_of_a_state_are_the_exact_flow() {
         // x(tau) with the plant's forcing (sliding: B (u - f_c), stuck: none) against the
         // augmented exponential of eq. (51), and the forced part alone.

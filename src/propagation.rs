@@ -567,6 +567,31 @@ mod tests {
     use crate::model::System;
 
     #[test]
+    fn gemv_gives_the_bits_of_nalgebras_gemv() {
+        // Seeded pseudo-random matrices of every size from 1 to 8 (4 takes the written-out
+        // path), with beta 0 (the old y, here NaN, is not read), 1 and others.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+        };
+        for n in 1..=8 {
+            for beta in [0.0, 1.0, -0.7, 2.5] {
+                let a = DMatrix::from_fn(n, n, |_, _| next());
+                let x = DVector::from_fn(n, |_, _| next());
+                let y0 = DVector::from_fn(n, |_, _| if beta == 0.0 { f64::NAN } else { next() });
+                let mut theirs = y0.clone();
+                theirs.gemv(1.0, &a, &x, beta);
+                let mut ours = y0.clone();
+                gemv(&mut ours, &a, &x, beta);
+                assert!(ours.iter().zip(theirs.iter()).all(|(p, q)| p.to_bits() == q.to_bits()), "n {n} beta {beta}: {ours} vs {theirs}");
+            }
+        }
+    }
+
+    #[test]
     fn augmented_exp_matches_closed_form_oscillator() {
         // x'' = -x + 1: x(t) = 1 - cos t from rest at 0.
         let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1.0, 0.0]);
