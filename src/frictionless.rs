@@ -329,19 +329,11 @@ pub fn frictionless_optimum(system: &System, d: f64) -> Result<(Vec<f64>, usize)
             }
         }
     }
-    // (an undamped chain is its own undamped form: no second system to build)
-    let scaled;
-    let undamped = if free.is_undamped() {
-        &free
-    } else {
-        scaled = free.with_damping_scaled(0.0);
-        &scaled
-    };
-    let guess = symmetric_undamped(undamped, d)?;
-    let (mut theta, mut iters) = polish(undamped, d, guess, 30)?;
     if free.is_undamped() {
-        return Ok((theta, iters));
+        return polish(&free, d, symmetric_undamped(&free, d)?, 30);
     }
+    let undamped = free.with_damping_scaled(0.0);
+    let (mut theta, mut iters) = polish(&undamped, d, symmetric_undamped(&undamped, d)?, 30)?;
     let mut lambda: f64 = 0.0;
     let mut step: f64 = 1.0;
     while lambda < 1.0 {

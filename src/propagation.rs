@@ -35,6 +35,14 @@ pub(crate) fn gemv(y: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, bet
     }
 }
 
+/// `out <- A x + beta y0` ([`gemv`] on a copy of `y0`): an exact step `e^{A h} x + gamma`, a
+/// vector field `A x + f`.
+#[inline]
+pub(crate) fn affine(out: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, beta: f64, y0: &DVector<f64>) {
+    out.as_mut_slice().copy_from_slice(y0.as_slice());
+    gemv(out, a, x, beta);
+}
+
 /// [`gemv`] for a 4 x 4 matrix, each entry's sum written out (constant indices: no bounds
 /// checks, and no loop for the optimiser to keep, in wasm too).
 #[inline(always)]
@@ -219,10 +227,8 @@ impl Flow {
     /// on the cached step nor on a Taylor step: the samplers take one of each per segment).
     pub fn advance_mut(&self, x: &mut DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
         if (tau - self.step).abs() <= 1e-13 * self.step {
-            let tmp = &mut scratch.out;
-            tmp.as_mut_slice().copy_from_slice(self.gamma.as_slice());
-            gemv(tmp, &self.phi, x, 1.0);
-            std::mem::swap(x, tmp);
+            affine(&mut scratch.out, &self.phi, x, 1.0, &self.gamma);
+            std::mem::swap(x, &mut scratch.out);
         } else if tau.abs() <= max_step(&self.a) {
             taylor_into(&self.a, &self.f, x, tau, scratch);
             std::mem::swap(x, &mut scratch.out);
@@ -265,8 +271,7 @@ impl TaylorScratch {
 /// [`taylor`] into `scratch.out`, allocating nothing.
 pub fn taylor_into(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
     let TaylorScratch { out, d, next } = scratch;
-    d.as_mut_slice().copy_from_slice(f.as_slice());
-    gemv(d, a, x, 1.0);
+    affine(d, a, x, 1.0, f);
     out.as_mut_slice().copy_from_slice(x.as_slice());
     // Terms shrink at least geometrically (ratio ||A|| tau / k <= 1/2): stop once the last one
     // is below rounding of the result, whose size is that of `x + tau x'` to within a factor

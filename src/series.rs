@@ -167,8 +167,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
             match l {
                 Some(lv) => {
                     // H = 1 + lambda^T (A_mode x + f_mode)
-                    drift.as_mut_slice().copy_from_slice(flow.f().as_slice());
-                    crate::propagation::gemv(&mut drift, flow.a(), &x, 1.0);
+                    crate::propagation::affine(&mut drift, flow.a(), &x, 1.0, flow.f());
                     out.switching_function.push(sys.b().dot(&lv));
                     out.hamiltonian.push(1.0 + lv.dot(&drift));
                 }

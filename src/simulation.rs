@@ -24,7 +24,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::error::SolveError;
 use crate::model::System;
 use crate::modal::Modes;
-use crate::propagation::{augmented_exp, expm, first_descent_root, gemv, max_step, taylor_into, EventRows, Flow, TaylorScratch, TAYLOR_TERMS};
+use crate::propagation::{affine, augmented_exp, expm, first_descent_root, gemv, max_step, taylor_into, EventRows, Flow, TaylorScratch, TAYLOR_TERMS};
 
 /// Piecewise-constant input: `levels[0]` on `[0, times[0])`, `levels[i]` on
 /// `[times[i-1], times[i])`, the last level up to the end of the run.
@@ -160,7 +160,6 @@ pub struct Plant {
     rows_velocity: EventRows,
     /// Taylor rows for the spring and damper force on mass `s` while stuck (`m_s A_q (A^c)^k`).
     rows_force: EventRows,
-    zero: DVector<f64>,
     /// The modes of the sliding and the stuck flow (undamped chains only).
     modes: Option<(Modes, Modes)>,
 }
@@ -179,7 +178,7 @@ impl Plant {
         eq[q] = 1.0;
         let rows_velocity = EventRows::new(&eq, system.a());
         let rows_force = EventRows::new(&system.force_gradient(), system.a_stuck());
-        Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, zero, modes }
+        Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, modes }
     }
 
     /// The modes of a mode's flow matrix, for an undamped chain.
@@ -270,14 +269,13 @@ impl Plant {
 
     /// The flow matrix and forcing of a mode under input `u`.
     pub fn dynamics(&self, mode: Mode, u: f64) -> (&DMatrix<f64>, DVector<f64>) {
-        match mode {
-            Mode::Sliding(sigma) => (self.system.a(), self.system.b() * (u - self.system.friction() * sigma)),
-            Mode::Stuck => (self.system.a_stuck(), self.zero.clone()),
-        }
+        let mut f = DVector::zeros(self.system.dim());
+        self.forcing_into(mode, u, &mut f);
+        (self.dynamics_matrix(mode), f)
     }
 
-    /// [`Plant::dynamics`]'s forcing written into `f` (no allocation: the simulation sets it at
-    /// every segment).
+    /// The forcing of [`Plant::dynamics`] written into `f` (no allocation: the simulation sets
+    /// it at every segment).
     fn forcing_into(&self, mode: Mode, u: f64, f: &mut DVector<f64>) {
         match mode {
             Mode::Sliding(sigma) => {
@@ -428,8 +426,7 @@ impl Plant {
                             break 'advance;
                         }
                         if tau_max == self.step {
-                            tmp.as_mut_slice().copy_from_slice(self.gamma_b.as_slice());
-                            gemv(&mut tmp, &self.phi, &x, u - fc * sigma);
+                            affine(&mut tmp, &self.phi, &x, u - fc * sigma, &self.gamma_b);
                             std::mem::swap(&mut x, &mut tmp);
                         } else {
                             self.advance(mode, &f, &mut x, tau_max, &mut steps);
