@@ -263,7 +263,13 @@ fn tidy(mut out: Vec<[f64; 2]>, traj: &Trajectory) -> Vec<[f64; 2]> {
 /// `min sigma v_s` of each. `None` when a window is not inside one sliding segment, or its
 /// minimum lies at the window's edge (no dip there).
 pub(crate) fn split(plant: &Plant, input: &Input, t_end: f64, slide_after: f64, windows: &[[f64; 2]]) -> Option<(Trajectory, Vec<f64>)> {
-    let mut traj = plant.simulate_sliding_through(input, t_end, slide_after, windows).ok()?;
+    let traj = plant.simulate_sliding_through(input, t_end, slide_after, windows).ok()?;
+    split_run(plant, traj, windows)
+}
+
+/// The run `traj` (sliding through each of `windows`) with its sliding segments split at the
+/// minimum of `sigma v_s` in each window, as [`split`] does.
+pub(crate) fn split_run(plant: &Plant, mut traj: Trajectory, windows: &[[f64; 2]]) -> Option<(Trajectory, Vec<f64>)> {
     let mut depths = Vec::with_capacity(windows.len());
     for w in windows {
         let k = traj.segments.iter().position(|s| s.start <= w[0] && w[1] <= s.end && matches!(s.mode, Mode::Sliding(_)))?;

@@ -77,7 +77,7 @@ pub const STATIONARITY: f64 = 1e-6;
 /// problem; with more unknowns than equations in the least-squares sense, and then only where
 /// the profile is stationary ([`STATIONARITY`]: the final time cannot be shortened to first
 /// order by moving the switches along `R = 0`). `Err` says why not.
-fn multiplier(jacobian: &DMatrix<f64>) -> Result<DVector<f64>, String> {
+pub(crate) fn multiplier(jacobian: &DMatrix<f64>) -> Result<DVector<f64>, String> {
     let (rows, cols) = jacobian.shape();
     if rows == 0 || rows > cols {
         return Err(format!("it has {rows} equations for {cols} unknowns"));

@@ -357,7 +357,10 @@ function showVerdict(r) {
   if (!r.failure && r.solution.robust) {
     const exact = r.solution.robust.exactly_robust ? 'exactly robust' : 'not exactly robust: the pushed mass stops, so its stops move with the springs (rigid-body part of dx/dk left)';
     const how = Number.isFinite(cert.max_abs_hamiltonian) ? 'costate of the doubled system' : 'needle variations, with friction';
-    out.status.textContent = cert.certified
+    const contact = r.solution.robust.contact;
+    out.status.textContent = cert.certified && contact
+      ? `robust profile, ${exact}; certified on a contact: the fastest robust profile that does not cross the point where ${contact} (Pontryagin's conditions by ${how} with the contact held); robust to one sign of the stiffness error only`
+      : cert.certified
       ? `robust profile, ${exact}; certified: Pontryagin's conditions hold (${how})`
       : r.solution.robust.kink
         ? `robust profile, ${exact}; a converged extremal, not certified: the descent on t_f stopped where ${r.solution.robust.kink}, a kink of the robust conditions, so a faster robust profile may exist beyond it`

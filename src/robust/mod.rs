@@ -109,8 +109,11 @@
 //! conditions, a change of the pushed mass's motion (two reversals begin or end at a dip of
 //! its velocity that just reaches zero, a stick begins or ends, a velocity zero crosses a switch),
 //! where `z` is not smooth (at such a dip not even bounded); the note and
-//! [`RobustReport::kink`] name it. The conditions for a minimum on such a kink are not
-//! derived here.
+//! [`RobustReport::kink`] name it. Where that kink is a contact of the velocity with zero
+//! (a dip's bottom or a switch touching it), [`kink::on_contact`] continues the descent with
+//! the contact held and checks the conditions of a minimum there (module docs there); its end
+//! replaces the answer where it is certified or faster. The other kinks (a velocity zero
+//! crossing a switch, a stick beginning or ending) have no derived conditions.
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -126,6 +129,8 @@ use crate::simulation::{Mode, Plant, Trajectory};
 use crate::solution::{Candidate, Certificate, Origin, Sampled, Solution};
 use crate::solver::{residual_run_windowed, simulate_theta, LAST_ARC_WINDOW, MAX_NEWTON_ITERATIONS, RESIDUAL_TOLERANCE, SLIDE_WINDOW};
 use crate::structure::{structure, Structure};
+
+mod kink;
 
 /// Which modelling error a profile is made robust to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -184,6 +189,11 @@ pub struct RobustReport {
     /// (two velocity reversals begin there)".
     #[serde(default)]
     pub kink: Option<String>,
+    /// Where a certified answer is the minimum on a contact ([`kink::on_contact`]): the
+    /// contact, in words, e.g. "a dip of the pushed mass's velocity touches zero near t = 4.47".
+    /// Its robustness is one-sided: a stiffness error of one sign moves the contact.
+    #[serde(default)]
+    pub contact: Option<String>,
 }
 
 /// The spring block `A_r = dA/dr` of `A` (every stiffness scaled by `r`, at `r = 1`).
@@ -275,6 +285,11 @@ pub fn stiffness_sensitivity(plant: &Plant, traj: &Trajectory) -> DVector<f64> {
 pub fn flexible_part(system: &System, z: &DVector<f64>) -> DVector<f64> {
     let p = system.masses();
     DVector::from_fn(2 * (p - 1), |i, _| if i < p - 1 { z[i] - z[i + 1] } else { z[p + i - (p - 1)] - z[p + i - (p - 1) + 1] })
+}
+
+/// Number of components of [`flexible_part`]: `2(p - 1)`.
+fn flexible_count(system: &System) -> usize {
+    2 * (system.masses() - 1)
 }
 
 /// The rigid-body part `[Z_X, Z_V]` of `z`: mass-weighted mean position and velocity.
@@ -1153,6 +1168,10 @@ const PULSE_INSERTIONS: usize = 3;
 /// Most candidates a robust solution keeps (fastest first) for a warm start to track.
 const KEPT_CANDIDATES: usize = 4;
 
+/// How much slower, relative to `t_f`, a certified profile on a contact may be than the
+/// uncertified end point it was found from (the contact sits a margin inside its branch).
+const CONTACT_SLOWER: f64 = 1e-7;
+
 /// The robust answer among its candidates, with its certificate and plain run.
 struct Chosen {
     theta: Vec<f64>,
@@ -1160,6 +1179,7 @@ struct Chosen {
     certificate: Certificate,
     trajectory: Trajectory,
     candidates: Vec<Candidate>,
+    contact: Option<String>,
 }
 
 /// Pontryagin's conditions for a robust profile: the doubled system's costate without
@@ -1229,6 +1249,7 @@ fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Soluti
     // all tracked: at a new point the tracked profiles can fail where they passed before. Not
     // doing it there made 27 of 199 slider paths of the coverage sample end on an uncertified
     // five-switch profile slower than the cold solve's certified one.)
+    let mut contact = None;
     for _ in 0..PULSE_INSERTIONS {
         if certificate.certified || effort != crate::Effort::Thorough || plant.system().is_frictionless() {
             break;
@@ -1237,6 +1258,22 @@ fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Soluti
         found.insert(0, (theta, Origin::SwitchPairInserted));
         (trajectory, certificate) = (t, c);
     }
+    // Still not certified where a descent stopped: the descent on the contact of the pushed
+    // mass's velocity with zero it may have stopped at ([`kink::on_contact`]). Its end is an
+    // exact robust profile; it is the answer where it is certified (within the contact's
+    // margin of the end it started from) or faster.
+    if !certificate.certified && effort == crate::Effort::Thorough && found[0].0.len() > want + 2 {
+        if let Some(on) = kink::on_contact(plant, d, &found[0].0, iterations) {
+            let tf = last(&found[0].0);
+            let certified = on.certificate.certified && last(&on.theta) <= tf * (1.0 + CONTACT_SLOWER);
+            if certified || last(&on.theta) < tf {
+                certificate = if certified { on.certificate } else { robust_certificate(plant, d, &on.theta, &on.trajectory) };
+                contact = certified.then_some(on.contact);
+                trajectory = on.trajectory;
+                found.insert(0, (on.theta, Origin::SwitchPairInserted));
+            }
+        }
+    }
     let candidates = found
         .iter()
         .take(KEPT_CANDIDATES)
@@ -1244,7 +1281,7 @@ fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Soluti
         .map(|(i, (th, origin))| Candidate { origin: *origin, final_time: last(th), control_switches: th[..th.len() - 1].to_vec(), certified: (i == 0).then_some(certificate.certified) })
         .collect();
     let (theta, origin) = found.swap_remove(0);
-    Ok(Chosen { theta, origin, certificate, trajectory, candidates })
+    Ok(Chosen { theta, origin, certificate, trajectory, candidates, contact })
 }
 
 fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: Option<crate::Effort>) -> Result<(Solution, Option<Sampled>), SolveError> {
@@ -1282,7 +1319,7 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
         })?,
     };
     let (theta, origin) = theta;
-    let Chosen { theta, origin, mut certificate, trajectory, candidates } = choose(&plant, d, (theta, origin), warm, plain.as_ref(), &mut iterations, effort.unwrap_or_default())?;
+    let Chosen { theta, origin, mut certificate, trajectory, candidates, contact } = choose(&plant, d, (theta, origin), warm, plain.as_ref(), &mut iterations, effort.unwrap_or_default())?;
     let residual = (&trajectory.final_state - system.target(d)).amax();
     // z of the run that slides through a stop in the last SLIDE_WINDOW t_f, as Newton saw it:
     // the final stop sits at t_f, where z has one-sided values (see the module docs).
@@ -1308,10 +1345,16 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
         rigid_sensitivity: rigid,
         exactly_robust,
         kink: kink.clone(),
+        contact: contact.clone(),
     };
     let frictionless = system.is_frictionless();
     let verdict = match &certificate {
         c if c.certified && frictionless => "Pontryagin's conditions of the augmented problem (state [x; dx/dk]) hold".to_string(),
+        c if c.certified && contact.is_some() => format!(
+            "the fastest robust profile that does not cross the contact where {}: Pontryagin's sign condition by needle variations ({} instants per sliding arc) with the contact as an active constraint, and moving off it costs time (no second-order check); on the contact dx/dk has one-sided values, so the profile is robust to one sign of the stiffness error only (the other moves the contact, and the residual vibration grows at first order there)",
+            contact.as_deref().unwrap_or_default(),
+            crate::needle::SAMPLES_PER_SEGMENT
+        ),
         c if c.certified => format!(
             "Pontryagin's sign condition of the robust problem holds by needle variations ({} instants per sliding arc: no pulse of the opposite input shortens t_f){}",
             crate::needle::SAMPLES_PER_SEGMENT,
@@ -1321,7 +1364,7 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
             "Pontryagin's conditions of the {} problem fail: {}{}",
             if frictionless { "augmented" } else { "robust" },
             c.note.clone().unwrap_or_default(),
-            kink.as_ref().map_or(String::new(), |k| format!("; the descent on t_f stopped where {k}: there dx/dk is not smooth, and the conditions for a minimum at such a kink are not derived here"))
+            kink.as_ref().map_or(String::new(), |k| format!("; the descent on t_f stopped where {k}: there dx/dk is not smooth, and no minimum at that kink was certified (the conditions are derived on a contact of the pushed mass's velocity with zero, and held contacts did not reach one)"))
         ),
     };
     let mut note = format!(
