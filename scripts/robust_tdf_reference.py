@@ -21,7 +21,7 @@ Jacobian (plain Python floats and complex numbers) from a grid of antisymmetric 
 guesses (T3 = tf/2, T4 = tf - T2, T5 = tf - T1); the fastest admissible root (0 < T1 < ... < T5
 < tf) is printed to 15 digits. This shares no code with the Rust solver, which solves the
 same manoeuvre by Newton on the exact simulation and on the analytic sensitivity dx/dr of
-the final state to a common scale r of the springs (src/robust.rs).
+the final state to a common scale r of the springs (src/robust/mod.rs).
 
 Run:  python3 scripts/robust_tdf_reference.py [d]
 """

@@ -104,7 +104,7 @@ const CORNER_AFTER: f64 = 1e-3;
 
 /// A contact held active, with the depth it is held at and its feasible side (`+1`: the
 /// depth must not fall below it; `-1`: not rise above it).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Clone, Copy, PartialEq)]
 struct Held {
     contact: Contact,
     offset: f64,

@@ -1284,7 +1284,43 @@ fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Soluti
     Ok(Chosen { theta, origin, certificate, trajectory, candidates, contact })
 }
 
+/// Relative displacements of the neighbouring problems [`solve_robust_core`] solves where its
+/// answer is not certified (as the plain solver's last resort, [`crate::solver`]).
+const NEARBY_DISPLACEMENTS: [f64; 2] = [1.01, 0.99];
+
+/// [`solve_robust_once`], and where its answer is not certified (with `Effort::Thorough`,
+/// warm or cold, so that a slider path and a cold solve search alike): the robust problems at
+/// the displacements of [`NEARBY_DISPLACEMENTS`] solved cold, each answer then warm-starting
+/// the problem at `d` (origin [`Origin::FromNearbyDisplacement`]); the fastest exact robust
+/// profile of all wins. Branches of robust extremals begin and end as `d` moves, and one that
+/// the starts at `d` miss can be reached from a neighbour: on the 38 uncertified answers of
+/// the 200-point robust coverage sample, 4 became certified (all faster) and 8 more faster.
 fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: Option<crate::Effort>) -> Result<(Solution, Option<Sampled>), SolveError> {
+    let (mut best, sampled) = solve_robust_once(system, d, warm, effort)?;
+    if best.certificate.certified || effort.unwrap_or_default() != crate::Effort::Thorough || system.is_frictionless() {
+        return Ok((best, sampled));
+    }
+    let scale = d.max(1.0);
+    let exact = |s: &Solution| s.residual <= 1e-9 * scale && s.robust.as_ref().is_some_and(|r| r.flexible_sensitivity <= 1e-8 * scale);
+    let mut iterations = best.iterations;
+    for f in NEARBY_DISPLACEMENTS {
+        let Ok((near, _)) = solve_robust_once(system, f * d, None, effort) else { continue };
+        iterations += near.iterations;
+        let Ok((mut there, _)) = solve_robust_once(system, d, Some(&near), effort) else { continue };
+        iterations += there.iterations;
+        if exact(&there) && there.final_time < best.final_time * (1.0 - 1e-12) {
+            there.origin = Origin::FromNearbyDisplacement;
+            best = there;
+        }
+    }
+    best.iterations = iterations;
+    Ok((best, sampled))
+}
+
+/// The robust solve at `d` (from `warm` when given): the starts, the choice among the
+/// candidates ([`choose`]) and the report.
+#[inline(never)]
+fn solve_robust_once(system: &System, d: f64, warm: Option<&Solution>, effort: Option<crate::Effort>) -> Result<(Solution, Option<Sampled>), SolveError> {
     validate_displacement(d)?;
     let p = system.masses();
     let plant = Plant::new(system);
@@ -1775,18 +1811,23 @@ mod tests {
         // descent stops "not stationary": just beyond it, two velocity reversals of the pushed
         // mass meet and vanish (a dip of its velocity that just crosses zero), where dx/dk is
         // not smooth. The note and the report say so; checked against the answer's own motion:
-        // its plain simulation has two reversals closer than 1e-3 t_f near the named instant.
+        // its plain simulation has two reversals closer than 1e-3 t_f within 1e-2 t_f of the
+        // named instant (the first event where the profile and the probe beyond it differ).
+        // (Since session 23 the answer comes from the nearby-displacement resort: nine
+        // switches, 8.8544, faster than the seven-switch 8.8638 found at d itself, and again
+        // stopped where two reversals meet.)
         let sys = two_masses(4.3695256233960444, 4.333637545238634, 2.7866083413398046, 4.598295967216049, 0.8708175606515389);
         let d = 5.289144694704509;
         let sol = solve_robust(&sys, d, None).unwrap();
         assert!(!sol.certificate.certified, "{:?}", sol.certificate.note);
+        assert!(sol.final_time < 8.8638, "t_f {}", sol.final_time);
         let kink = sol.robust.as_ref().and_then(|r| r.kink.clone()).expect("the kink is named");
         assert!(kink.contains("two velocity reversals") && kink.contains("meet and vanish"), "{kink}");
         assert!(sol.certificate.note.as_ref().unwrap().contains(&kink), "{:?}", sol.certificate.note);
         let named: f64 = kink.split("t = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
         let run = simulate_theta(&Plant::new(&sys), &sol.profile().unknowns()).unwrap();
         let reversals: Vec<f64> = run.events.iter().filter(|e| matches!(e.kind, crate::simulation::EventKind::VelocityZero { reversal: true, .. })).map(|e| e.time).collect();
-        assert!(reversals.windows(2).any(|w| w[1] - w[0] < 1e-3 * sol.final_time && (w[0] - named).abs() < 1e-2), "{reversals:?} vs {named}");
+        assert!(reversals.windows(2).any(|w| w[1] - w[0] < 1e-3 * sol.final_time && (w[0] - named).abs() < 1e-2 * sol.final_time), "{reversals:?} vs {named}");
     }
 
     #[test]
@@ -1820,6 +1861,24 @@ mod tests {
         assert!(sol.robust.as_ref().unwrap().exactly_robust, "{:?}", sol.robust);
         let again = solve_robust(&sys, d, Some(&sol)).unwrap();
         assert!((again.final_time - sol.final_time).abs() < 1e-9 && again.certificate.certified, "{again:?}");
+    }
+
+    #[test]
+    fn where_the_answer_is_not_certified_a_neighbouring_displacement_leads_to_a_certified_faster_one() {
+        // A path mismatch of the 200-point robust coverage sample (tests/coverage.rs, seed 7):
+        // before the nearby-displacement resort the cold solve ended on an uncertified
+        // nine-switch 13.6101764, while the coverage's slider path (three warm steps from a
+        // nearby point, before this session's changes) reached a certified 13.6052288522.
+        // Solved cold at 0.99 d and warm-started at d, the resort finds that profile.
+        let sys = two_masses(1.991797856700654, 2.9559890822623687, 2.8056498294848202, 1.4243401470946515, 0.3501860554995446);
+        let d = 10.268284419885862;
+        let sol = solve_robust(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified, "{:?}", sol.certificate.note);
+        assert!((sol.final_time - 13.6052288522).abs() <= 1e-9 * 13.6052288522, "t_f {}", sol.final_time);
+        assert_eq!(sol.origin, Origin::FromNearbyDisplacement);
+        // An interactive solve (a slider being dragged) does not run the resort.
+        let quick = solve_robust_sampled(&sys, d, None, 2, crate::Effort::Interactive).unwrap().solution;
+        assert_ne!(quick.origin, Origin::FromNearbyDisplacement);
     }
 
     #[test]
