@@ -393,7 +393,7 @@ fn met(plant: &Plant, solved: &Solved, held: &[Held], scale: f64) -> Option<Vec<
 pub(super) fn on_contact(plant: &Plant, d: f64, theta: &[f64], iterations: &mut usize) -> Option<OnContact> {
     let sys = plant.system();
     let n = theta.len().checked_sub(1)?;
-    let most = super::robust_switches(sys.masses()) + 2 * super::PULSE_INSERTIONS;
+    let most = super::most_switches(sys.masses());
     if n + 1 <= super::robust_switches(sys.masses()) + 2 || sys.is_frictionless() || !admissible(theta) {
         return None;
     }

@@ -1159,6 +1159,12 @@ fn track_inserted(plant: &Plant, d: f64, start: Vec<f64>, iterations: &mut usize
     })
 }
 
+/// Most switches a robust profile gets pulses inserted into: `4p + 3` ([`PULSE_INSERTIONS`]
+/// pairs into the `4p - 3` of [`robust_switches`]).
+fn most_switches(masses: usize) -> usize {
+    robust_switches(masses) + 2 * PULSE_INSERTIONS
+}
+
 /// Most pulse pairs [`choose`] inserts one after the other (`4p + 3` switches at most).
 /// Measured on the 200-point robust coverage sample: three of its nine-switch answers failed
 /// the needle check with two; a third pulse certified two of them (eleven switches, `t_f`
@@ -1251,7 +1257,9 @@ fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Soluti
     // five-switch profile slower than the cold solve's certified one.)
     let mut contact = None;
     for _ in 0..PULSE_INSERTIONS {
-        if certificate.certified || effort != crate::Effort::Thorough || plant.system().is_frictionless() {
+        // (at most `4p + 3` switches: a warm start that brought more, from a neighbour's
+        // answer or the last step of a drag, gets no further pulses)
+        if certificate.certified || effort != crate::Effort::Thorough || plant.system().is_frictionless() || found[0].0.len() + 1 > most_switches(plant.system().masses()) {
             break;
         }
         let Some((theta, t, c)) = with_inserted_pulse(plant, d, &found[0].0, &trajectory, iterations) else { break };
