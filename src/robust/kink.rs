@@ -60,7 +60,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{flexible_part, stiffness_sensitivity, Z_STEP};
+use super::{central_differences, flexible_part, stiffness_sensitivity};
 use crate::graze;
 use crate::profile::admissible;
 use crate::simulation::{Input, Mode, Plant, Trajectory};
@@ -214,29 +214,6 @@ fn contacts(plant: &Plant, theta: &[f64], traj: &Trajectory, scale: f64) -> Vec<
     out
 }
 
-/// Central differences of [`value`] over the unknowns (one-sided where a perturbed profile
-/// has no branch run).
-fn jacobian(f: &dyn Fn(&[f64]) -> Option<DVector<f64>>, th: &[f64], r: &DVector<f64>) -> Option<DMatrix<f64>> {
-    let mut j = DMatrix::zeros(r.len(), th.len());
-    let mut pert = th.to_vec();
-    let h = Z_STEP * th[th.len() - 1];
-    for k in 0..th.len() {
-        pert[k] = th[k] + h;
-        let plus = f(&pert);
-        pert[k] = th[k] - h;
-        let minus = f(&pert);
-        pert[k] = th[k];
-        let col = match (plus, minus) {
-            (Some(p), Some(m)) => (p - m) / (2.0 * h),
-            (Some(p), None) => (p - r) / h,
-            (None, Some(m)) => (r - m) / h,
-            (None, None) => return None,
-        };
-        j.set_column(k, &col);
-    }
-    Some(j)
-}
-
 /// The instant of the contact `held[k]` on the run of `th`.
 fn contact_time(plant: &Plant, th: &[f64], held: &[Held], k: usize) -> Option<f64> {
     match held[k].contact {
@@ -284,7 +261,7 @@ fn solve_on(plant: &Plant, d: f64, start: Vec<f64>, held: &[Held], iterations: &
     let f = |th: &[f64]| value(plant, d, th, held).map(|(r, _)| r);
     let mut eval = |th: &[f64], jac: bool| {
         let r = f(th)?;
-        let j = if jac { Some(jacobian(&f, th, &r)?) } else { None };
+        let j = if jac { Some(central_differences(&f, th, &r)?) } else { None };
         Some((r, j))
     };
     let trail = descend_quasi_newton(&mut eval, start, 1e3 * tol, iterations)?;

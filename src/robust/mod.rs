@@ -325,6 +325,29 @@ type Window<'a> = &'a dyn Fn(&[f64]) -> f64;
 /// Relative step of the central differences of `z` over the unknowns.
 const Z_STEP: f64 = 1e-6;
 
+/// Central differences of `f` over the unknowns, steps of [`Z_STEP`]` t_f` (one-sided where a
+/// perturbed profile has no value; `None` where neither side has); `r = f(th)`.
+fn central_differences(f: &dyn Fn(&[f64]) -> Option<DVector<f64>>, th: &[f64], r: &DVector<f64>) -> Option<DMatrix<f64>> {
+    let mut j = DMatrix::zeros(r.len(), th.len());
+    let mut pert = th.to_vec();
+    let h = Z_STEP * th[th.len() - 1];
+    for k in 0..th.len() {
+        pert[k] = th[k] + h;
+        let plus = f(&pert);
+        pert[k] = th[k] - h;
+        let minus = f(&pert);
+        pert[k] = th[k];
+        let col = match (plus, minus) {
+            (Some(p), Some(m)) => (p - m) / (2.0 * h),
+            (Some(p), None) => (p - r) / h,
+            (None, Some(m)) => (r - m) / h,
+            (None, None) => return None,
+        };
+        j.set_column(k, &col);
+    }
+    Some(j)
+}
+
 /// The robust residual at `th` and its Jacobian: the exact Jacobian of the final state
 /// ([`final_state_jacobian`]) and central differences of the flexible part of `z` (one-sided
 /// where a perturbed profile is not admissible); `None` when `th` cannot be simulated.
@@ -333,22 +356,8 @@ fn residual_and_jacobian(plant: &Plant, d: f64, th: &[f64], window: Window) -> O
     let (r, input, traj) = residual(plant, d, th, window)?;
     let mut j = DMatrix::zeros(r.len(), th.len());
     j.view_mut((0, 0), (n, th.len())).copy_from(&final_state_jacobian(plant, &input, &traj));
-    let mut pert = th.to_vec();
-    let h = Z_STEP * th[th.len() - 1];
-    for k in 0..th.len() {
-        pert[k] = th[k] + h;
-        let plus = residual(plant, d, &pert, window);
-        pert[k] = th[k] - h;
-        let minus = residual(plant, d, &pert, window);
-        pert[k] = th[k];
-        let col = match (plus, minus) {
-            (Some(p), Some(m)) => (p.0 - m.0) / (2.0 * h),
-            (Some(p), None) => (p.0 - &r) / h,
-            (None, Some(m)) => (&r - m.0) / h,
-            (None, None) => return None,
-        };
-        j.view_mut((n, k), (r.len() - n, 1)).copy_from(&col.rows(n, r.len() - n));
-    }
+    let fd = central_differences(&|p: &[f64]| residual(plant, d, p, window).map(|(r, _, _)| r), th, &r)?;
+    j.view_mut((n, 0), (r.len() - n, th.len())).copy_from(&fd.rows(n, r.len() - n));
     Some((r, j))
 }
 
