@@ -1312,9 +1312,13 @@ const NEARBY_DISPLACEMENTS: [f64; 2] = [1.01, 0.99];
 /// profile of all wins. Branches of robust extremals begin and end as `d` moves, and one that
 /// the starts at `d` miss can be reached from a neighbour: on the 38 uncertified answers of
 /// the 200-point robust coverage sample, 4 became certified (all faster) and 8 more faster.
+/// Not for a damped chain: there every robust solve goes through the exponential of the
+/// doubled system, and on the 100-point damped robust coverage sample the four extra solves
+/// made one more answer certified (69 against 68) at the price of a cold 99th percentile of
+/// 28 s and a slowest solve of 36 s, against 6.6 s and 7.2 s without them.
 fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: Option<crate::Effort>) -> Result<(Solution, Option<Sampled>), SolveError> {
     let (mut best, sampled) = solve_robust_once(system, d, warm, effort)?;
-    if best.certificate.certified || effort.unwrap_or_default() != crate::Effort::Thorough || system.is_frictionless() {
+    if best.certificate.certified || effort.unwrap_or_default() != crate::Effort::Thorough || system.is_frictionless() || !system.is_undamped() {
         return Ok((best, sampled));
     }
     let scale = d.max(1.0);
