@@ -54,7 +54,8 @@ function quantile(sorted, q) {
 
 function summary(name, values) {
   const v = [...values].sort((a, b) => a - b);
-  return { name, n: v.length, median: quantile(v, 0.5), p95: quantile(v, 0.95), max: v[v.length - 1] };
+  const mean = v.reduce((a, b) => a + b, 0) / v.length;
+  return { name, n: v.length, median: quantile(v, 0.5), mean, p95: quantile(v, 0.95), max: v[v.length - 1] };
 }
 
 /** JS heap after a forced GC, and the wasm module's linear memory, in MB. */
@@ -108,7 +109,9 @@ async function measure(env, { chain, throttle, steps, viewport = 'desktop', soak
   const [width, height] = VIEWPORTS[viewport];
   const page = await open(env, pageUrl(chain), { width, height });
   let redrawn = 0;
+  let isolated = false;
   try {
+    isolated = await page.evaluate(() => self.crossOriginIsolated === true);
     if (throttle > 1) {
       const cdp = await page.context().newCDPSession(page);
       await cdp.send('Emulation.setCPUThrottlingRate', { rate: throttle });
@@ -145,10 +148,10 @@ async function measure(env, { chain, throttle, steps, viewport = 'desktop', soak
   } finally {
     await closePage(page);
   }
-  return { solve: summary('solve', solve), total: summary('solve+redraw', total), perSlider, redrawn };
+  return { solve: summary('solve', solve), total: summary('solve+redraw', total), perSlider, redrawn, isolated };
 }
 
-const row = (r) => `${r.name.padEnd(22)} ${String(r.n).padStart(4)} ${r.median.toFixed(2).padStart(8)} ${r.p95.toFixed(2).padStart(8)} ${r.max.toFixed(2).padStart(8)}`;
+const row = (r) => `${r.name.padEnd(22)} ${String(r.n).padStart(4)} ${r.median.toFixed(3).padStart(8)} ${r.mean.toFixed(3).padStart(8)} ${r.p95.toFixed(3).padStart(8)} ${r.max.toFixed(2).padStart(8)}`;
 
 async function main() {
   const env = await start();
@@ -174,14 +177,15 @@ async function main() {
     } else {
       const m = await measure(env, { chain: CHAIN, throttle: THROTTLE, steps: STEPS, viewport: VIEWPORT, soakSeconds: SOAK });
       console.log(`${CHAIN} masses${ROBUST ? ', robust to the stiffness' : ''}, CPU throttled ${THROTTLE}x, viewport ${VIEWPORT} ${VIEWPORTS[VIEWPORT].join(' x ')}: ${m.redrawn} charts redrawn per step`);
-      console.log('per slider step [ms]      n   median      p95      max');
+      console.log(`timer: ${m.isolated ? 'cross-origin isolated, performance.now() to 5 us' : 'not cross-origin isolated, performance.now() to 100 us'}`);
+      console.log('per slider step [ms]      n   median     mean      p95      max');
       for (const r of [m.solve, m.total, ...Object.entries(m.perSlider).map(([id, v]) => summary(`  solve+redraw #${id}`, v))]) console.log(row(r));
       if (ROBUST) {
         console.log('robust checkbox on: no target (the targets are the plain page\'s)');
       } else if (CHAIN === 2 && THROTTLE === 1) {
         const okSolve = m.solve.median <= TARGETS.solveMedian;
         const okTotal = m.total.p95 <= TARGETS.totalP95;
-        console.log(`target solve median <= ${TARGETS.solveMedian} ms: ${okSolve ? 'met' : 'MISSED'} (${m.solve.median.toFixed(2)} ms)`);
+        console.log(`target solve median <= ${TARGETS.solveMedian} ms: ${okSolve ? 'met' : 'MISSED'} (${m.solve.median.toFixed(3)} ms)`);
         console.log(`target solve+redraw p95 <= ${TARGETS.totalP95} ms: ${okTotal ? 'met' : 'MISSED'} (${m.total.p95.toFixed(2)} ms)`);
         ok = okSolve && okTotal;
       } else if (CHAIN === 4) {

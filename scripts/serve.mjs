@@ -55,6 +55,17 @@ export function mimeType(file) {
   return MIME_TYPES[path.extname(file).toLowerCase()] || 'application/octet-stream';
 }
 
+/**
+ * Headers that make the page cross-origin isolated (it loads only its own files, so nothing
+ * it uses is refused): there Chromium's `performance.now()` resolves 5 us instead of 100 us,
+ * so the page's solve-time read-out and `scripts/bench-browser.mjs` measure the sub-millisecond
+ * solves instead of rounding them to a tenth of a millisecond.
+ */
+export const ISOLATION = {
+  'Cross-Origin-Opener-Policy': 'same-origin',
+  'Cross-Origin-Embedder-Policy': 'require-corp',
+};
+
 function send(res, status, body, headers = {}) {
   res.writeHead(status, {
     'Content-Type': 'text/plain; charset=utf-8',
@@ -127,6 +138,7 @@ function handler(root, log) {
         'Content-Length': st.size,
         'Cache-Control': 'no-store',
         'X-Content-Type-Options': 'nosniff',
+        ...ISOLATION,
       });
       if (req.method === 'HEAD') {
         res.end();

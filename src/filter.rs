@@ -54,7 +54,24 @@ pub fn net_input(plant: &Plant, traj: &Trajectory, tol: f64) -> NetInput {
     NetInput { amplitudes, delays, segments }
 }
 
+/// `v` to `decimals` places, trailing zeros dropped (`1.8164`, `2`, `0.8`). Written from the
+/// rounded integer `v 10^decimals` (the page writes `G(s)` on every slider step, and Rust's
+/// fixed-precision float formatting, falling back to its big-number path for many values,
+/// measured 10% of a page solve); beyond that integer's exact range, by that formatting.
 fn trim(v: f64, decimals: usize) -> String {
+    let scale = 10_u64.pow(decimals as u32);
+    let r = (v * scale as f64).round();
+    if r.abs() < 9.0e15 {
+        let n = r.abs() as u64;
+        let (int, frac) = (n / scale, n % scale);
+        let mut s = if r < 0.0 && n != 0 { format!("-{int}") } else { int.to_string() };
+        if frac != 0 {
+            let digits = format!("{frac:0decimals$}");
+            s.push('.');
+            s.push_str(digits.trim_end_matches('0'));
+        }
+        return s;
+    }
     let s = format!("{:.*}", decimals, v);
     let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
     if s == "-0" {
@@ -94,6 +111,29 @@ pub fn transfer_function(net: &NetInput) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn trim_writes_what_fixed_precision_formatting_writes() {
+        // The independent reference: Rust's own `{:.4}` with trailing zeros dropped (what
+        // `trim` wrote before it went through the integer), on a seeded sample of values
+        // from 1e-3 to 1e5 in size, both signs, and on edge cases.
+        let reference = |v: f64| {
+            let s = format!("{v:.4}");
+            let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+            if s == "-0" { "0".to_string() } else { s }
+        };
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        for i in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let v = ((x >> 11) as f64 / (1_u64 << 53) as f64 - 0.5) * 10_f64.powi((i % 9) as i32 - 3);
+            assert_eq!(trim(v, 4), reference(v), "{v:e}");
+        }
+        for v in [0.0, -0.0, 0.6, 2.0, 1.8164, 4e-5, -4e-5, 5e-5, -5e-5, 0.99996, -0.99996, 123456.78905, 1e20, -1e20, f64::INFINITY] {
+            assert_eq!(trim(v, 4), reference(v), "{v:e}");
+        }
+    }
 
     #[test]
     fn writes_g_of_s_like_eq_35() {

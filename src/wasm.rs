@@ -156,11 +156,32 @@ fn invalid(name: &'static str, why: impl Into<String>) -> PageError {
     ParameterError::new(name, why).into()
 }
 
-/// `params[name]`, or `None` when it is missing, `null` or `undefined`. Keys here and in
-/// [`set`] are interned (wasm-bindgen's `enable-interning`): each is decoded into a JS string
-/// once per page instead of on every slider step (which measured a tenth of a page solve).
+thread_local! {
+    /// The JS strings of the keys read ([`get`]) and written ([`set`]) here, each made once per
+    /// page and lent by reference: a key costs no crossing of the wasm boundary of its own on a
+    /// slider step (decoding each key anew measured a tenth of a page solve, and looking it up
+    /// in wasm-bindgen's intern cache, a hash and a crossing per key, 6%).
+    static KEYS: std::cell::RefCell<Vec<(&'static str, JsValue)>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// `f` with the JS string of `name` ([`KEYS`]).
+fn with_key<R>(name: &'static str, f: impl FnOnce(&JsValue) -> R) -> R {
+    KEYS.with(|keys| {
+        let mut keys = keys.borrow_mut();
+        let i = match keys.iter().position(|(n, _)| *n == name) {
+            Some(i) => i,
+            None => {
+                keys.push((name, JsValue::from_str(name)));
+                keys.len() - 1
+            }
+        };
+        f(&keys[i].1)
+    })
+}
+
+/// `params[name]`, or `None` when it is missing, `null` or `undefined`.
 fn get(params: &JsValue, name: &'static str) -> Result<Option<JsValue>, PageError> {
-    let value = js_sys::Reflect::get(params, &JsValue::from_str(wasm_bindgen::intern(name))).map_err(|_| invalid(name, "cannot be read"))?;
+    let value = with_key(name, |key| js_sys::Reflect::get(params, key)).map_err(|_| invalid(name, "cannot be read"))?;
     Ok(if value.is_null() || value.is_undefined() { None } else { Some(value) })
 }
 
@@ -280,8 +301,8 @@ fn to_value<T: Serialize + ?Sized>(value: &T) -> Result<JsValue, PageError> {
     value.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(|e| PageError::other(e.to_string()))
 }
 
-fn set(obj: &js_sys::Object, key: &str, value: &JsValue) -> Result<(), PageError> {
-    js_sys::Reflect::set(obj, &JsValue::from_str(wasm_bindgen::intern(key)), value).map(|_| ()).map_err(|_| PageError::other("cannot build the result object"))
+fn set(obj: &js_sys::Object, key: &'static str, value: &JsValue) -> Result<(), PageError> {
+    with_key(key, |k| js_sys::Reflect::set(obj, k, value)).map(|_| ()).map_err(|_| PageError::other("cannot build the result object"))
 }
 
 /// A column of samples as a `Float64Array` (one copy out of wasm memory; serialising each

@@ -92,6 +92,18 @@ test('loads with the paper benchmark: t_f = 5.2298, region I, status ok', async 
   await closePage(page);
 });
 
+test('the development page is cross-origin isolated (microsecond timers) and loads its workers', async (env) => {
+  // serve.mjs's ISOLATION headers: performance.now() resolves 5 us instead of 100 us there,
+  // which the solve-time read-out and scripts/bench-browser.mjs rely on; the page loads only
+  // its own files, so nothing is refused (the sweep runs in its worker, no console errors).
+  const page = await open(env);
+  check(await page.evaluate(() => self.crossOriginIsolated === true), 'the page is not cross-origin isolated');
+  await sweepSettled(page);
+  await benchmarkDefaults(page);
+  noProblems(page);
+  await closePage(page);
+});
+
 test('dragging each slider re-solves and redraws', async (env) => {
   const page = await open(env);
   await sweepSettled(page);
