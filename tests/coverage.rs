@@ -428,6 +428,32 @@ fn robust_coverage_with_damping() {
 }
 
 #[test]
+fn a_robust_slider_path_ends_on_the_cold_answer_where_its_own_profile_is_slower() {
+    // A point of the 200-point robust sample (seed 7) and the start of its slider path there.
+    // Before session 24 the path's thorough warm solves tracked a seven-switch certified
+    // profile (9.8838890697, pulses inserted on the way) while the cold solve finds a faster
+    // certified five-switch one: several certified robust extremals coexist. A warm answer
+    // with pulses inserted (or uncertified) is now compared with the cold answer. Checked: the
+    // path ends on the cold answer, faster than the path's former one, and exact on the plain
+    // simulation of its profile.
+    let mut rng = Rng(7);
+    let (p, start) = (0..200)
+        .map(|_| {
+            let p = Point::random(&mut rng);
+            (p, p.nearby(&mut rng))
+        })
+        .find(|(p, _)| p.m1 == 1.2644657937883692)
+        .expect("the point is in the sample");
+    let sys = p.system();
+    let cold = frictopt::solve_robust(&sys, p.d, None).unwrap();
+    assert!(cold.certificate.certified && cold.final_time < 9.8838, "{:?} {}", cold.certificate.note, cold.final_time);
+    let warm = along_path(&start, &p, 3, frictopt::solve_robust).expect("the path ends on an answer");
+    assert!((warm.final_time - cold.final_time).abs() <= 1e-9 * cold.final_time, "warm {} ({} switches) against cold {} ({} switches)", warm.final_time, warm.control_switches.len(), cold.final_time, cold.control_switches.len());
+    assert!(warm.certificate.certified);
+    assert!(exact(&sys, p.d, &warm) <= 1e-9 * p.d.max(1.0));
+}
+
+#[test]
 fn robust_coverage_of_the_first_points() {
     // The first 30 points of the 200-point sample above (seed 7): all 30 converge (point 28
     // only from the plain profile with a pulse pair inserted; 28 of 30 before those starts),

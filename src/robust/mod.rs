@@ -1305,8 +1305,13 @@ fn choose(plant: &Plant, d: f64, first: (Vec<f64>, Origin), warm: Option<&Soluti
 /// answer is not certified (as the plain solver's last resort, [`crate::solver`]).
 const NEARBY_DISPLACEMENTS: [f64; 2] = [1.01, 0.99];
 
-/// [`solve_robust_once`], and where its answer is not certified (with `Effort::Thorough`,
-/// warm or cold, so that a slider path and a cold solve search alike): the robust problems at
+/// [`solve_robust_once`]; with `Effort::Thorough`, a warm answer with more switches than the
+/// square count (pulses inserted on the slider path) or not certified is compared with the
+/// cold answer at `d`, the faster exact one kept (on the 200-point robust coverage sample the
+/// certified path mismatches went from 6 to 5, the uncertified ones from 1 to 0: two paths
+/// that had tracked a slower certified profile end on the cold answer, and one path now
+/// finds a faster one than the cold solve). Then, where its answer is not certified (warm or
+/// cold, so that a slider path and a cold solve search alike): the robust problems at
 /// the displacements of [`NEARBY_DISPLACEMENTS`] solved cold, each answer then warm-starting
 /// the problem at `d` (origin [`Origin::FromNearbyDisplacement`]); the fastest exact robust
 /// profile of all wins. Branches of robust extremals begin and end as `d` moves, and one that
@@ -1318,12 +1323,25 @@ const NEARBY_DISPLACEMENTS: [f64; 2] = [1.01, 0.99];
 /// 28 s and a slowest solve of 36 s, against 6.6 s and 7.2 s without them.
 fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: Option<crate::Effort>) -> Result<(Solution, Option<Sampled>), SolveError> {
     let (mut best, sampled) = solve_robust_once(system, d, warm, effort)?;
-    if best.certificate.certified || effort.unwrap_or_default() != crate::Effort::Thorough || system.is_frictionless() || !system.is_undamped() {
-        return Ok((best, sampled));
-    }
+    let thorough = effort.unwrap_or_default() == crate::Effort::Thorough && !system.is_frictionless();
     let scale = d.max(1.0);
     let exact = |s: &Solution| s.residual <= 1e-9 * scale && s.robust.as_ref().is_some_and(|r| r.flexible_sensitivity <= 1e-8 * scale);
     let mut iterations = best.iterations;
+    // A warm answer that a slider path reached through inserted pulses (more switches than
+    // the square count), or that is not certified, is compared with the cold answer: several
+    // certified robust extremals coexist, and the path's can be the slower one.
+    if thorough && warm.is_some() && (best.control_switches.len() > robust_switches(system.masses()) || !best.certificate.certified) {
+        if let Ok((cold, _)) = solve_robust_once(system, d, None, effort) {
+            iterations += cold.iterations;
+            if exact(&cold) && cold.final_time < best.final_time * (1.0 - 1e-12) {
+                best = cold;
+            }
+        }
+    }
+    if best.certificate.certified || !thorough || !system.is_undamped() {
+        best.iterations = iterations;
+        return Ok((best, sampled));
+    }
     for f in NEARBY_DISPLACEMENTS {
         let Ok((near, _)) = solve_robust_once(system, f * d, None, effort) else { continue };
         iterations += near.iterations;
