@@ -19,6 +19,8 @@
 //! assert_eq!(sol.region, Region::I);
 //! ```
 
+#[cfg(test)]
+extern crate self as frictopt; // for tests/common, shared with the crate's own tests
 #[cfg(not(target_arch = "wasm32"))]
 pub mod batch;
 pub mod certificate;

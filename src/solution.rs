@@ -167,6 +167,9 @@ pub enum Origin {
     /// reverses or sticks, through a wide pulse of the opposite input at the deepest interior
     /// dip of its switching function (thorough solves): another extremal, faster, where one is.
     DipDescent,
+    /// A robust solve ([`crate::robust`]): Newton from seeded random profiles, the last resort
+    /// where no other start reaches the robust conditions (thorough solves).
+    RandomStarts,
 }
 
 /// Another extremal the solver found for the same problem (kept so that a warm start can track

@@ -58,12 +58,11 @@ fn bad_input_exits_2_with_one_line_naming_the_parameter() {
 
 #[test]
 fn where_no_robust_profile_is_found_the_error_says_so_and_how_to_get_the_plain_one() {
-    // A point of the robust coverage sample with static friction (tests/coverage.rs) where no
-    // robust profile converges: a light pushed mass on a stiff spring.
-    let args = [
-        "solve", "--robust", "stiffness", "--masses", "0.3134849293558002,3.7465563134398208", "--stiffness", "3.4026983756347766", "--u-max", "2.173006368132483",
-        "--friction", "0.5149361880195064", "--static-friction", "0.6735773", "--displacement", "3.0584148319543862",
-    ];
+    // A light pushed mass on a stiff spring with friction at 3/4 of the input, where no robust
+    // profile converges, the random starts of the last resort included. (Until session 25 this
+    // was a point of the robust coverage sample with static friction; the random starts find
+    // one there now: `robust::tests::where_no_structured_start_converges_random_starts_reach_a_robust_profile`.)
+    let args = ["solve", "--robust", "stiffness", "--masses", "0.1,3", "--stiffness", "4.5", "--u-max", "2", "--friction", "1.5", "--displacement", "1"];
     let (code, out, err) = frictopt(&args);
     assert_eq!(code, 1, "{out}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");

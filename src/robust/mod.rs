@@ -114,6 +114,13 @@
 //! the contact held and checks the conditions of a minimum there (module docs there); its end
 //! replaces the answer where it is certified or faster. The other kinks (a velocity zero
 //! crossing a switch, a stick beginning or ending) have no derived conditions.
+//!
+//! The needle check is first order: it says that no narrow pulse helps, not that no finite
+//! one does, and several robust extremals coexist. So last, where the answer is still not
+//! certified (thorough solves of undamped chains), a pulse pair goes in at instants spread
+//! over it and the same descent runs from each ([`across_the_answer`]); a faster exact
+//! profile replaces it. Random starts at the coverage sample (`multistart`, a test) find no
+//! certified profile where the solver has none.
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -131,6 +138,8 @@ use crate::solver::{residual_run_windowed, simulate_theta, LAST_ARC_WINDOW, MAX_
 use crate::structure::{structure, Structure};
 
 mod kink;
+#[cfg(test)]
+mod multistart;
 
 /// Which modelling error a profile is made robust to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -462,6 +471,52 @@ fn antisymmetric_guesses(system: &System, d: f64) -> Vec<Vec<f64>> {
     }
     out
 }
+
+/// Newton from [`RANDOM_STARTS`] seeded random profiles of `4p - 3` switches (half of them
+/// antisymmetric, as the frictionless robust profiles are; `t_f` from 1 to 1.8 times the plain
+/// `plain_tf`): the fastest exact robust profile reached. The last resort of
+/// [`solve_robust_core`] (thorough solves), where every structured start fails: on the
+/// 200-point robust coverage sample that is one point (a light pushed mass on a stiff spring,
+/// which reverses many times), where 19 of 1,000 such starts converge (`multistart`, a test).
+fn random_robust_profile(plant: &Plant, d: f64, plain_tf: f64, iterations: &mut usize) -> Option<Vec<f64>> {
+    let n = robust_switches(plant.system().masses());
+    // SplitMix64 with a fixed seed: the same starts on every solve.
+    let mut state: u64 = 0x5EED_0F_5A_17_0001;
+    let mut uniform = || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut best: Option<Vec<f64>> = None;
+    for k in 0..RANDOM_STARTS {
+        let tf = plain_tf * (1.0 + 0.8 * uniform());
+        let mut f: Vec<f64> = if k % 2 == 0 {
+            let mut half: Vec<f64> = (0..n / 2).map(|_| 0.5 * uniform()).collect();
+            half.sort_by(|a, b| a.total_cmp(b));
+            let mirrored: Vec<f64> = half.iter().rev().map(|h| 1.0 - h).collect();
+            half.push(0.5);
+            half.extend(mirrored);
+            half
+        } else {
+            let mut all: Vec<f64> = (0..n).map(|_| uniform()).collect();
+            all.sort_by(|a, b| a.total_cmp(b));
+            all
+        };
+        f.iter_mut().for_each(|v| *v *= tf);
+        f.push(tf);
+        let out = newton_robust(plant, d, f);
+        *iterations += out.iterations;
+        if out.converged && crate::profile::admissible(&out.theta) && best.as_ref().is_none_or(|b| out.theta[n] < b[n]) {
+            best = Some(out.theta);
+        }
+    }
+    best
+}
+
+/// Random starts [`random_robust_profile`] runs Newton from.
+const RANDOM_STARTS: usize = 200;
 
 /// Seeded random antisymmetric guesses added for chains of more than two masses.
 const RANDOM_GUESSES: usize = 400;
@@ -1057,6 +1112,41 @@ fn with_inserted_pulse(plant: &Plant, d: f64, theta: &[f64], trajectory: &Trajec
     best
 }
 
+/// Widths of the pulses [`across_the_answer`] inserts, as fractions of `t_f`.
+const ACROSS_PULSES: [f64; 2] = [1e-2, 1e-3];
+
+/// Instants [`across_the_answer`] inserts a pulse at: the middles of this many equal parts of
+/// `[0, t_f]`.
+const ACROSS_INSTANTS: usize = 8;
+
+/// Several robust extremals coexist, and one with two switches more can be faster than the
+/// answer: the needle check is Pontryagin's first-order condition (no narrow pulse helps, which
+/// says nothing of a finite one), and where the answer is not stationary it has nothing to
+/// say. Measured on the 200-point robust coverage sample with about 1,200 random starts per
+/// point (`robust::multistart`): at 18 of the 165 certified answers a certified profile faster
+/// by `5e-7` to `8e-4` of `t_f` exists, 17 of them found from a pulse pair inserted into the
+/// answer, and at 22 of the 34 uncertified answers a faster exact one (by up to 3.4%). So a
+/// pulse of the opposite input [`ACROSS_PULSES`] wide goes in at each of [`ACROSS_INSTANTS`]
+/// instants spread over `theta`, and the descent of [`track_inserted`] runs from each. Returns
+/// the fastest exact robust profile found that beats `theta`. (Run on every thorough answer
+/// it made 2 of the 165 certified answers faster, by `1e-5` and `1.3e-4`, at the price of a
+/// cold median of 0.61 s against 0.13 s, so [`solve_robust_core`] runs it only where the
+/// answer is not certified: there it made 10 of the 34 faster, by up to 4.1%.)
+fn across_the_answer(plant: &Plant, d: f64, theta: &[f64], iterations: &mut usize) -> Option<Vec<f64>> {
+    let n = theta.len() - 1;
+    let mut best: Option<Vec<f64>> = None;
+    for i in 0..ACROSS_INSTANTS {
+        let tau = theta[n] * (i as f64 + 0.5) / ACROSS_INSTANTS as f64;
+        for width in ACROSS_PULSES {
+            let Some(start) = crate::needle::with_pulse(theta, tau, width * theta[n]).filter(|s| crate::profile::admissible(s)) else { continue };
+            let bar = best.as_ref().map_or(theta[n], |b| b[b.len() - 1]) * (1.0 - 1e-12);
+            let Some(end) = track_inserted(plant, d, start, iterations).filter(|e| e[e.len() - 1] < bar) else { continue };
+            best = Some(without_empty_pulse(plant, d, &end, iterations).filter(|e| e[e.len() - 1] < bar).unwrap_or(end));
+        }
+    }
+    best
+}
+
 /// Steps of [`kink_ahead`] down the projected gradient, as fractions of `t_f`.
 const KINK_PROBES: [f64; 4] = [1e-5, 1e-4, 1e-3, 1e-2];
 
@@ -1322,8 +1412,17 @@ const NEARBY_DISPLACEMENTS: [f64; 2] = [1.01, 0.99];
 /// made one more answer certified (69 against 68) at the price of a cold 99th percentile of
 /// 28 s and a slowest solve of 36 s, against 6.6 s and 7.2 s without them.
 fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: Option<crate::Effort>) -> Result<(Solution, Option<Sampled>), SolveError> {
-    let (mut best, sampled) = solve_robust_once(system, d, warm, effort)?;
     let thorough = effort.unwrap_or_default() == crate::Effort::Thorough && !system.is_frictionless();
+    // Where no start reaches the robust conditions: random ones (thorough solves), and then
+    // no neighbouring displacements (their cold solves would fail the same way, twice).
+    let (mut best, sampled, random) = match solve_robust_once(system, d, warm, effort) {
+        Ok((best, sampled)) => (best, sampled, false),
+        Err(e @ SolveError::NoRobustProfile { .. }) if thorough => match from_random_starts(system, d, effort) {
+            Some((best, sampled)) => (best, sampled, true),
+            None => return Err(e),
+        },
+        Err(e) => return Err(e),
+    };
     let scale = d.max(1.0);
     let exact = |s: &Solution| s.residual <= 1e-9 * scale && s.robust.as_ref().is_some_and(|r| r.flexible_sensitivity <= 1e-8 * scale);
     let mut iterations = best.iterations;
@@ -1338,22 +1437,76 @@ fn solve_robust_core(system: &System, d: f64, warm: Option<&Solution>, effort: O
             }
         }
     }
-    if best.certificate.certified || !thorough || !system.is_undamped() {
-        best.iterations = iterations;
-        return Ok((best, sampled));
+    if !best.certificate.certified && thorough && system.is_undamped() && !random {
+        for f in NEARBY_DISPLACEMENTS {
+            let Ok((near, _)) = solve_robust_once(system, f * d, None, effort) else { continue };
+            iterations += near.iterations;
+            let Ok((mut there, _)) = solve_robust_once(system, d, Some(&near), effort) else { continue };
+            iterations += there.iterations;
+            if exact(&there) && there.final_time < best.final_time * (1.0 - 1e-12) {
+                there.origin = Origin::FromNearbyDisplacement;
+                best = there;
+            }
+        }
     }
-    for f in NEARBY_DISPLACEMENTS {
-        let Ok((near, _)) = solve_robust_once(system, f * d, None, effort) else { continue };
-        iterations += near.iterations;
-        let Ok((mut there, _)) = solve_robust_once(system, d, Some(&near), effort) else { continue };
-        iterations += there.iterations;
-        if exact(&there) && there.final_time < best.final_time * (1.0 - 1e-12) {
-            there.origin = Origin::FromNearbyDisplacement;
-            best = there;
+    // Last, where the answer is still not certified (cold or warm, so that both routes end
+    // alike): pulse pairs across it ([`across_the_answer`]).
+    if !best.certificate.certified && thorough && system.is_undamped() && best.control_switches.len() + 2 <= most_switches(system.masses()) {
+        if let Some(better) = across(system, d, &best, effort) {
+            iterations += better.iterations;
+            if exact(&better) && better.final_time < best.final_time * (1.0 - 1e-12) {
+                // (the candidates of both, fastest first, for a warm start to track)
+                let mut candidates = better.candidates.clone();
+                let new = |c: &&Candidate| !better.candidates.iter().any(|k| k.control_switches == c.control_switches && k.final_time == c.final_time);
+                candidates.extend(best.candidates.iter().filter(new).cloned());
+                candidates.sort_by(|a, b| a.final_time.total_cmp(&b.final_time));
+                candidates.truncate(KEPT_CANDIDATES);
+                best = Solution { candidates, ..better };
+            }
         }
     }
     best.iterations = iterations;
     Ok((best, sampled))
+}
+
+/// The robust solve warm-started from [`random_robust_profile`] (origin
+/// [`Origin::RandomStarts`]), where one converges.
+fn from_random_starts(system: &System, d: f64, effort: Option<crate::Effort>) -> Option<(Solution, Option<Sampled>)> {
+    let plant = Plant::new(system);
+    let plain_tf = crate::solve(system, d, None).ok()?.final_time;
+    let mut iterations = 0;
+    let theta = random_robust_profile(&plant, d, plain_tf, &mut iterations)?;
+    let n = theta.len() - 1;
+    let seed = Solution { control_switches: theta[..n].to_vec(), final_time: theta[n], ..Default::default() };
+    let (mut s, sampled) = solve_robust_once(system, d, Some(&seed), effort).ok()?;
+    s.iterations += iterations;
+    s.origin = Origin::RandomStarts;
+    for c in s.candidates.iter_mut().filter(|c| c.final_time == s.final_time) {
+        c.origin = Origin::RandomStarts;
+    }
+    Some((s, sampled))
+}
+
+/// [`across_the_answer`] from the profile of `best`; where it finds a faster one, the robust
+/// solve warm-started there (followed by the same descent), so that the answer is built and
+/// reported as every other is. Not for a damped chain (each descent goes through the doubled
+/// system's exponential there, as for [`NEARBY_DISPLACEMENTS`]).
+fn across(system: &System, d: f64, best: &Solution, effort: Option<crate::Effort>) -> Option<Solution> {
+    let plant = Plant::new(system);
+    let theta = best.profile().unknowns();
+    let mut iterations = 0;
+    let end = across_the_answer(&plant, d, &theta, &mut iterations)?;
+    let mut seed = best.clone();
+    seed.control_switches = end[..end.len() - 1].to_vec();
+    seed.final_time = end[end.len() - 1];
+    seed.candidates.clear();
+    let (mut s, _) = solve_robust_once(system, d, Some(&seed), effort).ok()?;
+    s.iterations += iterations;
+    s.origin = Origin::SwitchPairInserted;
+    for c in s.candidates.iter_mut().filter(|c| c.final_time == s.final_time) {
+        c.origin = Origin::SwitchPairInserted;
+    }
+    Some(s)
 }
 
 /// The robust solve at `d` (from `warm` when given): the starts, the choice among the
@@ -1845,6 +1998,31 @@ mod tests {
     }
 
     #[test]
+    fn where_no_structured_start_converges_random_starts_reach_a_robust_profile() {
+        // A point of the robust coverage sample with static friction (tests/coverage.rs): a light
+        // pushed mass on a stiff spring, where every structured start fails (the quick solve of
+        // the page says so) and the thorough solve's seeded random starts reach the robust
+        // conditions. Checked on the answer itself: its plain simulation ends at the target at
+        // rest, the flexible part of dx/dk re-measured on the windowed run is zero, and the
+        // price is positive.
+        let sys = System::new(SystemParams { masses: vec![0.3134849293558002, 3.7465563134398208], stiffness: vec![3.4026983756347766], u_max: 2.173006368132483, friction: 0.5149361880195064, static_friction: Some(0.6735773), ..Default::default() }).unwrap();
+        let d = 3.0584148319543862;
+        let quick = solve_robust_sampled(&sys, d, None, 2, crate::Effort::Interactive);
+        assert!(matches!(quick, Err(SolveError::NoRobustProfile { .. })), "{:?}", quick.map(|s| s.solution.final_time));
+        let sol = solve_robust(&sys, d, None).unwrap();
+        // (the random start's profile, or a faster one the pulse pairs across it reached)
+        assert!(matches!(sol.origin, Origin::RandomStarts | Origin::SwitchPairInserted), "{:?}", sol.origin);
+        assert!(sol.candidates.iter().any(|c| c.origin == Origin::RandomStarts), "{:?}", sol.candidates);
+        let plant = Plant::new(&sys);
+        let theta = sol.profile().unknowns();
+        let run = simulate_theta(&plant, &theta).unwrap();
+        assert!((&run.final_state - sys.target(d)).amax() <= 1e-9 * d.max(1.0));
+        let (_, windowed) = residual_run_windowed(&plant, &theta, |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1]).unwrap();
+        assert!(flexible_part(&sys, &stiffness_sensitivity(&plant, &windowed)).amax() <= 1e-8 * d.max(1.0));
+        assert!(sol.robust.as_ref().unwrap().price > 0.0);
+    }
+
+    #[test]
     fn an_uncertified_robust_answer_names_the_kink_its_descent_stopped_at() {
         // A point of the 200-point robust coverage sample (seed 7) where the seven-switch
         // descent stops "not stationary": just beyond it, two velocity reversals of the pushed
@@ -1854,19 +2032,27 @@ mod tests {
         // named instant (the first event where the profile and the probe beyond it differ).
         // (Since session 23 the answer comes from the nearby-displacement resort: nine
         // switches, 8.8544, faster than the seven-switch 8.8638 found at d itself, and again
-        // stopped where two reversals meet.)
+        // stopped where two reversals meet. Since session 25 pulse pairs across that answer
+        // give eleven switches, 8.85278, which stops where an inserted pulse shrinks to
+        // nothing, with the pushed mass reversing in it.)
         let sys = two_masses(4.3695256233960444, 4.333637545238634, 2.7866083413398046, 4.598295967216049, 0.8708175606515389);
         let d = 5.289144694704509;
         let sol = solve_robust(&sys, d, None).unwrap();
         assert!(!sol.certificate.certified, "{:?}", sol.certificate.note);
-        assert!(sol.final_time < 8.8638, "t_f {}", sol.final_time);
+        assert!(sol.final_time < 8.8544, "t_f {}", sol.final_time);
         let kink = sol.robust.as_ref().and_then(|r| r.kink.clone()).expect("the kink is named");
-        assert!(kink.contains("two velocity reversals") && kink.contains("meet and vanish"), "{kink}");
         assert!(sol.certificate.note.as_ref().unwrap().contains(&kink), "{:?}", sol.certificate.note);
         let named: f64 = kink.split("t = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
-        let run = simulate_theta(&Plant::new(&sys), &sol.profile().unknowns()).unwrap();
-        let reversals: Vec<f64> = run.events.iter().filter(|e| matches!(e.kind, crate::simulation::EventKind::VelocityZero { reversal: true, .. })).map(|e| e.time).collect();
-        assert!(reversals.windows(2).any(|w| w[1] - w[0] < 1e-3 * sol.final_time && (w[0] - named).abs() < 1e-2 * sol.final_time), "{reversals:?} vs {named}");
+        let tf = sol.final_time;
+        if kink.contains("two switches meet") {
+            let s = &sol.control_switches;
+            assert!(s.windows(2).any(|w| w[1] - w[0] < 1e-3 * tf && (w[0] - named).abs() < 1e-2 * tf), "{s:?} vs {named}");
+        } else {
+            assert!(kink.contains("two velocity reversals") && kink.contains("meet and vanish"), "{kink}");
+            let run = simulate_theta(&Plant::new(&sys), &sol.profile().unknowns()).unwrap();
+            let reversals: Vec<f64> = run.events.iter().filter(|e| matches!(e.kind, crate::simulation::EventKind::VelocityZero { reversal: true, .. })).map(|e| e.time).collect();
+            assert!(reversals.windows(2).any(|w| w[1] - w[0] < 1e-3 * tf && (w[0] - named).abs() < 1e-2 * tf), "{reversals:?} vs {named}");
+        }
     }
 
     #[test]

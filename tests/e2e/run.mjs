@@ -463,11 +463,12 @@ test('the robust checkbox: more switches, a longer t_f with its price, both prof
   noProblems(again);
   await closePage(again);
 
-  // A point where no robust profile is found (the one point of the 200-point robust coverage
-  // sample left, a light pushed mass on a stiff spring; `frictopt solve --robust stiffness
-  // --masses 0.1243,3.3559 --stiffness 4.188 --u-max 2.9011 --friction 0.5304 --displacement
-  // 8.2183` fails too, after 6 s of searching): named at the checkbox by the page's quick
-  // solve while the thorough one searches in the background. The page is not left empty: it
+  // A point where the quick solve finds no robust profile (the one point of the 200-point
+  // robust coverage sample where every structured start fails, a light pushed mass on a stiff
+  // spring; since session 25 the thorough solve, in the worker, reaches one from seeded random
+  // starts after 15 s natively: `frictopt solve --robust stiffness --masses 0.1243,3.3559
+  // --stiffness 4.188 --u-max 2.9011 --friction 0.5304 --displacement 8.2183`): named at the
+  // checkbox by the page's quick solve while the thorough one searches in the background. The page is not left empty: it
   // draws the plain time-optimal profile and says so, and unticking the checkbox gives that
   // same answer, now as the one asked for.
   const failing = await open(env, 'index.html?fc=0.5304&k=4.188&d=8.2183&U=2.9011&m=0.1243,3.3559&robust=stiffness');
