@@ -1476,13 +1476,20 @@ fn from_random_starts(system: &System, d: f64, effort: Option<crate::Effort>) ->
     let plain_tf = crate::solve(system, d, None).ok()?.final_time;
     let mut iterations = 0;
     let theta = random_robust_profile(&plant, d, plain_tf, &mut iterations)?;
+    solve_from(system, d, &theta, Origin::default(), Origin::RandomStarts, iterations, effort)
+}
+
+/// The robust solve warm-started from the profile `theta` (the warm start's origin
+/// `seed_origin`, no other candidates), its answer and the candidates of that profile marked
+/// `origin`; `iterations` spent finding `theta` are added to its count.
+fn solve_from(system: &System, d: f64, theta: &[f64], seed_origin: Origin, origin: Origin, iterations: usize, effort: Option<crate::Effort>) -> Option<(Solution, Option<Sampled>)> {
     let n = theta.len() - 1;
-    let seed = Solution { control_switches: theta[..n].to_vec(), final_time: theta[n], ..Default::default() };
+    let seed = Solution { control_switches: theta[..n].to_vec(), final_time: theta[n], origin: seed_origin, ..Default::default() };
     let (mut s, sampled) = solve_robust_once(system, d, Some(&seed), effort).ok()?;
     s.iterations += iterations;
-    s.origin = Origin::RandomStarts;
+    s.origin = origin;
     for c in s.candidates.iter_mut().filter(|c| c.final_time == s.final_time) {
-        c.origin = Origin::RandomStarts;
+        c.origin = origin;
     }
     Some((s, sampled))
 }
@@ -1496,17 +1503,7 @@ fn across(system: &System, d: f64, best: &Solution, effort: Option<crate::Effort
     let theta = best.profile().unknowns();
     let mut iterations = 0;
     let end = across_the_answer(&plant, d, &theta, &mut iterations)?;
-    let mut seed = best.clone();
-    seed.control_switches = end[..end.len() - 1].to_vec();
-    seed.final_time = end[end.len() - 1];
-    seed.candidates.clear();
-    let (mut s, _) = solve_robust_once(system, d, Some(&seed), effort).ok()?;
-    s.iterations += iterations;
-    s.origin = Origin::SwitchPairInserted;
-    for c in s.candidates.iter_mut().filter(|c| c.final_time == s.final_time) {
-        c.origin = Origin::SwitchPairInserted;
-    }
-    Some(s)
+    solve_from(system, d, &end, best.origin, Origin::SwitchPairInserted, iterations, effort).map(|(s, _)| s)
 }
 
 /// The robust solve at `d` (from `warm` when given): the starts, the choice among the
