@@ -308,9 +308,10 @@ pub(crate) struct WrongSign {
 }
 
 /// Samples per exact step at which [`worst_wrong_sign`] evaluates the switching function
-/// before refining the minimum (the polynomial is smooth on a step of a twelfth of the
-/// fastest period, so it has at most a few extrema there).
-const WRONG_SIGN_SAMPLES: usize = 8;
+/// before refining the minimum (the polynomial is smooth on a step of a sixth of the fastest
+/// period, so it has at most a few extrema there; 16 since session 26 doubled the step, so
+/// that the samples are as dense as before).
+const WRONG_SIGN_SAMPLES: usize = 16;
 
 /// The instant where `g = -sign(u) B^T lambda` is most negative over the sliding arcs of `traj`,
 /// with the costates of `certificate` (`None` when they are missing or `g` nowhere falls below
@@ -369,7 +370,7 @@ pub(crate) fn wrong_signs(plant: &Plant, traj: &Trajectory, certificate: &Certif
 
 /// The minimum of the step polynomial `c` (step from `step_start`, length `step`) around its
 /// sample at `t_sample`, by golden-section search on the polynomial, which stays exact a sample
-/// spacing beyond its step (at most 9/8 of the Taylor step) but not beyond its segment `seg`:
+/// spacing beyond its step (at most 17/16 of the Taylor step) but not beyond its segment `seg`:
 /// a best sample at a step's end finds a minimum just inside the next step, and the sample
 /// shared by two steps may fall to either. Returns `(g, t)` there.
 fn refine_minimum(c: &StepPolynomial, seg: &crate::simulation::Segment, t_sample: f64, step_start: f64, step: f64) -> (f64, f64) {
@@ -449,7 +450,7 @@ pub(crate) struct Dip {
 
 /// From an instant `t` of a sliding segment where `g = -sign(u) B^T lambda < 0`, the first instant
 /// in `direction` (+1 later, -1 earlier) where `g` is back to 0, or the segment's end: scanned
-/// on exact steps of the costate flow (an eighth of the Taylor step), then bisected.
+/// on exact steps of the costate flow (a sixteenth of the Taylor step), then bisected.
 /// `lambda1` is the costate at the segment's end (walked back to `t`, as in [`sign_steps`]).
 fn negative_end(plant: &Plant, seg: &crate::simulation::Segment, lambda1: &DVector<f64>, t: f64, direction: f64) -> f64 {
     let sys = plant.system();

@@ -4,8 +4,8 @@
 //! - the augmented matrix exponential of eq. (51),
 //!   `exp([[A, f], [0, 0]] t) = [[e^{At}, int_0^t e^{A(t-tau)} f dtau], [0, 1]]`, for whole
 //!   segments and cached fixed steps;
-//! - its Taylor series on short steps (`||A||_1 tau <= 1/2`, 18 terms: the remainder is below
-//!   `0.5^19 / 19! < 2e-23` relative), which gives the state as a polynomial in `tau` so that event instants
+//! - its Taylor series on short steps (`||A||_1 tau <= 1`, 18 terms: the remainder is below
+//!   `1 / 19! < 1e-17` relative, under rounding), which gives the state as a polynomial in `tau` so that event instants
 //!   (a velocity reaching zero, a force reaching the friction level) are found as polynomial
 //!   roots to machine precision, the first on each step and none skipped
 //!   ([`first_descent_root`]).
@@ -13,7 +13,7 @@
 use nalgebra::{DMatrix, DVector};
 
 /// Number of Taylor terms used on a step of length at most [`max_step`].
-/// With `||A||_1 tau <= 1/2`, the remainder is below `0.5^19 / 19! < 2e-23`.
+/// With `||A||_1 tau <= 1`, the remainder is below `1 / 19! < 1e-17`.
 pub const TAYLOR_TERMS: usize = 18;
 
 /// `y <- A x + beta y`: the operations of nalgebra's `y.gemv(1.0, a, x, beta)` in its order
@@ -172,11 +172,14 @@ pub struct Flow {
     gamma: DVector<f64>,
 }
 
-/// Largest step for Taylor evaluation of `e^{A tau}`: `1 / (2 ||A||_1)`, at most 1.
+/// Largest step for Taylor evaluation of `e^{A tau}`: `1 / ||A||_1`, at most 1 (the remainder
+/// of [`TAYLOR_TERMS`] terms is then below `1 / 19!` relative, under rounding). Until session
+/// 26 it was half that, with a remainder of `2e-23`: twice the steps for nothing but the
+/// rounding the event search and the sampler work to.
 pub fn max_step(a: &DMatrix<f64>) -> f64 {
     let norm = a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
     if norm > 0.0 {
-        (0.5 / norm).min(1.0)
+        (1.0 / norm).min(1.0)
     } else {
         1.0
     }
@@ -244,7 +247,7 @@ impl Flow {
 }
 
 /// The Taylor series of the flow `x' = A x + f` from `x` over `tau` (accurate for
-/// `||A||_1 tau <= 1/2`, see [`max_step`]).
+/// `||A||_1 tau <= 1`, see [`max_step`]).
 pub fn taylor(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f64) -> DVector<f64> {
     let mut scratch = TaylorScratch::new(x.len());
     taylor_into(a, f, x, tau, &mut scratch);
@@ -432,12 +435,32 @@ pub fn first_descent_root(c: &[f64], tau_max: f64) -> Option<f64> {
             binomial = binomial * (n - k) as f64 / (k + 1) as f64;
         }
     }
+    match <&mut [f64; BERNSTEIN_LEN]>::try_from(&mut *b) {
+        Ok(fixed) => running_sums_fixed(fixed),
+        Err(_) => running_sums(b),
+    }
+    first_root_in(c, b, 0.0, tau_max, 0)
+}
+
+/// `b_j <- sum_k C(j, k) b_k`, the binomial transform as `n` rounds of running sums.
+fn running_sums(b: &mut [f64]) {
+    let n = b.len() - 1;
     for r in 1..=n {
         for j in (r..=n).rev() {
             b[j] += b[j - 1];
         }
     }
-    first_root_in(c, b, 0.0, tau_max, 0)
+}
+
+/// [`running_sums`] on the event polynomials' length: the same additions in the same order,
+/// with the length known to the compiler, which drops the bounds checks and unrolls (the
+/// slice version spent most of the time of a root search).
+fn running_sums_fixed(b: &mut [f64; BERNSTEIN_LEN]) {
+    for r in 1..BERNSTEIN_LEN {
+        for j in (r..BERNSTEIN_LEN).rev() {
+            b[j] += b[j - 1];
+        }
+    }
 }
 
 /// Coefficients kept on the stack by [`first_descent_root`] (longer polynomials use the heap).

@@ -143,8 +143,8 @@ impl Trajectory {
 /// solver does not handle).
 pub const MAX_EVENTS: usize = 500;
 
-/// Most fixed steps one simulation may take (each step is at most half the inverse norm of
-/// `A`, about a twelfth of the fastest vibration period); beyond this the manoeuvre spans too
+/// Most fixed steps one simulation may take (each step is at most the inverse norm of `A`,
+/// about a sixth of the fastest vibration period); beyond this the manoeuvre spans too
 /// many vibration periods to be solved interactively.
 pub const MAX_STEPS: f64 = 200_000.0;
 

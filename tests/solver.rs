@@ -534,14 +534,16 @@ fn a_wide_pulse_at_a_dip_of_the_switching_function_leads_from_a_certified_extrem
     // (through the nearby-displacement resort and a descent at a point on the way, where
     // nothing landed certified). Pontryagin's conditions hold on both. The switching function
     // of the first dips to a fifth of its largest value at t = 6.87 without changing sign; a
-    // wide pulse of the opposite input there, then the descent, ends at the second. Values
-    // from this solver, checked here by the independent Euler simulation, each profile's
-    // certificate and the slider path's answer.
+    // wide pulse of the opposite input there, then the descent, ends at the second (the cold
+    // solve may reach it first by a kink descent from a slower uncertified landing, as it has
+    // since session 26's longer event steps; the dip descent itself is tested in
+    // solver::insertion). Values from this solver, checked here by the independent Euler
+    // simulation, each profile's certificate and the slider path's answer.
     let (m1, m2, k, u, fc, d) = (0.42373254452311115, 2.5994550216000563, 4.308665325050668, 3.165440055940594, 0.6079533953807464, 12.914518526706575);
     let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
     let cold = solve(&sys, d, None).unwrap();
     assert!(cold.certificate.certified, "{:?}", cold.certificate.note);
-    assert_eq!(cold.origin, frictopt::Origin::DipDescent);
+    assert!(matches!(cold.origin, frictopt::Origin::DipDescent | frictopt::Origin::KinkDescent), "{:?}", cold.origin);
     assert_eq!(cold.control_switches.len(), 5);
     assert!(close(cold.final_time, 7.2709043127, 1e-9), "{:.10}", cold.final_time);
     reaches_the_target_by_euler([m1, m2], k, u, fc, d, &cold);

@@ -1247,4 +1247,26 @@ mod tests {
         let m = null_basis(&(mix * &j)).unwrap();
         assert!((&m - &n).amax() < 1e-10, "{n} vs {m}");
     }
+
+    #[test]
+    fn a_wide_pulse_at_the_dip_of_a_certified_extremal_descends_to_a_faster_certified_one() {
+        // The point of tests/solver.rs' wide-pulse test: the certified three-switch
+        // 7.3294153357 has a switching function that dips to a fifth of its largest value at
+        // t = 6.87; the dip descent from it ends at the certified five-switch 7.2709043127
+        // (which the cold solve may also reach first by a kink descent from a slower landing,
+        // as it does since session 26's longer event steps).
+        let sys = two_masses(0.42373254452311115, 2.5994550216000563, 4.308665325050668, 3.165440055940594, 0.6079533953807464);
+        let d = 12.914518526706575;
+        let plant = Plant::new(&sys);
+        let quick = crate::solver::solve_with(&sys, d, None, crate::solver::Effort::Interactive).unwrap();
+        assert!((quick.final_time - 7.3294153357).abs() <= 1e-9 && quick.certificate.certified, "{:.10}", quick.final_time);
+        let theta = theta_of(&quick.control_switches, quick.final_time);
+        let run = crate::solver::simulate_theta(&plant, &theta).unwrap();
+        let certificate = crate::certificate::certify(&plant, &run);
+        assert!(certificate.certified);
+        let mut iterations = 0;
+        let found = dip_descent(&plant, d, &theta, &run, &certificate, &mut iterations);
+        let faster = found.iter().find(|r| r.certified && r.theta.len() == 6).expect("a certified five-switch profile");
+        assert!((faster.theta[5] - 7.2709043127).abs() <= 1e-9, "{:.10}", faster.theta[5]);
+    }
 }
