@@ -179,9 +179,13 @@ pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[O
     let mut rows: Vec<(DVector<f64>, Condition)> = Vec::new();
     let mut stick = m;
     let mut switch = traj.segments.windows(2).filter(|w| w[0].u != w[1].u).count();
+    // Work space: the product `phi l` and one column (the walk allocates nothing per segment).
+    let mut product = l.clone();
+    let mut column = DVector::zeros(n);
     for (k, seg) in traj.segments.iter().enumerate().rev() {
         if let Some(phi) = phis.get(k).and_then(|p| p.as_ref()) {
-            l = phi * l;
+            phi.mul_to(&l, &mut product);
+            std::mem::swap(&mut l, &mut product);
         }
         if k == 0 {
             break;
@@ -202,7 +206,7 @@ pub(crate) fn tagged_conditions_with(plant: &Plant, traj: &Trajectory, phis: &[O
         }
         let mut undone = true;
         for j in 0..n + m {
-            let mut column = l.column(j).clone_owned();
+            column.copy_from(&l.column(j));
             undone &= jump.unapply(plant, &mut column, if free && j == n + stick { 1.0 } else { 0.0 });
             l.set_column(j, &column);
         }

@@ -96,7 +96,6 @@ pub fn final_state_jacobian(plant: &Plant, input: &Input, traj: &Trajectory) -> 
     let mut tmp = DMatrix::<f64>::zeros(n, n);
     for k in (0..segs.len()).rev() {
         let seg = &segs[k];
-        let c = plant.dynamics(seg.mode, seg.u).1;
         // Here p = Phi(t_f, seg.end). Switch times inside the segment did not change the
         // input there (equal levels, or coincident switches that cancel out).
         while pending > 0 && input.times[pending - 1] > seg.start {
@@ -107,7 +106,7 @@ pub fn final_state_jacobian(plant: &Plant, input: &Input, traj: &Trajectory) -> 
                 continue; // every column 0
             }
             let pt = &p * plant.transition(seg.mode, seg.end - t);
-            let (phi, gamma) = plant.augmented(seg.mode, &c, t - seg.start);
+            let (phi, gamma) = plant.augmented(seg.mode, &plant.dynamics(seg.mode, seg.u).1, t - seg.start);
             let mut x = phi * &seg.x0 + gamma;
             if seg.mode == Mode::Stuck {
                 x[q] = 0.0;

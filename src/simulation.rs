@@ -237,7 +237,7 @@ impl Plant {
     }
 
     /// The flow matrix of a mode (`A` sliding, `A^c` stuck).
-    fn dynamics_matrix(&self, mode: Mode) -> &DMatrix<f64> {
+    pub(crate) fn dynamics_matrix(&self, mode: Mode) -> &DMatrix<f64> {
         match mode {
             Mode::Sliding(_) => self.system.a(),
             Mode::Stuck => self.system.a_stuck(),
@@ -301,7 +301,7 @@ impl Plant {
 
     /// The forcing of [`Plant::dynamics`] written into `f` (no allocation: the simulation sets
     /// it at every segment).
-    fn forcing_into(&self, mode: Mode, u: f64, f: &mut DVector<f64>) {
+    pub(crate) fn forcing_into(&self, mode: Mode, u: f64, f: &mut DVector<f64>) {
         match mode {
             Mode::Sliding(sigma) => {
                 f.as_mut_slice().copy_from_slice(self.system.b().as_slice());
