@@ -69,6 +69,8 @@ pub struct System {
     a: DMatrix<f64>,
     b: DVector<f64>,
     a_stuck: DMatrix<f64>,
+    /// [`System::flexible_frequencies`], computed once (a solve asks for them several times).
+    frequencies: Vec<f64>,
 }
 
 /// An interval of accepted values of one parameter.
@@ -258,7 +260,9 @@ impl System {
         b[p + s] = 1.0 / params.masses[s];
         let mut a_stuck = a.clone();
         a_stuck.row_mut(p + s).fill(0.0);
-        Ok(Self { params, damping, a, b, a_stuck })
+        let mut system = Self { params, damping, a, b, a_stuck, frequencies: Vec::new() };
+        system.frequencies = system.frequencies_of_modes();
+        Ok(system)
     }
 
     /// The paper's benchmark (eq. (26)).
@@ -391,6 +395,11 @@ impl System {
     /// Undamped natural frequencies `omega_mu > 0` of the flexible modes (eigenvalues of
     /// `M^{-1} K`, excluding the rigid mode), ascending.
     pub fn flexible_frequencies(&self) -> Vec<f64> {
+        self.frequencies.clone()
+    }
+
+    /// [`System::flexible_frequencies`] from the eigenvalues of [`System::symmetric_stiffness`].
+    fn frequencies_of_modes(&self) -> Vec<f64> {
         let mut w: Vec<f64> = self.symmetric_stiffness().symmetric_eigenvalues().iter().map(|l: &f64| l.max(0.0).sqrt()).collect();
         w.sort_by(|a, b| a.total_cmp(b));
         w.into_iter().skip(1).collect()

@@ -39,6 +39,16 @@ pub(crate) fn gemv(y: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, bet
 /// vector field `A x + f`.
 #[inline]
 pub(crate) fn affine(out: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, beta: f64, y0: &DVector<f64>) {
+    // The 4 x 4 case reads `y0` in place of the copy (the same operations: bit for bit).
+    if let (Ok(o), Ok(&[x0, x1, x2, x3]), Ok(c), Ok(y)) =
+        (<&mut [f64; 4]>::try_from(out.as_mut_slice()), <&[f64; 4]>::try_from(x.as_slice()), <&[f64; 16]>::try_from(a.as_slice()), <&[f64; 4]>::try_from(y0.as_slice()))
+    {
+        for i in 0..4 {
+            let first = if beta == 0.0 { c[i] * x0 } else { c[i] * x0 + beta * y[i] };
+            o[i] = c[12 + i] * x3 + (c[8 + i] * x2 + (c[4 + i] * x1 + first));
+        }
+        return;
+    }
     out.as_mut_slice().copy_from_slice(y0.as_slice());
     gemv(out, a, x, beta);
 }
