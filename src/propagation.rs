@@ -37,7 +37,6 @@ pub(crate) fn gemv(y: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, bet
 
 /// `out <- A x + beta y0` ([`gemv`] on a copy of `y0`): an exact step `e^{A h} x + gamma`, a
 /// vector field `A x + f`.
-#[inline]
 pub(crate) fn affine(out: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, beta: f64, y0: &DVector<f64>) {
     // The 4 x 4 case reads `y0` in place of the copy (the same operations: bit for bit).
     if let (Ok(o), Ok(&[x0, x1, x2, x3]), Ok(c), Ok(y)) =

@@ -392,6 +392,7 @@ impl Plant {
     /// The simulation's loop from the state `from` (segments and events before it in
     /// `segments` and `events`), see [`Plant::simulate_with`].
     #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
     fn run(&self, from: Fork, mut segments: Vec<Segment>, mut events: Vec<Event>, input: &Input, t_end: f64, slide_after: f64, windows: &[[f64; 2]], stops: &[f64]) -> Result<Trajectory, SolveError> {
         let q = self.system.velocity_index();
         let fc = self.system.friction();
