@@ -15,7 +15,7 @@ use nalgebra::DVector;
 use nalgebra::DMatrix;
 
 use crate::costate::{costate_matrix, final_costate_with, jump_in, segment_costates, transitions};
-use crate::propagation::{augmented_exp, first_descent_root, max_step, poly_eval, EventRows, TAYLOR_TERMS};
+use crate::propagation::{augmented_exp, first_descent_root, max_step, poly_eval, taylor_into, EventRows, TaylorScratch, TAYLOR_TERMS};
 use crate::simulation::{Mode, Plant, Trajectory};
 use crate::solution::Certificate;
 
@@ -243,17 +243,17 @@ fn switching_check(plant: &Plant, traj: &Trajectory, arcs: &[Arc], scale: f64) -
 type StepPolynomial = [f64; crate::propagation::TAYLOR_TERMS + 1];
 
 /// Walks the exact polynomial steps of `g = -sign(u) B^T lambda` over the sliding arcs of
-/// `traj` (full steps of `max_step` of the costate flow laid back from each arc's end, a
-/// shorter one first): `visit(arc index, step start time, step length, coefficients of g)`
-/// for each, in the order of time, until it breaks (then true). The costate at each full
-/// step's start comes from the arc's end, stepped backwards (one exact step matrix per step),
-/// for the reason of [`crate::costate`]: over a long damped arc a forward walk would multiply
-/// rounding by `e^{zeta omega tau}`; the shorter step starts at the arc's start, with the
-/// arc's own costate there (no Taylor step back to it, since session 26).
+/// `traj` (steps of at most `max_step` of the costate flow, from each arc's start):
+/// `visit(arc index, step start time, step length, coefficients of g)` for each, in the order
+/// of time, until it breaks (then true). The costate at each step's start comes from the arc's end,
+/// stepped backwards (one exact step matrix per full step, the Taylor series for the partial
+/// one), for the reason of [`crate::costate`]: over a long damped arc a forward walk would
+/// multiply rounding by `e^{zeta omega tau}`.
 fn sign_steps(plant: &Plant, traj: &Trajectory, arcs: &[Arc], visit: &mut dyn FnMut(usize, f64, f64, &StepPolynomial) -> ControlFlow<()>) -> bool {
     let sys = plant.system();
     let n = sys.dim();
     let sliding = costate_matrix(plant, Mode::Sliding(1.0));
+    let backward = -&sliding;
     let rows = EventRows::new(sys.b(), &sliding);
     let zero = DVector::zeros(n);
     let h = max_step(&sliding);
@@ -261,6 +261,7 @@ fn sign_steps(plant: &Plant, traj: &Trajectory, arcs: &[Arc], visit: &mut dyn Fn
     let phi_h = plant.costate_transition(Mode::Sliding(1.0), -h);
     let mut lambda = zero.clone();
     let mut next = zero.clone();
+    let mut steps = TaylorScratch::new(n);
     let mut grid: Vec<(f64, f64)> = Vec::new();
     let mut starts: Vec<f64> = Vec::new();
     for (k, (seg, arc)) in traj.segments.iter().zip(arcs).enumerate() {
@@ -269,17 +270,13 @@ fn sign_steps(plant: &Plant, traj: &Trajectory, arcs: &[Arc], visit: &mut dyn Fn
         }
         let sign = -seg.u.signum();
         let length = seg.end - seg.start;
-        // Full steps laid back from the arc's end, the partial one (if any) first: the costate
-        // at each full step's start is one exact step matrix back from the end's, and the
-        // partial step starts at the arc's start, whose costate the arc has.
         grid.clear();
-        let mut rest = length;
-        while rest > 0.0 {
-            let step = h.min(rest);
-            rest -= step;
-            grid.push((rest.max(0.0), step));
+        let mut tau = 0.0;
+        while tau < length {
+            let step = h.min(length - tau);
+            grid.push((tau, step));
+            tau += step;
         }
-        grid.reverse();
         // The costates at the steps' starts, last step first.
         starts.clear();
         starts.resize(n * grid.len(), 0.0);
@@ -289,7 +286,8 @@ fn sign_steps(plant: &Plant, traj: &Trajectory, arcs: &[Arc], visit: &mut dyn Fn
                 crate::propagation::gemv(&mut next, &phi_h, &lambda, 0.0);
                 std::mem::swap(&mut lambda, &mut next);
             } else {
-                lambda.copy_from(&arc.costate);
+                taylor_into(&backward, &zero, &lambda, step, &mut steps);
+                std::mem::swap(&mut lambda, &mut steps.out);
             }
             starts[n * j..n * (j + 1)].copy_from_slice(lambda.as_slice());
         }
