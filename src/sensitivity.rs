@@ -550,7 +550,7 @@ mod tests {
         let bad = Input { times: vec![1.0], levels: vec![1.0] };
         let traj = plant.simulate(&input, 4.0).unwrap();
         assert_eq!(final_state_jacobian(&plant, &bad, &traj), DMatrix::zeros(4, 2));
-        let empty = Trajectory { segments: vec![], events: vec![], final_state: DVector::zeros(4), end: 1.0, slid_through: None, grazes: vec![], fork: None };
+        let empty = Trajectory { segments: vec![], events: vec![], final_state: DVector::zeros(4), end: 1.0, slid_through: None, grazes: vec![] };
         assert_eq!(final_state_jacobian(&plant, &input, &empty), DMatrix::zeros(4, 4));
         // Non-finite times inside a trajectory: no panic.
         let mut broken = traj.clone();

@@ -81,11 +81,12 @@ pub enum EventKind {
     Breakaway { by_switch: bool },
 }
 
-/// An event with its instant (the state there is the `x0` of the segment that starts at it).
+/// An event with its instant and the state there.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
     pub time: f64,
     pub kind: EventKind,
+    pub state: DVector<f64>,
 }
 
 /// The result of a simulation.
@@ -103,35 +104,9 @@ pub struct Trajectory {
     /// with no change of mode, and the costate has a free jump. Empty for every run but
     /// [`crate::graze::split`]'s.
     pub grazes: Vec<f64>,
-    /// Where a run of [`Plant::simulate_sliding_after`] that slid through a stop parted from
-    /// the plain simulation, so that [`Plant::plain_of`] continues the plain one from there.
-    pub(crate) fork: Option<Box<Fork>>,
-}
-
-/// The simulation's loop state at the start of a step: what [`Plant::plain_of`] resumes
-/// from, with the number of segments and events finished before it.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Fork {
-    t: f64,
-    x: DVector<f64>,
-    /// Index of the next input breakpoint.
-    next: usize,
-    u: f64,
-    mode: Mode,
-    /// The segment under way.
-    seg: Segment,
-    segments: usize,
-    events: usize,
 }
 
 impl Trajectory {
-    /// The state at `event` (one of `self.events`): the `x0` of the segment that starts at its
-    /// instant (events at one instant share the state), or the final state for one at the end.
-    pub fn event_state(&self, event: &Event) -> &DVector<f64> {
-        let i = self.segments.partition_point(|s| s.start < event.time);
-        self.segments.get(i).filter(|s| s.start == event.time).map_or(&self.final_state, |s| &s.x0)
-    }
-
     /// Interior instants where `v_s` reached zero while sliding, excluding those within `tol`
     /// of the end.
     pub fn velocity_zeros(&self, tol: f64) -> Vec<f64> {
@@ -363,54 +338,30 @@ impl Plant {
         {
             return Err(SolveError::Infeasible { reason: "switch times must be finite, non-negative and ordered".into() });
         }
-        let x = DVector::zeros(self.system.dim());
-        let u = input.levels[0];
-        let mode = self.mode_at_rest(self.applied_force(&x, u));
+        let q = self.system.velocity_index();
+        let fc = self.system.friction();
+        let mut t = 0.0;
+        let mut x = DVector::zeros(self.system.dim());
+        let mut tmp = x.clone();
+        let mut steps = TaylorScratch::new(x.len());
+        let mut next = 0; // index of the next input breakpoint
+        let mut u = input.levels[0];
+        let mut mode = self.mode_at_rest(self.applied_force(&x, u));
         // Room for a switch and an event of the pushed mass per input breakpoint, so that a
         // run's pushes seldom reallocate (Newton simulates several per solve).
         let room = 2 * input.times.len() + 4;
-        let seg = Segment { start: 0.0, end: 0.0, x0: x.clone(), u, mode };
-        let start = Fork { t: 0.0, x, next: 0, u, mode, seg, segments: 0, events: 0 };
-        self.run(start, Vec::with_capacity(room), Vec::with_capacity(room), input, t_end, slide_after, windows, stops)
-    }
-
-    /// [`Plant::simulate`]`(input, traj.end)` for a run `traj` of [`Plant::simulate_sliding_after`]
-    /// with the same input: `traj` itself when it slid through no stop, else the plain run
-    /// continued from the step on which the two parted (the steps before it are the same, bit
-    /// for bit), which saves simulating the manoeuvre again up to its last stop.
-    pub(crate) fn plain_of(&self, input: &Input, traj: Trajectory) -> Result<Trajectory, SolveError> {
-        if traj.slid_through.is_none() {
-            return Ok(traj);
-        }
-        let Some(fork) = traj.fork else { return self.simulate(input, traj.end) };
-        let Trajectory { mut segments, mut events, end, .. } = traj;
-        segments.truncate(fork.segments);
-        events.truncate(fork.events);
-        self.run(*fork, segments, events, input, end, f64::INFINITY, &[], &[])
-    }
-
-    /// The simulation's loop from the state `from` (segments and events before it in
-    /// `segments` and `events`), see [`Plant::simulate_with`].
-    #[allow(clippy::too_many_arguments)]
-    #[inline(never)]
-    fn run(&self, from: Fork, mut segments: Vec<Segment>, mut events: Vec<Event>, input: &Input, t_end: f64, slide_after: f64, windows: &[[f64; 2]], stops: &[f64]) -> Result<Trajectory, SolveError> {
-        let q = self.system.velocity_index();
-        let fc = self.system.friction();
-        let Fork { mut t, mut x, mut next, mut u, mut mode, mut seg, .. } = from;
-        let mut tmp = x.clone();
-        let mut steps = TaylorScratch::new(x.len());
+        let mut segments = Vec::with_capacity(room);
+        let mut events = Vec::with_capacity(room);
         let mut f = DVector::zeros(self.system.dim());
+        let mut seg = Segment { start: 0.0, end: 0.0, x0: x.clone(), u, mode };
         let mut slid_through: Option<f64> = None;
-        // Only a run without windows and forced stops can be continued as the plain one.
-        let mut fork: Option<Box<Fork>> = None;
-        let forkable = windows.is_empty() && stops.is_empty();
 
         macro_rules! event {
             ($kind:expr, $new_mode:expr) => {{
                 seg.end = t;
                 let new_seg = Segment { start: t, end: t, x0: x.clone(), u, mode: $new_mode };
                 segments.push(std::mem::replace(&mut seg, new_seg));
-                events.push(Event { time: t, kind: $kind });
+                events.push(Event { time: t, kind: $kind, state: x.clone() });
                 mode = $new_mode;
                 if events.len() > MAX_EVENTS {
                     return Err(SolveError::Infeasible {
@@ -446,27 +397,13 @@ impl Plant {
                     Mode::Sliding(sigma) => {
                         let mut c = self.rows_velocity.coefficients(&forcing, &x);
                         c.iter_mut().for_each(|ci| *ci *= sigma);
-                        // The plain simulation's search on the whole step; a root after
-                        // `slide_after` is slid through. (The search is the same as the plain
-                        // run's, so that the two runs stay identical, bit for bit, up to the
-                        // first stop slid through; a search cut at `slide_after` would find the
-                        // same stops before it, but not always to the same last bit.)
-                        // Inside a window of sliding through the search only says where the
-                        // plain run would stop (once past `slide_after`, as it always has).
-                        let search = if inside { slid_through.is_none() && t + tau_max > slide_after } else { slid_through.is_none() || t < slide_after };
-                        let plain_root = if search { first_descent_root(&c, tau_max) } else { None };
-                        let root = match plain_root {
-                            Some(r) if inside || t >= slide_after || r > slide_after - t => {
-                                if slid_through.is_none() {
-                                    slid_through = Some(t + r);
-                                    if forkable {
-                                        fork = Some(Box::new(Fork { t, x: x.clone(), next, u, mode, seg: seg.clone(), segments: segments.len(), events: events.len() }));
-                                    }
-                                }
-                                None
-                            }
-                            r => r,
-                        };
+                        let root = if t >= slide_after || inside { None } else { first_descent_root(&c, tau_max.min(slide_after - t)) };
+                        if root.is_none() && slid_through.is_none() && t + tau_max > slide_after {
+                            // Would the plain simulation stop on this step? (The same search
+                            // on the whole step: when it finds nothing either, the two runs
+                            // stay identical.)
+                            slid_through = first_descent_root(&c, tau_max).map(|r| t + r);
+                        }
                         if let Some(tau) = root {
                             self.advance(mode, &f, &mut x, tau, &mut steps);
                             t = if tau >= tau_max && reached_stop { t_stop } else { t + tau };
@@ -549,14 +486,14 @@ impl Plant {
                     let new_mode = if at_rest { self.mode_at_rest(self.applied_force(&x, u)) } else { mode };
                     event!(EventKind::ControlSwitch, new_mode);
                     if was_stuck && new_mode != Mode::Stuck {
-                        events.push(Event { time: t, kind: EventKind::Breakaway { by_switch: true } });
+                        events.push(Event { time: t, kind: EventKind::Breakaway { by_switch: true }, state: x.clone() });
                     }
                 }
             }
         }
         seg.end = t;
         segments.push(seg);
-        Ok(Trajectory { segments, events, final_state: x, end: t, slid_through, grazes: Vec::new(), fork })
+        Ok(Trajectory { segments, events, final_state: x, end: t, slid_through, grazes: Vec::new() })
     }
 }
 
@@ -612,11 +549,10 @@ mod tests {
         let plant = Plant::new(&System::benchmark());
         let traj = plant.simulate(&Input::bang_bang(1.0, &[1.0]), 3.0).unwrap();
         assert!(traj.velocity_zeros(1e-9).len() >= 1);
-        // v1 is exactly zero at each velocity-zero event (the state the next segment starts from)
+        // v1 is exactly zero at each velocity-zero event
         for e in &traj.events {
             if let EventKind::VelocityZero { .. } = e.kind {
-                let next = traj.segments.iter().find(|s| s.start == e.time).unwrap();
-                assert_eq!(next.x0[2], 0.0);
+                assert_eq!(e.state[2], 0.0);
             }
         }
     }
@@ -649,7 +585,7 @@ mod tests {
         assert_eq!(stuck.len(), 1, "{:?}", traj.events);
         // sliding after t = 1 under -fc: v = 0.5 - 0.5 (t - 1) = 0 at t = 2 (to the spring's 1e-3)
         assert!((stuck[0][0] - 2.0).abs() < 1e-2, "{stuck:?}");
-        assert!((traj.final_state[0] - traj.segments.last().unwrap().x0[0]).abs() < 1e-12);
+        assert!((traj.final_state[0] - traj.events.last().unwrap().state[0]).abs() < 1e-12);
     }
 
     #[test]
@@ -724,33 +660,6 @@ mod tests {
         let stop = plain.velocity_zeros(1e-12)[0];
         assert!((through.slid_through.unwrap() - stop).abs() < 1e-12, "{:?} vs {stop}", through.slid_through);
         assert!(through.velocity_zeros(1e-12).is_empty());
-        // The plain run continued from where they parted is the plain run, bit for bit.
-        assert_eq!(plant.plain_of(&input, through).unwrap(), plain);
-        assert_eq!(plant.plain_of(&input, windowed).unwrap(), plain);
-    }
-
-    #[test]
-    fn the_plain_run_continued_from_a_slid_through_stop_is_the_plain_run() {
-        // The solver's residual runs at the benchmark's answers (the pushed mass stops at t_f,
-        // and reverses inside the window at d = 1) and at perturbed ones, against
-        // Plant::simulate: equal bit for bit.
-        let mut slid = 0;
-        for (fc, d) in [(0.4, 1.0), (0.4, 3.0), (0.1, 6.0), (0.7, 0.5)] {
-            let sys = System::new(SystemParams { friction: fc, ..Default::default() }).unwrap();
-            let plant = Plant::new(&sys);
-            let sol = crate::solve(&sys, d, None).unwrap();
-            for scale in [1.0, 1.0 + 1e-6, 1.0 - 1e-4] {
-                let switches: Vec<f64> = sol.control_switches.iter().map(|t| t * scale).collect();
-                let tf = sol.final_time;
-                let input = Input::bang_bang(sys.u_max(), &switches);
-                for window in [1e-4 * tf, 0.1 * (tf - switches[switches.len() - 1])] {
-                    let run = plant.simulate_sliding_after(&input, tf, tf - window).unwrap();
-                    slid += run.slid_through.is_some() as usize;
-                    assert_eq!(plant.plain_of(&input, run).unwrap(), plant.simulate(&input, tf).unwrap(), "fc {fc} d {d} scale {scale}");
-                }
-            }
-        }
-        assert!(slid >= 4, "{slid} runs slid through a stop");
     }
 
     #[test]

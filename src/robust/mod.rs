@@ -2031,9 +2031,7 @@ mod tests {
         // switches, 8.8544, faster than the seven-switch 8.8638 found at d itself, and again
         // stopped where two reversals meet. Since session 25 pulse pairs across that answer
         // give eleven switches, 8.85278, which stops where an inserted pulse shrinks to
-        // nothing, with the pushed mass reversing in it. Since session 26's rounding-level
-        // changes of the simulation the descents may stop where a dip of the velocity is
-        // about to reach zero instead: 1.8e-5 at its bottom, against 1.7 at its fastest.)
+        // nothing, with the pushed mass reversing in it.)
         let sys = two_masses(4.3695256233960444, 4.333637545238634, 2.7866083413398046, 4.598295967216049, 0.8708175606515389);
         let d = 5.289144694704509;
         let sol = solve_robust(&sys, d, None).unwrap();
@@ -2046,17 +2044,6 @@ mod tests {
         if kink.contains("two switches meet") {
             let s = &sol.control_switches;
             assert!(s.windows(2).any(|w| w[1] - w[0] < 1e-3 * tf && (w[0] - named).abs() < 1e-2 * tf), "{s:?} vs {named}");
-        } else if kink.contains("reaches zero") {
-            // The dip before it reaches zero: the answer's pushed mass slows down to nearly
-            // rest near the named instant without reversing.
-            assert!(kink.contains("a dip of the pushed mass's velocity reaches zero") && kink.contains("two velocity reversals begin there"), "{kink}");
-            let plant = Plant::new(&sys);
-            let run = simulate_theta(&plant, &sol.profile().unknowns()).unwrap();
-            let q = sys.velocity_index();
-            let speed = |t: f64| crate::simulation::state_at(&plant, &run, t)[q].abs();
-            let fastest = (0..=1000).map(|i| speed(tf * i as f64 / 1000.0)).fold(0.0, f64::max);
-            let slowest_near = (0..=200).map(|i| speed(named + 1e-2 * tf * (i as f64 / 100.0 - 1.0))).fold(f64::INFINITY, f64::min);
-            assert!(slowest_near < 1e-3 * fastest, "{slowest_near} vs {fastest}");
         } else {
             assert!(kink.contains("two velocity reversals") && kink.contains("meet and vanish"), "{kink}");
             let run = simulate_theta(&Plant::new(&sys), &sol.profile().unknowns()).unwrap();

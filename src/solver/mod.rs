@@ -154,9 +154,9 @@ pub(crate) fn newton_friction_plain(plant: &Plant, d: f64, theta0: Vec<f64>, jac
         return (out, None);
     }
     let target = plant.system().target(d);
-    let plain = |out: &NewtonOutcome, last: Option<(Input, Trajectory)>| match last {
-        Some((input, tr)) => plant.plain_of(&input, tr).ok(),
-        None => simulate_theta(plant, &out.theta).ok(),
+    let plain = |out: &NewtonOutcome, last: Option<Trajectory>| match last {
+        Some(tr) if tr.slid_through.is_none() => Some(tr),
+        _ => simulate_theta(plant, &out.theta).ok(),
     };
     let exact = |tr: &Trajectory| (&tr.final_state - &target).amax() <= 10.0 * RESIDUAL_TOLERANCE * d.max(1.0);
     let first_plain = plain(&out, last);
@@ -172,8 +172,8 @@ pub(crate) fn newton_friction_plain(plant: &Plant, d: f64, theta0: Vec<f64>, jac
 }
 
 /// [`newton_friction`] with the slide-through window `window(theta)`; also returns the
-/// residual run at the final `theta` with its input.
-fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>, window: impl Fn(&[f64]) -> f64 + Copy) -> (NewtonOutcome, Option<(Input, Trajectory)>) {
+/// residual run at the final `theta`.
+fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>, window: impl Fn(&[f64]) -> f64 + Copy) -> (NewtonOutcome, Option<Trajectory>) {
     let target = plant.system().target(d);
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
     let mut last: Option<(Vec<f64>, Input, Trajectory)> = None;
@@ -194,8 +194,8 @@ fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DM
         false,
         jacobian0,
     );
-    let run = last.and_then(|(t, input, traj)| (t == out.theta).then_some((input, traj)));
-    (out, run)
+    let traj = last.and_then(|(t, _, traj)| (t == out.theta).then_some(traj));
+    (out, traj)
 }
 
 /// Time-optimal rest-to-rest solution for displacement `d`, optionally warm-started.
