@@ -736,12 +736,13 @@ test('an uncertified robust answer names the kink its descent stopped at and is 
   // stops where two velocity reversals of the pushed mass meet and vanish; the page's quick
   // solve warm-started from the worker's answer descends a little further, to 8.8521, and
   // stops where a dip of the pushed mass's velocity reaches zero. Before session 23 both
-  // were 8.8638.)
+  // were 8.8638. Since session 26's longer event steps the page reaches the native answer
+  // of session 25, 8.8527, which stops where two switches meet: a pulse shrinks to nothing.)
   const q = 'm=4.3695256233960444,4.333637545238634&k=2.7866083413398046&U=4.598295967216049&fc=0.8708175606515389&d=5.289144694704509&robust=stiffness';
   const page = await open(env, `index.html?${q}`);
   await page.waitForFunction(() => document.getElementById('status').textContent.includes('kink of the robust conditions'), null, { timeout: 120000 });
   const status = await text(page, '#status');
-  check(status.includes('not certified') && /the descent on t_f stopped where (two velocity reversals|a dip of the pushed mass's velocity)/.test(status), `status "${status}"`);
+  check(status.includes('not certified') && /the descent on t_f stopped where (two velocity reversals|a dip of the pushed mass's velocity|two switches meet)/.test(status), `status "${status}"`);
   check(await page.evaluate(() => document.body.classList.contains('uncertified') && document.getElementById('status').className === 'warning'), 'the robust candidate is not marked "not certified"');
   const tf = Number(await text(page, '#tf'));
   check(tf > 8.8 && tf < 8.8638, `t_f ${tf}`);
