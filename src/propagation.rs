@@ -42,10 +42,7 @@ pub(crate) fn affine(out: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>,
     if let (Ok(o), Ok(&[x0, x1, x2, x3]), Ok(c), Ok(y)) =
         (<&mut [f64; 4]>::try_from(out.as_mut_slice()), <&[f64; 4]>::try_from(x.as_slice()), <&[f64; 16]>::try_from(a.as_slice()), <&[f64; 4]>::try_from(y0.as_slice()))
     {
-        for i in 0..4 {
-            let first = if beta == 0.0 { c[i] * x0 } else { c[i] * x0 + beta * y[i] };
-            o[i] = c[12 + i] * x3 + (c[8 + i] * x2 + (c[4 + i] * x1 + first));
-        }
+        affine4(o, c, [x0, x1, x2, x3], beta, y);
         return;
     }
     out.as_mut_slice().copy_from_slice(y0.as_slice());
@@ -59,9 +56,17 @@ fn gemv4(ys: &mut [f64], cols: &[f64], xs: &[f64], beta: f64) {
     let (Ok(y), Ok(&[x0, x1, x2, x3]), Ok(c)) = (<&mut [f64; 4]>::try_from(ys), <&[f64; 4]>::try_from(xs), <&[f64; 16]>::try_from(cols)) else {
         unreachable!("sizes checked by gemv")
     };
+    let y0 = *y;
+    affine4(y, c, [x0, x1, x2, x3], beta, &y0);
+}
+
+/// `out <- A x + beta y` for a 4 x 4 `A` (columns `c`), each entry's sum written out: the one
+/// body of [`gemv4`] and of [`affine`]'s 4 x 4 case (with `beta = 0`, `y` is not read).
+#[inline(always)]
+fn affine4(out: &mut [f64; 4], c: &[f64; 16], [x0, x1, x2, x3]: [f64; 4], beta: f64, y: &[f64; 4]) {
     for i in 0..4 {
         let first = if beta == 0.0 { c[i] * x0 } else { c[i] * x0 + beta * y[i] };
-        y[i] = c[12 + i] * x3 + (c[8 + i] * x2 + (c[4 + i] * x1 + first));
+        out[i] = c[12 + i] * x3 + (c[8 + i] * x2 + (c[4 + i] * x1 + first));
     }
 }
 
