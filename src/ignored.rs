@@ -5,10 +5,26 @@
 use nalgebra::DVector;
 
 use crate::error::SolveError;
-use crate::propagation::{Flow, TaylorScratch};
-use crate::series::sample_trajectory;
-use crate::simulation::{Input, Mode, Plant, Trajectory};
-use crate::solution::{FrictionIgnored, IgnoredSeries};
+use crate::propagation::TaylorScratch;
+use crate::series::{instants, is_sampled, sample_trajectory, walk_states, Flows};
+use crate::simulation::{Input, Plant, Trajectory};
+use crate::solution::{FrictionIgnored, IgnoredSeries, Sampled};
+
+/// Samples of the friction-ignored run from which its position error and residual vibration
+/// are measured (fixed, so that the numbers do not depend on a caller's plot resolution).
+pub(crate) const IGNORED_SAMPLES: usize = 256;
+
+/// Fills in what [`crate::solver::solve_sampled_later`] left for later: the friction-ignored
+/// run of `sampled`'s frictionless optimum, its comparison in `solution.frictionless` and its
+/// series on `samples` instants. `Err` where the run cannot be simulated.
+pub(crate) fn complete(plant: &Plant, sampled: &mut Sampled, samples: usize) -> Result<(), SolveError> {
+    let solution = &mut sampled.solution;
+    let (switches, tf) = (&solution.frictionless.control_switches, solution.frictionless.final_time);
+    let traj = run(plant, switches, tf)?;
+    solution.frictionless = compare(plant, solution.displacement, &traj, switches, tf, IGNORED_SAMPLES);
+    sampled.ignored = series(plant, &traj, tf, samples);
+    Ok(())
+}
 
 /// Simulates the frictionless optimum (`switches`, `tf`) on the plant with friction, then with
 /// the input off for two slowest periods.
@@ -30,49 +46,26 @@ pub(crate) fn run(plant: &Plant, switches: &[f64], tf: f64) -> Result<Trajectory
 pub(crate) fn compare(plant: &Plant, d: f64, traj: &Trajectory, switches: &[f64], tf: f64, samples: usize) -> FrictionIgnored {
     let sys = plant.system();
     let p = sys.masses();
-    let q = sys.velocity_index();
     let dt = traj.end / (samples.max(2) - 1) as f64;
     let (mut lo, mut hi) = (vec![f64::INFINITY; p], vec![f64::NEG_INFINITY; p]);
     let mut at_tf: Option<DVector<f64>> = None;
-    let mut visit = |x: &DVector<f64>| {
+    let mut visit = |x: &[f64]| {
         for i in 0..p {
             lo[i] = lo[i].min(x[i]);
             hi[i] = hi[i].max(x[i]);
         }
     };
     // Flows cached by mode and input level (after t_f the input is off: at most three).
-    let mut flows: Vec<(Mode, f64, Flow)> = Vec::new();
+    let mut flows = Flows::new(dt);
     let mut scratch = TaylorScratch::new(sys.dim());
+    let (mut states, mut times) = (Vec::new(), Vec::new());
     // tf is a segment boundary (the input switches off there), so the tail starts exactly at a
     // segment's start; slivers at rounding level are skipped, as the series does.
-    for seg in traj.segments.iter().filter(|s| s.start >= tf && s.end - s.start > 1e-12 * traj.end) {
-        let fi = match flows.iter().position(|(m, u, _)| *m == seg.mode && *u == seg.u) {
-            Some(i) => i,
-            None => {
-                flows.push((seg.mode, seg.u, plant.flow(seg.mode, seg.u, dt)));
-                flows.len() - 1
-            }
-        };
-        let flow = &flows[fi].2;
-        let mut x = seg.x0.clone();
-        visit(&x);
-        at_tf.get_or_insert_with(|| x.clone());
-        let mut t_prev = seg.start;
-        let mut g = (seg.start / dt).floor() as usize + 1;
-        let mut advance = |x: &mut DVector<f64>, t: f64, t_prev: &mut f64| {
-            flow.advance_mut(x, t - *t_prev, &mut scratch);
-            if seg.mode == Mode::Stuck {
-                x[q] = 0.0;
-            }
-            *t_prev = t;
-        };
-        while (g as f64) * dt < seg.end - 1e-12 * dt {
-            advance(&mut x, g as f64 * dt, &mut t_prev);
-            visit(&x);
-            g += 1;
-        }
-        advance(&mut x, seg.end, &mut t_prev);
-        visit(&x);
+    for (k, seg) in traj.segments.iter().enumerate().filter(|(_, s)| s.start >= tf && is_sampled(s, traj.end)) {
+        at_tf.get_or_insert_with(|| seg.x0.clone());
+        instants(seg, dt, &mut times);
+        walk_states(plant, traj, k, flows.get(plant, seg.mode, seg.u), &times, &mut scratch, &mut states);
+        states.chunks_exact(sys.dim()).for_each(&mut visit);
     }
     let x_tf = at_tf.unwrap_or_else(|| traj.final_state.clone());
     let position_error = (0..p).map(|i| (x_tf[i] - d).abs()).fold(0.0, f64::max);

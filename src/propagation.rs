@@ -38,15 +38,20 @@ pub(crate) fn gemv(y: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, bet
 /// `out <- A x + beta y0` ([`gemv`] on a copy of `y0`): an exact step `e^{A h} x + gamma`, a
 /// vector field `A x + f`.
 pub(crate) fn affine(out: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, beta: f64, y0: &DVector<f64>) {
+    assert!(a.nrows() == out.len() && a.ncols() == x.len() && y0.len() == out.len(), "affine: dimensions mismatch");
+    affine_slices(out.as_mut_slice(), a.as_slice(), x.as_slice(), beta, y0.as_slice());
+}
+
+/// [`affine`] on plain slices (`a` the matrix's columns; the sampler steps states kept in
+/// one buffer).
+pub(crate) fn affine_slices(out: &mut [f64], a: &[f64], x: &[f64], beta: f64, y0: &[f64]) {
     // The 4 x 4 case reads `y0` in place of the copy (the same operations: bit for bit).
-    if let (Ok(o), Ok(&[x0, x1, x2, x3]), Ok(c), Ok(y)) =
-        (<&mut [f64; 4]>::try_from(out.as_mut_slice()), <&[f64; 4]>::try_from(x.as_slice()), <&[f64; 16]>::try_from(a.as_slice()), <&[f64; 4]>::try_from(y0.as_slice()))
-    {
+    if let (Ok(o), Ok(&[x0, x1, x2, x3]), Ok(c), Ok(y)) = (<&mut [f64; 4]>::try_from(&mut *out), <&[f64; 4]>::try_from(x), <&[f64; 16]>::try_from(a), <&[f64; 4]>::try_from(y0)) {
         affine4(o, c, [x0, x1, x2, x3], beta, y);
         return;
     }
-    out.as_mut_slice().copy_from_slice(y0.as_slice());
-    gemv(out, a, x, beta);
+    out.copy_from_slice(y0);
+    gemv_general(out, a, x, beta);
 }
 
 /// [`gemv`] for a 4 x 4 matrix, each entry's sum written out (constant indices: no bounds
@@ -225,6 +230,16 @@ impl Flow {
     /// The constant forcing.
     pub fn f(&self) -> &DVector<f64> {
         &self.f
+    }
+
+    /// The cached exact step `e^{A step}`.
+    pub fn phi(&self) -> &DMatrix<f64> {
+        &self.phi
+    }
+
+    /// The forced part of the cached step, `int_0^step e^{A (step - s)} f ds`.
+    pub fn gamma(&self) -> &DVector<f64> {
+        &self.gamma
     }
 
     /// `x(tau)` from `x(0) = x`, exact. Uses the cached step when `tau` equals it (to 1e-13 relative), the Taylor

@@ -2,13 +2,13 @@
 //! Hamiltonian on a uniform grid, with every event instant included from both sides so that
 //! jumps plot as vertical edges.
 
-use nalgebra::{DVector, DVectorView};
+use nalgebra::{DMatrix, DVector};
 
-use crate::costate::{costate_matrix, segment_costates, transitions};
+use crate::costate::{segment_costates, transitions};
 use crate::error::SolveError;
 use crate::model::System;
-use crate::propagation::{Flow, TaylorScratch};
-use crate::simulation::{Input, Mode, Plant, Trajectory};
+use crate::propagation::{affine_slices, max_step, taylor_into, Flow, TaylorScratch};
+use crate::simulation::{Input, Mode, Plant, Segment, Trajectory};
 use crate::solution::{Certificate, IgnoredSeries, Solution, TimeSeries};
 
 /// Smallest and largest number of uniform samples accepted.
@@ -59,14 +59,169 @@ pub(crate) fn sample_with_costates(plant: &Plant, traj: &Trajectory, certificate
     sample_trajectory(plant, &run, costates.as_deref(), n)
 }
 
+/// Flows of a run's segments by mode and input level, each with its exact step `dt` cached (a
+/// bang-bang run with its friction-ignored tail has at most five).
+pub(crate) struct Flows {
+    dt: f64,
+    cache: Vec<(Mode, f64, Flow)>,
+}
+
+impl Flows {
+    /// No flow yet; each is built with the step `dt` when first asked for.
+    pub(crate) fn new(dt: f64) -> Self {
+        Self { dt, cache: Vec::new() }
+    }
+
+    /// The flow of `mode` under input `u`. For an undamped chain a flow of the same matrix
+    /// (sliding either way, or stuck) lends its step's transition, the same bits as its own.
+    pub(crate) fn get(&mut self, plant: &Plant, mode: Mode, u: f64) -> &Flow {
+        let i = match self.cache.iter().position(|(m, v, _)| *m == mode && *v == u) {
+            Some(i) => i,
+            None => {
+                let same_matrix = self.cache.iter().find(|(m, _, _)| (*m == Mode::Stuck) == (mode == Mode::Stuck));
+                let flow = match (same_matrix, plant.modes_of(mode)) {
+                    (Some((_, _, other)), Some(modes)) => {
+                        let (a, f) = plant.dynamics(mode, u);
+                        let gamma = modes.forced(&f, self.dt);
+                        Flow::with_step(a.clone(), f, self.dt, other.phi().clone(), gamma)
+                    }
+                    _ => plant.flow(mode, u, self.dt),
+                };
+                self.cache.push((mode, u, flow));
+                self.cache.len() - 1
+            }
+        };
+        &self.cache[i].2
+    }
+}
+
+/// Whether segment `seg` of a run ending at `end` is sampled: zero-length segments carry only
+/// jumps, and slivers at rounding level (a stop found a hair before `t_f`) are not sampled
+/// either, so the last sample shows the motion's own input.
+pub(crate) fn is_sampled(seg: &Segment, end: f64) -> bool {
+    seg.end - seg.start > 1e-12 * end
+}
+
+/// The instants at which `seg` is sampled, into `times`: its start, the grid points `g dt`
+/// strictly inside it, its end.
+pub(crate) fn instants(seg: &Segment, dt: f64, times: &mut Vec<f64>) {
+    times.clear();
+    times.push(seg.start);
+    let mut g = (seg.start / dt).floor() as usize + 1;
+    while (g as f64) * dt < seg.end - 1e-12 * dt {
+        times.push(g as f64 * dt);
+        g += 1;
+    }
+    times.push(seg.end);
+}
+
+/// The state of segment `k` of `traj` at each of its `times` ([`instants`]) into `states`
+/// (`dim` per instant), from its start: one exact step to the first grid point
+/// ([`Plant::advance_on`]: closed form for an undamped chain), the cached step of `flow` (the
+/// segment's) from there, and at the end the state the run recorded
+/// ([`Trajectory::end_state`]).
+pub(crate) fn walk_states(plant: &Plant, traj: &Trajectory, k: usize, flow: &Flow, times: &[f64], scratch: &mut TaylorScratch, states: &mut Vec<f64>) {
+    let seg = &traj.segments[k];
+    let (dim, q) = (seg.x0.len(), plant.system().velocity_index());
+    let count = times.len();
+    states.resize(dim * count, 0.0);
+    states[..dim].copy_from_slice(seg.x0.as_slice());
+    states[dim * (count - 1)..].copy_from_slice(traj.end_state(k).as_slice());
+    if count < 3 {
+        return;
+    }
+    let mut x = seg.x0.clone();
+    plant.advance_on(flow, seg.mode, &mut x, times[1] - times[0], scratch);
+    states[dim..2 * dim].copy_from_slice(x.as_slice());
+    let (phi, gamma) = (flow.phi().as_slice(), flow.gamma().as_slice());
+    for j in 2..count - 1 {
+        let (before, after) = states.split_at_mut(dim * j);
+        let here = &mut after[..dim];
+        affine_slices(here, phi, &before[dim * (j - 1)..], 1.0, gamma);
+        if seg.mode == Mode::Stuck {
+            here[q] = 0.0;
+        }
+    }
+}
+
+/// The costate of one segment at its `times` ([`instants`]) into `out` (`dim` per instant),
+/// from `[start, end]` (after its jump at the start, and at its end: [`segment_costates`]),
+/// walked back from the end (see [`crate::costate`]: forwards, a long damped arc multiplies
+/// rounding by `e^{zeta omega tau}`): one exact step to the last grid point
+/// ([`Plant::costate_back`]), then `e^{M^T dt}`, the transpose of the state's cached step `phi`.
+fn walk_costates(plant: &Plant, mode: Mode, phi: &DMatrix<f64>, [start, end]: &[DVector<f64>; 2], times: &[f64], scratch: &mut TaylorScratch, out: &mut Vec<f64>) {
+    let dim = end.len();
+    let count = times.len();
+    out.resize(dim * count, 0.0);
+    out[dim * (count - 1)..].copy_from_slice(end.as_slice());
+    out[..dim].copy_from_slice(start.as_slice());
+    if count < 3 {
+        return;
+    }
+    costate_back(plant, mode, end, times[count - 1] - times[count - 2], scratch, &mut out[dim * (count - 2)..dim * (count - 1)]);
+    let cols = phi.as_slice();
+    for j in (1..count - 2).rev() {
+        let (before, after) = out.split_at_mut(dim * (j + 1));
+        transposed_product(&mut before[dim * j..], cols, &after[..dim]);
+    }
+}
+
+/// The costate `tau` earlier than `lambda` on an arc of `mode` (`lambda' = -M^T lambda`), into
+/// `out`: `e^{M^T tau} lambda`, from the modes for an undamped chain, else by the Taylor series
+/// of `M^T` (the matrix exponential past its step).
+fn costate_back(plant: &Plant, mode: Mode, lambda: &DVector<f64>, tau: f64, scratch: &mut TaylorScratch, out: &mut [f64]) {
+    if plant.modes_of(mode).is_none() {
+        let mt = plant.dynamics_matrix(mode).transpose();
+        if tau.abs() <= max_step(&mt) {
+            taylor_into(&mt, &DVector::zeros(lambda.len()), lambda, tau, scratch);
+            out.copy_from_slice(scratch.out.as_slice());
+            return;
+        }
+    }
+    transposed_product(out, plant.transition(mode, tau).as_slice(), lambda.as_slice());
+}
+
+/// `out <- A^T v` for `A` given by its columns, the 4 x 4 case written out.
+fn transposed_product(out: &mut [f64], cols: &[f64], v: &[f64]) {
+    if let (Ok(o), Ok(a), Ok(v)) = (<&mut [f64; 4]>::try_from(&mut *out), <&[f64; 16]>::try_from(cols), <&[f64; 4]>::try_from(v)) {
+        for (i, oi) in o.iter_mut().enumerate() {
+            *oi = a[4 * i] * v[0] + a[4 * i + 1] * v[1] + a[4 * i + 2] * v[2] + a[4 * i + 3] * v[3];
+        }
+        return;
+    }
+    for (oi, col) in out.iter_mut().zip(cols.chunks_exact(v.len())) {
+        *oi = dot(col, v);
+    }
+}
+
+/// `u^T v`, the two-mass chain's length 4 written out (it runs several times per sample).
+fn dot(u: &[f64], v: &[f64]) -> f64 {
+    if let (Ok(u), Ok(v)) = (<&[f64; 4]>::try_from(u), <&[f64; 4]>::try_from(v)) {
+        return u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + u[3] * v[3];
+    }
+    u.iter().zip(v).map(|(a, b)| a * b).sum()
+}
+
+/// `lambda^T A x` for `A` given by its columns `a`, column by column; the two-mass chain's
+/// 4 x 4 case written out (its sizes known to the compiler: several times faster than the
+/// general loop, and it runs at every sample).
+fn costate_drift(a: &[f64], l: &[f64], x: &[f64]) -> f64 {
+    if let (Ok(a), Ok(l), Ok(x)) = (<&[f64; 16]>::try_from(a), <&[f64; 4]>::try_from(l), <&[f64; 4]>::try_from(x)) {
+        let col = |j: usize| a[4 * j] * l[0] + a[4 * j + 1] * l[1] + a[4 * j + 2] * l[2] + a[4 * j + 3] * l[3];
+        return x[0] * col(0) + x[1] * col(1) + x[2] * col(2) + x[3] * col(3);
+    }
+    a.chunks_exact(l.len()).zip(x).map(|(col, xj)| xj * dot(col, l)).sum()
+}
+
 /// Samples a simulated trajectory. With `costates` (each segment's costate at its start, after
 /// its jump, and at its end: [`segment_costates`]) the switching function and the Hamiltonian
 /// are sampled too (zeros otherwise).
 pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Option<&[[DVector<f64>; 2]]>, n: usize) -> TimeSeries {
     let sys = plant.system();
-    let p = sys.masses();
-    let q = sys.velocity_index();
-    let fc = sys.friction();
+    let (p, dim, q) = (sys.masses(), sys.dim(), sys.velocity_index());
+    let (fc, b) = (sys.friction(), sys.b().as_slice());
+    // `m_s (A x)_q`: the spring and damper force on the actuated mass (the stuck net input).
+    let coupling: Vec<f64> = (0..dim).map(|j| sys.actuated_mass() * sys.a()[(q, j)]).collect();
     let dt = traj.end / (n - 1) as f64;
     // Every column gets the grid plus two instants per segment (its start and end), so that
     // no push reallocates (the page samples 400 instants on every drag step).
@@ -81,105 +236,43 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
         positions: (0..p).map(|_| column()).collect(),
         velocities: (0..p).map(|_| column()).collect(),
     };
-    // Flows cached by mode and input level (a bang-bang run has at most five).
-    let mut state_flows: Vec<(Mode, f64, Flow)> = Vec::new();
-    let mut costate_flows: Vec<(bool, Flow)> = Vec::new();
-    let zero = DVector::zeros(sys.dim());
-    let mut scratch = TaylorScratch::new(sys.dim());
-    let mut drift = zero.clone();
-    let mut costate_buffer: Vec<f64> = Vec::new();
+    let mut flows = Flows::new(dt);
+    let mut scratch = TaylorScratch::new(dim);
+    let (mut lambdas, mut states): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     let mut times: Vec<f64> = Vec::new();
     for (k, seg) in traj.segments.iter().enumerate() {
-        let lambda = costates.and_then(|c| c.get(k)).map(|[_, end]| end);
-        // Zero-length segments carry only jumps; slivers at rounding level (a stop found a hair
-        // before t_f) are not sampled either, so the last sample shows the motion's own input.
-        if seg.end - seg.start <= 1e-12 * traj.end {
+        if !is_sampled(seg, traj.end) {
             continue;
         }
-        let stuck = seg.mode == Mode::Stuck;
-        let fi = match state_flows.iter().position(|(m, u, _)| *m == seg.mode && *u == seg.u) {
-            Some(i) => i,
-            None => {
-                state_flows.push((seg.mode, seg.u, plant.flow(seg.mode, seg.u, dt)));
-                state_flows.len() - 1
-            }
-        };
-        // The costate's flow only when there is a costate to propagate.
-        let cflow = match lambda {
-            None => None,
-            Some(_) => Some(match costate_flows.iter().position(|(s, _)| *s == stuck) {
-                Some(i) => i,
-                None => {
-                    costate_flows.push((stuck, Flow::new(-costate_matrix(plant, seg.mode), zero.clone(), dt)));
-                    costate_flows.len() - 1
-                }
-            }),
+        let flow = flows.get(plant, seg.mode, seg.u);
+        instants(seg, dt, &mut times);
+        let lambda = costates.and_then(|c| c.get(k));
+        if let Some(ends) = lambda {
+            walk_costates(plant, seg.mode, flow.phi(), ends, &times, &mut scratch, &mut lambdas);
         }
-        .map(|i| &costate_flows[i].1);
-        let flow = &state_flows[fi].2;
-        // Sample instants: the segment's start, the grid points strictly inside, its end.
-        let first = (seg.start / dt).floor() as usize + 1;
-        times.clear();
-        times.push(seg.start);
-        let mut g = first;
-        while (g as f64) * dt < seg.end - 1e-12 * dt {
-            times.push(g as f64 * dt);
-            g += 1;
+        walk_states(plant, traj, k, flow, &times, &mut scratch, &mut states);
+        // Column by column (a drag step samples 400 instants).
+        let count = times.len();
+        out.time.extend_from_slice(&times);
+        out.input.extend(std::iter::repeat_n(seg.u, count));
+        match seg.mode {
+            Mode::Sliding(sigma) => out.net_input.extend(std::iter::repeat_n(seg.u - fc * sigma, count)),
+            Mode::Stuck => out.net_input.extend(states.chunks_exact(dim).map(|x| -dot(&coupling, x))),
         }
-        times.push(seg.end);
-        // The costate at the sample instants, walked back from the segment's end (see
-        // crate::costate: forwards, a long damped arc multiplies rounding by e^{zeta omega tau}).
-        // (into one buffer kept across segments: the page samples 400 instants per drag step)
-        let dim = sys.dim();
-        let here = match lambda.zip(cflow) {
-            Some((end, cf)) => {
-                let mut l = end.clone();
-                costate_buffer.resize(dim * times.len(), 0.0);
-                for j in (0..times.len()).rev() {
-                    if j + 1 < times.len() {
-                        cf.advance_mut(&mut l, times[j + 1] - times[j], &mut scratch);
-                    }
-                    costate_buffer[dim * j..dim * (j + 1)].copy_from_slice(l.as_slice());
-                }
-                true
+        for i in 0..p {
+            out.positions[i].extend(states.chunks_exact(dim).map(|x| x[i]));
+            out.velocities[i].extend(states.chunks_exact(dim).map(|x| x[p + i]));
+        }
+        if lambda.is_some() {
+            // H = 1 + lambda^T (A_mode x + f_mode), with lambda^T A x column by column of A.
+            let (a, f) = (flow.a().as_slice(), flow.f().as_slice());
+            for (l, x) in lambdas.chunks_exact(dim).zip(states.chunks_exact(dim)) {
+                out.switching_function.push(dot(b, l));
+                out.hamiltonian.push(1.0 + dot(f, l) + costate_drift(a, l, x));
             }
-            None => false,
-        };
-        let mut x = seg.x0.clone();
-        let mut t_prev = seg.start;
-        for (j, &t) in times.iter().enumerate() {
-            let tau = t - t_prev;
-            if tau > 0.0 {
-                flow.advance_mut(&mut x, tau, &mut scratch);
-                if stuck {
-                    x[q] = 0.0;
-                }
-            }
-            t_prev = t;
-            let l = here.then(|| DVectorView::from_slice(&costate_buffer[dim * j..dim * (j + 1)], dim));
-            let u_net = match seg.mode {
-                Mode::Sliding(sigma) => seg.u - fc * sigma,
-                Mode::Stuck => -sys.coupling_force(&x),
-            };
-            out.time.push(t);
-            out.input.push(seg.u);
-            out.net_input.push(u_net);
-            match l {
-                Some(lv) => {
-                    // H = 1 + lambda^T (A_mode x + f_mode)
-                    crate::propagation::affine(&mut drift, flow.a(), &x, 1.0, flow.f());
-                    out.switching_function.push(sys.b().dot(&lv));
-                    out.hamiltonian.push(1.0 + lv.dot(&drift));
-                }
-                None => {
-                    out.switching_function.push(0.0);
-                    out.hamiltonian.push(0.0);
-                }
-            }
-            for i in 0..p {
-                out.positions[i].push(x[i]);
-                out.velocities[i].push(x[p + i]);
-            }
+        } else {
+            out.switching_function.extend(std::iter::repeat_n(0.0, count));
+            out.hamiltonian.extend(std::iter::repeat_n(0.0, count));
         }
     }
     out

@@ -107,6 +107,12 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// The state at the end of segment `k`, as the run recorded it: the next segment's start,
+    /// or the final state after the last.
+    pub fn end_state(&self, k: usize) -> &DVector<f64> {
+        self.segments.get(k + 1).map_or(&self.final_state, |s| &s.x0)
+    }
+
     /// Interior instants where `v_s` reached zero while sliding, excluding those within `tol`
     /// of the end.
     pub fn velocity_zeros(&self, tol: f64) -> Vec<f64> {
@@ -232,6 +238,16 @@ impl Plant {
     /// The costate transition of a mode over `tau`, `e^{-M^T tau} = (e^{M (-tau)})^T`.
     pub fn costate_transition(&self, mode: Mode, tau: f64) -> DMatrix<f64> {
         self.transition(mode, -tau).transpose()
+    }
+
+    /// `x <- x(tau)` on `flow`, a flow of `mode` ([`Plant::flow`]), for any `tau`: in closed
+    /// form from the modes for an undamped chain, else by the flow's own steps (its cached
+    /// step, the Taylor series, the augmented exponential).
+    pub(crate) fn advance_on(&self, flow: &Flow, mode: Mode, x: &mut DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
+        match self.modes_of(mode) {
+            Some(_) => self.advance(mode, flow.f(), x, tau, scratch),
+            None => flow.advance_mut(x, tau, scratch),
+        }
     }
 
     /// The system simulated.

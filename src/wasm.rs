@@ -366,11 +366,11 @@ fn readout_to_js(r: &plot::Readout) -> Result<JsValue, PageError> {
 /// A solve with everything the page shows.
 struct Solved {
     system: System,
-    /// The solution and its series; its friction-ignored series is empty while `ignored_run`
-    /// holds the run to sample it from ([`Solved::sample_ignored`]).
+    /// The solution and its series; while `ignored_pending`, its friction-ignored series is
+    /// empty and its friction-ignored summary NaN ([`Solved::complete_ignored`]).
     sampled: Sampled,
-    /// The friction-ignored run, until its series is sampled into `sampled.ignored`.
-    ignored_run: Option<crate::simulation::Trajectory>,
+    /// Whether the friction-ignored run is still to be simulated, compared and sampled.
+    ignored_pending: bool,
     /// The number of samples the request asked for.
     samples: usize,
     /// Why this is only the closest candidate, not a solution (`None` for a solution).
@@ -411,18 +411,19 @@ impl<'a> From<&'a Solution> for StepSolution<'a> {
 }
 
 impl Solved {
-    /// Samples the friction-ignored series if it is still pending.
-    fn sample_ignored(&mut self) {
-        if let Some(run) = self.ignored_run.take() {
-            let plant = crate::simulation::Plant::new(&self.system);
-            self.sampled.ignored = crate::ignored::series(&plant, &run, self.sampled.solution.frictionless.final_time, self.samples);
+    /// Runs, compares and samples the friction-ignored run if it is still pending
+    /// ([`crate::ignored::complete`]).
+    fn complete_ignored(&mut self) -> Result<(), PageError> {
+        if std::mem::take(&mut self.ignored_pending) {
+            crate::ignored::complete(&crate::simulation::Plant::new(&self.system), &mut self.sampled, self.samples)?;
         }
+        Ok(())
     }
 
     /// `{solution, series, ignored, transfer_function, failure}`; the series' columns are
     /// `Float64Array`s.
     fn to_js(mut self) -> Result<JsValue, PageError> {
-        self.sample_ignored();
+        self.complete_ignored()?;
         let o = self.head(to_value(&self.sampled.solution)?)?;
         set(&o, "series", &series_to_js(&self.sampled.series)?)?;
         set(&o, "ignored", &ignored_to_js(&self.sampled.ignored)?)?;
@@ -469,27 +470,27 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
     // checkbox was toggled).
     let warm = warm.filter(|w| w.robust.is_some() == (robust == crate::Robust::Stiffness));
     let run = |warm: Option<&Solution>| match robust {
-        crate::Robust::None => crate::solver::solve_sampled_later(&system, d, warm, n, effort).map(|(s, run)| (s, Some(run))),
-        crate::Robust::Stiffness => crate::robust::solve_robust_sampled(&system, d, warm, n, effort).map(|s| (s, None)),
+        crate::Robust::None => crate::solver::solve_sampled_later(&system, d, warm, n, effort).map(|s| (s, true)),
+        crate::Robust::Stiffness => crate::robust::solve_robust_sampled(&system, d, warm, n, effort).map(|s| (s, false)),
     };
     let result = match run(warm) {
         Err(_) if warm.is_some() => run(None),
         other => other,
     };
     match result {
-        Ok((sampled, ignored_run)) => Ok(Solved { system, sampled, ignored_run, samples: n, failure: None }),
+        Ok((sampled, ignored_pending)) => Ok(Solved { system, sampled, ignored_pending, samples: n, failure: None }),
         Err(SolveError::NoSolution { iterations, residual, best: Some(best) }) => {
             let failure = SolveError::NoSolution { iterations, residual, best: Some(best.clone()) }.to_string();
             let series = crate::sample(&system, &best, n)?;
             let ignored = crate::sample_ignored(&system, &best, n)?;
-            Ok(Solved { system, sampled: Sampled { solution: *best, series, ignored }, ignored_run: None, samples: n, failure: Some(failure) })
+            Ok(Solved { system, sampled: Sampled { solution: *best, series, ignored }, ignored_pending: false, samples: n, failure: Some(failure) })
         }
         // A robust solve that finds nothing: the plain time-optimal profile is drawn instead
         // (never an empty page), and `failure` says why (the page shows it at the checkbox).
         Err(e @ SolveError::NoRobustProfile { .. }) => {
             let failure = format!("{e}; the plots show the plain time-optimal profile instead, which is not robust: untick \"robust\" or move a slider");
             match crate::solver::solve_sampled_later(&system, d, None, n, effort) {
-                Ok((sampled, ignored_run)) => Ok(Solved { system, sampled, ignored_run: Some(ignored_run), samples: n, failure: Some(failure) }),
+                Ok(sampled) => Ok(Solved { system, sampled, ignored_pending: true, samples: n, failure: Some(failure) }),
                 Err(_) => Err(PageError { kind: ErrorKind::Solve, message: failure, parameter: Some("robust"), index: None, chart: None }),
             }
         }
@@ -710,9 +711,13 @@ impl Explorer {
 
     /// The whole serialised [`Solution`] of the last good solve (as the free [`solve`] returns
     /// it, with its candidates, Jacobian, net input and friction-ignored summary): what a
-    /// result of [`Explorer::solve`] carries only in part. `Err` before any solve.
-    pub fn solution(&self) -> Result<JsValue, PageError> {
-        to_value(&self.last()?.sampled.solution)
+    /// result of [`Explorer::solve`] carries only in part (its friction-ignored run is
+    /// simulated now if no chart has asked for it yet). `Err` before any solve, or where that
+    /// run cannot be simulated.
+    pub fn solution(&mut self) -> Result<JsValue, PageError> {
+        let solved = self.solved.as_mut().ok_or_else(|| PageError::other("nothing solved yet"))?;
+        solved.complete_ignored()?;
+        to_value(&solved.sampled.solution)
     }
 
     /// The time series of the last good solve as CSV ([`crate::TimeSeries::to_csv`]): `t, u,
@@ -775,7 +780,7 @@ impl Explorer {
         let info = plot::chart(name).map_err(|e| PageError::plot(name, e))?;
         if info.ignored {
             if let Some(solved) = self.solved.as_mut() {
-                solved.sample_ignored();
+                solved.complete_ignored()?;
             }
         }
         Ok(info)

@@ -60,9 +60,6 @@ pub(crate) const SLIDE_WINDOW: f64 = 1e-4;
 /// stop within a few Newton steps' error of `t_f`).
 pub(crate) const LAST_ARC_WINDOW: f64 = 0.1;
 
-/// Samples of the friction-ignored run from which its position error and residual vibration
-/// are measured (fixed, so that the numbers do not depend on a caller's plot resolution).
-const IGNORED_SAMPLES: usize = 256;
 
 /// How close (relative to `f_s`) the applied force at a stop may come to the static friction
 /// before a warm start also runs the cold starts (see [`near_static_threshold`]).
@@ -264,35 +261,30 @@ pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: 
 /// [`solve_sampled`] with the given [`Effort`] (the same answer wherever a start other than the
 /// last resort gives a certified one).
 pub fn solve_sampled_with(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<Sampled, SolveError> {
-    let (mut sampled, run) = solve_sampled_later(system, d, warm, samples, effort)?;
-    sampled.ignored = crate::ignored::series(&Plant::new(system), &run, sampled.solution.frictionless.final_time, samples);
+    let mut sampled = solve_sampled_later(system, d, warm, samples, effort)?;
+    crate::ignored::complete(&Plant::new(system), &mut sampled, samples)?;
     Ok(sampled)
 }
 
-/// [`solve_sampled_with`] with the friction-ignored series left to sample later: its `ignored`
-/// is empty, and the friction-ignored run it would be sampled from is returned beside it (for
-/// [`crate::ignored::series`] with the frictionless final time). The page samples it only when
-/// its chart is drawn, which a drag with that chart off screen never asks for.
-pub(crate) fn solve_sampled_later(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<(Sampled, Trajectory), SolveError> {
+/// [`solve_sampled_with`] with the friction-ignored run left for later: `solution.frictionless`
+/// has the frictionless optimum's times and NaN for its position error and residual
+/// vibration, and `ignored` is empty, until [`crate::ignored::complete`] fills them in (the
+/// same numbers as [`solve_sampled_with`]'s). The page runs it only when a chart or the whole
+/// solution asks for them, which a drag step never does (the run and its comparison were a
+/// sixth of the page's warm re-solve).
+pub(crate) fn solve_sampled_later(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<Sampled, SolveError> {
     check_samples(samples)?;
     let plant = Plant::new(system);
     let thorough = effort == Effort::Thorough;
-    let core = solve_core(&plant, d, warm, true, thorough, thorough)?;
+    let core = solve_core(&plant, d, warm, false, thorough, thorough)?;
     let series = sample_with_costates(&plant, &core.trajectory, &core.solution.certificate, samples);
-    let f = &core.solution.frictionless;
-    let run = match core.ignored {
-        Some(run) => run,
-        None => crate::ignored::run(&plant, &f.control_switches, f.final_time)?,
-    };
-    Ok((Sampled { solution: core.solution, series, ignored: IgnoredSeries::default() }, run))
+    Ok(Sampled { solution: core.solution, series, ignored: IgnoredSeries::default() })
 }
 
 /// A solution with the trajectories it was built from.
 struct Core {
     solution: Solution,
     trajectory: Trajectory,
-    /// The friction-ignored run (when the comparison was asked for).
-    ignored: Option<Trajectory>,
 }
 
 /// Friction at which [`from_lower_friction`] starts, as a fraction of the system's.
@@ -459,13 +451,11 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     let n = theta.len() - 1;
     let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
     let nf = frictionless.len() - 1;
-    let (ignored, frictionless_summary) = if comparison {
+    let frictionless_summary = if comparison {
         let run = crate::ignored::run(plant, &frictionless[..nf], frictionless[nf])?;
-        let summary = crate::ignored::compare(plant, d, &run, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES);
-        (Some(run), summary)
+        crate::ignored::compare(plant, d, &run, &frictionless[..nf], frictionless[nf], crate::ignored::IGNORED_SAMPLES)
     } else {
-        let summary = FrictionIgnored { final_time: frictionless[nf], control_switches: frictionless[..nf].to_vec(), position_error: f64::NAN, residual_vibration: f64::NAN };
-        (None, summary)
+        FrictionIgnored { final_time: frictionless[nf], control_switches: frictionless[..nf].to_vec(), position_error: f64::NAN, residual_vibration: f64::NAN }
     };
     let solution = Solution {
         displacement: d,
@@ -484,7 +474,7 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
         jacobian: jacobian.map(|j| j.as_slice().to_vec()),
         robust: None,
     };
-    Ok(Core { solution, trajectory, ignored })
+    Ok(Core { solution, trajectory })
 }
 
 /// The frictionless optimum: in closed form for two undamped masses, else polished from the
@@ -813,7 +803,7 @@ fn build_candidate(plant: &Plant, d: f64, f: &Found, iterations: usize) -> Optio
     let frictionless = frictionless_optimum(plant.system(), d).ok()?.0;
     let nf = frictionless.len() - 1;
     let ignored = crate::ignored::run(plant, &frictionless[..nf], frictionless[nf]).ok()?;
-    let summary = crate::ignored::compare(plant, d, &ignored, &frictionless[..nf], frictionless[nf], IGNORED_SAMPLES);
+    let summary = crate::ignored::compare(plant, d, &ignored, &frictionless[..nf], frictionless[nf], crate::ignored::IGNORED_SAMPLES);
     let mut certificate = certify(plant, &trajectory);
     certificate.certified = false;
     let mut note = format!("not a solution: it ends {residual:.1e} away from the target at rest");
