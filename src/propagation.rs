@@ -21,7 +21,7 @@ pub const TAYLOR_TERMS: usize = 18;
 /// bit its result, on plain slices: without the generic strides and checks of the general
 /// routine, which cost several times the arithmetic on these 4 x 4 products. They run at
 /// every exact step of every simulation, Taylor term and sample.
-#[inline]
+#[inline(never)]
 pub(crate) fn gemv(y: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, beta: f64) {
     let n = y.len();
     assert!(a.nrows() == n && a.ncols() == x.len(), "gemv: dimensions mismatch");
@@ -38,7 +38,7 @@ pub(crate) fn gemv(y: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, bet
 /// `out <- A x + beta y0` ([`gemv`] on a copy of `y0`): an exact step `e^{A h} x + gamma`, a
 /// vector field `A x + f`.
 pub(crate) fn affine(out: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, beta: f64, y0: &DVector<f64>) {
-    assert!(a.nrows() == out.len() && a.ncols() == x.len() && y0.len() == out.len(), "affine: dimensions mismatch");
+    debug_assert!(a.nrows() == out.len() && a.ncols() == x.len() && y0.len() == out.len(), "affine: dimensions mismatch");
     affine_slices(out.as_mut_slice(), a.as_slice(), x.as_slice(), beta, y0.as_slice());
 }
 
@@ -257,6 +257,7 @@ impl Flow {
 
     /// In-place [`Flow::advance`]: `x <- x(tau)`, using `scratch` as work space (no allocation
     /// on the cached step nor on a Taylor step: the samplers take one of each per segment).
+    #[inline(never)]
     pub fn advance_mut(&self, x: &mut DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
         if (tau - self.step).abs() <= 1e-13 * self.step {
             affine(&mut scratch.out, &self.phi, x, 1.0, &self.gamma);
@@ -265,7 +266,9 @@ impl Flow {
             taylor_into(&self.a, &self.f, x, tau, scratch);
             std::mem::swap(x, &mut scratch.out);
         } else {
-            *x = self.advance(x, tau);
+            let (phi, gamma) = augmented_exp(&self.a, &self.f, tau);
+            affine(&mut scratch.out, &phi, x, 1.0, &gamma);
+            std::mem::swap(x, &mut scratch.out);
         }
     }
 

@@ -72,22 +72,12 @@ impl Flows {
         Self { dt, cache: Vec::new() }
     }
 
-    /// The flow of `mode` under input `u`. For an undamped chain a flow of the same matrix
-    /// (sliding either way, or stuck) lends its step's transition, the same bits as its own.
+    /// The flow of `mode` under input `u`.
     pub(crate) fn get(&mut self, plant: &Plant, mode: Mode, u: f64) -> &Flow {
         let i = match self.cache.iter().position(|(m, v, _)| *m == mode && *v == u) {
             Some(i) => i,
             None => {
-                let same_matrix = self.cache.iter().find(|(m, _, _)| (*m == Mode::Stuck) == (mode == Mode::Stuck));
-                let flow = match (same_matrix, plant.modes_of(mode)) {
-                    (Some((_, _, other)), Some(modes)) => {
-                        let (a, f) = plant.dynamics(mode, u);
-                        let gamma = modes.forced(&f, self.dt);
-                        Flow::with_step(a.clone(), f, self.dt, other.phi().clone(), gamma)
-                    }
-                    _ => plant.flow(mode, u, self.dt),
-                };
-                self.cache.push((mode, u, flow));
+                self.cache.push((mode, u, plant.flow(mode, u, self.dt)));
                 self.cache.len() - 1
             }
         };
@@ -194,6 +184,11 @@ fn transposed_product(out: &mut [f64], cols: &[f64], v: &[f64]) {
     }
 }
 
+/// Entry `i` of each state in `states` (`dim` per state).
+fn entries(states: &[f64], dim: usize, i: usize) -> impl Iterator<Item = f64> + '_ {
+    states.chunks_exact(dim).map(move |x| x[i])
+}
+
 /// `u^T v`, the two-mass chain's length 4 written out (it runs several times per sample).
 fn dot(u: &[f64], v: &[f64]) -> f64 {
     if let (Ok(u), Ok(v)) = (<&[f64; 4]>::try_from(u), <&[f64; 4]>::try_from(v)) {
@@ -257,11 +252,11 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
         out.input.extend(std::iter::repeat_n(seg.u, count));
         match seg.mode {
             Mode::Sliding(sigma) => out.net_input.extend(std::iter::repeat_n(seg.u - fc * sigma, count)),
-            Mode::Stuck => out.net_input.extend(states.chunks_exact(dim).map(|x| -dot(&coupling, x))),
+            Mode::Stuck => states.chunks_exact(dim).for_each(|x| out.net_input.push(-dot(&coupling, x))),
         }
         for i in 0..p {
-            out.positions[i].extend(states.chunks_exact(dim).map(|x| x[i]));
-            out.velocities[i].extend(states.chunks_exact(dim).map(|x| x[p + i]));
+            out.positions[i].extend(entries(&states, dim, i));
+            out.velocities[i].extend(entries(&states, dim, p + i));
         }
         if lambda.is_some() {
             // H = 1 + lambda^T (A_mode x + f_mode), with lambda^T A x column by column of A.
