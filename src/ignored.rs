@@ -75,7 +75,7 @@ pub(crate) fn compare(plant: &Plant, d: f64, traj: &Trajectory, switches: &[f64]
 
 /// The friction-ignored run sampled for plots on `samples` uniform instants plus its events.
 pub(crate) fn series(plant: &Plant, traj: &Trajectory, tf: f64, samples: usize) -> IgnoredSeries {
-    let s = sample_trajectory(plant, traj, None, samples);
+    let s = sample_trajectory(plant, traj, samples);
     IgnoredSeries { time: s.time, input: s.input, positions: s.positions, velocities: s.velocities, final_time: tf }
 }
 
@@ -88,7 +88,7 @@ mod tests {
     /// The comparison read off the full sampled series (what it measured before it sampled
     /// only the tail): the sample at `t_f` and the extremes from there on.
     fn from_series(plant: &Plant, d: f64, traj: &Trajectory, tf: f64, samples: usize) -> (f64, f64) {
-        let tail = sample_trajectory(plant, traj, None, samples);
+        let tail = sample_trajectory(plant, traj, samples);
         let k0 = tail.time.partition_point(|&t| t < tf);
         let err = tail.positions.iter().map(|x| (x[k0] - d).abs()).fold(0.0, f64::max);
         let vib = tail.positions.iter().map(|x| {

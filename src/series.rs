@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::costate::{segment_costates, transitions};
 use crate::error::SolveError;
 use crate::model::System;
-use crate::propagation::{affine_slices, max_step, taylor_into, Flow, TaylorScratch};
+use crate::propagation::{affine_slices, Flow, TaylorScratch};
 use crate::simulation::{Input, Mode, Plant, Segment, Trajectory};
 use crate::solution::{Certificate, IgnoredSeries, Solution, TimeSeries};
 
@@ -53,10 +53,48 @@ pub fn sample_ignored(system: &System, solution: &Solution, n: usize) -> Result<
 /// system) the switching function and the Hamiltonian are zeros.
 pub(crate) fn sample_with_costates(plant: &Plant, traj: &Trajectory, certificate: &Certificate, n: usize) -> TimeSeries {
     let run = crate::graze::costate_run(plant, traj, certificate);
-    let costates = (certificate.final_costate.len() == plant.system().dim())
-        .then(|| segment_costates(plant, &run, &transitions(plant, &run), &certificate.final_costate, &certificate.stuck_jumps))
-        .flatten();
-    sample_trajectory(plant, &run, costates.as_deref(), n)
+    let mut series = sample_trajectory(plant, &run, n);
+    add_costates(plant, &run, certificate, n, &mut series);
+    series
+}
+
+/// Writes the switching function and the Hamiltonian into `series`, sampled from `run` (the
+/// costate run of a solution, [`crate::graze::costate_run`]) by [`sample_trajectory`] on `n`
+/// instants, from
+/// the costates of its `certificate` (left zeros without them: a robust certificate's are of
+/// the doubled system).
+pub(crate) fn add_costates(plant: &Plant, run: &Trajectory, certificate: &Certificate, n: usize, series: &mut TimeSeries) {
+    let sys = plant.system();
+    let (p, dim) = (sys.masses(), sys.dim());
+    if certificate.final_costate.len() != dim {
+        return;
+    }
+    let Some(costates) = segment_costates(plant, run, &transitions(plant, run), &certificate.final_costate, &certificate.stuck_jumps) else { return };
+    let b = sys.b().as_slice();
+    let dt = run.end / (n - 1) as f64;
+    // The costate's step `e^{M^T dt}` is the transpose of the state's, `e^{M dt}` (sliding
+    // either way, or stuck).
+    let (mut sliding, mut stuck): (Option<DMatrix<f64>>, Option<DMatrix<f64>>) = (None, None);
+    let (mut lambdas, mut times, mut x) = (Vec::new(), Vec::new(), vec![0.0; dim]);
+    let mut r0 = 0;
+    for (k, seg) in run.segments.iter().enumerate().filter(|(_, s)| is_sampled(s, run.end)) {
+        instants(seg, dt, &mut times);
+        let phi = if seg.mode == Mode::Stuck { &mut stuck } else { &mut sliding };
+        let phi = phi.get_or_insert_with(|| plant.transition(seg.mode, dt));
+        walk_costates(plant, seg.mode, phi, &costates[k], &times, &mut lambdas);
+        // H = 1 + lambda^T (A_mode x + f_mode), with lambda^T A x column by column of A.
+        let (a, f) = plant.dynamics(seg.mode, seg.u);
+        for (j, l) in lambdas.chunks_exact(dim).enumerate() {
+            let r = r0 + j;
+            for i in 0..p {
+                x[i] = series.positions[i][r];
+                x[p + i] = series.velocities[i][r];
+            }
+            series.switching_function[r] = dot(b, l);
+            series.hamiltonian[r] = 1.0 + dot(f.as_slice(), l) + costate_drift(a.as_slice(), l, &x);
+        }
+        r0 += times.len();
+    }
 }
 
 /// Flows of a run's segments by mode and input level, each with its exact step `dt` cached (a
@@ -138,8 +176,8 @@ pub(crate) fn walk_states(plant: &Plant, traj: &Trajectory, k: usize, flow: &Flo
 /// from `[start, end]` (after its jump at the start, and at its end: [`segment_costates`]),
 /// walked back from the end (see [`crate::costate`]: forwards, a long damped arc multiplies
 /// rounding by `e^{zeta omega tau}`): one exact step to the last grid point
-/// ([`Plant::costate_back`]), then `e^{M^T dt}`, the transpose of the state's cached step `phi`.
-fn walk_costates(plant: &Plant, mode: Mode, phi: &DMatrix<f64>, [start, end]: &[DVector<f64>; 2], times: &[f64], scratch: &mut TaylorScratch, out: &mut Vec<f64>) {
+/// ([`costate_back`]), then `e^{M^T dt}`, the transpose of `phi = e^{M dt}`.
+fn walk_costates(plant: &Plant, mode: Mode, phi: &DMatrix<f64>, [start, end]: &[DVector<f64>; 2], times: &[f64], out: &mut Vec<f64>) {
     let dim = end.len();
     let count = times.len();
     out.resize(dim * count, 0.0);
@@ -148,7 +186,7 @@ fn walk_costates(plant: &Plant, mode: Mode, phi: &DMatrix<f64>, [start, end]: &[
     if count < 3 {
         return;
     }
-    costate_back(plant, mode, end, times[count - 1] - times[count - 2], scratch, &mut out[dim * (count - 2)..dim * (count - 1)]);
+    costate_back(plant, mode, end, times[count - 1] - times[count - 2], &mut out[dim * (count - 2)..dim * (count - 1)]);
     let cols = phi.as_slice();
     for j in (1..count - 2).rev() {
         let (before, after) = out.split_at_mut(dim * (j + 1));
@@ -157,28 +195,14 @@ fn walk_costates(plant: &Plant, mode: Mode, phi: &DMatrix<f64>, [start, end]: &[
 }
 
 /// The costate `tau` earlier than `lambda` on an arc of `mode` (`lambda' = -M^T lambda`), into
-/// `out`: `e^{M^T tau} lambda`, from the modes for an undamped chain, else by the Taylor series
-/// of `M^T` (the matrix exponential past its step).
-fn costate_back(plant: &Plant, mode: Mode, lambda: &DVector<f64>, tau: f64, scratch: &mut TaylorScratch, out: &mut [f64]) {
-    if plant.modes_of(mode).is_none() {
-        let mt = plant.dynamics_matrix(mode).transpose();
-        if tau.abs() <= max_step(&mt) {
-            taylor_into(&mt, &DVector::zeros(lambda.len()), lambda, tau, scratch);
-            out.copy_from_slice(scratch.out.as_slice());
-            return;
-        }
-    }
+/// `out`: `e^{M^T tau} lambda`, the transpose of the state's transition ([`Plant::transition`]:
+/// from the modes for an undamped chain, else the matrix exponential).
+fn costate_back(plant: &Plant, mode: Mode, lambda: &DVector<f64>, tau: f64, out: &mut [f64]) {
     transposed_product(out, plant.transition(mode, tau).as_slice(), lambda.as_slice());
 }
 
-/// `out <- A^T v` for `A` given by its columns, the 4 x 4 case written out.
+/// `out <- A^T v` for `A` given by its columns.
 fn transposed_product(out: &mut [f64], cols: &[f64], v: &[f64]) {
-    if let (Ok(o), Ok(a), Ok(v)) = (<&mut [f64; 4]>::try_from(&mut *out), <&[f64; 16]>::try_from(cols), <&[f64; 4]>::try_from(v)) {
-        for (i, oi) in o.iter_mut().enumerate() {
-            *oi = a[4 * i] * v[0] + a[4 * i + 1] * v[1] + a[4 * i + 2] * v[2] + a[4 * i + 3] * v[3];
-        }
-        return;
-    }
     for (oi, col) in out.iter_mut().zip(cols.chunks_exact(v.len())) {
         *oi = dot(col, v);
     }
@@ -189,32 +213,22 @@ fn entries(states: &[f64], dim: usize, i: usize) -> impl Iterator<Item = f64> + 
     states.chunks_exact(dim).map(move |x| x[i])
 }
 
-/// `u^T v`, the two-mass chain's length 4 written out (it runs several times per sample).
+/// `u^T v`.
 fn dot(u: &[f64], v: &[f64]) -> f64 {
-    if let (Ok(u), Ok(v)) = (<&[f64; 4]>::try_from(u), <&[f64; 4]>::try_from(v)) {
-        return u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + u[3] * v[3];
-    }
     u.iter().zip(v).map(|(a, b)| a * b).sum()
 }
 
-/// `lambda^T A x` for `A` given by its columns `a`, column by column; the two-mass chain's
-/// 4 x 4 case written out (its sizes known to the compiler: several times faster than the
-/// general loop, and it runs at every sample).
+/// `lambda^T A x` for `A` given by its columns `a`, column by column.
 fn costate_drift(a: &[f64], l: &[f64], x: &[f64]) -> f64 {
-    if let (Ok(a), Ok(l), Ok(x)) = (<&[f64; 16]>::try_from(a), <&[f64; 4]>::try_from(l), <&[f64; 4]>::try_from(x)) {
-        let col = |j: usize| a[4 * j] * l[0] + a[4 * j + 1] * l[1] + a[4 * j + 2] * l[2] + a[4 * j + 3] * l[3];
-        return x[0] * col(0) + x[1] * col(1) + x[2] * col(2) + x[3] * col(3);
-    }
     a.chunks_exact(l.len()).zip(x).map(|(col, xj)| xj * dot(col, l)).sum()
 }
 
-/// Samples a simulated trajectory. With `costates` (each segment's costate at its start, after
-/// its jump, and at its end: [`segment_costates`]) the switching function and the Hamiltonian
-/// are sampled too (zeros otherwise).
-pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Option<&[[DVector<f64>; 2]]>, n: usize) -> TimeSeries {
+/// Samples a simulated trajectory: states, actual and net input (the switching function and
+/// the Hamiltonian zeros: [`add_costates`] writes them).
+pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, n: usize) -> TimeSeries {
     let sys = plant.system();
     let (p, dim, q) = (sys.masses(), sys.dim(), sys.velocity_index());
-    let (fc, b) = (sys.friction(), sys.b().as_slice());
+    let fc = sys.friction();
     // `m_s (A x)_q`: the spring and damper force on the actuated mass (the stuck net input).
     let coupling: Vec<f64> = (0..dim).map(|j| sys.actuated_mass() * sys.a()[(q, j)]).collect();
     let dt = traj.end / (n - 1) as f64;
@@ -226,25 +240,20 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
         time: column(),
         input: column(),
         net_input: column(),
-        switching_function: column(),
-        hamiltonian: column(),
+        switching_function: Vec::new(),
+        hamiltonian: Vec::new(),
         positions: (0..p).map(|_| column()).collect(),
         velocities: (0..p).map(|_| column()).collect(),
     };
     let mut flows = Flows::new(dt);
     let mut scratch = TaylorScratch::new(dim);
-    let (mut lambdas, mut states): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
-    let mut times: Vec<f64> = Vec::new();
+    let (mut states, mut times): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     for (k, seg) in traj.segments.iter().enumerate() {
         if !is_sampled(seg, traj.end) {
             continue;
         }
         let flow = flows.get(plant, seg.mode, seg.u);
         instants(seg, dt, &mut times);
-        let lambda = costates.and_then(|c| c.get(k));
-        if let Some(ends) = lambda {
-            walk_costates(plant, seg.mode, flow.phi(), ends, &times, &mut scratch, &mut lambdas);
-        }
         walk_states(plant, traj, k, flow, &times, &mut scratch, &mut states);
         // Column by column (a drag step samples 400 instants).
         let count = times.len();
@@ -258,17 +267,8 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, costates: Opti
             out.positions[i].extend(entries(&states, dim, i));
             out.velocities[i].extend(entries(&states, dim, p + i));
         }
-        if lambda.is_some() {
-            // H = 1 + lambda^T (A_mode x + f_mode), with lambda^T A x column by column of A.
-            let (a, f) = (flow.a().as_slice(), flow.f().as_slice());
-            for (l, x) in lambdas.chunks_exact(dim).zip(states.chunks_exact(dim)) {
-                out.switching_function.push(dot(b, l));
-                out.hamiltonian.push(1.0 + dot(f, l) + costate_drift(a, l, x));
-            }
-        } else {
-            out.switching_function.extend(std::iter::repeat_n(0.0, count));
-            out.hamiltonian.extend(std::iter::repeat_n(0.0, count));
-        }
     }
+    out.switching_function = vec![0.0; out.time.len()];
+    out.hamiltonian = vec![0.0; out.time.len()];
     out
 }

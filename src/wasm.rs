@@ -371,6 +371,9 @@ struct Solved {
     sampled: Sampled,
     /// Whether the friction-ignored run is still to be simulated, compared and sampled.
     ignored_pending: bool,
+    /// The run the series' switching function and Hamiltonian are still to be sampled on
+    /// (zeros until then: [`Solved::complete_costates`]).
+    costate_run: Option<crate::simulation::Trajectory>,
     /// The number of samples the request asked for.
     samples: usize,
     /// Why this is only the closest candidate, not a solution (`None` for a solution).
@@ -411,6 +414,14 @@ impl<'a> From<&'a Solution> for StepSolution<'a> {
 }
 
 impl Solved {
+    /// Samples the switching function and the Hamiltonian if they are still pending.
+    fn complete_costates(&mut self) {
+        if let Some(run) = self.costate_run.take() {
+            let plant = crate::simulation::Plant::new(&self.system);
+            crate::series::add_costates(&plant, &run, &self.sampled.solution.certificate, self.samples, &mut self.sampled.series);
+        }
+    }
+
     /// Runs, compares and samples the friction-ignored run if it is still pending
     /// ([`crate::ignored::complete`]).
     fn complete_ignored(&mut self) -> Result<(), PageError> {
@@ -424,6 +435,7 @@ impl Solved {
     /// `Float64Array`s.
     fn to_js(mut self) -> Result<JsValue, PageError> {
         self.complete_ignored()?;
+        self.complete_costates();
         let o = self.head(to_value(&self.sampled.solution)?)?;
         set(&o, "series", &series_to_js(&self.sampled.series)?)?;
         set(&o, "ignored", &ignored_to_js(&self.sampled.ignored)?)?;
@@ -470,27 +482,27 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
     // checkbox was toggled).
     let warm = warm.filter(|w| w.robust.is_some() == (robust == crate::Robust::Stiffness));
     let run = |warm: Option<&Solution>| match robust {
-        crate::Robust::None => crate::solver::solve_sampled_later(&system, d, warm, n, effort).map(|s| (s, true)),
-        crate::Robust::Stiffness => crate::robust::solve_robust_sampled(&system, d, warm, n, effort).map(|s| (s, false)),
+        crate::Robust::None => crate::solver::solve_sampled_later(&system, d, warm, n, effort).map(|(s, run)| (s, Some(run))),
+        crate::Robust::Stiffness => crate::robust::solve_robust_sampled(&system, d, warm, n, effort).map(|s| (s, None)),
     };
     let result = match run(warm) {
         Err(_) if warm.is_some() => run(None),
         other => other,
     };
     match result {
-        Ok((sampled, ignored_pending)) => Ok(Solved { system, sampled, ignored_pending, samples: n, failure: None }),
+        Ok((sampled, costate_run)) => Ok(Solved { system, sampled, ignored_pending: costate_run.is_some(), costate_run, samples: n, failure: None }),
         Err(SolveError::NoSolution { iterations, residual, best: Some(best) }) => {
             let failure = SolveError::NoSolution { iterations, residual, best: Some(best.clone()) }.to_string();
             let series = crate::sample(&system, &best, n)?;
             let ignored = crate::sample_ignored(&system, &best, n)?;
-            Ok(Solved { system, sampled: Sampled { solution: *best, series, ignored }, ignored_pending: false, samples: n, failure: Some(failure) })
+            Ok(Solved { system, sampled: Sampled { solution: *best, series, ignored }, ignored_pending: false, costate_run: None, samples: n, failure: Some(failure) })
         }
         // A robust solve that finds nothing: the plain time-optimal profile is drawn instead
         // (never an empty page), and `failure` says why (the page shows it at the checkbox).
         Err(e @ SolveError::NoRobustProfile { .. }) => {
             let failure = format!("{e}; the plots show the plain time-optimal profile instead, which is not robust: untick \"robust\" or move a slider");
             match crate::solver::solve_sampled_later(&system, d, None, n, effort) {
-                Ok(sampled) => Ok(Solved { system, sampled, ignored_pending: true, samples: n, failure: Some(failure) }),
+                Ok((sampled, run)) => Ok(Solved { system, sampled, ignored_pending: true, costate_run: Some(run), samples: n, failure: Some(failure) }),
                 Err(_) => Err(PageError { kind: ErrorKind::Solve, message: failure, parameter: Some("robust"), index: None, chart: None }),
             }
         }
@@ -722,8 +734,10 @@ impl Explorer {
 
     /// The time series of the last good solve as CSV ([`crate::TimeSeries::to_csv`]): `t, u,
     /// u_net, switching_function, hamiltonian, x_1 .. x_p, v_1 .. v_p`, one row per sample.
-    pub fn series_csv(&self) -> Result<String, PageError> {
-        Ok(self.last()?.sampled.series.to_csv())
+    pub fn series_csv(&mut self) -> Result<String, PageError> {
+        let solved = self.solved.as_mut().ok_or_else(|| PageError::other("nothing solved yet"))?;
+        solved.complete_costates();
+        Ok(solved.sampled.series.to_csv())
     }
 
     /// Draws the chart called `name` (one of [`charts`]) on `canvas` from the last good solve
@@ -774,12 +788,14 @@ impl Explorer {
 }
 
 impl Explorer {
-    /// The registered chart called `name`, with the kept solve's friction-ignored series
-    /// sampled first when the chart is drawn from it.
+    /// The registered chart called `name`, with the kept solve's switching function and
+    /// Hamiltonian sampled first, and its friction-ignored series when the chart is drawn
+    /// from it.
     fn prepare(&mut self, name: &str) -> Result<&'static plot::ChartInfo, PageError> {
         let info = plot::chart(name).map_err(|e| PageError::plot(name, e))?;
-        if info.ignored {
-            if let Some(solved) = self.solved.as_mut() {
+        if let Some(solved) = self.solved.as_mut() {
+            solved.complete_costates();
+            if info.ignored {
                 solved.complete_ignored()?;
             }
         }

@@ -1030,7 +1030,7 @@ pub fn solve_robust_sampled(system: &System, d: f64, warm: Option<&Solution>, sa
     let (solution, plain) = solve_robust_core(system, d, warm, Some(effort))?;
     let plant = Plant::new(system);
     let traj = simulate_theta(&plant, &solution.profile().unknowns())?;
-    let mut series = sample_trajectory(&plant, &traj, None, samples);
+    let mut series = sample_trajectory(&plant, &traj, samples);
     let c = &solution.certificate;
     if c.final_costate.len() == 2 * system.dim() {
         let (h, ham) = augmented_series(system, &solution.profile().unknowns(), &c.final_costate, &series.time);

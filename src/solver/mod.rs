@@ -36,7 +36,7 @@ use crate::model::{validate_displacement, System};
 use crate::newton::{newton, NewtonOutcome};
 use crate::sensitivity::final_state_jacobian;
 use crate::profile::admissible;
-use crate::series::{check_samples, sample_with_costates};
+use crate::series::{check_samples, sample_trajectory};
 use crate::simulation::{Input, Plant, Trajectory};
 use crate::solution::{Candidate, Certificate, FrictionIgnored, IgnoredSeries, Origin, Sampled, Solution};
 use crate::structure::{structure, Structure};
@@ -261,24 +261,33 @@ pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: 
 /// [`solve_sampled`] with the given [`Effort`] (the same answer wherever a start other than the
 /// last resort gives a certified one).
 pub fn solve_sampled_with(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<Sampled, SolveError> {
-    let mut sampled = solve_sampled_later(system, d, warm, samples, effort)?;
-    crate::ignored::complete(&Plant::new(system), &mut sampled, samples)?;
+    let (mut sampled, run) = solve_sampled_later(system, d, warm, samples, effort)?;
+    let plant = Plant::new(system);
+    crate::series::add_costates(&plant, &run, &sampled.solution.certificate, samples, &mut sampled.series);
+    crate::ignored::complete(&plant, &mut sampled, samples)?;
     Ok(sampled)
 }
 
-/// [`solve_sampled_with`] with the friction-ignored run left for later: `solution.frictionless`
-/// has the frictionless optimum's times and NaN for its position error and residual
-/// vibration, and `ignored` is empty, until [`crate::ignored::complete`] fills them in (the
-/// same numbers as [`solve_sampled_with`]'s). The page runs it only when a chart or the whole
-/// solution asks for them, which a drag step never does (the run and its comparison were a
-/// sixth of the page's warm re-solve).
-pub(crate) fn solve_sampled_later(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<Sampled, SolveError> {
+/// [`solve_sampled_with`] with what a drag step of the page does not show left for later: the
+/// series' switching function and Hamiltonian are zeros until [`crate::series::add_costates`]
+/// writes them from the run returned beside (the solution's costate run,
+/// [`crate::graze::costate_run`]); `solution.frictionless` has the frictionless optimum's
+/// times and NaN for its position error and residual vibration, and `ignored` is empty,
+/// until [`crate::ignored::complete`] fills them in. Both give the numbers
+/// [`solve_sampled_with`] gives. The page runs them only when a chart, the CSV or the whole
+/// solution asks (on a drag step they were two fifths of its solve call).
+pub(crate) fn solve_sampled_later(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<(Sampled, Trajectory), SolveError> {
     check_samples(samples)?;
     let plant = Plant::new(system);
     let thorough = effort == Effort::Thorough;
-    let core = solve_core(&plant, d, warm, false, thorough, thorough)?;
-    let series = sample_with_costates(&plant, &core.trajectory, &core.solution.certificate, samples);
-    Ok(Sampled { solution: core.solution, series, ignored: IgnoredSeries::default() })
+    let Core { solution, trajectory } = solve_core(&plant, d, warm, false, thorough, thorough)?;
+    let split = match crate::graze::costate_run(&plant, &trajectory, &solution.certificate) {
+        std::borrow::Cow::Owned(run) => Some(run),
+        std::borrow::Cow::Borrowed(_) => None,
+    };
+    let run = split.unwrap_or(trajectory);
+    let series = sample_trajectory(&plant, &run, samples);
+    Ok((Sampled { solution, series, ignored: IgnoredSeries::default() }, run))
 }
 
 /// A solution with the trajectories it was built from.
