@@ -225,6 +225,40 @@ fn series_are_consistent() {
     assert!(!get(&r, "transfer_function").is_null());
 }
 
+#[wasm_bindgen_test]
+fn an_explorer_step_leaves_the_costates_and_the_friction_ignored_run_for_later_and_gives_the_full_answer_when_asked() {
+    // A drag step (Explorer::solve) returns only what the page animates; the kept series'
+    // switching function and Hamiltonian and the friction-ignored run are computed when a
+    // chart, the CSV or the whole solution asks. They must then be what the free solve, which
+    // returns everything at once, gives.
+    let p = with(r#""friction":0.6,"displacement":8"#);
+    let full = solve(&p);
+    let mut ex = Explorer::new();
+    ex.solve(p.clone()).unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let csv = ex.series_csv().unwrap_or_else(|e| panic!("{}", error_message(e)));
+    let column = |name: &str| -> Vec<f64> {
+        let mut lines = csv.lines();
+        let k = lines.next().unwrap().split(',').position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+        lines.map(|l| l.split(',').nth(k).unwrap().parse().unwrap()).collect()
+    };
+    let series = get(&full, "series");
+    for key in ["switching_function", "hamiltonian"] {
+        let (kept, want) = (column(key), nums(&series, key));
+        assert_eq!(kept.len(), want.len(), "{key}: samples");
+        assert_all_close(key, &kept, &want, 1e-12);
+    }
+    let sf = column("switching_function");
+    assert!(sf.iter().any(|v| v.abs() > 0.1), "the switching function was left at zero");
+    let h = column("hamiltonian");
+    assert!(h.iter().all(|v| v.abs() < 1e-9), "H is not zero along the answer");
+    // The whole solution carries the friction-ignored comparison of the free solve.
+    let (kept, want) = (get(&ex.solution().unwrap_or_else(|e| panic!("{}", error_message(e))), "frictionless"), get(&get(&full, "solution"), "frictionless"));
+    for key in ["position_error", "residual_vibration"] {
+        assert!(num(&want, key).is_finite() && num(&want, key) > 0.0, "{key}: {}", num(&want, key));
+        assert_close(key, num(&kept, key), num(&want, key), 1e-12);
+    }
+}
+
 // ------------------------------------------------------------------ errors name the parameter
 
 /// The JS error object `solve(p)` throws.
