@@ -60,9 +60,9 @@ pub(crate) fn sample_with_costates(plant: &Plant, traj: &Trajectory, certificate
 
 /// Writes the switching function and the Hamiltonian into `series`, sampled from `run` (the
 /// costate run of a solution, [`crate::graze::costate_run`]) by [`sample_trajectory`] on `n`
-/// instants, from
-/// the costates of its `certificate` (left zeros without them: a robust certificate's are of
-/// the doubled system).
+/// instants, from the costates of its `certificate` (left zeros without them: a robust
+/// certificate's are of the doubled system). The page calls it only when a chart, the CSV or
+/// the whole result asks for them, not on a drag step.
 pub(crate) fn add_costates(plant: &Plant, run: &Trajectory, certificate: &Certificate, n: usize, series: &mut TimeSeries) {
     let sys = plant.system();
     let (p, dim) = (sys.masses(), sys.dim());
