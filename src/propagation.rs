@@ -20,7 +20,8 @@ pub const TAYLOR_TERMS: usize = 18;
 /// (column by column, `A_ij x_j + y_i`; with `beta = 0` the old `y` is not read), so bit for
 /// bit its result, on plain slices: without the generic strides and checks of the general
 /// routine, which cost several times the arithmetic on these 4 x 4 products. They run at
-/// every exact step of every simulation, Taylor term and sample.
+/// every exact step of every simulation, Taylor term and sample. (Out of line: inlined, its
+/// 4 x 4 body grew three callers of the wasm build by 0.7 KB, for no measured speed.)
 #[inline(never)]
 pub(crate) fn gemv(y: &mut DVector<f64>, a: &DMatrix<f64>, x: &DVector<f64>, beta: f64) {
     let n = y.len();
@@ -257,6 +258,7 @@ impl Flow {
 
     /// In-place [`Flow::advance`]: `x <- x(tau)`, using `scratch` as work space (no allocation
     /// on the cached step nor on a Taylor step: the samplers take one of each per segment).
+    // (Out of line: its Taylor and exponential branches are rare in the sampler's walk.)
     #[inline(never)]
     pub fn advance_mut(&self, x: &mut DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
         if (tau - self.step).abs() <= 1e-13 * self.step {
