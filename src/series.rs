@@ -227,10 +227,10 @@ fn costate_drift(a: &[f64], l: &[f64], x: &[f64]) -> f64 {
 /// the Hamiltonian zeros: [`add_costates`] writes them).
 pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, n: usize) -> TimeSeries {
     let sys = plant.system();
-    let (p, dim, q) = (sys.masses(), sys.dim(), sys.velocity_index());
+    let (p, dim) = (sys.masses(), sys.dim());
     let fc = sys.friction();
-    // `m_s (A x)_q`: the spring and damper force on the actuated mass (the stuck net input).
-    let coupling: Vec<f64> = (0..dim).map(|j| sys.actuated_mass() * sys.a()[(q, j)]).collect();
+    // The spring and damper force on the actuated mass is `coupling^T x` (the stuck net input).
+    let coupling = sys.force_gradient();
     let dt = traj.end / (n - 1) as f64;
     // Every column gets the grid plus two instants per segment (its start and end), so that
     // no push reallocates (the page samples 400 instants on every drag step).
@@ -261,7 +261,7 @@ pub(crate) fn sample_trajectory(plant: &Plant, traj: &Trajectory, n: usize) -> T
         out.input.extend(std::iter::repeat_n(seg.u, count));
         match seg.mode {
             Mode::Sliding(sigma) => out.net_input.extend(std::iter::repeat_n(seg.u - fc * sigma, count)),
-            Mode::Stuck => states.chunks_exact(dim).for_each(|x| out.net_input.push(-dot(&coupling, x))),
+            Mode::Stuck => states.chunks_exact(dim).for_each(|x| out.net_input.push(-dot(coupling.as_slice(), x))),
         }
         for i in 0..p {
             out.positions[i].extend(entries(&states, dim, i));

@@ -482,7 +482,7 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
     // checkbox was toggled).
     let warm = warm.filter(|w| w.robust.is_some() == (robust == crate::Robust::Stiffness));
     let run = |warm: Option<&Solution>| match robust {
-        crate::Robust::None => crate::solver::solve_sampled_later(&system, d, warm, n, effort).map(|(s, run)| (s, Some(run))),
+        crate::Robust::None => crate::solver::solve_sampled_later(&crate::simulation::Plant::new(&system), d, warm, n, effort).map(|(s, run)| (s, Some(run))),
         crate::Robust::Stiffness => crate::robust::solve_robust_sampled(&system, d, warm, n, effort).map(|s| (s, None)),
     };
     let result = match run(warm) {
@@ -501,7 +501,7 @@ fn solve_request(request: &Request, warm: Option<&Solution>) -> Result<Solved, P
         // (never an empty page), and `failure` says why (the page shows it at the checkbox).
         Err(e @ SolveError::NoRobustProfile { .. }) => {
             let failure = format!("{e}; the plots show the plain time-optimal profile instead, which is not robust: untick \"robust\" or move a slider");
-            match crate::solver::solve_sampled_later(&system, d, None, n, effort) {
+            match crate::solver::solve_sampled_later(&crate::simulation::Plant::new(&system), d, None, n, effort) {
                 Ok((sampled, run)) => Ok(Solved { system, sampled, ignored_pending: true, costate_run: Some(run), samples: n, failure: Some(failure) }),
                 Err(_) => Err(PageError { kind: ErrorKind::Solve, message: failure, parameter: Some("robust"), index: None, chart: None }),
             }

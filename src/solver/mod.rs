@@ -261,8 +261,8 @@ pub fn solve_sampled(system: &System, d: f64, warm: Option<&Solution>, samples: 
 /// [`solve_sampled`] with the given [`Effort`] (the same answer wherever a start other than the
 /// last resort gives a certified one).
 pub fn solve_sampled_with(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<Sampled, SolveError> {
-    let (mut sampled, run) = solve_sampled_later(system, d, warm, samples, effort)?;
     let plant = Plant::new(system);
+    let (mut sampled, run) = solve_sampled_later(&plant, d, warm, samples, effort)?;
     crate::series::add_costates(&plant, &run, &sampled.solution.certificate, samples, &mut sampled.series);
     crate::ignored::complete(&plant, &mut sampled, samples)?;
     Ok(sampled)
@@ -276,17 +276,16 @@ pub fn solve_sampled_with(system: &System, d: f64, warm: Option<&Solution>, samp
 /// until [`crate::ignored::complete`] fills them in. Both give the numbers
 /// [`solve_sampled_with`] gives. The page runs them only when a chart, the CSV or the whole
 /// solution asks (on a drag step they were two fifths of its solve call).
-pub(crate) fn solve_sampled_later(system: &System, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<(Sampled, Trajectory), SolveError> {
+pub(crate) fn solve_sampled_later(plant: &Plant, d: f64, warm: Option<&Solution>, samples: usize, effort: Effort) -> Result<(Sampled, Trajectory), SolveError> {
     check_samples(samples)?;
-    let plant = Plant::new(system);
     let thorough = effort == Effort::Thorough;
-    let Core { solution, trajectory } = solve_core(&plant, d, warm, false, thorough, thorough)?;
-    let split = match crate::graze::costate_run(&plant, &trajectory, &solution.certificate) {
+    let Core { solution, trajectory } = solve_core(plant, d, warm, false, thorough, thorough)?;
+    let split = match crate::graze::costate_run(plant, &trajectory, &solution.certificate) {
         std::borrow::Cow::Owned(run) => Some(run),
         std::borrow::Cow::Borrowed(_) => None,
     };
     let run = split.unwrap_or(trajectory);
-    let series = sample_trajectory(&plant, &run, samples);
+    let series = sample_trajectory(plant, &run, samples);
     Ok((Sampled { solution, series, ignored: IgnoredSeries::default() }, run))
 }
 
