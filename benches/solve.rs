@@ -26,12 +26,20 @@ fn benches(c: &mut Criterion) {
     // A slider step on the page: the quick solve (Effort::Interactive), warm. The thorough warm
     // solve runs the cold starts as well wherever the pushed mass reverses or sticks (the
     // benchmark reverses), so it costs about a cold solve there.
+    // Like the page's drag step, the quick solve leaves the friction-ignored comparison (which
+    // no chart on a drag shows) for later; the bench after the three measures it with it.
     let quick = |s: &System, d: f64| solve_with(s, d, Some(&base), Effort::Interactive).unwrap();
     let fc = System::new(SystemParams { friction: 0.404, ..Default::default() }).unwrap();
     c.bench_function("warm re-solve, fc +1%", |b| b.iter(|| quick(black_box(&fc), 1.0)));
     let k = System::new(SystemParams { stiffness: vec![1.01], ..Default::default() }).unwrap();
     c.bench_function("warm re-solve, k +1%", |b| b.iter(|| quick(black_box(&k), 1.0)));
     c.bench_function("warm re-solve, d +1%", |b| b.iter(|| quick(black_box(&bench), 1.01)));
+    c.bench_function("warm re-solve, fc +1%, and its friction-ignored comparison", |b| {
+        b.iter(|| {
+            let s = quick(black_box(&fc), 1.0);
+            frictopt::friction_ignored(&fc, &s).unwrap()
+        })
+    });
     c.bench_function("thorough warm re-solve, fc +1%", |b| b.iter(|| solve(black_box(&fc), 1.0, Some(&base)).unwrap()));
     let plant = Plant::new(&bench);
     let input = Input::bang_bang(1.0, &base.control_switches);

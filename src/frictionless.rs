@@ -19,7 +19,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::SolveError;
-use crate::model::System;
+use crate::model::{System, MAX_MASSES};
 use crate::newton::{forward_jacobian, newton};
 use crate::propagation::augmented_exp;
 
@@ -112,9 +112,10 @@ impl Modes {
         let n = theta.len() - 1;
         let umax = system.u_max();
         let level = |i: usize| if i % 2 == 0 { umax - bias } else { -umax - bias };
-        // Modal state: (eta, eta') per mode, from rest.
-        let mut eta = vec![0.0; p];
-        let mut rate = vec![0.0; p];
+        // Modal state: (eta, eta') per mode, from rest (on the stack: Newton on the biased
+        // problem calls this for every seed of every cold start).
+        let mut eta = [0.0; MAX_MASSES];
+        let mut rate = [0.0; MAX_MASSES];
         let mut prev = 0.0;
         for (i, &t) in theta.iter().enumerate() {
             let tau = t - prev;
@@ -128,31 +129,41 @@ impl Modes {
             }
             prev = t;
         }
-        let physical = |e: &[f64], r: &[f64]| {
-            let q = &self.to_physical * DVector::from_column_slice(e);
-            let v = &self.to_physical * DVector::from_column_slice(r);
-            DVector::from_iterator(2 * p, q.iter().chain(v.iter()).copied())
-        };
-        let x = physical(&eta, &rate);
+        let mut x = DVector::zeros(2 * p);
+        self.physical_into(&eta[..p], &rate[..p], x.as_mut_slice());
         if !with_jacobian {
             return (x, None);
         }
         let mut j = DMatrix::zeros(2 * p, n + 1);
         j.set_column(n, &(system.a() * &x + system.b() * level(n)));
         let tf = theta[n];
+        let columns = j.as_mut_slice();
         for i in 1..=n {
             // e^{A (t_f - T_i)} B in modal coordinates: (sin(w tau) / w, cos(w tau)) b.
             let tau = tf - theta[i - 1];
             let jump = level(i - 1) - level(i);
-            let (e, r): (Vec<f64>, Vec<f64>) = (0..p)
-                .map(|k| {
-                    let (c, sn, _) = Self::functions(self.omega[k], tau);
-                    (sn * self.b[k] * jump, c * self.b[k] * jump)
-                })
-                .unzip();
-            j.set_column(i - 1, &physical(&e, &r));
+            let (mut e, mut r) = ([0.0; MAX_MASSES], [0.0; MAX_MASSES]);
+            for k in 0..p {
+                let (c, sn, _) = Self::functions(self.omega[k], tau);
+                (e[k], r[k]) = (sn * self.b[k] * jump, c * self.b[k] * jump);
+            }
+            self.physical_into(&e[..p], &r[..p], &mut columns[2 * p * (i - 1)..2 * p * i]);
         }
         (x, Some(j))
+    }
+
+    /// Physical positions and velocities `(M^{-1/2} Q e, M^{-1/2} Q r)` of the modal ones
+    /// into `out`, summed over the modes in order (as nalgebra's product does).
+    fn physical_into(&self, e: &[f64], r: &[f64], out: &mut [f64]) {
+        let p = e.len();
+        for i in 0..p {
+            let (mut q, mut v) = (self.to_physical[(i, 0)] * e[0], self.to_physical[(i, 0)] * r[0]);
+            for k in 1..p {
+                q += self.to_physical[(i, k)] * e[k];
+                v += self.to_physical[(i, k)] * r[k];
+            }
+            (out[i], out[p + i]) = (q, v);
+        }
     }
 }
 
@@ -488,7 +499,14 @@ pub fn biased_branches(system: &System, d: f64, bias: f64) -> Vec<Vec<f64>> {
         }
     }
     let mut out: Vec<Vec<f64>> = Vec::new();
+    let mut tried: Vec<Vec<f64>> = Vec::with_capacity(seeds.len());
     for theta in seeds.into_iter().filter(|t| crate::profile::admissible(t)) {
+        // (two widths give the same seed where both are capped by the arc's length: Newton
+        // from it again would give the same profile)
+        if tried.contains(&theta) {
+            continue;
+        }
+        tried.push(theta.clone());
         if let Ok((t, _)) = polish_biased(system, d, bias, theta, 8) {
             if !out.iter().any(|o| o.iter().zip(&t).all(|(a, b)| (a - b).abs() <= 1e-7 * t[t.len() - 1])) {
                 out.push(t);

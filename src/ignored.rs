@@ -5,10 +5,11 @@
 use nalgebra::DVector;
 
 use crate::error::SolveError;
+use crate::model::System;
 use crate::propagation::TaylorScratch;
 use crate::series::{instants, is_sampled, sample_trajectory, walk_states, Flows};
 use crate::simulation::{Input, Plant, Trajectory};
-use crate::solution::{FrictionIgnored, IgnoredSeries, Sampled};
+use crate::solution::{FrictionIgnored, IgnoredSeries, Sampled, Solution};
 
 /// Samples of the friction-ignored run from which its position error and residual vibration
 /// are measured (fixed, so that the numbers do not depend on a caller's plot resolution).
@@ -18,12 +19,28 @@ pub(crate) const IGNORED_SAMPLES: usize = 256;
 /// run of `sampled`'s frictionless optimum, its comparison in `solution.frictionless` and its
 /// series on `samples` instants. `Err` where the run cannot be simulated.
 pub(crate) fn complete(plant: &Plant, sampled: &mut Sampled, samples: usize) -> Result<(), SolveError> {
-    let solution = &mut sampled.solution;
+    let (traj, measured) = measure(plant, &sampled.solution)?;
+    sampled.ignored = series(plant, &traj, measured.final_time, samples);
+    sampled.solution.frictionless = measured;
+    Ok(())
+}
+
+/// The friction-ignored comparison of `solution` (Figure 5, top): its frictionless optimum's
+/// input on `system` with friction, the final position error and the residual vibration it
+/// leaves; what [`crate::solve`] puts in `solution.frictionless`, for a solution whose
+/// comparison was left for later ([`crate::Effort::Interactive`]). `Err` where the run cannot
+/// be simulated.
+pub fn friction_ignored(system: &System, solution: &Solution) -> Result<FrictionIgnored, SolveError> {
+    measure(&Plant::new(system), solution).map(|(_, measured)| measured)
+}
+
+/// The friction-ignored run of `solution`'s frictionless optimum (its `frictionless` times)
+/// and its comparison.
+pub(crate) fn measure(plant: &Plant, solution: &Solution) -> Result<(Trajectory, FrictionIgnored), SolveError> {
     let (switches, tf) = (&solution.frictionless.control_switches, solution.frictionless.final_time);
     let traj = run(plant, switches, tf)?;
-    solution.frictionless = compare(plant, solution.displacement, &traj, switches, tf, IGNORED_SAMPLES);
-    sampled.ignored = series(plant, &traj, tf, samples);
-    Ok(())
+    let measured = compare(plant, solution.displacement, &traj, switches, tf, IGNORED_SAMPLES);
+    Ok((traj, measured))
 }
 
 /// Simulates the frictionless optimum (`switches`, `tf`) on the plant with friction, then with

@@ -54,6 +54,7 @@ pub mod wasm;
 
 pub use error::{ParameterError, SolveError};
 pub use filter::transfer_function;
+pub use ignored::friction_ignored;
 pub use model::{validate_displacement, Bound, Limits, System, SystemParams, MAX_DISPLACEMENT, MAX_MASSES, MIN_DISPLACEMENT};
 pub use series::{sample, sample_ignored};
 pub use problem::Problem;

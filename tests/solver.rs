@@ -190,6 +190,11 @@ fn warm_restart_matches_cold_solve() {
         let quick = solve_with(&sys, 1.0, Some(&base), Effort::Interactive).unwrap();
         assert!(close(quick.final_time, cold.final_time, 1e-9));
         assert!(quick.iterations < cold.iterations && quick.iterations <= 15, "{} vs {}", quick.iterations, cold.iterations);
+        // Like the page's drag step it leaves the friction-ignored comparison for later, and
+        // measured then it is the cold solve's (the same frictionless optimum, the same run).
+        assert!(quick.frictionless.position_error.is_nan() && quick.frictionless.residual_vibration.is_nan());
+        assert_eq!(frictopt::friction_ignored(&sys, &quick).unwrap(), cold.frictionless);
+        assert!(cold.frictionless.position_error > 0.05 && cold.frictionless.residual_vibration > 0.01, "{:?}", cold.frictionless);
     }
     let warm = solve(&System::benchmark(), 1.01, Some(&base)).unwrap();
     assert!(close(warm.final_time, benchmark(1.01).final_time, 1e-9));

@@ -232,13 +232,22 @@ fn jacobian_at(eval: Constraints, theta: &[f64]) -> Option<DMatrix<f64>> {
 /// Brings `theta` back to `R = 0` (every residual within `tol`) by minimum-norm Gauss-Newton
 /// steps with the Jacobian of `eval`; returns the point and its Jacobian. Each evaluation of
 /// `R` spends one of `budget`.
-pub(crate) fn restore_on(eval: Constraints, mut theta: Vec<f64>, tol: f64, budget: &mut usize) -> Option<(Vec<f64>, DMatrix<f64>)> {
+pub(crate) fn restore_on(eval: Constraints, theta: Vec<f64>, tol: f64, budget: &mut usize) -> Option<(Vec<f64>, DMatrix<f64>)> {
+    let theta = restore_point(eval, theta, tol, budget)?;
+    let j = jacobian_at(eval, &theta)?;
+    Some((theta, j))
+}
+
+/// [`restore_on`] without the Jacobian at the restored point (`eval` was last evaluated
+/// there, so [`jacobian_at`] gives it without a new run): for trial points that may be
+/// dropped, as most of [`descend_compass`]'s are.
+fn restore_point(eval: Constraints, mut theta: Vec<f64>, tol: f64, budget: &mut usize) -> Option<Vec<f64>> {
     let mut r = value(eval, &theta, budget)?;
     for _ in 0..RESTORE_ITERATIONS {
-        let j = jacobian_at(eval, &theta)?;
         if r.amax() <= tol {
-            return Some((theta, j));
+            return Some(theta);
         }
+        let j = jacobian_at(eval, &theta)?;
         let svd = j.svd(true, true);
         let smax = svd.singular_values.max();
         let delta = svd.solve(&(-&r), 1e-13 * smax).ok()?;
@@ -259,11 +268,7 @@ pub(crate) fn restore_on(eval: Constraints, mut theta: Vec<f64>, tol: f64, budge
             return None;
         }
     }
-    if r.amax() > tol {
-        return None;
-    }
-    let j = jacobian_at(eval, &theta)?;
-    Some((theta, j))
+    (r.amax() <= tol).then_some(theta)
 }
 
 /// [`descend_on`] for the plain problem (restored to `1e3` times the solver's tolerance:
@@ -367,11 +372,13 @@ fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &m
             if !admissible(&trial) {
                 continue;
             }
-            if let Some((t, jt)) = restore_on(eval, trial, tol, &mut budget) {
+            if let Some(t) = restore_point(eval, trial, tol, &mut budget) {
                 if admissible(&t) && t[n] < theta[n] * (1.0 - 1e-12) {
-                    (theta, j) = (t, jt);
-                    moved = true;
-                    break;
+                    if let Some(jt) = jacobian_at(eval, &t) {
+                        (theta, j) = (t, jt);
+                        moved = true;
+                        break;
+                    }
                 }
             }
             if budget == 0 {

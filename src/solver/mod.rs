@@ -215,11 +215,14 @@ pub fn solve(system: &System, d: f64, warm: Option<&Solution>) -> Result<Solutio
 
 /// [`solve`] with the given [`Effort`]: `Effort::Interactive` is the page's solve while a
 /// slider moves (the same answer wherever a start other than the last resorts and the
-/// descents gives a certified one).
+/// descents gives a certified one). Like the page's drag step it leaves the friction-ignored
+/// comparison for later: `frictionless` has the frictionless optimum's times and NaN for the
+/// position error and residual vibration until [`crate::friction_ignored`] measures them
+/// (the same numbers [`solve`] gives; on a warm slider step they were a fifth of its cost).
 pub fn solve_with(system: &System, d: f64, warm: Option<&Solution>, effort: Effort) -> Result<Solution, SolveError> {
     let plant = Plant::new(system);
     let thorough = effort == Effort::Thorough;
-    solve_core(&plant, d, warm, true, thorough, thorough).map(|c| c.solution)
+    solve_core(&plant, d, warm, thorough, thorough, thorough).map(|c| c.solution)
 }
 
 /// [`solve`] without the friction-ignored comparison (its `frictionless` field has the
@@ -246,6 +249,8 @@ pub enum Effort {
     /// Every start and insertion, but not the last resort: for a slider being dragged, where a
     /// step of a second would freeze the page. An uncertified answer may then have a certified
     /// one that a [`Effort::Thorough`] solve finds (the page runs one once the slider rests).
+    /// [`solve_with`] then leaves the friction-ignored comparison for
+    /// [`crate::friction_ignored`], as the page's drag step does.
     Interactive,
 }
 
@@ -459,13 +464,8 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     let n = theta.len() - 1;
     let Structure { velocity_zeros, stuck_intervals, region } = structure(&trajectory);
     let nf = frictionless.len() - 1;
-    let frictionless_summary = if comparison {
-        let run = crate::ignored::run(plant, &frictionless[..nf], frictionless[nf])?;
-        crate::ignored::compare(plant, d, &run, &frictionless[..nf], frictionless[nf], crate::ignored::IGNORED_SAMPLES)
-    } else {
-        FrictionIgnored { final_time: frictionless[nf], control_switches: frictionless[..nf].to_vec(), position_error: f64::NAN, residual_vibration: f64::NAN }
-    };
-    let solution = Solution {
+    let frictionless_summary = FrictionIgnored { final_time: frictionless[nf], control_switches: frictionless[..nf].to_vec(), position_error: f64::NAN, residual_vibration: f64::NAN };
+    let mut solution = Solution {
         displacement: d,
         final_time: theta[n],
         control_switches: theta[..n].to_vec(),
@@ -482,6 +482,9 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
         jacobian: jacobian.map(|j| j.as_slice().to_vec()),
         robust: None,
     };
+    if comparison {
+        solution.frictionless = crate::ignored::measure(plant, &solution)?.1;
+    }
     Ok(Core { solution, trajectory })
 }
 
