@@ -2,8 +2,8 @@
 //! f_c, k or d (a slider step: the page's quick solve, and one thorough warm re-solve), and a
 //! 200-point sweep over d in [0.5, 14] (Figure 10); also one residual simulation and one exact
 //! Jacobian at the paper's solution (the cost of a Newton iteration's parts).
-//! Then cold solves anywhere in the page's slider box (200 seeded points): criterion times the
-//! whole set, and the median and 99th percentile of single solves are printed.
+//! Then cold solves anywhere in the page's slider box: the median and 99th percentile of
+//! single solves at 1,000 seeded points are printed, and criterion times the first 200.
 //! Then the robust option: a cold solve and a warm re-solve at the benchmark, and one
 //! stiffness sensitivity `z` along its run.
 //! Targets (native, this machine, idle): warm re-solve <= 50 us, cold at the benchmark <= 1 ms,
@@ -18,6 +18,9 @@ use std::time::Instant;
 
 #[path = "../tests/common/slider_box.rs"]
 mod slider_box;
+
+/// Points of the slider box whose cold solves give the printed median and 99th percentile.
+const SLIDER_BOX_POINTS: usize = 1000;
 
 fn benches(c: &mut Criterion) {
     let bench = System::benchmark();
@@ -52,8 +55,11 @@ fn benches(c: &mut Criterion) {
     group.bench_function("200-point sweep d = 0.5..14", |b| b.iter(|| sweep(black_box(&bench), 0.5, 14.0, 200).unwrap()));
     group.finish();
 
+    // The percentiles from 1,000 points (about 10 s): 200 are too few for a 99th percentile
+    // where about 4% of the box (the stick-slip corner) takes over 30 ms (the first 200 of
+    // this seed hold one such point, and gave 5-7 ms).
     let mut rng = slider_box::Rng(11);
-    let points: Vec<(System, f64)> = (0..200).map(|_| slider_box::Point::random(&mut rng)).map(|p| (p.system(), p.d)).collect();
+    let points: Vec<(System, f64)> = (0..SLIDER_BOX_POINTS).map(|_| slider_box::Point::random(&mut rng)).map(|p| (p.system(), p.d)).collect();
     let mut ms: Vec<f64> = points
         .iter()
         .map(|(sys, d)| {
@@ -64,7 +70,9 @@ fn benches(c: &mut Criterion) {
         .collect();
     ms.sort_by(|a, b| a.total_cmp(b));
     let q = |f: f64| ms[((ms.len() - 1) as f64 * f).round() as usize];
-    println!("cold solve anywhere in the slider box (200 points): median {:.3} ms, p99 {:.3} ms, max {:.3} ms", q(0.5), q(0.99), q(1.0));
+    let slow = ms.iter().filter(|&&m| m > 30.0).count();
+    println!("cold solve anywhere in the slider box ({SLIDER_BOX_POINTS} points): median {:.3} ms, p99 {:.3} ms, max {:.3} ms, {slow} over 30 ms", q(0.5), q(0.99), q(1.0));
+    let points = &points[..200];
     let mut group = c.benchmark_group("slider box");
     group.sample_size(10);
     group.bench_function("200 cold solves anywhere in the slider box", |b| b.iter(|| points.iter().map(|(s, d)| solve(s, *d, None).is_ok() as usize).sum::<usize>()));
