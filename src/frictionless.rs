@@ -425,8 +425,8 @@ const PULSE_WIDTHS: [f64; 2] = [0.15, 0.35];
 
 /// The rigid-body bang-bang of the biased plant ([`rigid_body_switch`]) with the `p - 1` pulse
 /// pairs that cancel the vibration placed in its accelerating arc (`before` its switch) or in
-/// its braking arc, at the [`PULSE_PLACES`] and [`PULSE_WIDTHS`]: starting profiles, not
-/// solutions of anything.
+/// its braking arc, at the [`PULSE_PLACES`] and [`PULSE_WIDTHS`], each once: starting
+/// profiles, not solutions of anything.
 fn pulse_pair_seeds(system: &System, d: f64, bias: f64, before: bool) -> Vec<Vec<f64>> {
     let p = system.masses();
     let (t1, t2) = rigid_body_switch(system, d, bias);
@@ -447,7 +447,10 @@ fn pulse_pair_seeds(system: &System, d: f64, bias: f64, before: bool) -> Vec<Vec
                 theta.extend((0..pairs).map(|j| t1 + s * room + pulse * (j + 1) as f64));
             }
             theta.push(t1 + t2);
-            seeds.push(theta);
+            // (two widths give the same seed where both are capped by the arc's length)
+            if !seeds.contains(&theta) {
+                seeds.push(theta);
+            }
         }
     }
     seeds
@@ -459,14 +462,7 @@ fn pulse_pair_seeds(system: &System, d: f64, bias: f64, before: bool) -> Vec<Vec
 /// friction), such extremals exist on the plant with friction but not on the linear biased
 /// plant, so [`biased_branches`] cannot polish them (see [`crate::solver`]).
 pub fn braking_pulse_seeds(system: &System, d: f64, bias: f64) -> Vec<Vec<f64>> {
-    let mut seeds: Vec<Vec<f64>> = Vec::new();
-    // (two widths give the same seed where both are capped by the braking arc's length)
-    for theta in pulse_pair_seeds(system, d, bias, false) {
-        if crate::profile::admissible(&theta) && !seeds.contains(&theta) {
-            seeds.push(theta);
-        }
-    }
-    seeds
+    pulse_pair_seeds(system, d, bias, false).into_iter().filter(|t| crate::profile::admissible(t)).collect()
 }
 
 /// Other branches of the friction-biased problem: the rigid-body bang-bang of the biased plant
@@ -499,14 +495,7 @@ pub fn biased_branches(system: &System, d: f64, bias: f64) -> Vec<Vec<f64>> {
         }
     }
     let mut out: Vec<Vec<f64>> = Vec::new();
-    let mut tried: Vec<Vec<f64>> = Vec::with_capacity(seeds.len());
     for theta in seeds.into_iter().filter(|t| crate::profile::admissible(t)) {
-        // (two widths give the same seed where both are capped by the arc's length: Newton
-        // from it again would give the same profile)
-        if tried.contains(&theta) {
-            continue;
-        }
-        tried.push(theta.clone());
         if let Ok((t, _)) = polish_biased(system, d, bias, theta, 8) {
             if !out.iter().any(|o| o.iter().zip(&t).all(|(a, b)| (a - b).abs() <= 1e-7 * t[t.len() - 1])) {
                 out.push(t);
