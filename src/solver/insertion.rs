@@ -344,16 +344,28 @@ const COMPASS_STEPS: (f64, f64) = (0.02, 1e-7);
 /// [`restore_on`], and moves to the first that shortens `t_f`; where none does, `h` halves.
 /// Unlike [`descend_on`], which stops at the first kink of `t_f` (a change of the friction
 /// structure: a stop that appears, a stuck interval that ends), a step here only has to land
-/// on a shorter profile, so it crosses kinks. Stops when `h` falls below
-/// [`COMPASS_STEPS`]`.1 t_f` or after [`COMPASS_SIMULATIONS`]; returns the last point.
-fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &mut usize) -> Option<Vec<f64>> {
+/// on a shorter profile, so it crosses kinks. A step that would close a pulse (two switches
+/// crossing) is tried as the profile without that pulse instead (once per point and pulse),
+/// taken when it lands below both the current profile and `ceiling`: where the descent drives
+/// a pulse shut, the search otherwise crawls along the edge of the admissible profiles, the
+/// pulse a little thinner at each of hundreds of steps (in the bench's slider-box sample,
+/// point 509, 1,500 simulations ended at 5.74776 with a pulse `1.6e-4 t_f` wide, above the
+/// certified 5.74669 it was closing on; with the pulse taken out, 19 simulations reach it).
+/// The ceiling keeps a descent from a pulse opened at a certified extremal (a dip descent,
+/// whose start is slower than the extremal) from falling straight back onto it.
+/// Stops when `h` falls below [`COMPASS_STEPS`]`.1 t_f` or after [`COMPASS_SIMULATIONS`];
+/// returns the last point.
+fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, ceiling: f64, iterations: &mut usize) -> Option<Vec<f64>> {
     let mut budget = COMPASS_SIMULATIONS;
     let (mut theta, mut j) = restore_on(eval, theta0, tol, &mut budget)?;
-    let n = theta.len() - 1;
     let (first, last) = COMPASS_STEPS;
-    let mut h = first * theta[n];
-    while h > last * theta[n] && budget > 0 {
+    let mut h = first * theta[theta.len() - 1];
+    // The pulses whose closing was tried from the current point (the profile without one
+    // does not depend on `h`).
+    let mut closings: Vec<usize> = Vec::new();
+    while h > last * theta[theta.len() - 1] && budget > 0 {
         *iterations += 1;
+        let n = theta.len() - 1;
         let Some(basis) = null_basis(&j) else { break };
         let mut e = DVector::zeros(n + 1);
         e[n] = 1.0;
@@ -369,14 +381,23 @@ fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &m
         let mut moved = false;
         for v in &directions {
             let trial: Vec<f64> = theta.iter().zip(v.iter()).map(|(t, s)| t + h * s).collect();
-            if !admissible(&trial) {
-                continue;
-            }
+            let (trial, below) = if admissible(&trial) {
+                (trial, theta[n] * (1.0 - 1e-12))
+            } else {
+                match closed_pulse(&trial).filter(|k| !closings.contains(k)) {
+                    Some(k) => {
+                        closings.push(k);
+                        ([&theta[..k], &theta[k + 2..]].concat(), theta[n].min(ceiling * (1.0 - 1e-7)))
+                    }
+                    None => continue,
+                }
+            };
             if let Some(t) = restore_point(eval, trial, tol, &mut budget) {
-                if admissible(&t) && t[n] < theta[n] * (1.0 - 1e-12) {
+                if admissible(&t) && t[t.len() - 1] < below {
                     if let Some(jt) = jacobian_at(eval, &t) {
                         (theta, j) = (t, jt);
                         moved = true;
+                        closings.clear();
                         break;
                     }
                 }
@@ -385,9 +406,17 @@ fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &m
                 break;
             }
         }
-        h = if moved { (2.0 * h).min(first * theta[n]) } else { 0.5 * h };
+        h = if moved { (2.0 * h).min(first * theta[theta.len() - 1]) } else { 0.5 * h };
     }
     Some(theta)
+}
+
+/// The first switch `k` of `trial` (its switches, then `t_f`) whose pulse with the next one
+/// has closed (`trial[k + 1] <= trial[k]`, both switches); `None` where none has (a first
+/// switch before 0 or a last one after `t_f` closes no pulse).
+fn closed_pulse(trial: &[f64]) -> Option<usize> {
+    let n = trial.len() - 1;
+    (0..n.saturating_sub(1)).find(|&k| trial[k + 1] <= trial[k])
 }
 
 /// `v` projected on the null space of `j` (the directions that keep `R = 0` to first order).
@@ -1028,7 +1057,7 @@ fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, iterat
     let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
     let faster = |out: &mut Vec<Inserted>| out.retain(|o| o.theta[o.theta.len() - 1] < tf0);
     for start in starts {
-        let Some(t) = descend_compass(&mut plain_constraints(plant, d), start, tol, iterations) else { continue };
+        let Some(t) = descend_compass(&mut plain_constraints(plant, d), start, tol, tf0, iterations) else { continue };
         let short = without_collapsed_pulses(&t);
         let known = out.len();
         if solve_from(plant, d, short.clone(), None, false, false, &mut out, iterations) {
