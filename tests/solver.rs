@@ -493,13 +493,16 @@ fn a_saddle_among_five_switch_profiles_is_not_certified_and_is_left_for_a_faster
 }
 
 #[test]
-fn where_every_start_ends_uncertified_continuation_from_lower_friction_certifies_a_faster_answer_and_a_descent_one_faster_still() {
+fn where_every_start_ends_uncertified_the_kink_descent_certifies_a_faster_answer_before_any_continuation_in_friction() {
     // A point of the stick-slip corner (light pushed mass, heavy load, strong friction) from the
-    // 5,000-point coverage run: every cold start and switch-pair insertion ended on uncertified
+    // 5,000-point coverage run: every cold start and switch-pair insertion ends on uncertified
     // extremals, the fastest the friction-biased 5.5977400352 (its switching function has the
-    // wrong sign at t = 3.6447). Solving at a third of the friction and continuing upwards finds
-    // a five-switch extremal that passes Pontryagin's conditions and the second-order check,
-    // and is faster (value from this solver, checked here by re-simulation and its certificate).
+    // wrong sign at t = 3.6447). Until session 28 the continuation from a third of the friction
+    // ran first here (eight solves), finding a certified five-switch 5.5779672122, and the
+    // descents after it a faster certified 5.4529420551 (a slider path of the coverage run had
+    // reached a 5.4566 before they did). Since session 29 the kink descent runs first and
+    // reaches the same 5.4529420551 (value from this solver, checked here by its certificate
+    // and the independent Euler simulation), so the continuation does not run.
     let sys = System::new(SystemParams {
         masses: vec![0.13859417448991462, 2.699858714202147],
         stiffness: vec![4.053336592340584],
@@ -510,25 +513,37 @@ fn where_every_start_ends_uncertified_continuation_from_lower_friction_certifies
     .unwrap();
     let d = 6.516523003549372;
     let cold = solve(&sys, d, None).unwrap();
-    let lower = cold.candidates.iter().find(|c| c.origin == frictopt::Origin::FromLowerFriction && c.control_switches.len() == 5).expect("the extremal continued from lower friction");
-    assert!(close(lower.final_time, 5.5779672122, 1e-8), "{:.10}", lower.final_time);
-    let plant = Plant::new(&sys);
-    let traj = plant.simulate(&Input::bang_bang(sys.u_max(), &lower.control_switches), lower.final_time).unwrap();
-    assert!((&traj.final_state - sys.target(d)).amax() <= 1e-9 * d);
-    assert!(frictopt::certificate::certify(&plant, &traj).certified);
-    // Its pushed mass sticks, and no cold start landed on a certified extremal: the descents
-    // from the landings below it end at a faster certified five-switch answer (a slider path
-    // of the coverage run reached a 5.4566 here before they did; feasible by the independent
-    // Euler simulation).
     assert!(cold.certificate.certified, "{:?}", cold.certificate.note);
     assert_eq!(cold.origin, frictopt::Origin::KinkDescent);
     assert_eq!(cold.control_switches.len(), 5);
     assert!(close(cold.final_time, 5.4529420551, 1e-9), "{:.10}", cold.final_time);
+    assert!(!cold.candidates.iter().any(|c| c.origin == frictopt::Origin::FromLowerFriction), "the continuation in friction ran");
+    let biased = cold.candidates.iter().find(|c| c.origin == frictopt::Origin::FrictionBiased).expect("the friction-biased landing");
+    assert!(close(biased.final_time, 5.5977400352, 1e-8), "{:.10}", biased.final_time);
     reaches_the_target_by_euler([0.13859417448991462, 2.699858714202147], 4.053336592340584, 2.7298071686901886, 0.8845758916589078, d, &cold);
     // A warm start from a nearby displacement gives the same answer.
     let near = solve(&sys, 0.99 * d, None).unwrap();
     let warm = solve(&sys, d, Some(&near)).unwrap();
     assert!(close(warm.final_time, cold.final_time, 1e-9 * cold.final_time), "{:.10} vs {:.10}", warm.final_time, cold.final_time);
+}
+
+#[test]
+fn where_the_kink_descent_leaves_nothing_certified_the_continuation_in_friction_still_runs() {
+    // Point 138 of the bench's slider-box sample (seed 11): the cold starts, insertions and
+    // the first kink descent leave nothing certified, so the continuation from a third of the
+    // friction runs after the descent (its two three-switch extremals are slower and
+    // uncertified), and the nearby displacements and the descent again from what they give
+    // reach a certified five-switch 11.4491775079 (the same answer as before session 29, when
+    // the continuation ran first; value from this solver, checked by its certificate and the
+    // independent Euler simulation).
+    let (m, k, u, fc, d) = ([0.278802386791231, 4.556753697041083], 1.9933782269941624, 1.4653892795490133, 0.36618180758069685, 9.357427836310443);
+    let sys = System::new(SystemParams { masses: m.to_vec(), stiffness: vec![k], u_max: u, friction: fc, ..Default::default() }).unwrap();
+    let cold = solve(&sys, d, None).unwrap();
+    assert!(cold.candidates.iter().any(|c| c.origin == frictopt::Origin::FromLowerFriction), "the continuation in friction did not run");
+    assert!(cold.certificate.certified, "{:?}", cold.certificate.note);
+    assert_eq!(cold.origin, frictopt::Origin::KinkDescent);
+    assert!(close(cold.final_time, 11.4491775079, 1e-9), "{:.10}", cold.final_time);
+    reaches_the_target_by_euler(m, k, u, fc, d, &cold);
 }
 
 #[test]

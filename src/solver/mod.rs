@@ -315,8 +315,11 @@ const LOWER_FRICTION_STEPS: usize = 8;
 /// runs the cold starts and insertions again where one is lost), and at `f_c` every extremal of
 /// the last one tracked by Newton into `search` (origin [`Origin::FromLowerFriction`]). Measured
 /// on the 66 failing points of the 5,000-point coverage run before it existed, this certified
-/// a third of them, at about 0.7 s each (native; the price of that corner). Returns true
-/// when something new was found.
+/// a third of them, at about 0.7 s each (native; the price of that corner). Since session 29
+/// a thorough solve runs the kink descent first where a start reached the target: in the
+/// bench's 1,000-point slider-box sample this then runs at 1 point instead of 12 (where it
+/// took up to 17,000 of a cold solve's 22,000 simulations), with the same answers. Returns
+/// true when something new was found.
 fn from_lower_friction(search: &mut Search) -> bool {
     let plant = search.plant;
     let sys = plant.system();
@@ -392,8 +395,9 @@ fn from_nearby_displacement(search: &mut Search) -> bool {
 }
 
 /// The solve: every start, then (with `fallback`) the lower-friction and nearby-displacement
-/// last resorts, then (with `descent`) the kink-crossing descent where nothing is certified;
-/// with `comparison`, the friction-ignored run as well.
+/// last resorts and (with `descent`) the kink-crossing descent where nothing is certified (the
+/// descent before the lower-friction continuation where a start reached the target); with
+/// `comparison`, the friction-ignored run as well.
 fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, fallback: bool, descent: bool) -> Result<Core, SolveError> {
     validate_displacement(d)?;
     let system = plant.system();
@@ -433,9 +437,12 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
         other => other,
     };
     // Still nothing certified: continuation in friction from the answer at a lower friction
-    // (warm solves too, so that they give the cold answer).
+    // (warm solves too, so that they give the cold answer). With the descent, that comes after
+    // it where a start reached the target: the descent certifies most of these points at a
+    // fraction of the cost (eight solves of the cold starts and insertions).
     let certified = chosen.as_ref().is_some_and(|c| c.certificate.certified);
-    let chosen = if fallback && !certified && from_lower_friction(&mut search) { choose(plant, d, search.found.clone()).or(chosen) } else { chosen };
+    let lower_after_descent = descent && chosen.is_some();
+    let chosen = if fallback && !lower_after_descent && !certified && from_lower_friction(&mut search) { choose(plant, d, search.found.clone()).or(chosen) } else { chosen };
     // No start reached the target: the answers at the displacements either side, tracked here
     // (in a warm solve too, which so reaches what the cold solve reaches, whatever its route
     // brought).
@@ -446,6 +453,19 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     // the fastest candidate.
     let chosen = match chosen {
         Some(c) if descent && !c.certificate.certified && kink_descent(&mut search, &c) => Some(choose(plant, d, search.found.clone()).unwrap_or(c)),
+        other => other,
+    };
+    // (With the descent: the lower-friction continuation where it left nothing certified, and
+    // the descent again from what that gives.)
+    let chosen = match chosen {
+        Some(c) if lower_after_descent && fallback && !c.certificate.certified && from_lower_friction(&mut search) => {
+            let c = choose(plant, d, search.found.clone()).unwrap_or(c);
+            if !c.certificate.certified && kink_descent(&mut search, &c) {
+                Some(choose(plant, d, search.found.clone()).unwrap_or(c))
+            } else {
+                Some(c)
+            }
+        }
         other => other,
     };
     // Still nothing certified where the starts reached the target: the displacements either
