@@ -316,7 +316,7 @@ const LOWER_FRICTION_STEPS: usize = 8;
 /// the last one tracked by Newton into `search` (origin [`Origin::FromLowerFriction`]). Measured
 /// on the 66 failing points of the 5,000-point coverage run before it existed, this certified
 /// a third of them, at about 0.7 s each (native; the price of that corner). Since session 29
-/// a thorough solve runs the kink descent first where a start reached the target: in the
+/// a thorough solve runs the kink descent first wherever a candidate reached the target: in the
 /// bench's 1,000-point slider-box sample this then runs at 1 point instead of 12 (where it
 /// took up to 17,000 of a cold solve's 22,000 simulations), with the same answers. Returns
 /// true when something new was found.
@@ -396,8 +396,8 @@ fn from_nearby_displacement(search: &mut Search) -> bool {
 
 /// The solve: every start, then (with `fallback`) the lower-friction and nearby-displacement
 /// last resorts and (with `descent`) the kink-crossing descent where nothing is certified (the
-/// descent before the lower-friction continuation where a start reached the target); with
-/// `comparison`, the friction-ignored run as well.
+/// descent before the lower-friction continuation wherever a candidate reached the target);
+/// with `comparison`, the friction-ignored run as well.
 fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, fallback: bool, descent: bool) -> Result<Core, SolveError> {
     validate_displacement(d)?;
     let system = plant.system();
@@ -438,8 +438,8 @@ fn solve_core(plant: &Plant, d: f64, warm: Option<&Solution>, comparison: bool, 
     };
     // Still nothing certified: continuation in friction from the answer at a lower friction
     // (warm solves too, so that they give the cold answer). With the descent, that comes after
-    // it where a start reached the target: the descent certifies most of these points at a
-    // fraction of the cost (eight solves of the cold starts and insertions).
+    // it wherever a candidate reached the target: the descent certifies most of these points
+    // at a fraction of the cost (eight solves of the cold starts and insertions).
     let certified = chosen.as_ref().is_some_and(|c| c.certificate.certified);
     let lower_after_descent = descent && chosen.is_some();
     let chosen = if fallback && !lower_after_descent && !certified && from_lower_friction(&mut search) { choose(plant, d, search.found.clone()).or(chosen) } else { chosen };
