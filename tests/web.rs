@@ -603,15 +603,15 @@ fn summaries_name_the_final_time_and_follow_the_solve() {
 #[wasm_bindgen_test]
 fn a_result_says_whether_it_is_a_certified_answer() {
     // The benchmark is a certified answer with no failure; a point of the slider box without a
-    // certified answer (found by the long coverage run; natively 5.6836, faster than a
-    // certified 5.7520) still returns its best candidate, with the certificate's reason,
-    // instead of an error.
+    // certified answer (one of the three of the long coverage run; natively 11.0218, its
+    // switching function of the wrong sign at t = 9.5330) still returns its best candidate,
+    // with the certificate's reason, instead of an error.
     let r = solve(&params(BENCHMARK));
     assert!(get(&r, "failure").is_null(), "{}", show(&get(&r, "failure")));
     let cert = get(&get(&r, "solution"), "certificate");
     assert_eq!(get(&cert, "certified").as_bool(), Some(true));
     let r = solve(&with(
-        r#""masses":[0.10975410667547962,1.6549515665253884],"stiffness":[2.8882100899155874],"u_max":1.8833111609970028,"friction":0.48890079439007933,"displacement":8.047501557242812"#,
+        r#""masses":[0.9505309885550819,4.3818075935328205],"stiffness":[2.1321760567588495],"u_max":2.9547786675058796,"friction":0.21023318722449597,"displacement":15.752909947268206"#,
     ));
     let cert = get(&get(&r, "solution"), "certificate");
     assert_eq!(get(&cert, "certified").as_bool(), Some(false));

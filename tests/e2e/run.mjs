@@ -641,15 +641,16 @@ test('hover read-outs equal the exported CSV at that instant; the cursor and the
   await closePage(phone);
 });
 
-// A point of the slider box where the fastest candidate fails Pontryagin's conditions (found
-// by the long coverage run, tests/coverage.rs; natively the quick solve gives 5.7800, not
-// certified, and the thorough one 5.6836, not certified, faster than a certified 5.7520):
-// light pushed mass, strong friction. (Session 20's point, m = 0.232, 4.084, is certified
-// since session 21: the nearby-displacement resort runs wherever nothing is certified.)
-const UNCERTIFIED = 'm1=0.10975410667547962&m2=1.6549515665253884&k=2.8882100899155874&U=1.8833111609970028&fc=0.48890079439007933&d=8.047501557242812';
+// A point of the slider box where the fastest candidate fails Pontryagin's conditions (one of
+// the three of the long coverage run, tests/coverage.rs; natively the quick solve and the
+// thorough one, 0.5 s, both give 11.0218, not certified: its switching function has the wrong
+// sign at t = 9.5330). (Session 20's point, m = 0.232, 4.084, is certified since session 21,
+// and session 28's, m = 0.110, 1.655, since session 29, whose descent reaches a certified
+// 5.6798 there.)
+const UNCERTIFIED = 'm1=0.9505309885550819&m2=4.3818075935328205&k=2.1321760567588495&U=2.9547786675058796&fc=0.21023318722449597&d=15.752909947268206';
 // A displacement beside it where the quick solve is not certified either and the thorough
-// one, natively 0.2 s, certifies a faster 5.6796.
-const UNCERTIFIED_NEXT_D = '8.047';
+// one, natively 0.36 s, finds nothing certified either (11.0208).
+const UNCERTIFIED_NEXT_D = '15.75';
 
 // A point of the stick-slip corner whose fastest manoeuvre is certified at a grazing stop
 // (tests/solver.rs, rounded as a shared link rounds it; 11.3071 natively).
@@ -768,12 +769,6 @@ test('a point without a certified answer draws its best candidate, marked, and s
   for (const [name, url] of Object.entries(await canvasImages(page))) {
     if (name !== 'sweep') check(url.length > 5000 && url !== blank, `#plot-${name} is empty`);
   }
-  // The page opens with the quick solve, as for a slider step, and the thorough search then runs
-  // in the worker: it also finds a slower extremal, which the note names (it meets
-  // Pontryagin's conditions, but the drawn candidate is faster, so it is not the optimum).
-  await page.waitForFunction(() => document.getElementById('status').textContent.includes("meets Pontryagin's conditions exists"), null, { timeout: 30000 })
-    .catch(async () => check(false, `status "${await text(page, '#status')}" does not name the slower extremal`));
-  await screenshot(page, 'uncertified');
   // A control being moved asks for a quick ("interactive") solve; once the controls rest and
   // the answer is still not certified, the page says so and searches further.
   await page.evaluate(() => {
@@ -805,6 +800,12 @@ test('a point without a certified answer draws its best candidate, marked, and s
   const quick = log.findIndex((t) => /not certified/.test(t)); // the quick answer (it tracks the extremals it knew)
   const further = log.findIndex((t) => t.includes('searching further'));
   check(quick >= 0 && further > quick, `status sequence after typing d: ${JSON.stringify(log)}`);
+  // The further search found nothing certified either: the page keeps the best candidate,
+  // marked, and says why (the certificate's reason) and what to try.
+  const after = await text(page, '#status');
+  check(after.includes('not certified optimal') && after.includes('a faster manoeuvre exists') && after.includes('slider'), `status after the further search "${after}"`);
+  check(await page.evaluate(() => document.body.classList.contains('uncertified')), 'plots not marked "not certified" after the further search');
+  await screenshot(page, 'uncertified');
   await page.click('#reset');
   await frames(page);
   await benchmarkDefaults(page);
