@@ -753,13 +753,21 @@ test('an uncertified robust answer names the kink its descent stopped at and is 
 
 test('a point without a certified answer draws its best candidate, marked, and says what to do', async (env) => {
   const page = await open(env, `index.html?${UNCERTIFIED}`);
-  // (300 ms after the quick answer the page starts the further search and says so; on a loaded
-  // machine that can happen before this first look, so read the verdict outside that search)
-  const outside = () => {
-    const t = document.getElementById('status').textContent;
-    return !t.includes('searching further') && t;
+  // 300 ms after the quick answer the page starts the further search and says so; it finds
+  // nothing certified either here. Read the verdict once that search has ended (the status
+  // recorded from the first look, which on a loaded machine can come after the search began),
+  // so that the worker is idle when d is typed below.
+  await page.evaluate(() => {
+    const el = document.getElementById('status');
+    window.firstSearch = [el.textContent];
+    new MutationObserver(() => window.firstSearch.push(el.textContent)).observe(el, { childList: true, characterData: true, subtree: true });
+  });
+  const ended = () => {
+    const log = window.firstSearch;
+    const began = log.findIndex((t) => t.includes('searching further'));
+    return began >= 0 && log.length > began + 1 && !log[log.length - 1].includes('searching further') && log[log.length - 1];
   };
-  const status = await (await page.waitForFunction(outside, null, { timeout: 30000 })).jsonValue();
+  const status = await (await page.waitForFunction(ended, null, { timeout: 30000 })).jsonValue();
   check(/not certified|no manoeuvre/.test(status), `status "${status}" does not say the answer is not certified`);
   check(status.includes('slider'), `status "${status}" does not say which slider to move`);
   check(await page.evaluate(() => document.body.classList.contains('uncertified')), 'plots not marked "not certified"');
