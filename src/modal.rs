@@ -193,6 +193,91 @@ impl Modes {
         }
     }
 
+    /// Modal coordinates `(S^{-1} q, S^{-1} v, S^{-1} f_v)` of a state and a forcing, on the
+    /// stack.
+    fn coordinates(&self, x: &DVector<f64>, f: &DVector<f64>) -> [[f64; MAX_MASSES]; 3] {
+        let p = self.mu.len();
+        let (xs, fs, si) = (x.as_slice(), f.as_slice(), self.s_inv.as_slice());
+        let mut out = [[0.0; MAX_MASSES]; 3];
+        for j in 0..p {
+            let col = &si[j * p..(j + 1) * p];
+            for k in 0..p {
+                out[0][k] += col[k] * xs[j];
+                out[1][k] += col[k] * xs[p + j];
+                out[2][k] += col[k] * fs[p + j];
+            }
+        }
+        out
+    }
+
+    /// The rigid mode: the one of least `mu` (0, to rounding, for a free chain).
+    fn rigid(&self) -> usize {
+        (0..self.mu.len()).min_by(|&i, &j| self.mu[i].total_cmp(&self.mu[j])).unwrap_or(0)
+    }
+
+    /// The longest `tau` in `[0, limit]` over which `sigma v_i` (the velocity of mass `i`)
+    /// provably stays positive along `x' = A x + f` from `x`; 0 where this bound cannot show
+    /// it for any `tau`.
+    ///
+    /// Each mode's velocity is `b_k(tau) = b_k cos(w_k tau) + g_k sin(w_k tau) / w_k`,
+    /// `g_k = phi_k - mu_k a_k`: a vibration of constant amplitude `sqrt(b_k^2 + g_k^2 / mu_k)`,
+    /// and for the rigid mode `b_r + g_r tau`, to within `mu_r (|b_r| tau^2 / 2 +
+    /// |g_r| tau^3 / 6)` (where rounding leaves `mu_r` not quite 0). So `sigma v_i` is at least
+    /// a line less the amplitudes, weighted by the mode shapes at mass `i`, and stays positive
+    /// while that line is above them, with a relative margin of [`BOUND_MARGIN`] for rounding.
+    pub fn velocity_positive_for(&self, x: &DVector<f64>, f: &DVector<f64>, i: usize, sigma: f64, limit: f64) -> f64 {
+        let p = self.mu.len();
+        let [a, b, phi] = self.coordinates(x, f);
+        let r = self.rigid();
+        let shape = |k: usize| self.s[(i, k)];
+        let (mu_r, g_r) = (self.mu[r], phi[r] - self.mu[r] * a[r]);
+        let mut swing = shape(r).abs() * mu_r * limit * limit * (0.5 * b[r].abs() + g_r.abs() * limit / 6.0);
+        for k in (0..p).filter(|&k| k != r) {
+            let mu = self.mu[k];
+            if !(mu > 0.0) {
+                return 0.0;
+            }
+            let g = phi[k] - mu * a[k];
+            swing += shape(k).abs() * (b[k] * b[k] + g * g / mu).sqrt();
+        }
+        let (start, slope) = (sigma * shape(r) * b[r], sigma * shape(r) * g_r);
+        let clear = start - swing - BOUND_MARGIN * (start.abs() + swing + slope.abs() * limit);
+        if !(clear > 0.0) {
+            0.0
+        } else if slope >= 0.0 {
+            limit
+        } else {
+            (clear / -slope).min(limit)
+        }
+    }
+
+    /// True when the force `gradient . x(tau) + u` provably stays inside `(-level, level)` for
+    /// every `tau` in `[0, limit]` along the unforced flow `x' = A x` from `x` (a held mass:
+    /// the stuck flow, whose forcing is 0). The gradient sees positions only (an undamped
+    /// chain); each mode moves them as `a_k cos(w_k tau) + b_k sin(w_k tau) / w_k`, of
+    /// amplitude `sqrt(a_k^2 + b_k^2 / mu_k)`, and the rigid mode (`mu = 0` exactly) as
+    /// `a_r + b_r tau`.
+    pub fn force_inside_for(&self, x: &DVector<f64>, gradient: &DVector<f64>, u: f64, level: f64, limit: f64) -> bool {
+        let p = self.mu.len();
+        let zero = DVector::zeros(x.len());
+        let [a, b, _] = self.coordinates(x, &zero);
+        let weight = |k: usize| (0..p).map(|j| gradient[j] * self.s[(j, k)]).sum::<f64>();
+        let (mut centre, mut drift, mut swing) = (u, 0.0, 0.0);
+        for k in 0..p {
+            let (mu, w) = (self.mu[k], weight(k));
+            if mu == 0.0 {
+                centre += w * a[k];
+                drift += (w * b[k]).abs();
+            } else if mu > 0.0 {
+                swing += w.abs() * (a[k] * a[k] + b[k] * b[k] / mu).sqrt();
+            } else {
+                return false;
+            }
+        }
+        let reach = centre.abs() + drift * limit + swing;
+        reach + BOUND_MARGIN * (reach + level) < level
+    }
+
     /// `x(tau)` as [`Modes::advance_into`], and with it `z(tau) = dx(tau)/dr`, `r` a factor on
     /// every stiffness, from `z(0) = z`: `z' = A z + A_r x` with `A_r = dA/dr` (the augmented
     /// system of [`crate::robust`]). Scaling the springs scales `W` to `r W`, so the modes keep
@@ -225,6 +310,11 @@ impl Modes {
         (back(&a, &b), back(&za, &zb))
     }
 }
+
+/// Relative margin of the bounds of [`Modes::velocity_positive_for`] and
+/// [`Modes::force_inside_for`] against rounding: where a velocity or force comes closer than
+/// that to its level, the simulation's exact step-by-step search decides.
+const BOUND_MARGIN: f64 = 1e-9;
 
 /// `(cos(sqrt(mu) tau), sin(sqrt(mu) tau) / sqrt(mu))`, continuous at `mu = 0` (`(1, tau)`).
 fn functions(mu: f64, tau: f64) -> (f64, f64) {
@@ -313,6 +403,64 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_event_bounds_hold_on_every_stretch_they_give_and_give_long_ones() {
+        // Seeded random states and forcings on every chain of `systems()`: wherever
+        // `velocity_positive_for` gives a stretch, `sigma v_s` sampled densely along the exact
+        // flow (the modal step, checked above) stays positive on it; wherever
+        // `force_inside_for` holds, the force on the held mass stays inside the level on the
+        // stuck flow. And the bounds are not empty: a large rigid velocity (or a force far
+        // inside the level) gives the whole limit.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (mut stretches, mut holds) = (0, 0);
+        for sys in systems() {
+            let n = sys.dim();
+            let (s, q) = (sys.actuated(), sys.velocity_index());
+            let (sliding, stuck) = (Modes::sliding(&sys).unwrap(), Modes::stuck(&sys).unwrap());
+            let gradient = sys.force_gradient();
+            for trial in 0..200 {
+                let mut x = DVector::from_fn(n, |_, _| 3.0 * next());
+                // a rigid drift of every velocity, large in some trials
+                let drift = if trial % 4 == 0 { 10.0 } else { next() };
+                for i in 0..sys.masses() {
+                    x[sys.masses() + i] += drift;
+                }
+                let f = sys.b() * (2.0 * next());
+                let sigma = if x[q] >= 0.0 { 1.0 } else { -1.0 };
+                let limit = 20.0 * next().abs();
+                let free = sliding.velocity_positive_for(&x, &f, s, sigma, limit);
+                assert!((0.0..=limit).contains(&free));
+                if free > 0.0 {
+                    stretches += 1;
+                    let mut out = DVector::zeros(n);
+                    for k in 0..=2000 {
+                        sliding.advance_into(&x, &f, free * k as f64 / 2000.0, &mut out);
+                        assert!(sigma * out[q] > 0.0, "{:?}: sigma v_s = {} at {} of {free}", sys.params(), sigma * out[q], free * k as f64 / 2000.0);
+                    }
+                }
+                // stuck: the held mass at rest
+                x[q] = 0.0;
+                let (u, level) = (next(), 2.0 + 40.0 * next().abs());
+                if stuck.force_inside_for(&x, &gradient, u, level, limit) {
+                    holds += 1;
+                    let (mut out, zero) = (DVector::zeros(n), DVector::zeros(n));
+                    for k in 0..=2000 {
+                        stuck.advance_into(&x, &zero, limit * k as f64 / 2000.0, &mut out);
+                        let force = gradient.dot(&out) + u;
+                        assert!(force.abs() < level, "{:?}: force {force} against {level}", sys.params());
+                    }
+                }
+            }
+        }
+        assert!(stretches > 100 && holds > 100, "{stretches} stretches, {holds} holds");
     }
 
     #[test]

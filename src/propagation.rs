@@ -4,16 +4,16 @@
 //! - the augmented matrix exponential of eq. (51),
 //!   `exp([[A, f], [0, 0]] t) = [[e^{At}, int_0^t e^{A(t-tau)} f dtau], [0, 1]]`, for whole
 //!   segments and cached fixed steps;
-//! - its Taylor series on short steps (`||A||_1 tau <= 1`, 18 terms: the remainder is below
-//!   `1 / 19! < 1e-17` relative, under rounding), which gives the state as a polynomial in `tau` so that event instants
-//!   (a velocity reaching zero, a force reaching the friction level) are found as polynomial
-//!   roots to machine precision, the first on each step and none skipped
-//!   ([`first_descent_root`]).
+//! - its Taylor series on short steps (`||D^-1 A D||_1 tau <= 1` for a balancing diagonal `D`,
+//!   18 terms: the remainder is below `1 / 19! < 1e-17` relative, under rounding), which gives
+//!   the state as a polynomial in `tau` so that event instants (a velocity reaching zero, a
+//!   force reaching the friction level) are found as polynomial roots to machine precision,
+//!   the first on each step and none skipped ([`first_descent_root`]).
 
 use nalgebra::{DMatrix, DVector};
 
 /// Number of Taylor terms used on a step of length at most [`max_step`].
-/// With `||A||_1 tau <= 1`, the remainder is below `1 / 19! < 1e-17`.
+/// With `||D^-1 A D||_1 tau <= 1` ([`max_step`]), the remainder is below `1 / 19! < 1e-17`.
 pub const TAYLOR_TERMS: usize = 18;
 
 /// `y <- A x + beta y`: the operations of nalgebra's `y.gemv(1.0, a, x, beta)` in its order
@@ -190,14 +190,22 @@ pub struct Flow {
     step: f64,
     phi: DMatrix<f64>,
     gamma: DVector<f64>,
+    /// [`max_step`] of `a`: the longest step taken by the Taylor series.
+    taylor_step: f64,
 }
 
-/// Largest step for Taylor evaluation of `e^{A tau}`: `1 / ||A||_1`, at most 1 (the remainder
-/// of [`TAYLOR_TERMS`] terms is then below `1 / 19!` relative, under rounding). Until session
-/// 26 it was half that, with a remainder of `2e-23`: twice the steps for nothing but the
-/// rounding the event search and the sampler work to.
+/// Largest step for Taylor evaluation of `e^{A tau}`: `1 / ||D^-1 A D||_1` for the diagonal
+/// scaling `D` of [`balanced_norm`], at most 1. The Taylor polynomial of `e^{A tau} x` is the
+/// same in any coordinates, and in the scaled ones (`y = D^-1 x`, `y' = D^-1 A D y`) the
+/// remainder of [`TAYLOR_TERMS`] terms is below `1 / 19!` relative, under rounding.
+///
+/// Until session 30 the bound was `1 / ||A||_1`: a light pushed mass on a stiff spring gives
+/// `A` a large spring column (`k / m_1`) beside unit columns (`x' = v`), so that norm exceeds
+/// the fastest vibration's frequency, about its square root, by up to 6 times in the page's
+/// slider box, and the simulation took that many more steps than it needs. (Until session 26
+/// it was half that again, for nothing but the rounding the event search works to.)
 pub fn max_step(a: &DMatrix<f64>) -> f64 {
-    let norm = a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let norm = balanced_norm(a);
     if norm > 0.0 {
         (1.0 / norm).min(1.0)
     } else {
@@ -205,17 +213,62 @@ pub fn max_step(a: &DMatrix<f64>) -> f64 {
     }
 }
 
+/// Power steps of [`balanced_norm`] (it settles in about ten on the page's chains).
+const BALANCING_STEPS: usize = 24;
+
+/// Largest ratio of two entries of the scaling `D` of [`balanced_norm`]. The remainder of the
+/// Taylor series is below `1 / 19!` of the state's size in the scaled coordinates, so at
+/// most this ratio times that, about `eps`, in the plant's own. A chain of the page's slider
+/// box needs at most 10 (the frequency of its springs, which weighs velocities against
+/// positions); a matrix that only feeds some coordinates (the doubled system of
+/// [`crate::reachable`], whose integral block feeds nothing) would otherwise scale those
+/// without limit and lose the others' accuracy.
+const BALANCING_SPREAD: f64 = 16.0;
+
+/// `min ||D^-1 A D||_1` over positive diagonal `D` with entries within [`BALANCING_SPREAD`]
+/// of each other, nearly: the smallest of `||A||_1` and the norms of the scalings met on the
+/// way to the optimum. Without the limit that optimum is the spectral radius of `|A|` (the
+/// entrywise absolute values), reached by `D = diag(1 / y)` for the left Perron vector `y`
+/// of `|A|`: column `i` of the scaled matrix sums to `(y^T |A|)_i / y_i`, and any positive
+/// `y` gives such a norm (the Collatz-Wielandt bound). `y` comes from power steps on
+/// `|A| + s I`, shifted by the latest norm `s` so that the `+-w` pairs of a chain's spectrum
+/// do not stall them, each clamped to the spread. For a chain, `[[0, I], [-M^-1 K, -M^-1 C]]`,
+/// this weighs velocities against positions by about the frequency of the springs.
+pub fn balanced_norm(a: &DMatrix<f64>) -> f64 {
+    let n = a.nrows();
+    let mut best = one_norm(a);
+    let mut y = vec![1.0; n];
+    let mut z = vec![0.0; n];
+    for _ in 0..BALANCING_STEPS {
+        let top = y.iter().fold(0.0, |m: f64, &v| m.max(v));
+        if !(top > 0.0 && top.is_finite()) {
+            break;
+        }
+        y.iter_mut().for_each(|yi| *yi = (*yi / top).max(1.0 / BALANCING_SPREAD));
+        for (i, zi) in z.iter_mut().enumerate() {
+            *zi = a.column(i).iter().zip(&y).map(|(aji, yj)| aji.abs() * yj).sum();
+        }
+        let norm = z.iter().zip(&y).map(|(zi, yi)| zi / yi).fold(0.0, f64::max);
+        if norm < best {
+            best = norm;
+        }
+        y.iter_mut().zip(&z).for_each(|(yi, zi)| *yi = zi + best * *yi);
+    }
+    best
+}
+
 impl Flow {
     /// Builds the flow and caches the exact step of length `step`.
     pub fn new(a: DMatrix<f64>, f: DVector<f64>, step: f64) -> Self {
         let (phi, gamma) = augmented_exp(&a, &f, step);
-        Self { a, f, step, phi, gamma }
+        Self::with_step(a, f, step, phi, gamma)
     }
 
     /// The flow with its exact step of length `step` given (`phi = e^{A step}`, `gamma` its
     /// forced part), computed by the caller in another exact way (the plant's modes).
     pub fn with_step(a: DMatrix<f64>, f: DVector<f64>, step: f64, phi: DMatrix<f64>, gamma: DVector<f64>) -> Self {
-        Self { a, f, step, phi, gamma }
+        let taylor_step = max_step(&a);
+        Self { a, f, step, phi, gamma, taylor_step }
     }
 
     /// The cached step length.
@@ -248,7 +301,7 @@ impl Flow {
     pub fn advance(&self, x: &DVector<f64>, tau: f64) -> DVector<f64> {
         if (tau - self.step).abs() <= 1e-13 * self.step {
             &self.phi * x + &self.gamma
-        } else if tau.abs() <= max_step(&self.a) {
+        } else if tau.abs() <= self.taylor_step {
             self.taylor(x, tau)
         } else {
             let (phi, gamma) = augmented_exp(&self.a, &self.f, tau);
@@ -264,7 +317,7 @@ impl Flow {
         if (tau - self.step).abs() <= 1e-13 * self.step {
             affine(&mut scratch.out, &self.phi, x, 1.0, &self.gamma);
             std::mem::swap(x, &mut scratch.out);
-        } else if tau.abs() <= max_step(&self.a) {
+        } else if tau.abs() <= self.taylor_step {
             taylor_into(&self.a, &self.f, x, tau, scratch);
             std::mem::swap(x, &mut scratch.out);
         } else {
@@ -281,7 +334,7 @@ impl Flow {
 }
 
 /// The Taylor series of the flow `x' = A x + f` from `x` over `tau` (accurate for
-/// `||A||_1 tau <= 1`, see [`max_step`]).
+/// `tau <= max_step(A)`).
 pub fn taylor(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f64) -> DVector<f64> {
     let mut scratch = TaylorScratch::new(x.len());
     taylor_into(a, f, x, tau, &mut scratch);
@@ -310,7 +363,8 @@ pub fn taylor_into(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f6
     let TaylorScratch { out, d, next } = scratch;
     affine(d, a, x, 1.0, f);
     out.as_mut_slice().copy_from_slice(x.as_slice());
-    // Terms shrink at least geometrically (ratio ||A|| tau / k <= 1/2): stop once the last one
+    // Terms shrink at least geometrically in the balanced coordinates of `max_step` (ratio
+    // ||D^-1 A D|| tau / k <= 1/2), and in these within the scaling's spread: stop once the last one
     // is below rounding of the result, whose size is that of `x + tau x'` to within a factor
     // e^(1/2) (measured once: two `amax` per term cost as much as the term).
     let size = amax(x).max(tau.abs() * amax(d));
@@ -428,25 +482,34 @@ pub fn first_descent_root(c: &[f64], tau_max: f64) -> Option<f64> {
     if c0 < 0.0 {
         return Some(0.0);
     }
-    // Quick rejection (most steps): g(tau) >= L(tau) = c_0 + c_1 tau - sum_{k>=2} |c_k| tau^k,
-    // which is concave with L(0) = c_0 >= 0, so L(tau_max) > 0 makes g > 0 on (0, tau_max].
-    if let Some((&c1, rest)) = higher.split_first() {
-        // sum_{k>=2} |c_k| tau^k = tau^2 (even + tau odd), the even and odd powers summed by
-        // Horner in tau^2 as two independent chains (one chain of 17 dependent steps was
-        // most of the cost of the calls this test settles)
-        let t2 = tau_max * tau_max;
-        let (mut even, mut odd) = (0.0, 0.0);
-        for pair in rest.chunks(2).rev() {
-            even = even * t2 + pair[0].abs();
-            if let Some(ck) = pair.get(1) {
-                odd = odd * t2 + ck.abs();
-            }
-        }
-        if c0 + c1 * tau_max > t2 * (even + tau_max * odd) {
-            return None;
-        }
-    } else {
+    // Quick rejections (most steps). With the tail T_j(tau) = sum_{k>=j} |c_k| tau^k, which
+    // grows with tau: first g(tau) >= L(tau) = c_0 + c_1 tau - T_2(tau), concave with
+    // L(0) = c_0 >= 0, so L(tau_max) > 0 makes g > 0 on (0, tau_max]; then, where a descent is
+    // under way, g(tau) >= p(tau) - T_4(tau_max) with the cubic p of the first four terms, so
+    // that the cubic's minimum on [0, tau_max] above the tail makes g > 0 there too.
+    if higher.is_empty() {
         return None; // a non-negative constant
+    }
+    let coefficient = |k: usize| c.get(k).copied().unwrap_or(0.0);
+    let (c1, c2, c3) = (coefficient(1), coefficient(2), coefficient(3));
+    // T_4(tau_max) = tau^4 (even + tau odd), the even and odd powers summed by Horner in tau^2
+    // as two independent chains (one chain of 15 dependent steps was most of the cost of the
+    // calls these tests settle)
+    let t = tau_max;
+    let t2 = t * t;
+    let (mut even, mut odd) = (0.0, 0.0);
+    for pair in c.get(4..).unwrap_or_default().chunks(2).rev() {
+        even = even * t2 + pair[0].abs();
+        if let Some(ck) = pair.get(1) {
+            odd = odd * t2 + ck.abs();
+        }
+    }
+    let tail4 = t2 * t2 * (even + t * odd);
+    if c0 + c1 * t > t2 * (c2.abs() + t * c3.abs()) + tail4 {
+        return None;
+    }
+    if c0 > 0.0 && cubic_minimum(c0, c1, c2, c3, t) > tail4 + 4.0 * f64::EPSILON * (c0 + t * (c1.abs() + t * (c2.abs() + t * c3.abs()))) {
+        return None;
     }
     let len = c.len();
     let mut stack = [0.0; BERNSTEIN_LEN];
@@ -474,6 +537,34 @@ pub fn first_descent_root(c: &[f64], tau_max: f64) -> Option<f64> {
         Err(_) => running_sums(b),
     }
     first_root_in(c, b, 0.0, tau_max, 0)
+}
+
+/// The least value of `c0 + c1 tau + c2 tau^2 + c3 tau^3` on `[0, t]`: at an end or where
+/// its derivative `c1 + 2 c2 tau + 3 c3 tau^2` vanishes inside.
+fn cubic_minimum(c0: f64, c1: f64, c2: f64, c3: f64, t: f64) -> f64 {
+    let p = |tau: f64| c0 + tau * (c1 + tau * (c2 + tau * c3));
+    let mut least = c0.min(p(t));
+    let mut inside = |tau: f64| {
+        if tau > 0.0 && tau < t {
+            least = least.min(p(tau));
+        }
+    };
+    if c3 == 0.0 {
+        if c2 != 0.0 {
+            inside(-c1 / (2.0 * c2));
+        }
+    } else {
+        let disc = c2 * c2 - 3.0 * c3 * c1;
+        if disc >= 0.0 {
+            // the roots of 3 c3 tau^2 + 2 c2 tau + c1, without cancellation
+            let q = -(c2 + disc.sqrt().copysign(c2));
+            inside(q / (3.0 * c3));
+            if q != 0.0 {
+                inside(c1 / q);
+            }
+        }
+    }
+    least
 }
 
 /// `b_j <- sum_k C(j, k) b_k`, the binomial transform as `n` rounds of running sums.
@@ -546,8 +637,12 @@ fn first_root_in(c: &[f64], b: &[f64], lo: f64, hi: f64, halvings: usize) -> Opt
         return None;
     }
     if changes == 1 {
-        // (one change from positive: the end is crossed)
-        return Some(refine(c, lo, hi));
+        // (one change from positive: the end is crossed) Newton starts where the control
+        // polygon crosses zero, within the square of the interval of the root (a step or two
+        // of Newton fewer than from the interval's end).
+        let j = 1 + b[1..].iter().position(|&bj| !(bj > 0.0)).unwrap_or(n - 1);
+        let s = (j - 1) as f64 + b[j - 1] / (b[j - 1] - b[j]);
+        return Some(refine_from(c, lo, hi, lo + (hi - lo) * (s / n as f64)));
     }
     let mid = 0.5 * (lo + hi);
     if halvings >= MAX_HALVINGS || !(mid > lo && mid < hi) || hi - lo <= 16.0 * f64::EPSILON * hi {
@@ -584,8 +679,13 @@ const NEWTON_STEPS: usize = 12;
 /// once a Newton step is below the tolerance the next iterate is placed that tolerance across
 /// the root; Newton steps that leave the bracket, and all after [`NEWTON_STEPS`], bisect (which
 /// also copes with rounding noise near the root).
-pub(crate) fn refine(c: &[f64], mut a: f64, mut b: f64) -> f64 {
-    let mut t = b;
+pub(crate) fn refine(c: &[f64], a: f64, b: f64) -> f64 {
+    refine_from(c, a, b, b)
+}
+
+/// [`refine`] with Newton's first iterate `start` (in `(a, b]`; else the end `b`).
+fn refine_from(c: &[f64], mut a: f64, mut b: f64, start: f64) -> f64 {
+    let mut t = if start > a && start <= b { start } else { b };
     // Bisection alone narrows any bracket in [0, b] to 8 eps b within 50 halvings.
     for i in 0..NEWTON_STEPS + 64 {
         let (g, dg) = poly_eval(c, t);
@@ -627,6 +727,21 @@ pub(crate) fn refine(c: &[f64], mut a: f64, mut b: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::model::System;
+
+    #[test]
+    fn the_balanced_norm_of_a_chain_is_about_its_fastest_frequency() {
+        // Two masses on a spring vibrate at w = sqrt(k (1/m1 + 1/m2)), the spectral radius of
+        // A: no norm is below it, and the balanced one is within 1% of it, where ||A||_1 is
+        // 1 + k (1/m1 + 1/m2) (the spring column) once that exceeds 1: 6 times w for a light
+        // pushed mass on a stiff spring (m1 = 0.13, m2 = 4.17, k = 4.14, a slow point of the
+        // page's slider box).
+        for (m1, m2, k) in [(1.0, 2.0, 1.0), (0.128, 4.174, 4.142), (0.279, 4.557, 1.993), (4.0, 4.5, 0.1), (0.1, 0.1, 5.0)] {
+            let s = System::new(crate::model::SystemParams { masses: vec![m1, m2], stiffness: vec![k], ..Default::default() }).unwrap();
+            let w: f64 = (k * (1.0 / m1 + 1.0 / m2)).sqrt();
+            let balanced = balanced_norm(s.a());
+            assert!(balanced >= w * (1.0 - 1e-12) && balanced <= 1.01 * w, "m = {m1}, {m2}, k = {k}: balanced {balanced}, w {w}");
+        }
+    }
 
     #[test]
     fn gemv_gives_the_bits_of_nalgebras_gemv() {
@@ -830,3 +945,4 @@ mod tests {
         assert!(first_descent_root(&c, 1.0).is_none());
     }
 }
+

@@ -17,7 +17,11 @@
 //! Event instants are roots of the Taylor polynomial of the exact flow on steps short enough
 //! for the series to be exact to rounding (see [`crate::propagation`]): the first crossing of
 //! each step, none skipped (the search certifies root-free intervals by Bernstein bounds), and
-//! refined to ~1e-15.
+//! refined to ~1e-15. On an undamped chain a stretch of many steps is one closed-form step
+//! where the modes bound the pushed mass's velocity (or, stuck, the force on it) away from its
+//! level over the whole stretch ([`crate::modal::Modes::velocity_positive_for`],
+//! [`crate::modal::Modes::force_inside_for`]): no event can lie there, and the steps resume a
+//! step short of the next switch.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -149,10 +153,14 @@ impl Trajectory {
 /// solver does not handle).
 pub const MAX_EVENTS: usize = 500;
 
-/// Most fixed steps one simulation may take (each step is at most the inverse norm of `A`,
-/// about a sixth of the fastest vibration period); beyond this the manoeuvre spans too
+/// Most fixed steps one simulation may take (each step is [`crate::propagation::max_step`]
+/// long, about a sixth of the fastest vibration period); beyond this the manoeuvre spans too
 /// many vibration periods to be solved interactively.
 pub const MAX_STEPS: f64 = 200_000.0;
+
+/// Steps a simulation takes before it asks the modes' bounds again after they did not show a
+/// stretch free of events ([`Plant::event_free`]).
+const BOUND_RETRY: usize = 3;
 
 /// The plant with its precomputed exact step propagators.
 #[derive(Debug, Clone)]
@@ -168,6 +176,8 @@ pub struct Plant {
     rows_force: EventRows,
     /// The modes of the sliding and the stuck flow (undamped chains only).
     modes: Option<(Modes, Modes)>,
+    /// [`System::force_gradient`].
+    force_gradient: DVector<f64>,
 }
 
 impl Plant {
@@ -184,7 +194,8 @@ impl Plant {
         eq[q] = 1.0;
         let rows_velocity = EventRows::new(&eq, system.a());
         let rows_force = EventRows::new(&system.force_gradient(), system.a_stuck());
-        Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, modes }
+        let force_gradient = system.force_gradient();
+        Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, modes, force_gradient }
     }
 
     /// The modes of a mode's flow matrix, for an undamped chain.
@@ -302,6 +313,41 @@ impl Plant {
         }
     }
 
+    /// The next instant after `t` where the simulation's steps must end: `t_stop`, the next
+    /// edge of a window of sliding through (while sliding), the next forced stop.
+    fn edge_after(&self, t: f64, t_stop: f64, mode: Mode, windows: &[[f64; 2]], stops: &[f64]) -> f64 {
+        let mut edge = t_stop;
+        if matches!(mode, Mode::Sliding(_)) {
+            if let Some(w) = windows.iter().find(|w| t < w[1]) {
+                edge = edge.min(if t >= w[0] { w[1] } else { w[0] });
+            }
+            if let Some(&s) = stops.iter().find(|&&s| s > t) {
+                edge = edge.min(s);
+            }
+        }
+        edge
+    }
+
+    /// A stretch of more than one step, at most `reach`, over which the modes (an undamped
+    /// chain) show that the pushed mass has no event from `x` in `mode` under `u` (forcing
+    /// `f`): sliding, its velocity keeps its sign ([`Modes::velocity_positive_for`]); stuck,
+    /// the force on it stays within the static friction ([`Modes::force_inside_for`]).
+    /// `None` where the bounds do not show it, or there are none.
+    fn event_free(&self, mode: Mode, u: f64, f: &DVector<f64>, x: &DVector<f64>, reach: f64) -> Option<f64> {
+        if !(reach > self.step) {
+            return None;
+        }
+        let modes = self.modes_of(mode)?;
+        let free = match mode {
+            Mode::Sliding(sigma) => modes.velocity_positive_for(x, f, self.system.actuated(), sigma, reach),
+            Mode::Stuck => {
+                let level = self.system.static_friction() + self.breakaway_margin();
+                if modes.force_inside_for(x, &self.force_gradient, u, level, reach) { reach } else { 0.0 }
+            }
+        };
+        (free > self.step).then_some(free)
+    }
+
     /// Simulates from rest at the origin under `input` up to `t_end`.
     ///
     /// Returns `Err(Infeasible)` when `t_end` is not finite and positive, the input times are
@@ -395,7 +441,28 @@ impl Plant {
                 Mode::Sliding(_) => self.rows_velocity.forcing(&f),
                 Mode::Stuck => [0.0; TAYLOR_TERMS + 1],
             };
+            let mut retry = 0;
             'advance: while t < t_stop {
+                // Where the modes' bounds show a long stretch to be free of events, it is one
+                // closed-form step, ending a step short of the next edge (a switch, a window's
+                // edge, a forced stop), which the steps below then take as before.
+                // (After a stretch they do not show, the next few steps do not ask again: the
+                // velocity or force that was too close to its level stays so for a while.)
+                if retry == 0 {
+                    match self.event_free(mode, u, &f, &x, self.edge_after(t, t_stop, mode, windows, stops) - t - self.step) {
+                        Some(free) => {
+                            self.advance(mode, &f, &mut x, free, &mut steps);
+                            if mode == Mode::Stuck {
+                                x[q] = 0.0;
+                            }
+                            t += free;
+                            continue 'advance;
+                        }
+                        None => retry = BOUND_RETRY,
+                    }
+                } else {
+                    retry -= 1;
+                }
                 let mut tau_max = (t_stop - t).min(self.step);
                 // A step ends at the edges of a window of sliding through.
                 let window = windows.iter().find(|w| t < w[1]).filter(|_| matches!(mode, Mode::Sliding(_)));
