@@ -237,37 +237,45 @@ const BALANCING_SPREAD: f64 = 16.0;
 pub fn balanced_norm(a: &DMatrix<f64>) -> f64 {
     let n = a.nrows();
     let mut best = one_norm(a);
-    let mut y = vec![1.0; n];
-    let mut z = vec![0.0; n];
+    if n > MAX_BALANCED {
+        return best;
+    }
+    let cols = a.as_slice();
+    let (mut y, mut z) = ([1.0; MAX_BALANCED], [0.0; MAX_BALANCED]);
+    let (y, z) = (&mut y[..n], &mut z[..n]);
     for _ in 0..BALANCING_STEPS {
         let top = y.iter().fold(0.0, |m: f64, &v| m.max(v));
         if !(top > 0.0 && top.is_finite()) {
             break;
         }
         y.iter_mut().for_each(|yi| *yi = (*yi / top).max(1.0 / BALANCING_SPREAD));
-        for (i, zi) in z.iter_mut().enumerate() {
-            *zi = a.column(i).iter().zip(&y).map(|(aji, yj)| aji.abs() * yj).sum();
+        for (zi, col) in z.iter_mut().zip(cols.chunks_exact(n)) {
+            *zi = col.iter().zip(y.iter()).map(|(aji, yj)| aji.abs() * yj).sum();
         }
-        let norm = z.iter().zip(&y).map(|(zi, yi)| zi / yi).fold(0.0, f64::max);
+        let norm = z.iter().zip(y.iter()).map(|(zi, yi)| zi / yi).fold(0.0, f64::max);
         if norm < best {
             best = norm;
         }
-        y.iter_mut().zip(&z).for_each(|(yi, zi)| *yi = zi + best * *yi);
+        y.iter_mut().zip(z.iter()).for_each(|(yi, zi)| *yi = zi + best * *yi);
     }
     best
 }
+
+/// Largest matrix [`balanced_norm`] takes: the doubled state of the longest chain.
+const MAX_BALANCED: usize = 4 * crate::model::MAX_MASSES;
 
 impl Flow {
     /// Builds the flow and caches the exact step of length `step`.
     pub fn new(a: DMatrix<f64>, f: DVector<f64>, step: f64) -> Self {
         let (phi, gamma) = augmented_exp(&a, &f, step);
-        Self::with_step(a, f, step, phi, gamma)
+        let taylor_step = max_step(&a);
+        Self { a, f, step, phi, gamma, taylor_step }
     }
 
     /// The flow with its exact step of length `step` given (`phi = e^{A step}`, `gamma` its
-    /// forced part), computed by the caller in another exact way (the plant's modes).
-    pub fn with_step(a: DMatrix<f64>, f: DVector<f64>, step: f64, phi: DMatrix<f64>, gamma: DVector<f64>) -> Self {
-        let taylor_step = max_step(&a);
+    /// forced part), computed by the caller in another exact way (the plant's modes), and
+    /// [`max_step`] of `a` (the plant keeps it for its two flow matrices).
+    pub fn with_step(a: DMatrix<f64>, f: DVector<f64>, step: f64, phi: DMatrix<f64>, gamma: DVector<f64>, taylor_step: f64) -> Self {
         Self { a, f, step, phi, gamma, taylor_step }
     }
 

@@ -167,6 +167,8 @@ const BOUND_RETRY: usize = 3;
 pub struct Plant {
     system: System,
     step: f64,
+    /// [`max_step`] of the sliding and the stuck flow matrices.
+    taylor_steps: (f64, f64),
     phi: DMatrix<f64>,
     gamma_b: DVector<f64>,
     phi_stuck: DMatrix<f64>,
@@ -185,7 +187,8 @@ impl Plant {
     pub fn new(system: &System) -> Self {
         let n = system.dim();
         let q = system.velocity_index();
-        let step = max_step(system.a()).min(max_step(system.a_stuck()));
+        let taylor_steps = (max_step(system.a()), max_step(system.a_stuck()));
+        let step = taylor_steps.0.min(taylor_steps.1);
         let zero = DVector::zeros(n);
         let modes = Modes::sliding(system).zip(Modes::stuck(system));
         let (phi, gamma_b) = exact_step(modes.as_ref().map(|m| &m.0), system.a(), system.b(), step);
@@ -195,7 +198,7 @@ impl Plant {
         let rows_velocity = EventRows::new(&eq, system.a());
         let rows_force = EventRows::new(&system.force_gradient(), system.a_stuck());
         let force_gradient = system.force_gradient();
-        Self { system: system.clone(), step, phi, gamma_b, phi_stuck, rows_velocity, rows_force, modes, force_gradient }
+        Self { system: system.clone(), step, taylor_steps, phi, gamma_b, phi_stuck, rows_velocity, rows_force, modes, force_gradient }
     }
 
     /// The modes of a mode's flow matrix, for an undamped chain.
@@ -225,7 +228,8 @@ impl Plant {
     pub fn flow(&self, mode: Mode, u: f64, step: f64) -> Flow {
         let (a, f) = self.dynamics(mode, u);
         let (phi, gamma) = self.augmented(mode, &f, step);
-        Flow::with_step(a.clone(), f, step, phi, gamma)
+        let taylor_step = if mode == Mode::Stuck { self.taylor_steps.1 } else { self.taylor_steps.0 };
+        Flow::with_step(a.clone(), f, step, phi, gamma, taylor_step)
     }
 
     /// The flow matrix of a mode (`A` sliding, `A^c` stuck).
