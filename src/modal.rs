@@ -411,8 +411,8 @@ mod tests {
         // `velocity_positive_for` gives a stretch, `sigma v_s` sampled densely along the exact
         // flow (the modal step, checked above) stays positive on it; wherever
         // `force_inside_for` holds, the force on the held mass stays inside the level on the
-        // stuck flow. And the bounds are not empty: a large rigid velocity (or a force far
-        // inside the level) gives the whole limit.
+        // stuck flow. And the bounds are not empty: each holds in over 100 of the 1,000
+        // trials (a quarter of them with a large rigid velocity; levels up to 42).
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
         let mut next = move || {
             state ^= state << 13;
