@@ -193,18 +193,19 @@ impl Modes {
         }
     }
 
-    /// Modal coordinates `(S^{-1} q, S^{-1} v, S^{-1} f_v)` of a state and a forcing, on the
-    /// stack.
-    fn coordinates(&self, x: &DVector<f64>, f: &DVector<f64>) -> [[f64; MAX_MASSES]; 3] {
+    /// Modal coordinates `(S^{-1} q, S^{-1} v, S^{-1} f_v)` of a state and a forcing (none:
+    /// zero), on the stack.
+    fn coordinates(&self, x: &DVector<f64>, f: Option<&DVector<f64>>) -> [[f64; MAX_MASSES]; 3] {
         let p = self.mu.len();
-        let (xs, fs, si) = (x.as_slice(), f.as_slice(), self.s_inv.as_slice());
+        let (xs, si) = (x.as_slice(), self.s_inv.as_slice());
         let mut out = [[0.0; MAX_MASSES]; 3];
         for j in 0..p {
             let col = &si[j * p..(j + 1) * p];
+            let fj = f.map_or(0.0, |f| f[p + j]);
             for k in 0..p {
                 out[0][k] += col[k] * xs[j];
                 out[1][k] += col[k] * xs[p + j];
-                out[2][k] += col[k] * fs[p + j];
+                out[2][k] += col[k] * fj;
             }
         }
         out
@@ -227,7 +228,7 @@ impl Modes {
     /// while that line is above them, with a relative margin of [`BOUND_MARGIN`] for rounding.
     pub fn velocity_positive_for(&self, x: &DVector<f64>, f: &DVector<f64>, i: usize, sigma: f64, limit: f64) -> f64 {
         let p = self.mu.len();
-        let [a, b, phi] = self.coordinates(x, f);
+        let [a, b, phi] = self.coordinates(x, Some(f));
         let r = self.rigid();
         let shape = |k: usize| self.s[(i, k)];
         let (mu_r, g_r) = (self.mu[r], phi[r] - self.mu[r] * a[r]);
@@ -259,8 +260,7 @@ impl Modes {
     /// `a_r + b_r tau`.
     pub fn force_inside_for(&self, x: &DVector<f64>, gradient: &DVector<f64>, u: f64, level: f64, limit: f64) -> bool {
         let p = self.mu.len();
-        let zero = DVector::zeros(x.len());
-        let [a, b, _] = self.coordinates(x, &zero);
+        let [a, b, _] = self.coordinates(x, None);
         let weight = |k: usize| (0..p).map(|j| gradient[j] * self.s[(j, k)]).sum::<f64>();
         let (mut centre, mut drift, mut swing) = (u, 0.0, 0.0);
         for k in 0..p {
