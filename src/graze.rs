@@ -60,10 +60,22 @@ const WIDTH: f64 = 5e-3;
 /// Longest stuck interval, relative to `t_f`, taken for the stick of a graze on branch B.
 const SHORT_STICK: f64 = 1e-2;
 
-/// `sigma v_s` at `t` on the sliding segment `seg`.
-fn speed(plant: &Plant, seg: &Segment, t: f64) -> f64 {
-    let Mode::Sliding(sigma) = seg.mode else { return 0.0 };
-    sigma * state(plant, seg, t)[plant.system().velocity_index()]
+/// `sigma v_s` along the sliding segment `seg`, as a function of the instant: the velocity of
+/// [`state`], bit for bit, and from the modes without its two matrices for an undamped chain
+/// (golden section asks for ~150 values per dip).
+fn speed<'a>(plant: &'a Plant, seg: &'a Segment) -> impl Fn(f64) -> f64 + 'a {
+    let sys = plant.system();
+    let sigma = match seg.mode {
+        Mode::Sliding(sigma) => sigma,
+        Mode::Stuck => 0.0,
+    };
+    let f = plant.dynamics(seg.mode, seg.u).1;
+    let modes = plant.modes_of(seg.mode);
+    move |t: f64| match (seg.mode, modes) {
+        (Mode::Stuck, _) => 0.0,
+        (_, Some(modes)) => sigma * modes.velocity_after(&seg.x0, &f, t - seg.start, sys.actuated()),
+        (_, None) => sigma * state(plant, seg, t)[sys.velocity_index()],
+    }
 }
 
 /// The exact state at `t` of the segment `seg`.
@@ -76,13 +88,14 @@ fn state(plant: &Plant, seg: &Segment, t: f64) -> DVector<f64> {
 /// The minimum of `sigma v_s` over `[a, b]` within the sliding segment `seg`, by golden-section
 /// search: `(instant, value)`.
 fn minimum(plant: &Plant, seg: &Segment, [mut a, mut b]: [f64; 2]) -> (f64, f64) {
+    let speed = speed(plant, seg);
     let ratio = 0.5 * (5f64.sqrt() - 1.0);
     for _ in 0..100 {
         if b - a <= 4.0 * f64::EPSILON * b.abs() {
             break;
         }
         let (x1, x2) = (b - ratio * (b - a), a + ratio * (b - a));
-        if speed(plant, seg, x1) <= speed(plant, seg, x2) {
+        if speed(x1) <= speed(x2) {
             b = x2;
         } else {
             a = x1;
@@ -108,7 +121,7 @@ fn minimum(plant: &Plant, seg: &Segment, [mut a, mut b]: [f64; 2]) -> (f64, f64)
         }
         t = next;
     }
-    (t, speed(plant, seg, t))
+    (t, speed(t))
 }
 
 /// Windows around the near-grazes of the run `traj`: with `f_s > f_c` those of

@@ -157,6 +157,60 @@ impl Modes {
         out
     }
 
+    /// Velocity `i` of `transition(tau) * x + forced(f, tau)`, bit for bit, without either
+    /// matrix: row `p + i` of the transition built with the same products in the same order
+    /// (as [`Modes::transition`] does for chains of at most `SMALL` masses), and nalgebra's
+    /// order of the matrix-vector sums (column by column from the first). For the searches
+    /// that evaluate one velocity many times along a segment (a graze's dip minimum), where
+    /// the two matrices and their allocations cost more than the simulation.
+    pub fn velocity_after(&self, x: &DVector<f64>, f: &DVector<f64>, tau: f64, i: usize) -> f64 {
+        let p = self.mu.len();
+        if p > SMALL {
+            return (self.transition(tau) * x + self.forced(f, tau))[p + i];
+        }
+        let (s, s_inv) = (self.s.as_slice(), self.s_inv.as_slice());
+        let mut c = [0.0; SMALL];
+        let mut sn = [0.0; SMALL];
+        let mut mus = [0.0; SMALL];
+        for (k, &mu) in self.mu.iter().enumerate() {
+            (c[k], sn[k], _) = functions3(mu, tau);
+            mus[k] = -mu * sn[k];
+        }
+        // One entry of a block S diag(g) S^{-1}: row i, column j.
+        let entry = |g: &[f64; SMALL], j: usize| {
+            let sj = &s_inv[j * p..(j + 1) * p];
+            let mut acc = (s[i] * g[0]) * sj[0];
+            for k in 1..p {
+                acc = (s[k * p + i] * g[k]) * sj[k] + acc;
+            }
+            acc
+        };
+        let xs = x.as_slice();
+        // Row p + i of the transition: the (p, 0) block (-mu s), then the (p, p) block (c).
+        let mut y = entry(&mus, 0) * xs[0];
+        for j in 1..p {
+            y = entry(&mus, j) * xs[j] + y;
+        }
+        for j in 0..p {
+            y = entry(&c, j) * xs[p + j] + y;
+        }
+        // The forced part's velocity i: S (s(W) S^{-1} f_v).
+        let fv = &f.as_slice()[p..];
+        let mut b = [0.0; SMALL];
+        for (k, bk) in b.iter_mut().enumerate().take(p) {
+            let mut phi = s_inv[k] * fv[0];
+            for j in 1..p {
+                phi = s_inv[j * p + k] * fv[j] + phi;
+            }
+            *bk = phi * sn[k];
+        }
+        let mut gamma = s[i] * b[0];
+        for k in 1..p {
+            gamma = s[k * p + i] * b[k] + gamma;
+        }
+        y + gamma
+    }
+
     /// `x(tau)` of `x' = A x + f` from `x` (with `f` as in [`Modes::forced`]), into `out`:
     /// in modal coordinates each mode turns through its angle, `O(p^2)`.
     pub fn advance_into(&self, x: &DVector<f64>, f: &DVector<f64>, tau: f64, out: &mut DVector<f64>) {
@@ -461,6 +515,36 @@ mod tests {
             }
         }
         assert!(stretches > 100 && holds > 100, "{stretches} stretches, {holds} holds");
+    }
+
+    #[test]
+    fn a_velocity_after_a_step_is_the_matrices_product_bit_for_bit() {
+        // Modes::velocity_after against transition(tau) x + forced(f, tau), to the bit, on
+        // seeded random states, forcings and steps of both flows of chains of 2 to 6 masses.
+        let mut seed = 0x9e3779b97f4a7c15_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut compared = 0;
+        for sys in systems() {
+            let (n, p) = (sys.dim(), sys.masses());
+            for (modes, forced) in [(Modes::sliding(&sys).unwrap(), true), (Modes::stuck(&sys).unwrap(), false)] {
+                for _ in 0..200 {
+                    let x = DVector::from_fn(n, |_, _| 3.0 * next());
+                    let f = if forced { sys.b() * (2.0 * next()) } else { DVector::zeros(n) };
+                    let tau = 10f64.powf(-9.0 + 10.0 * (0.5 + 0.5 * next()));
+                    let full = modes.transition(tau) * &x + modes.forced(&f, tau);
+                    for i in 0..p {
+                        assert_eq!(modes.velocity_after(&x, &f, tau, i).to_bits(), full[p + i].to_bits(), "{:?} tau {tau} i {i}", sys.params());
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        assert!(compared > 1000, "{compared}");
     }
 
     #[test]

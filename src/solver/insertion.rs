@@ -1038,14 +1038,15 @@ pub(crate) fn dip_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajector
     let room = 1e-6 * tf0;
     let lo = dip.arc[0].max(if i > 0 { theta[i - 1] } else { 0.0 }) + room;
     let hi = dip.arc[1].min(theta[i]) - room;
-    let starts = DIP_PULSES
-        .iter()
-        .filter_map(|w| {
-            let half = 0.5 * w * tf0;
-            let (p0, p1) = ((dip.time - half).max(lo), (dip.time + half).min(hi));
-            (p0 < p1).then(|| [&theta[..i], &[p0, p1], &theta[i..]].concat())
-        })
-        .collect();
+    let mut starts: Vec<Vec<f64>> = Vec::with_capacity(DIP_PULSES.len());
+    for w in DIP_PULSES {
+        let half = 0.5 * w * tf0;
+        let (p0, p1) = ((dip.time - half).max(lo), (dip.time + half).min(hi));
+        // (both widths clipped to the arc give one pulse, descended once)
+        if p0 < p1 && !starts.iter().any(|s| s[i] == p0 && s[i + 1] == p1) {
+            starts.push([&theta[..i], &[p0, p1], &theta[i..]].concat());
+        }
+    }
     descend_starts(plant, d, starts, tf0, iterations)
 }
 
