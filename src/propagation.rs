@@ -658,6 +658,10 @@ fn first_root_in(c: &[f64], b: &[f64], lo: f64, hi: f64, halvings: usize) -> Opt
     }
     // de Casteljau at the midpoint: the left half's coefficients are the first entries of the
     // successive averages, the right half's the last (left in place in `right`).
+    if let Ok(fixed) = <&[f64; BERNSTEIN_LEN]>::try_from(b) {
+        let (left, right) = de_casteljau_fixed(fixed);
+        return first_root_in(c, &left, lo, mid, halvings + 1).or_else(|| first_root_in(c, &right, mid, hi, halvings + 1));
+    }
     let mut stack = [0.0; 2 * BERNSTEIN_LEN];
     let mut heap = Vec::new();
     let (left, right) = scratch(&mut stack, &mut heap, 2 * b.len()).split_at_mut(b.len());
@@ -670,6 +674,23 @@ fn first_root_in(c: &[f64], b: &[f64], lo: f64, hi: f64, halvings: usize) -> Opt
         left[r] = right[0];
     }
     first_root_in(c, left, lo, mid, halvings + 1).or_else(|| first_root_in(c, right, mid, hi, halvings + 1))
+}
+
+/// The midpoint split of [`first_root_in`] on the event polynomials' length: the same
+/// averages in the same order, with the length known to the compiler (no bounds checks,
+/// unrolled; the slice version was most of the cost of a subdivision).
+fn de_casteljau_fixed(b: &[f64; BERNSTEIN_LEN]) -> ([f64; BERNSTEIN_LEN], [f64; BERNSTEIN_LEN]) {
+    let n = BERNSTEIN_LEN - 1;
+    let mut right = *b;
+    let mut left = [0.0; BERNSTEIN_LEN];
+    left[0] = b[0];
+    for r in 1..=n {
+        for j in 0..=n - r {
+            right[j] = 0.5 * (right[j] + right[j + 1]);
+        }
+        left[r] = right[0];
+    }
+    (left, right)
 }
 
 /// Most Newton steps [`refine`] takes before it only bisects (Newton from inside the

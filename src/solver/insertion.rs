@@ -878,10 +878,18 @@ fn graze_equations<'a>(plant: &'a Plant, d: f64, windows: &'a [[f64; 2]], residu
         }
         Some(out)
     };
+    // The last point asked for, its value and (once asked for) its Jacobian: Newton and the
+    // restorations ask for the Jacobian where the line search just evaluated, and the
+    // certificate's restorations ask again where a restoration ended, each `n + 2` runs here.
+    let mut last: Option<(Vec<f64>, DVector<f64>, Option<DMatrix<f64>>)> = None;
     move |th: &[f64], jac: bool| {
-        let r = value(th)?;
-        let j = if jac { forward_jacobian(&value, th, &r, FD_STEP) } else { None };
-        Some((r, j))
+        let (r, j) = match last.take() {
+            Some((t, r, j)) if t == th => (r, j),
+            _ => (value(th)?, None),
+        };
+        let j = if jac && j.is_none() { forward_jacobian(&value, th, &r, FD_STEP) } else { j };
+        last = Some((th.to_vec(), r.clone(), j.clone()));
+        Some((r, if jac { j } else { None }))
     }
 }
 
