@@ -281,10 +281,7 @@ mod tests {
             let d = r(0.1, 16.0);
             let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, static_friction: Some(fs), ..Default::default() }).unwrap();
             let Ok(sol) = crate::solve(&sys, d, None) else { continue };
-            // (an answer certified at a grazing stop sits on a kink of the final state in the
-            // switch times, where no multiplier makes the plain run stationary: its costate is
-            // the split run's, with the depth's multiplier, checked in src/graze.rs's tests)
-            if !sol.certificate.certified || !sol.certificate.grazes.is_empty() {
+            if !sol.certificate.certified {
                 continue;
             }
             points += 1;

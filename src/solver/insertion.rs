@@ -337,24 +337,6 @@ const COMPASS_SIMULATIONS: usize = 1500;
 /// First and smallest step of [`descend_compass`], relative to `t_f`.
 const COMPASS_STEPS: (f64, f64) = (0.02, 1e-7);
 
-/// Step lengths, relative to `t_f`, at which a [`descend_compass`] given a checkpoint tries
-/// it (the first time `h` halves below each, once the search has moved): a descent that
-/// looks below a certified answer ([`Polish::Early`]) ends where the polish from there
-/// gives a certified extremal, not after its whole crawl along a kink (about 60% of the
-/// simulations of the slowest points of the slider box were compass steps, most of them
-/// after the descent had come within `1e-4 t_f` of where it ended).
-const CHECKPOINTS: [f64; 2] = [1e-3, 1e-5];
-
-/// Whether [`descend_starts`] polishes a compass descent on the way ([`CHECKPOINTS`]) and
-/// keeps the first certified extremal found so, or only at its end.
-#[derive(Clone, Copy, PartialEq, Debug)]
-pub(crate) enum Polish {
-    /// At the checkpoints and at the end.
-    Early,
-    /// At the end only.
-    AtEnd,
-}
-
 /// Descends on `t_f` along the manifold `R = 0` of `eval` by a compass search: from the
 /// current profile it tries steps of length `h` along the downhill direction (minus the
 /// final-time direction projected on the null space of the Jacobian) and along both signs of
@@ -371,10 +353,9 @@ pub(crate) enum Polish {
 /// certified 5.74669 it was closing on; with the pulse taken out, 19 simulations reach it).
 /// The ceiling keeps a descent from a pulse opened at a certified extremal (a dip descent,
 /// whose start is slower than the extremal) from falling straight back onto it.
-/// Stops when `h` falls below [`COMPASS_STEPS`]`.1 t_f` or after [`COMPASS_SIMULATIONS`],
-/// or where `checkpoint` (asked at the [`CHECKPOINTS`], when given) returns true; returns the
-/// last point.
-fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, ceiling: f64, iterations: &mut usize, mut checkpoint: Option<&mut dyn FnMut(&[f64]) -> bool>) -> Option<Vec<f64>> {
+/// Stops when `h` falls below [`COMPASS_STEPS`]`.1 t_f` or after [`COMPASS_SIMULATIONS`];
+/// returns the last point.
+fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, ceiling: f64, iterations: &mut usize) -> Option<Vec<f64>> {
     let mut budget = COMPASS_SIMULATIONS;
     let (mut theta, mut j) = restore_on(eval, theta0, tol, &mut budget)?;
     let (first, last) = COMPASS_STEPS;
@@ -382,8 +363,6 @@ fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, ceiling: f64, 
     // The pulses whose closing was tried from the current point (the profile without one
     // does not depend on `h`).
     let mut closings: Vec<usize> = Vec::new();
-    let mut checks = CHECKPOINTS.iter().peekable();
-    let mut moved_ever = false;
     while h > last * theta[theta.len() - 1] && budget > 0 {
         *iterations += 1;
         let n = theta.len() - 1;
@@ -425,12 +404,6 @@ fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, ceiling: f64, 
             }
             if budget == 0 {
                 break;
-            }
-        }
-        moved_ever |= moved;
-        if let Some(check) = checkpoint.as_mut().filter(|_| !moved && moved_ever) {
-            if checks.next_if(|&&c| 0.5 * h < c * theta[theta.len() - 1]).is_some() && check(&theta) {
-                return Some(theta);
             }
         }
         h = if moved { (2.0 * h).min(first * theta[theta.len() - 1]) } else { 0.5 * h };
@@ -1019,7 +992,7 @@ fn exact_run(plant: &Plant, d: f64, theta: &[f64]) -> Option<Trajectory> {
 /// mass appears or vanishes, a kink where no smooth extremal is), the end point itself is
 /// returned: a feasible profile, not certified. Returns every distinct profile found that is
 /// faster than `theta`, and stops at the first certified one.
-pub(crate) fn kink_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajectory, certificate: &Certificate, polish: Polish, iterations: &mut usize) -> Vec<Inserted> {
+pub(crate) fn kink_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajectory, certificate: &Certificate, iterations: &mut usize) -> Vec<Inserted> {
     if theta.len() < 2 || !admissible(theta) {
         return Vec::new();
     }
@@ -1041,7 +1014,7 @@ pub(crate) fn kink_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajecto
             }
         }
     }
-    descend_starts(plant, d, starts, tf0, polish, iterations)
+    descend_starts(plant, d, starts, tf0, iterations)
 }
 
 /// Relative widths (of `t_f`) of the pulses [`dip_descent`] opens at a dip, tried in turn: the
@@ -1082,37 +1055,18 @@ pub(crate) fn dip_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajector
             starts.push([&theta[..i], &[p0, p1], &theta[i..]].concat());
         }
     }
-    descend_starts(plant, d, starts, tf0, Polish::Early, iterations)
+    descend_starts(plant, d, starts, tf0, iterations)
 }
 
 /// [`descend_compass`] from each of `starts`, then Newton with the extra Pontryagin conditions
 /// from where it stopped (or the graze solve, or the end point itself, feasible but not
 /// certified): every distinct profile found faster than `tf0`, stopping at the first certified.
-/// With [`Polish::Early`] the compass descents also stop at the first of their
-/// [`CHECKPOINTS`] from which Newton or the graze solve gives a certified extremal below the
-/// point reached.
-fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, polish: Polish, iterations: &mut usize) -> Vec<Inserted> {
+fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, iterations: &mut usize) -> Vec<Inserted> {
     let mut out: Vec<Inserted> = Vec::new();
     let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
     let faster = |out: &mut Vec<Inserted>| out.retain(|o| o.theta[o.theta.len() - 1] < tf0);
     for start in starts {
-        // The polish at a checkpoint: what it finds (certified, below the point reached) ends
-        // the descent and this search.
-        let mut early: Option<Inserted> = None;
-        let mut polished = 0;
-        let mut check = |t: &[f64]| {
-            early = polish_at(plant, d, t, &mut polished);
-            early.is_some()
-        };
-        let checkpoint: Option<&mut dyn FnMut(&[f64]) -> bool> = (polish == Polish::Early).then_some(&mut check);
-        let end = descend_compass(&mut plain_constraints(plant, d), start, tol, tf0, iterations, checkpoint);
-        *iterations += polished;
-        if let Some(found) = early {
-            out.push(found);
-            faster(&mut out);
-            return out;
-        }
-        let Some(t) = end else { continue };
+        let Some(t) = descend_compass(&mut plain_constraints(plant, d), start, tol, tf0, iterations) else { continue };
         let short = without_collapsed_pulses(&t);
         let known = out.len();
         if solve_from(plant, d, short.clone(), None, false, false, &mut out, iterations) {
@@ -1143,22 +1097,6 @@ fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, polish
     }
     faster(&mut out);
     out
-}
-
-/// A certified extremal from the compass point `t` of [`descend_starts`] (its collapsed pulses
-/// taken out) by Newton with the extra Pontryagin conditions or by the graze solve, when one
-/// is found below `t`'s final time.
-fn polish_at(plant: &Plant, d: f64, t: &[f64], iterations: &mut usize) -> Option<Inserted> {
-    let below = t[t.len() - 1] * (1.0 + 1e-9);
-    let short = without_collapsed_pulses(t);
-    let mut found: Vec<Inserted> = Vec::new();
-    // (solve_from returns true when the last profile it pushed is certified)
-    if solve_from(plant, d, short.clone(), None, false, false, &mut found, iterations) {
-        if let Some(o) = found.pop().filter(|o| o.theta[o.theta.len() - 1] < below) {
-            return Some(o);
-        }
-    }
-    graze_solve(plant, d, &short, iterations).filter(|o| o.theta[o.theta.len() - 1] < below)
 }
 
 #[cfg(test)]

@@ -42,7 +42,6 @@ use crate::solution::{Candidate, Certificate, FrictionIgnored, IgnoredSeries, Or
 use crate::structure::{structure, Structure};
 use candidates::{Found, Search};
 pub(crate) use insertion::{descend_quasi_newton, project, restore_on};
-use insertion::Polish;
 
 /// Newton iterations allowed per start or continuation step.
 pub const MAX_NEWTON_ITERATIONS: usize = 40;
@@ -647,15 +646,15 @@ fn track(search: &mut Search, warm: &Solution) -> bool {
 /// so both reach what it reaches. Returns true when something new was found.
 fn kink_descent(search: &mut Search, chosen: &Chosen) -> bool {
     let before = search.found.len();
-    descend_from(search, &chosen.theta, &chosen.trajectory, &chosen.certificate, f64::INFINITY, Polish::AtEnd);
+    descend_from(search, &chosen.theta, &chosen.trajectory, &chosen.certificate, f64::INFINITY);
     let exact = exact_landings(search);
-    descend_from_landings_above(search, &exact, f64::INFINITY, 1, Polish::AtEnd);
+    descend_from_landings_above(search, &exact, f64::INFINITY, 1);
     // Where the descents stopped at a kink short of a certified profile, descend again from
     // the fastest place one stopped (a slider path does so at each of its steps, from the
     // answer it carries).
     for _ in 0..DESCENT_ROUNDS {
         let Some(next) = choose(search.plant, search.d, search.found.clone()) else { break };
-        if next.certificate.certified || next.origin != Origin::KinkDescent || !descend_from(search, &next.theta, &next.trajectory, &next.certificate, f64::INFINITY, Polish::AtEnd) {
+        if next.certificate.certified || next.origin != Origin::KinkDescent || !descend_from(search, &next.theta, &next.trajectory, &next.certificate, f64::INFINITY) {
             break;
         }
     }
@@ -670,12 +669,12 @@ const DESCENT_ROUNDS: usize = 2;
 /// [`Origin::KinkDescent`]). Returns true when something new was found.
 #[cold]
 #[inline(never)]
-fn descend_from(search: &mut Search, theta: &[f64], run: &Trajectory, certificate: &Certificate, below: f64, polish: Polish) -> bool {
+fn descend_from(search: &mut Search, theta: &[f64], run: &Trajectory, certificate: &Certificate, below: f64) -> bool {
     if search.descended.iter().any(|t| same(t, theta)) {
         return false;
     }
     search.descended.push(theta.to_vec());
-    let found = insertion::kink_descent(search.plant, search.d, theta, run, certificate, polish, &mut search.iterations);
+    let found = insertion::kink_descent(search.plant, search.d, theta, run, certificate, &mut search.iterations);
     join(search, found, Origin::KinkDescent, below)
 }
 
@@ -741,7 +740,7 @@ fn descend_from_slower_landings(search: &mut Search) -> bool {
     let Some((best, certificate)) = exact.iter().enumerate().find_map(|(i, (theta, run))| Some(insertion::certify_profile(search.plant, search.d, theta, run).0).filter(|c| c.certified).map(|c| (i, c))) else { return false };
     let best_tf = tf(&exact[best].0);
     if reverses_or_sticks(&exact[best].1, best_tf) {
-        descend_from_landings_above(search, &exact[best + 1..], best_tf, SLOWER_STARTS, Polish::Early);
+        descend_from_landings_above(search, &exact[best + 1..], best_tf, SLOWER_STARTS);
         let (theta, run) = &exact[best];
         descend_from_dip(search, theta, run, &certificate);
     }
@@ -769,7 +768,7 @@ fn exact_landings(search: &Search) -> Vec<(Vec<f64>, Trajectory)> {
 /// [`descend_from`] the first `starts` of the `slower` landings (fastest first) within
 /// [`SLOWER_REACH`] of `best_tf` that fail their certificate, keeping what ends below `best_tf`.
 #[inline(never)]
-fn descend_from_landings_above(search: &mut Search, slower: &[(Vec<f64>, Trajectory)], best_tf: f64, starts: usize, polish: Polish) {
+fn descend_from_landings_above(search: &mut Search, slower: &[(Vec<f64>, Trajectory)], best_tf: f64, starts: usize) {
     let tf = |t: &[f64]| t[t.len() - 1];
     let mut tried = 0;
     for (theta, run) in slower.iter().filter(|(theta, _)| tf(theta) <= (1.0 + SLOWER_REACH) * best_tf) {
@@ -781,7 +780,7 @@ fn descend_from_landings_above(search: &mut Search, slower: &[(Vec<f64>, Traject
             continue;
         }
         tried += 1;
-        descend_from(search, theta, run, &certificate, best_tf, polish);
+        descend_from(search, theta, run, &certificate, best_tf);
     }
 }
 
@@ -803,7 +802,7 @@ fn descend_below_later_answer(search: &mut Search, chosen: &Chosen) -> bool {
     let Some(run) = search.run_at(&theta).filter(|run| reverses_or_sticks(run, tf)) else { return false };
     let before = search.found.len();
     let exact = exact_landings(search);
-    descend_from_landings_above(search, &exact, tf, SLOWER_STARTS, Polish::Early);
+    descend_from_landings_above(search, &exact, tf, SLOWER_STARTS);
     let certificate = insertion::certify_profile(search.plant, search.d, &theta, &run).0;
     descend_from_dip(search, &theta, &run, &certificate);
     search.found.len() > before
