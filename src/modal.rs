@@ -398,6 +398,16 @@ mod tests {
     use crate::model::SystemParams;
     use crate::propagation::expm;
 
+    /// Seeded xorshift values, uniform in `[-1, 1)`.
+    fn uniform(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        }
+    }
+
     fn systems() -> Vec<System> {
         let p = |masses: Vec<f64>, stiffness: Vec<f64>, actuated: usize| SystemParams { masses, stiffness, actuated, ..Default::default() };
         [
@@ -467,13 +477,7 @@ mod tests {
         // `force_inside_for` holds, the force on the held mass stays inside the level on the
         // stuck flow. And the bounds are not empty: each holds in over 100 of the 1,000
         // trials (a quarter of them with a large rigid velocity; levels up to 42).
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = uniform(0x9e37_79b9_7f4a_7c15);
         let (mut stretches, mut holds) = (0, 0);
         for sys in systems() {
             let n = sys.dim();
@@ -521,13 +525,7 @@ mod tests {
     fn a_velocity_after_a_step_is_the_matrices_product_bit_for_bit() {
         // Modes::velocity_after against transition(tau) x + forced(f, tau), to the bit, on
         // seeded random states, forcings and steps of both flows of chains of 2 to 6 masses.
-        let mut seed = 0x9e3779b97f4a7c15_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = uniform(0x9e37_79b9_7f4a_7c15);
         let mut compared = 0;
         for sys in systems() {
             let (n, p) = (sys.dim(), sys.masses());
