@@ -176,23 +176,32 @@ impl Modes {
             (c[k], sn[k], _) = functions3(mu, tau);
             mus[k] = -mu * sn[k];
         }
-        // One entry of a block S diag(g) S^{-1}: row i, column j.
-        let entry = |g: &[f64; SMALL], j: usize| {
+        // Row i of S diag(g) (the transition's `work`, formed once), then one entry of the
+        // block S diag(g) S^{-1}: that row times column j of S^{-1}.
+        let row = |g: &[f64; SMALL]| {
+            let mut w = [0.0; SMALL];
+            for k in 0..p {
+                w[k] = s[k * p + i] * g[k];
+            }
+            w
+        };
+        let (wm, wc) = (row(&mus), row(&c));
+        let entry = |w: &[f64; SMALL], j: usize| {
             let sj = &s_inv[j * p..(j + 1) * p];
-            let mut acc = (s[i] * g[0]) * sj[0];
+            let mut acc = w[0] * sj[0];
             for k in 1..p {
-                acc = (s[k * p + i] * g[k]) * sj[k] + acc;
+                acc = w[k] * sj[k] + acc;
             }
             acc
         };
         let xs = x.as_slice();
         // Row p + i of the transition: the (p, 0) block (-mu s), then the (p, p) block (c).
-        let mut y = entry(&mus, 0) * xs[0];
+        let mut y = entry(&wm, 0) * xs[0];
         for j in 1..p {
-            y = entry(&mus, j) * xs[j] + y;
+            y = entry(&wm, j) * xs[j] + y;
         }
         for j in 0..p {
-            y = entry(&c, j) * xs[p + j] + y;
+            y = entry(&wc, j) * xs[p + j] + y;
         }
         // The forced part's velocity i: S (s(W) S^{-1} f_v).
         let fv = &f.as_slice()[p..];
