@@ -353,8 +353,10 @@ pub fn taylor(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f64) ->
 /// simulation, the certificate) so that a step allocates nothing.
 #[derive(Debug, Clone)]
 pub struct TaylorScratch {
-    /// The result of the last [`taylor_into`].
+    /// The result of the last [`taylor_into`] (or of any step written here).
     pub out: DVector<f64>,
+    /// The series' terms, sized at the first [`taylor_into`] (an undamped chain steps by its
+    /// modes and never needs them: two allocations fewer per simulation).
     d: DVector<f64>,
     next: DVector<f64>,
 }
@@ -362,13 +364,17 @@ pub struct TaylorScratch {
 impl TaylorScratch {
     /// Scratch for states of dimension `n`.
     pub fn new(n: usize) -> Self {
-        Self { out: DVector::zeros(n), d: DVector::zeros(n), next: DVector::zeros(n) }
+        Self { out: DVector::zeros(n), d: DVector::zeros(0), next: DVector::zeros(0) }
     }
 }
 
-/// [`taylor`] into `scratch.out`, allocating nothing.
+/// [`taylor`] into `scratch.out`, allocating nothing after its first call.
 pub fn taylor_into(a: &DMatrix<f64>, f: &DVector<f64>, x: &DVector<f64>, tau: f64, scratch: &mut TaylorScratch) {
     let TaylorScratch { out, d, next } = scratch;
+    if d.len() != x.len() {
+        *d = DVector::zeros(x.len());
+        *next = DVector::zeros(x.len());
+    }
     affine(d, a, x, 1.0, f);
     out.as_mut_slice().copy_from_slice(x.as_slice());
     // Terms shrink at least geometrically in the balanced coordinates of `max_step` (ratio

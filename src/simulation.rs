@@ -85,12 +85,12 @@ pub enum EventKind {
     Breakaway { by_switch: bool },
 }
 
-/// An event with its instant and the state there.
+/// An event with its instant ([`Trajectory::event_state`] gives the state there: the start
+/// state of the segment it begins, kept once).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
     pub time: f64,
     pub kind: EventKind,
-    pub state: DVector<f64>,
 }
 
 /// The result of a simulation.
@@ -111,6 +111,14 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// The state at `event` (one of this run's), as the run recorded it: the start state of
+    /// the segments that begin at its instant (a simulation keeps one copy of it, not one per
+    /// event as well: a fifth of a simulation's allocations).
+    pub fn event_state(&self, event: &Event) -> &DVector<f64> {
+        let i = self.segments.partition_point(|s| s.start <= event.time);
+        &self.segments[i.saturating_sub(1)].x0
+    }
+
     /// The state at the end of segment `k`, as the run recorded it: the next segment's start,
     /// or the final state after the last.
     pub fn end_state(&self, k: usize) -> &DVector<f64> {
@@ -408,7 +416,6 @@ impl Plant {
         let fc = self.system.friction();
         let mut t = 0.0;
         let mut x = DVector::zeros(self.system.dim());
-        let mut tmp = x.clone();
         let mut steps = TaylorScratch::new(x.len());
         let mut next = 0; // index of the next input breakpoint
         let mut u = input.levels[0];
@@ -427,7 +434,7 @@ impl Plant {
                 seg.end = t;
                 let new_seg = Segment { start: t, end: t, x0: x.clone(), u, mode: $new_mode };
                 segments.push(std::mem::replace(&mut seg, new_seg));
-                events.push(Event { time: t, kind: $kind, state: x.clone() });
+                events.push(Event { time: t, kind: $kind });
                 mode = $new_mode;
                 if events.len() > MAX_EVENTS {
                     return Err(SolveError::Infeasible {
@@ -513,8 +520,8 @@ impl Plant {
                             break 'advance;
                         }
                         if tau_max == self.step {
-                            affine(&mut tmp, &self.phi, &x, u - fc * sigma, &self.gamma_b);
-                            std::mem::swap(&mut x, &mut tmp);
+                            affine(&mut steps.out, &self.phi, &x, u - fc * sigma, &self.gamma_b);
+                            std::mem::swap(&mut x, &mut steps.out);
                         } else {
                             self.advance(mode, &f, &mut x, tau_max, &mut steps);
                         }
@@ -544,8 +551,8 @@ impl Plant {
                             break 'advance;
                         }
                         if tau_max == self.step {
-                            gemv(&mut tmp, &self.phi_stuck, &x, 0.0);
-                            std::mem::swap(&mut x, &mut tmp);
+                            gemv(&mut steps.out, &self.phi_stuck, &x, 0.0);
+                            std::mem::swap(&mut x, &mut steps.out);
                         } else {
                             self.advance(mode, &f, &mut x, tau_max, &mut steps);
                         }
@@ -573,7 +580,7 @@ impl Plant {
                     let new_mode = if at_rest { self.mode_at_rest(self.applied_force(&x, u)) } else { mode };
                     event!(EventKind::ControlSwitch, new_mode);
                     if was_stuck && new_mode != Mode::Stuck {
-                        events.push(Event { time: t, kind: EventKind::Breakaway { by_switch: true }, state: x.clone() });
+                        events.push(Event { time: t, kind: EventKind::Breakaway { by_switch: true } });
                     }
                 }
             }
@@ -639,7 +646,7 @@ mod tests {
         // v1 is exactly zero at each velocity-zero event
         for e in &traj.events {
             if let EventKind::VelocityZero { .. } = e.kind {
-                assert_eq!(e.state[2], 0.0);
+                assert_eq!(traj.event_state(e)[2], 0.0);
             }
         }
     }
@@ -672,7 +679,7 @@ mod tests {
         assert_eq!(stuck.len(), 1, "{:?}", traj.events);
         // sliding after t = 1 under -fc: v = 0.5 - 0.5 (t - 1) = 0 at t = 2 (to the spring's 1e-3)
         assert!((stuck[0][0] - 2.0).abs() < 1e-2, "{stuck:?}");
-        assert!((traj.final_state[0] - traj.events.last().unwrap().state[0]).abs() < 1e-12);
+        assert!((traj.final_state[0] - traj.event_state(traj.events.last().unwrap())[0]).abs() < 1e-12);
     }
 
     #[test]

@@ -126,7 +126,7 @@ fn check_events(plant: &Plant, traj: &Trajectory) -> Result<(), TestCaseError> {
             if let EventKind::VelocityZero { sticks, .. } = e.kind {
                 // The mass stays stuck exactly when the applied force is within the static
                 // friction (plus the simulation's breakaway margin).
-                let force = sys.coupling_force(&e.state) + seg.u;
+                let force = sys.coupling_force(traj.event_state(e)) + seg.u;
                 let within = force.abs() <= sys.static_friction() + 1e-12 * sys.u_max();
                 prop_assert_eq!(sticks, within, "segment {}: |F + u| = {} against f_s = {}", i, force.abs(), sys.static_friction());
             }
@@ -208,7 +208,7 @@ fn first_velocity_zero_under_constant_input_is_at_the_exponentials_root() {
     let reference = scan(&plant, &sliding, 2.0, 20_000, (0.0, 2.0)).first_root.expect("v1 changes sign before t = 2");
     assert!((reference - 0.8579542686).abs() < 1e-9, "reference {reference}");
     assert!((first.time - reference).abs() < 1e-10, "simulation {}, exponential {reference}", first.time);
-    assert_eq!(first.state[sys.velocity_index()], 0.0);
+    assert_eq!(traj.event_state(first)[sys.velocity_index()], 0.0);
     check_events(&plant, &traj).unwrap();
 }
 

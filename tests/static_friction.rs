@@ -66,7 +66,8 @@ fn the_papers_solution_at_d_1_survives_a_higher_static_friction() {
     let traj = Plant::new(&sys).simulate(&Input::bang_bang(1.0, &sol.control_switches), sol.final_time).unwrap();
     for e in traj.events.iter().filter(|e| matches!(e.kind, frictopt::simulation::EventKind::VelocityZero { .. }) && e.time < sol.final_time - 1e-9) {
         let u = if sol.control_switches.iter().filter(|&&s| s <= e.time).count() % 2 == 0 { 1.0 } else { -1.0 };
-        let force = u + (e.state[1] - e.state[0]);
+        let x = traj.event_state(e);
+        let force = u + (x[1] - x[0]);
         assert!(force.abs() > 0.6, "t = {}: |F| = {}", e.time, force.abs());
     }
 }

@@ -62,10 +62,11 @@ impl<'a> Search<'a> {
 
     /// Newton from a cold start ([`Self::newton_to`]), with the extremal it converges to
     /// recorded in [`Self::landings`].
-    fn land_from(&mut self, start: Vec<f64>, origin: Origin) {
-        if let Some(theta) = self.newton_to(start, None, origin) {
-            self.land(theta);
-        }
+    /// Returns the extremal.
+    fn land_from(&mut self, start: Vec<f64>, origin: Origin) -> Option<Vec<f64>> {
+        let theta = self.newton_to(start, None, origin)?;
+        self.land(theta.clone());
+        Some(theta)
     }
 
     /// The plain run at `theta` ([`simulate_theta`]): the one Newton kept for that very
@@ -197,7 +198,10 @@ impl<'a> Search<'a> {
     /// Continuation in friction from `f_c = 0`, where `frictionless` solves the problem, to
     /// the system's `f_c`, with a secant predictor and adaptive steps. Gives up (finding
     /// nothing) when the step shrinks below `1e-6 f_c` or after [`MAX_CONTINUATION_STEPS`].
-    fn friction_continuation(&mut self, frictionless: &[f64]) -> Result<(), SolveError> {
+    /// `from_start` is what Newton from `frictionless` itself on this plant gave (the cold
+    /// start before this one): the first step, a whole one from there, is that same run, and
+    /// is not run twice.
+    fn friction_continuation(&mut self, frictionless: &[f64], from_start: Option<Vec<f64>>) -> Result<(), SolveError> {
         let system = self.plant.system();
         let target_fc = system.friction();
         let mut theta = frictionless.to_vec();
@@ -212,7 +216,8 @@ impl<'a> Search<'a> {
             if next == target_fc {
                 // The last step is an ordinary start on this plant (it records a failure).
                 let guess = predict(&theta, &prev, fc, next);
-                if let Some(t) = self.newton_to(guess, None, Origin::FrictionContinuation) {
+                let landed = if guess == frictionless { from_start.clone() } else { self.newton_to(guess, None, Origin::FrictionContinuation) };
+                if let Some(t) = landed {
                     self.land(t);
                     return Ok(());
                 }
@@ -249,8 +254,8 @@ impl<'a> Search<'a> {
         }
         simulate_theta(self.plant, frictionless)?;
         self.friction_biased(frictionless);
-        self.land_from(frictionless.to_vec(), Origin::FrictionlessStart);
-        self.friction_continuation(frictionless)
+        let from_start = self.land_from(frictionless.to_vec(), Origin::FrictionlessStart);
+        self.friction_continuation(frictionless, from_start)
     }
 }
 

@@ -598,7 +598,7 @@ fn reduced_hessian_on(eval: Constraints, theta: &[f64], tol: f64) -> Option<(DMa
         if !admissible(&trial) {
             return None;
         }
-        restore_on(eval, trial, tol, &mut budget).map(|(t, _)| t[n])
+        restore_point(eval, trial, tol, &mut budget).map(|t| t[n])
     };
     let phi0 = theta[n];
     // second(v) = v^T H v from phi(+v) + phi(-v) - 2 phi(0).
