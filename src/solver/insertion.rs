@@ -240,7 +240,7 @@ pub(crate) fn restore_on(eval: Constraints, theta: Vec<f64>, tol: f64, budget: &
 
 /// [`restore_on`] without the Jacobian at the restored point (`eval` was last evaluated
 /// there, so [`jacobian_at`] gives it without a new run): for trial points that may be
-/// dropped, as most of [`descend_compass`]'s are.
+/// dropped, as most of [`Compass`]'s are.
 fn restore_point(eval: Constraints, mut theta: Vec<f64>, tol: f64, budget: &mut usize) -> Option<Vec<f64>> {
     let mut r = value(eval, &theta, budget)?;
     for _ in 0..RESTORE_ITERATIONS {
@@ -331,10 +331,14 @@ fn descend_on(eval: Constraints, theta0: Vec<f64>, tol: f64, iterations: &mut us
     Some(theta)
 }
 
-/// Most simulations one [`descend_compass`] may run (its restorations included).
+/// Most simulations one [`Compass`] may run (its restorations included).
 const COMPASS_SIMULATIONS: usize = 1500;
 
-/// First and smallest step of [`descend_compass`], relative to `t_f`.
+/// Simulations after which [`descend_starts`] pauses a compass search to polish where it got
+/// to (the slider box's slowest solves are compass searches that run out of budget).
+const COMPASS_PAUSE: usize = 700;
+
+/// First and smallest step of [`Compass`], relative to `t_f`.
 const COMPASS_STEPS: (f64, f64) = (0.02, 1e-7);
 
 /// Descends on `t_f` along the manifold `R = 0` of `eval` by a compass search: from the
@@ -353,62 +357,86 @@ const COMPASS_STEPS: (f64, f64) = (0.02, 1e-7);
 /// certified 5.74669 it was closing on; with the pulse taken out, 19 simulations reach it).
 /// The ceiling keeps a descent from a pulse opened at a certified extremal (a dip descent,
 /// whose start is slower than the extremal) from falling straight back onto it.
-/// Stops when `h` falls below [`COMPASS_STEPS`]`.1 t_f` or after [`COMPASS_SIMULATIONS`];
-/// returns the last point.
-fn descend_compass(eval: Constraints, theta0: Vec<f64>, tol: f64, ceiling: f64, iterations: &mut usize) -> Option<Vec<f64>> {
-    let mut budget = COMPASS_SIMULATIONS;
-    let (mut theta, mut j) = restore_on(eval, theta0, tol, &mut budget)?;
-    let (first, last) = COMPASS_STEPS;
-    let mut h = first * theta[theta.len() - 1];
-    // The pulses whose closing was tried from the current point (the profile without one
-    // does not depend on `h`).
-    let mut closings: Vec<usize> = Vec::new();
-    while h > last * theta[theta.len() - 1] && budget > 0 {
-        *iterations += 1;
-        let n = theta.len() - 1;
-        let Some(basis) = null_basis(&j) else { break };
-        let mut e = DVector::zeros(n + 1);
-        e[n] = 1.0;
-        let mut directions: Vec<DVector<f64>> = Vec::with_capacity(1 + 2 * basis.ncols());
-        if let Some(g) = project(&j, &e).filter(|g| g.norm() > 1e-12) {
-            directions.push(-g.normalize());
-        }
-        for c in basis.column_iter() {
-            let c = c.normalize();
-            directions.push(-&c);
-            directions.push(c);
-        }
-        let mut moved = false;
-        for v in &directions {
-            let trial: Vec<f64> = theta.iter().zip(v.iter()).map(|(t, s)| t + h * s).collect();
-            let (trial, below) = if admissible(&trial) {
-                (trial, theta[n] * (1.0 - 1e-12))
-            } else {
-                match closed_pulse(&trial).filter(|k| !closings.contains(k)) {
-                    Some(k) => {
-                        closings.push(k);
-                        ([&theta[..k], &theta[k + 2..]].concat(), theta[n].min(ceiling * (1.0 - 1e-7)))
-                    }
-                    None => continue,
-                }
-            };
-            if let Some(t) = restore_point(eval, trial, tol, &mut budget) {
-                if admissible(&t) && t[t.len() - 1] < below {
-                    if let Some(jt) = jacobian_at(eval, &t) {
-                        (theta, j) = (t, jt);
-                        moved = true;
-                        closings.clear();
-                        break;
-                    }
-                }
-            }
-            if budget == 0 {
-                break;
-            }
-        }
-        h = if moved { (2.0 * h).min(first * theta[theta.len() - 1]) } else { 0.5 * h };
+/// Stops when `h` falls below [`COMPASS_STEPS`]`.1 t_f` or after [`COMPASS_SIMULATIONS`]
+/// ([`Compass::run`], which can also pause on the way and go on exactly where it paused).
+struct Compass {
+    /// The point reached, on `R = 0`, and the Jacobian there.
+    theta: Vec<f64>,
+    j: DMatrix<f64>,
+    /// The step length.
+    h: f64,
+    /// The pulses whose closing was tried from the current point (the profile without one
+    /// does not depend on `h`).
+    closings: Vec<usize>,
+    /// Simulations left of [`COMPASS_SIMULATIONS`].
+    budget: usize,
+}
+
+impl Compass {
+    /// The search from `theta0` brought back to `R = 0` of `eval` (within `tol`).
+    fn start(eval: Constraints, theta0: Vec<f64>, tol: f64) -> Option<Self> {
+        let mut budget = COMPASS_SIMULATIONS;
+        let (theta, j) = restore_on(eval, theta0, tol, &mut budget)?;
+        let h = COMPASS_STEPS.0 * theta[theta.len() - 1];
+        Some(Self { theta, j, h, closings: Vec::new(), budget })
     }
-    Some(theta)
+
+    /// Runs the search until it stops, or pauses before a step once it has run `pause`
+    /// simulations in all; true when it paused. Going on after a pause takes the very steps
+    /// that a run without one would have taken.
+    fn run(&mut self, eval: Constraints, tol: f64, ceiling: f64, pause: usize, iterations: &mut usize) -> bool {
+        let Self { theta, j, h, closings, budget } = self;
+        let (first, last) = COMPASS_STEPS;
+        while *h > last * theta[theta.len() - 1] && *budget > 0 {
+            if COMPASS_SIMULATIONS - *budget >= pause {
+                return true;
+            }
+            *iterations += 1;
+            let n = theta.len() - 1;
+            let Some(basis) = null_basis(j) else { break };
+            let mut e = DVector::zeros(n + 1);
+            e[n] = 1.0;
+            let mut directions: Vec<DVector<f64>> = Vec::with_capacity(1 + 2 * basis.ncols());
+            if let Some(g) = project(j, &e).filter(|g| g.norm() > 1e-12) {
+                directions.push(-g.normalize());
+            }
+            for c in basis.column_iter() {
+                let c = c.normalize();
+                directions.push(-&c);
+                directions.push(c);
+            }
+            let mut moved = false;
+            for v in &directions {
+                let trial: Vec<f64> = theta.iter().zip(v.iter()).map(|(t, s)| t + *h * s).collect();
+                let (trial, below) = if admissible(&trial) {
+                    (trial, theta[n] * (1.0 - 1e-12))
+                } else {
+                    match closed_pulse(&trial).filter(|k| !closings.contains(k)) {
+                        Some(k) => {
+                            closings.push(k);
+                            ([&theta[..k], &theta[k + 2..]].concat(), theta[n].min(ceiling * (1.0 - 1e-7)))
+                        }
+                        None => continue,
+                    }
+                };
+                if let Some(t) = restore_point(eval, trial, tol, budget) {
+                    if admissible(&t) && t[t.len() - 1] < below {
+                        if let Some(jt) = jacobian_at(eval, &t) {
+                            (*theta, *j) = (t, jt);
+                            moved = true;
+                            closings.clear();
+                            break;
+                        }
+                    }
+                }
+                if *budget == 0 {
+                    break;
+                }
+            }
+            *h = if moved { (2.0 * *h).min(first * theta[theta.len() - 1]) } else { 0.5 * *h };
+        }
+        false
+    }
 }
 
 /// The first switch `k` of `trial` (its switches, then `t_f`) whose pulse with the next one
@@ -986,7 +1014,7 @@ fn exact_run(plant: &Plant, d: f64, theta: &[f64]) -> Option<Trajectory> {
 /// A descent that crosses the kinks of `t_f`, from an exact profile `theta` (plain run
 /// `traj`) whose certificate failed: a thin pulse where its switching function has the wrong
 /// sign (at most [`KINK_SITES`] sites; and `theta` itself when it already has more than
-/// `2p - 1` switches), then [`descend_compass`] on the profiles that reach the target, then
+/// `2p - 1` switches), then [`Compass`] on the profiles that reach the target, then
 /// Newton with the extra Pontryagin conditions from where it stopped. Where Newton finds no
 /// extremal there (in the stick-slip corner the search mostly stops where a stop of the pushed
 /// mass appears or vanishes, a kink where no smooth extremal is), the end point itself is
@@ -1058,7 +1086,7 @@ pub(crate) fn dip_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajector
     descend_starts(plant, d, starts, tf0, iterations)
 }
 
-/// [`descend_compass`] from each of `starts`, then Newton with the extra Pontryagin conditions
+/// [`Compass`] from each of `starts`, then Newton with the extra Pontryagin conditions
 /// from where it stopped (or the graze solve, or the end point itself, feasible but not
 /// certified): every distinct profile found faster than `tf0`, stopping at the first certified.
 fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, iterations: &mut usize) -> Vec<Inserted> {
@@ -1066,7 +1094,28 @@ fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, iterat
     let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
     let faster = |out: &mut Vec<Inserted>| out.retain(|o| o.theta[o.theta.len() - 1] < tf0);
     for start in starts {
-        let Some(t) = descend_compass(&mut plain_constraints(plant, d), start, tol, tf0, iterations) else { continue };
+        let mut eval = plain_constraints(plant, d);
+        let Some(mut compass) = Compass::start(&mut eval, start, tol) else { continue };
+        if compass.run(&mut eval, tol, tf0, COMPASS_PAUSE, iterations) {
+            // Most of the budget spent (a long crawl along a kink): polish where the search
+            // got to, and go on only if that gives nothing certified.
+            let mut early = Vec::new();
+            let short = without_collapsed_pulses(&compass.theta);
+            if solve_from(plant, d, short.clone(), None, false, false, &mut early, iterations) {
+                out.extend(early);
+                faster(&mut out);
+                return out;
+            }
+            if early.is_empty() {
+                if let Some(found) = graze_solve(plant, d, &short, iterations) {
+                    out.push(found);
+                    faster(&mut out);
+                    return out;
+                }
+            }
+            compass.run(&mut eval, tol, tf0, usize::MAX, iterations);
+        }
+        let t = compass.theta;
         let short = without_collapsed_pulses(&t);
         let known = out.len();
         if solve_from(plant, d, short.clone(), None, false, false, &mut out, iterations) {
