@@ -336,7 +336,7 @@ const COMPASS_SIMULATIONS: usize = 1500;
 
 /// Simulations after which [`descend_starts`] pauses a compass search to polish where it got
 /// to (the slider box's slowest solves are compass searches that run out of budget).
-const COMPASS_PAUSE: usize = 700;
+const COMPASS_PAUSE: usize = 500;
 
 /// First and smallest step of [`Compass`], relative to `t_f`.
 const COMPASS_STEPS: (f64, f64) = (0.02, 1e-7);
