@@ -1343,6 +1343,41 @@ mod tests {
     }
 
     #[test]
+    fn a_compass_search_paused_and_resumed_takes_the_steps_of_one_that_was_not() {
+        // descend_starts polishes where a search got to after COMPASS_PAUSE simulations and,
+        // when that gives nothing certified, goes on: the answer must not depend on whether it
+        // paused. From the certified three-switch 7.3294 of the test below with a pulse 5% of
+        // t_f wide opened at t = 6.87 (the dip descent's start), searches paused after 3, 30
+        // and 300 simulations and resumed end on the same bits, with the same simulations
+        // spent, as one that ran through.
+        let sys = two_masses(0.42373254452311115, 2.5994550216000563, 4.308665325050668, 3.165440055940594, 0.6079533953807464);
+        let d = 12.914518526706575;
+        let plant = Plant::new(&sys);
+        let quick = crate::solver::solve_with(&sys, d, None, crate::solver::Effort::Interactive).unwrap();
+        let theta = theta_of(&quick.control_switches, quick.final_time);
+        let n = theta.len() - 1;
+        let i = theta[..n].partition_point(|&s| s < 6.87);
+        let half = 0.025 * theta[n];
+        let start = [&theta[..i], &[6.87 - half, 6.87 + half], &theta[i..]].concat();
+        assert!(admissible(&start), "{start:?}");
+        let tol = 1e3 * RESIDUAL_TOLERANCE * d;
+        let mut iterations = 0;
+        let mut eval = plain_constraints(&plant, d);
+        let mut whole = Compass::start(&mut eval, start.clone(), tol).unwrap();
+        assert!(!whole.run(&mut eval, tol, theta[n], usize::MAX, &mut iterations));
+        let used = COMPASS_SIMULATIONS - whole.budget;
+        assert!(used > 300 && whole.theta[whole.theta.len() - 1] < theta[n] + 0.1, "{used} simulations to {:?}", whole.theta);
+        for pause in [3, 30, 300] {
+            let mut eval = plain_constraints(&plant, d);
+            let mut compass = Compass::start(&mut eval, start.clone(), tol).unwrap();
+            assert!(compass.run(&mut eval, tol, theta[n], pause, &mut iterations), "no pause at {pause}");
+            assert!(!compass.run(&mut eval, tol, theta[n], usize::MAX, &mut iterations));
+            assert_eq!(compass.theta, whole.theta, "paused at {pause}");
+            assert_eq!(compass.budget, whole.budget, "paused at {pause}");
+        }
+    }
+
+    #[test]
     fn a_wide_pulse_at_the_dip_of_a_certified_extremal_descends_to_a_faster_certified_one() {
         // The point of tests/solver.rs' wide-pulse test: the certified three-switch
         // 7.3294153357 has a switching function that dips to a fifth of its largest value at
