@@ -1342,19 +1342,26 @@ mod tests {
         assert!((&m - &n).amax() < 1e-10, "{n} vs {m}");
     }
 
+    /// The point of tests/solver.rs' wide-pulse test (the 5,000-point slider-box run's `m =
+    /// 0.424, 2.599`), its plant and its certified three-switch 7.3294153357 (the quick solve's
+    /// answer).
+    fn dip_point() -> (Plant, f64, Vec<f64>) {
+        let sys = two_masses(0.42373254452311115, 2.5994550216000563, 4.308665325050668, 3.165440055940594, 0.6079533953807464);
+        let d = 12.914518526706575;
+        let quick = crate::solver::solve_with(&sys, d, None, crate::solver::Effort::Interactive).unwrap();
+        assert!((quick.final_time - 7.3294153357).abs() <= 1e-9 && quick.certificate.certified, "{:.10}", quick.final_time);
+        (Plant::new(&sys), d, theta_of(&quick.control_switches, quick.final_time))
+    }
+
     #[test]
     fn a_compass_search_paused_and_resumed_takes_the_steps_of_one_that_was_not() {
         // descend_starts polishes where a search got to after COMPASS_PAUSE simulations and,
         // when that gives nothing certified, goes on: the answer must not depend on whether it
-        // paused. From the certified three-switch 7.3294 of the test below with a pulse 5% of
+        // paused. From the certified three-switch 7.3294 of `dip_point` with a pulse 5% of
         // t_f wide opened at t = 6.87 (the dip descent's start), searches paused after 3, 30
         // and 300 simulations and resumed end on the same bits, with the same simulations
         // spent, as one that ran through.
-        let sys = two_masses(0.42373254452311115, 2.5994550216000563, 4.308665325050668, 3.165440055940594, 0.6079533953807464);
-        let d = 12.914518526706575;
-        let plant = Plant::new(&sys);
-        let quick = crate::solver::solve_with(&sys, d, None, crate::solver::Effort::Interactive).unwrap();
-        let theta = theta_of(&quick.control_switches, quick.final_time);
+        let (plant, d, theta) = dip_point();
         let n = theta.len() - 1;
         let i = theta[..n].partition_point(|&s| s < 6.87);
         let half = 0.025 * theta[n];
@@ -1384,12 +1391,7 @@ mod tests {
         // t = 6.87; the dip descent from it ends at the certified five-switch 7.2709043127
         // (which the cold solve may also reach first by a kink descent from a slower landing,
         // as it does since session 26's longer event steps).
-        let sys = two_masses(0.42373254452311115, 2.5994550216000563, 4.308665325050668, 3.165440055940594, 0.6079533953807464);
-        let d = 12.914518526706575;
-        let plant = Plant::new(&sys);
-        let quick = crate::solver::solve_with(&sys, d, None, crate::solver::Effort::Interactive).unwrap();
-        assert!((quick.final_time - 7.3294153357).abs() <= 1e-9 && quick.certificate.certified, "{:.10}", quick.final_time);
-        let theta = theta_of(&quick.control_switches, quick.final_time);
+        let (plant, d, theta) = dip_point();
         let run = crate::solver::simulate_theta(&plant, &theta).unwrap();
         let certificate = crate::certificate::certify(&plant, &run);
         assert!(certificate.certified);
