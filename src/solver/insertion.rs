@@ -1089,6 +1089,9 @@ pub(crate) fn dip_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajector
 /// [`Compass`] from each of `starts`, then Newton with the extra Pontryagin conditions
 /// from where it stopped (or the graze solve, or the end point itself, feasible but not
 /// certified): every distinct profile found faster than `tf0`, stopping at the first certified.
+/// A search still going after [`COMPASS_PAUSE`] simulations is polished there first (Newton,
+/// then the graze solve), and goes on, unchanged by the pause, only when that certifies
+/// nothing.
 fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, iterations: &mut usize) -> Vec<Inserted> {
     let mut out: Vec<Inserted> = Vec::new();
     let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
