@@ -1103,34 +1103,21 @@ fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, iterat
             // Most of the budget spent (a long crawl along a kink): polish where the search
             // got to, and go on only if that gives nothing certified.
             let mut early = Vec::new();
-            let short = without_collapsed_pulses(&compass.theta);
-            if solve_from(plant, d, short.clone(), None, false, false, &mut early, iterations) {
+            if polish(plant, d, &without_collapsed_pulses(&compass.theta), &mut early, iterations) {
                 out.extend(early);
                 faster(&mut out);
                 return out;
-            }
-            if early.is_empty() {
-                if let Some(found) = graze_solve(plant, d, &short, iterations) {
-                    out.push(found);
-                    faster(&mut out);
-                    return out;
-                }
             }
             compass.run(&mut eval, tol, tf0, usize::MAX, iterations);
         }
         let t = compass.theta;
         let short = without_collapsed_pulses(&t);
         let known = out.len();
-        if solve_from(plant, d, short.clone(), None, false, false, &mut out, iterations) {
+        if polish(plant, d, &short, &mut out, iterations) {
             faster(&mut out);
             return out;
         }
         if out.len() == known {
-            if let Some(found) = graze_solve(plant, d, &short, iterations) {
-                out.push(found);
-                faster(&mut out);
-                return out;
-            }
             if let Some(exact) = exact_profile(plant, d, short.clone()) {
                 // (from the end brought to the target, Newton on the kink converges more often;
                 // an end already there was tried above)
@@ -1149,6 +1136,23 @@ fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, iterat
     }
     faster(&mut out);
     out
+}
+
+/// The polish of [`descend_starts`] at a point a search got to: Newton with the extra
+/// Pontryagin conditions from `short`, and where that adds nothing to `out`, the graze solve.
+/// True when it found a certified extremal (in `out`).
+fn polish(plant: &Plant, d: f64, short: &[f64], out: &mut Vec<Inserted>, iterations: &mut usize) -> bool {
+    let known = out.len();
+    if solve_from(plant, d, short.to_vec(), None, false, false, out, iterations) {
+        return true;
+    }
+    if out.len() == known {
+        if let Some(found) = graze_solve(plant, d, short, iterations) {
+            out.push(found);
+            return true;
+        }
+    }
+    false
 }
 
 #[cfg(test)]
