@@ -5,6 +5,8 @@
 // URL keys: `m` (list of masses), `k` (one value for all springs, or a list), `c` (dampers),
 // `s` (pushed mass, 1-based); the paper's `m1`, `m2` keep working.
 
+import { readValue, showValue } from './numbox.js';
+
 const $ = (id) => document.getElementById(id);
 
 export const MOST = 5; // masses the page offers (the library takes up to 6)
@@ -12,7 +14,7 @@ const DEFAULT = { masses: [1, 2, 1, 1, 1], stiffness: 1, damping: 0 };
 
 const list = (text) => String(text).split(',').map((v) => parseFloat(v));
 const count = () => parseInt($('count').value, 10);
-const num = (id) => parseFloat($(id).value);
+const num = (id) => readValue($(id));
 
 /** The chain as the solver's request names it: `masses`, `stiffness`, `damping`, `actuated`. */
 export function readChain() {
@@ -45,7 +47,7 @@ function markPushed() {
 
 /** Sets every spring to `k` (the visible stiffness slider). */
 export function setAllSprings(k) {
-  for (let i = 1; i < MOST; i += 1) $(`k${i}-num`).value = k;
+  for (let i = 1; i < MOST; i += 1) showValue($(`k${i}-num`), k);
 }
 
 /** Puts `chain` (any of `masses`, `stiffness` (number or list), `damping`, `actuated`) on the controls. */
@@ -54,18 +56,18 @@ export function setChain(chain) {
     const n = Math.min(Math.max(chain.masses.length, 2), MOST);
     $('count').value = String(n);
     showCount(n);
-    chain.masses.slice(0, n).forEach((m, i) => { $(`m${i + 1}-num`).value = m; $(`m${i + 1}`).value = m; });
+    chain.masses.slice(0, n).forEach((m, i) => { showValue($(`m${i + 1}-num`), m); $(`m${i + 1}`).value = m; });
   }
   if (chain.stiffness !== undefined) {
     const k = [].concat(chain.stiffness);
     if (k.length === 1) setAllSprings(k[0]);
-    else k.slice(0, MOST - 1).forEach((v, i) => { $(`k${i + 1}-num`).value = v; });
-    $('k-num').value = k[0];
+    else k.slice(0, MOST - 1).forEach((v, i) => { showValue($(`k${i + 1}-num`), v); });
+    showValue($('k-num'), k[0]);
     $('k').value = k[0];
   }
   if (chain.damping !== undefined) {
     const c = [].concat(chain.damping);
-    for (let i = 0; i < MOST - 1; i += 1) $(`c${i + 1}-num`).value = c.length === 1 ? c[0] : (c[i] ?? 0);
+    for (let i = 0; i < MOST - 1; i += 1) showValue($(`c${i + 1}-num`), c.length === 1 ? c[0] : (c[i] ?? 0));
   }
   if (chain.actuated !== undefined) {
     $('pushed').value = String(Math.min(Math.max(chain.actuated, 1), count()));
@@ -129,7 +131,7 @@ export function wireChain(changed) {
   for (let i = 1; i <= MOST; i += 1) {
     const slider = $(`m${i}`);
     const box = $(`m${i}-num`);
-    slider.addEventListener('input', () => { box.value = slider.value; changed(`m${i}`); });
+    slider.addEventListener('input', () => { showValue(box, slider.value); changed(`m${i}`); });
     box.addEventListener('input', () => { if (box.value !== '') slider.value = box.value; changed(`m${i}`); });
   }
   for (let i = 1; i < MOST; i += 1) {

@@ -3,6 +3,7 @@
 // the sampled series).
 import init, { Explorer, charts as chartList, limits, solve, version } from './pkg/frictopt.js';
 import { drawMasses } from './animation.js';
+import { readValue, showValue } from './numbox.js';
 import {
   readChain, setChain, setAllSprings, benchmarkChain, chainFromUrl, chainToUrl, chainControl, chainLabel, wireChain,
 } from './chain.js';
@@ -56,7 +57,7 @@ const player = { playing: false, t: 0, last: 0 };
 // ---- parameters ------------------------------------------------------------------------------
 
 function readParams() {
-  const p = Object.fromEntries(Object.keys(CONTROLS).map((id) => [id, parseFloat($(`${id}-num`).value)]));
+  const p = Object.fromEntries(Object.keys(CONTROLS).map((id) => [id, readValue($(`${id}-num`))]));
   p.chain = readChain();
   p.robust = $('robust').checked;
   return p;
@@ -74,11 +75,11 @@ function modelKey(p) {
 function setControls(p) {
   for (const id of Object.keys(CONTROLS)) {
     if (p[id] === undefined) continue;
-    $(`${id}-num`).value = p[id];
+    showValue($(`${id}-num`), p[id]);
     $(id).value = p[id];
   }
   if (p.k !== undefined) setAllSprings(p.k);
-  if (p.fc !== undefined) previousFc = String(p.fc);
+  if (p.fc !== undefined) previousFc = Number(p.fc);
   if (p.chain) setChain(p.chain);
   if (p.robust !== undefined) $('robust').checked = p.robust;
   syncLimits();
@@ -776,15 +777,17 @@ function exportCsv() {
 
 // The static friction follows the sliding friction while they are equal, and is pushed up
 // when the sliding friction passes it.
-let previousFc = String(BENCHMARK.fc);
+let previousFc = BENCHMARK.fc;
 function followFriction(fc) {
-  if (!Number.isFinite(parseFloat(fc))) return; // a number box being typed in
+  const f = parseFloat(fc);
+  if (!Number.isFinite(f)) return; // a number box being typed in
   const fs = $('fs-num');
-  if (parseFloat(fs.value) === parseFloat(previousFc) || parseFloat(fs.value) < parseFloat(fc)) {
-    fs.value = fc;
+  const s = readValue(fs);
+  if (s === previousFc || s < f) {
+    showValue(fs, fc);
     $('fs').value = fc;
   }
-  previousFc = fc;
+  previousFc = f;
 }
 
 function wire() {
@@ -793,7 +796,7 @@ function wire() {
     const num = $(`${id}-num`);
     slider.addEventListener('input', () => {
       if (id === 'fc') followFriction(slider.value);
-      num.value = slider.value;
+      showValue(num, slider.value);
       lastChanged = id;
       if (id === 'k') setAllSprings(slider.value);
       syncLimits(); // the limits of one parameter may depend on another (friction < U)

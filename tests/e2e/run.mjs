@@ -413,6 +413,36 @@ test('in the stick-slip corner the page at rest gives the thorough answer: a fas
   await closePage(page);
 });
 
+test('a phone shows a long URL value rounded, in its box; the page solves the exact value; an edited box reads what it shows', async (env) => {
+  // The stick-slip corner URL of the test above: 16-17 significant digits per value, cut at
+  // the edge of a 390 px phone's number box before the boxes showed 6 (www/numbox.js).
+  const exact = { m1: 0.448755028947719, m2: 2.927961045161198, k: 4.694370168995773, umax: 2.375103905312941, fc: 0.6676802861743899, fs: 0.6676802861743899, d: 12.144830895603844 };
+  const q = 'm1=0.448755028947719&m2=2.927961045161198&k=4.694370168995773&U=2.375103905312941&fc=0.6676802861743899&d=12.144830895603844';
+  const phone = await open(env, `index.html?${q}`, { width: 390, height: 844, deviceScaleFactor: 3, touch: true });
+  await phone.waitForFunction(() => document.getElementById('tf').textContent === '8.7166', null, { timeout: 30000 });
+  await phone.$eval('#more', (d) => { d.open = true; });
+  await frames(phone);
+  for (const [id, v] of Object.entries(exact)) {
+    const shown = await phone.inputValue(`#${id}-num`);
+    check(shown === String(Number(v.toPrecision(6))), `#${id}-num shows "${shown}" for ${v}`);
+    const [scroll, client] = await phone.$eval(`#${id}-num`, (el) => [el.scrollWidth, el.clientWidth]);
+    check(client > 0 && scroll <= client, `#${id}-num: "${shown}" is ${scroll} px wide in a ${client} px box`);
+  }
+  const exported = async () => {
+    const [json] = await Promise.all([phone.waitForEvent('download'), phone.click('#export-json')]);
+    return JSON.parse(fs.readFileSync(await json.path(), 'utf8')).parameters;
+  };
+  const p = await exported();
+  const solved = { m1: p.masses[0], m2: p.masses[1], k: p.stiffness[0], umax: p.u_max, fc: p.friction, fs: p.static_friction, d: p.displacement };
+  for (const [id, v] of Object.entries(exact)) check(solved[id] === v, `solved with ${id} = ${solved[id]}, the URL says ${v}`);
+  await type(phone, 'd', 12.5);
+  await phone.waitForFunction(() => document.getElementById('tf').textContent !== '8.7166', null, { timeout: 30000 });
+  const edited = await exported();
+  check(edited.displacement === 12.5 && edited.friction === exact.fc, `after typing d = 12.5: solved d = ${edited.displacement}, f_c = ${edited.friction}`);
+  noProblems(phone);
+  await closePage(phone);
+});
+
 test('the robust checkbox: more switches, a longer t_f with its price, both profiles on the robustness chart; URL round-trip', async (env) => {
   // Native reference (`frictopt solve --robust stiffness`, benchmark d = 1): t_f = 7.1002
   // against 5.2298 for the plain optimum (+35.8%), five switches.
