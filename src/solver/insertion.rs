@@ -1091,12 +1091,17 @@ pub(crate) fn dip_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajector
 /// certified): every distinct profile found faster than `tf0`, stopping at the first certified.
 /// A search still going after [`COMPASS_PAUSE`] simulations is polished there first (Newton,
 /// then the graze solve), and goes on, unchanged by the pause, only when that certifies
-/// nothing.
+/// nothing. The starts are put on a grid first ([`on_grid`]): a search is sensitive to the
+/// last bits of its start, which two routes to the same extremal need not share (in the
+/// damped 1,000-point coverage run, at `m = 0.362, 2.334`, the cold solve and the slider path
+/// descended from copies of 7.42328359009 differing in the last bits, and only one of the
+/// two searches reached the certified 7.4232830954).
 fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, iterations: &mut usize) -> Vec<Inserted> {
     let mut out: Vec<Inserted> = Vec::new();
     let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
     let faster = |out: &mut Vec<Inserted>| out.retain(|o| o.theta[o.theta.len() - 1] < tf0);
     for start in starts {
+        let start = on_grid(&start, tf0);
         let mut eval = plain_constraints(plant, d);
         let Some(mut compass) = Compass::start(&mut eval, start, tol) else { continue };
         if compass.run(&mut eval, tol, tf0, COMPASS_PAUSE, iterations) {
@@ -1136,6 +1141,16 @@ fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, iterat
     }
     faster(&mut out);
     out
+}
+
+/// `theta` rounded to multiples of a power of two near `2^-34 tf` (about `6e-11 tf`): starts
+/// that differ in their last bits (an extremal reached by two routes, or computed with
+/// another `libm`) become the same start, and so the same search.
+fn on_grid(theta: &[f64], tf: f64) -> Vec<f64> {
+    // (2^(e - 34) for the exponent e of tf, from its bits: exact, and no exp2 in wasm)
+    let exponent = ((tf.to_bits() >> 52) & 0x7ff).max(35);
+    let q = f64::from_bits((exponent - 34) << 52);
+    theta.iter().map(|t| (t / q).round() * q).collect()
 }
 
 /// The polish of [`descend_starts`] at a point a search got to: Newton with the extra
@@ -1389,6 +1404,35 @@ mod tests {
             assert_eq!(compass.theta, whole.theta, "paused at {pause}");
             assert_eq!(compass.budget, whole.budget, "paused at {pause}");
         }
+    }
+
+    #[test]
+    fn descents_from_starts_that_differ_in_their_last_bits_are_the_same_search() {
+        // Two routes to one extremal (a cold solve and a slider path, or native and wasm
+        // libm) can differ in its last bits, and a compass search is sensitive to them: from
+        // the dip descent's start of `dip_point` and the same start a few ulps away, the plain
+        // searches end on different bits. descend_starts puts its starts on a grid
+        // (`on_grid`), so both give the same profiles, bit for bit.
+        let (plant, d, theta) = dip_point();
+        let n = theta.len() - 1;
+        let i = theta[..n].partition_point(|&s| s < 6.87);
+        let half = 0.025 * theta[n];
+        let start = [&theta[..i], &[6.87 - half, 6.87 + half], &theta[i..]].concat();
+        let nudged: Vec<f64> = start.iter().enumerate().map(|(k, t)| f64::from_bits(t.to_bits() + 1 + k as u64 % 3)).collect();
+        assert_ne!(start, nudged);
+        let tol = 1e3 * RESIDUAL_TOLERANCE * d;
+        let mut iterations = 0;
+        let end = |from: &[f64], iterations: &mut usize| {
+            let mut eval = plain_constraints(&plant, d);
+            let mut compass = Compass::start(&mut eval, from.to_vec(), tol).unwrap();
+            compass.run(&mut eval, tol, theta[n], usize::MAX, iterations);
+            compass.theta
+        };
+        assert_ne!(end(&start, &mut iterations), end(&nudged, &mut iterations), "the search does not depend on the last bits here");
+        let a = descend_starts(&plant, d, vec![start], theta[n], &mut iterations);
+        let b = descend_starts(&plant, d, vec![nudged], theta[n], &mut iterations);
+        assert!(!a.is_empty());
+        assert_eq!(a.iter().map(|r| (&r.theta, r.certified)).collect::<Vec<_>>(), b.iter().map(|r| (&r.theta, r.certified)).collect::<Vec<_>>());
     }
 
     #[test]
