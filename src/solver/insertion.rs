@@ -1375,6 +1375,18 @@ mod tests {
         (Plant::new(&sys), d, theta_of(&quick.control_switches, quick.final_time))
     }
 
+    /// [`dip_point`] (the plant, `d` and the certified 7.3294) with the dip descent's start: a
+    /// pulse 5% of `t_f` wide opened at `t = 6.87`.
+    fn dip_start() -> (Plant, f64, Vec<f64>, Vec<f64>) {
+        let (plant, d, theta) = dip_point();
+        let n = theta.len() - 1;
+        let i = theta[..n].partition_point(|&s| s < 6.87);
+        let half = 0.025 * theta[n];
+        let start = [&theta[..i], &[6.87 - half, 6.87 + half], &theta[i..]].concat();
+        assert!(admissible(&start), "{start:?}");
+        (plant, d, theta, start)
+    }
+
     #[test]
     fn a_compass_search_paused_and_resumed_takes_the_steps_of_one_that_was_not() {
         // descend_starts polishes where a search got to after COMPASS_PAUSE simulations and,
@@ -1383,12 +1395,8 @@ mod tests {
         // t_f wide opened at t = 6.87 (the dip descent's start), searches paused after 3, 30
         // and 300 simulations and resumed end on the same bits, with the same simulations
         // spent, as one that ran through.
-        let (plant, d, theta) = dip_point();
+        let (plant, d, theta, start) = dip_start();
         let n = theta.len() - 1;
-        let i = theta[..n].partition_point(|&s| s < 6.87);
-        let half = 0.025 * theta[n];
-        let start = [&theta[..i], &[6.87 - half, 6.87 + half], &theta[i..]].concat();
-        assert!(admissible(&start), "{start:?}");
         let tol = 1e3 * RESIDUAL_TOLERANCE * d;
         let mut iterations = 0;
         let mut eval = plain_constraints(&plant, d);
@@ -1413,11 +1421,8 @@ mod tests {
         // the dip descent's start of `dip_point` and the same start a few ulps away, the plain
         // searches end on different bits. descend_starts puts its starts on a grid
         // (`on_grid`), so both give the same profiles, bit for bit.
-        let (plant, d, theta) = dip_point();
+        let (plant, d, theta, start) = dip_start();
         let n = theta.len() - 1;
-        let i = theta[..n].partition_point(|&s| s < 6.87);
-        let half = 0.025 * theta[n];
-        let start = [&theta[..i], &[6.87 - half, 6.87 + half], &theta[i..]].concat();
         let nudged: Vec<f64> = start.iter().enumerate().map(|(k, t)| f64::from_bits(t.to_bits() + 1 + k as u64 % 3)).collect();
         assert_ne!(start, nudged);
         let tol = 1e3 * RESIDUAL_TOLERANCE * d;
