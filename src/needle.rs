@@ -266,7 +266,11 @@ mod tests {
         // Independent of the derivation of the costate jumps (src/costate.rs, with static
         // friction above sliding friction too): a seeded sample of the slider box (m1, m2, k,
         // U in [0.1, 5], f_c below U and 0.99, f_s / f_c in [1, 2], d in [0.1, 16]); at every
-        // certified answer the needle values equal the certificate's B^T lambda.
+        // certified answer the needle values equal the certificate's B^T lambda. An answer
+        // certified at a grazing stop is a minimum on the kink of t_f there, not a stationary
+        // point of the plain problem, which is what the needle check differentiates (since
+        // session 34 the dip descent finds one at the draw m = 0.863, 4.034, d = 9.743:
+        // 7.479128, faster than the smooth 7.498191 before): it is not compared.
         let mut state: u64 = 0x5eed_2026;
         let mut next = || {
             state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -281,7 +285,7 @@ mod tests {
             let d = r(0.1, 16.0);
             let sys = System::new(SystemParams { masses: vec![m1, m2], stiffness: vec![k], u_max: u, friction: fc, static_friction: Some(fs), ..Default::default() }).unwrap();
             let Ok(sol) = crate::solve(&sys, d, None) else { continue };
-            if !sol.certificate.certified {
+            if !sol.certificate.certified || !sol.certificate.grazes.is_empty() {
                 continue;
             }
             points += 1;

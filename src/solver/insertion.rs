@@ -1042,7 +1042,7 @@ pub(crate) fn kink_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajecto
             }
         }
     }
-    descend_starts(plant, d, starts, tf0, iterations)
+    descend_starts(plant, d, starts, tf0, false, iterations)
 }
 
 /// Relative widths (of `t_f`) of the pulses [`dip_descent`] opens at a dip, tried in turn: the
@@ -1061,8 +1061,12 @@ const DIP_FRACTION: f64 = 0.25;
 /// wide one can cross to another extremal: at `m = 0.424, 2.599`, `k = 4.31`, `U = 3.17`,
 /// `f_c = 0.608`, `d = 12.91` (the 5,000-point slider-box run) the certified three-switch
 /// 7.3294, which sticks twice, has `g` dipping to a fifth of its largest value at `t = 6.87`,
-/// and a pulse there descends to a certified five-switch 7.2709 that sticks once. Returns what
-/// is faster than `theta`.
+/// and a pulse there descends to a certified five-switch 7.2709 that sticks once. Where the
+/// pulses certify nothing, each is tried again from where a quasi-Newton descent from it ends
+/// ([`descend_starts`] with `settled`): at two of the bench seed's first 3,000 slider-box
+/// points (2429: `m = 0.389, 1.814`, `k = 3.30`, `U = 4.65`, `f_c = 0.238`, `d = 14.23`; and
+/// 2858) that reaches a faster certified five-switch extremal than the three-switch answer
+/// (5.3437 instead of 5.3505, 5.4405 instead of 5.4529). Returns what is faster than `theta`.
 pub(crate) fn dip_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajectory, certificate: &Certificate, iterations: &mut usize) -> Vec<Inserted> {
     if theta.len() < 2 || theta.len() + 1 > max_switches(plant) || !admissible(theta) {
         return Vec::new();
@@ -1083,7 +1087,7 @@ pub(crate) fn dip_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajector
             starts.push([&theta[..i], &[p0, p1], &theta[i..]].concat());
         }
     }
-    descend_starts(plant, d, starts, tf0, iterations)
+    descend_starts(plant, d, starts, tf0, true, iterations)
 }
 
 /// [`Compass`] from each of `starts`, then Newton with the extra Pontryagin conditions
@@ -1095,13 +1099,24 @@ pub(crate) fn dip_descent(plant: &Plant, d: f64, theta: &[f64], traj: &Trajector
 /// last bits of its start, which two routes to the same extremal need not share (in the
 /// damped 1,000-point coverage run, at `m = 0.362, 2.334`, the cold solve and the slider path
 /// descended from copies of 7.42328359009 differing in the last bits, and only one of the
-/// two searches reached the certified 7.4232830954).
-fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, iterations: &mut usize) -> Vec<Inserted> {
+/// two searches reached the certified 7.4232830954). With `settled`, where no start certified
+/// anything, each is tried again from where [`descend_quasi_newton`] from it ends (when that
+/// is below `tf0`), put on the grid too.
+fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, settled: bool, iterations: &mut usize) -> Vec<Inserted> {
     let mut out: Vec<Inserted> = Vec::new();
     let tol = 1e3 * RESIDUAL_TOLERANCE * d.max(1.0);
     let faster = |out: &mut Vec<Inserted>| out.retain(|o| o.theta[o.theta.len() - 1] < tf0);
-    for start in starts {
-        let start = on_grid(&start, tf0);
+    let plain = starts.len();
+    for k in 0..if settled { 2 * plain } else { plain } {
+        let start = if k < plain {
+            on_grid(&starts[k], tf0)
+        } else {
+            let trail = descend_quasi_newton(&mut plain_constraints(plant, d), on_grid(&starts[k - plain], tf0), tol, iterations);
+            match trail.and_then(|mut t| t.pop()).filter(|t| t[t.len() - 1] < tf0) {
+                Some(end) => on_grid(&end, tf0),
+                None => continue,
+            }
+        };
         let mut eval = plain_constraints(plant, d);
         let Some(mut compass) = Compass::start(&mut eval, start, tol) else { continue };
         if compass.run(&mut eval, tol, tf0, COMPASS_PAUSE, iterations) {
@@ -1434,8 +1449,8 @@ mod tests {
             compass.theta
         };
         assert_ne!(end(&start, &mut iterations), end(&nudged, &mut iterations), "the search does not depend on the last bits here");
-        let a = descend_starts(&plant, d, vec![start], theta[n], &mut iterations);
-        let b = descend_starts(&plant, d, vec![nudged], theta[n], &mut iterations);
+        let a = descend_starts(&plant, d, vec![start], theta[n], false, &mut iterations);
+        let b = descend_starts(&plant, d, vec![nudged], theta[n], false, &mut iterations);
         assert!(!a.is_empty());
         assert_eq!(a.iter().map(|r| (&r.theta, r.certified)).collect::<Vec<_>>(), b.iter().map(|r| (&r.theta, r.certified)).collect::<Vec<_>>());
     }
