@@ -1471,4 +1471,27 @@ mod tests {
         let faster = found.iter().find(|r| r.certified && r.theta.len() == 6).expect("a certified five-switch profile");
         assert!((faster.theta[5] - 7.2709043127).abs() <= 1e-9, "{:.10}", faster.theta[5]);
     }
+
+    #[test]
+    fn a_dip_descent_whose_pulses_certify_nothing_tries_them_again_from_a_quasi_newton_end() {
+        // Point 2429 of the bench seed's slider-box sample (tests/common/slider_box.rs, seed
+        // 11): the braking-pulse start lands on a certified three-switch 5.3504582675 that
+        // sticks, and the dip descent's two pulses from it certify nothing. Tried again from
+        // where a quasi-Newton descent from each ends, the first reaches a faster certified
+        // five-switch extremal, which the cold solve returns (before session 34 it returned the
+        // three-switch one). The answer is checked on an exact re-simulation, and the slower
+        // certified extremal is still among the candidates.
+        let sys = two_masses(0.3893051441142268, 1.8141394387582195, 3.3011988056100656, 4.64926186615029, 0.23804258455014382);
+        let d = 14.232971804910953;
+        let sol = crate::solver::solve(&sys, d, None).unwrap();
+        assert!(sol.certificate.certified && sol.origin == Origin::DipDescent && sol.control_switches.len() == 5, "{:.10} {:?} {:?}", sol.final_time, sol.origin, sol.certificate.note);
+        let plant = Plant::new(&sys);
+        let slower = sol.candidates.iter().find(|c| c.control_switches.len() == 3).expect("the three-switch extremal");
+        assert!((slower.final_time - 5.3504582675).abs() <= 1e-9, "{:.10}", slower.final_time);
+        let slower_run = crate::solver::simulate_theta(&plant, &theta_of(&slower.control_switches, slower.final_time)).unwrap();
+        assert!(crate::certificate::certify(&plant, &slower_run).certified);
+        assert!(sol.final_time < slower.final_time - 5e-3, "{:.10}", sol.final_time);
+        let run = plant.simulate(&sol.profile().input(sys.u_max()), sol.final_time).unwrap();
+        assert!((&run.final_state - sys.target(d)).amax() <= 1e-9);
+    }
 }
