@@ -35,6 +35,7 @@ pub mod modal;
 pub mod model;
 pub mod needle;
 pub mod newton;
+mod parallel;
 pub mod plot;
 pub mod problem;
 pub mod profile;

@@ -124,10 +124,36 @@ pub fn forward_jacobian<F>(mut f: F, theta: &[f64], r0: &DVector<f64>, rel_step:
 where
     F: FnMut(&[f64]) -> Option<DVector<f64>>,
 {
-    let n = theta.len();
-    let mut j = DMatrix::zeros(r0.len(), n);
+    let columns = differences(&mut f, theta, r0, rel_step, 0..theta.len())?;
+    Some(from_columns(r0.len(), &columns))
+}
+
+/// [`forward_jacobian`] of a `Sync` function, its columns in two halves computed at once
+/// ([`crate::parallel::join`]): the same differences, so the same matrix.
+pub fn forward_jacobian_parallel<F>(f: &F, theta: &[f64], r0: &DVector<f64>, rel_step: f64) -> Option<DMatrix<f64>>
+where
+    F: Fn(&[f64]) -> Option<DVector<f64>> + Sync,
+{
+    let half = theta.len() / 2;
+    let (first, second) = crate::parallel::join(|| differences(&mut |p: &[f64]| f(p), theta, r0, rel_step, 0..half), || differences(&mut |p: &[f64]| f(p), theta, r0, rel_step, half..theta.len()));
+    let mut columns = first?;
+    columns.extend(second?);
+    Some(from_columns(r0.len(), &columns))
+}
+
+/// The matrix of `columns` (`rows x 0` when there are none).
+fn from_columns(rows: usize, columns: &[DVector<f64>]) -> DMatrix<f64> {
+    if columns.is_empty() { DMatrix::zeros(rows, 0) } else { DMatrix::from_columns(columns) }
+}
+
+/// The forward-difference columns `range` of [`forward_jacobian`].
+fn differences<F>(f: &mut F, theta: &[f64], r0: &DVector<f64>, rel_step: f64, range: std::ops::Range<usize>) -> Option<Vec<DVector<f64>>>
+where
+    F: FnMut(&[f64]) -> Option<DVector<f64>>,
+{
     let mut pert = theta.to_vec();
-    for k in 0..n {
+    let mut columns = Vec::with_capacity(range.len());
+    for k in range {
         let h = rel_step * theta[k].abs().max(1.0);
         // Step backwards for the last unknown (the final time) keeps ordering near t_f;
         // forwards otherwise, falling back to the other side when inadmissible.
@@ -141,10 +167,10 @@ where
                 f(&pert)?
             }
         };
-        j.set_column(k, &((r - r0) / (sign * h)));
+        columns.push((r - r0) / (sign * h));
         pert[k] = theta[k];
     }
-    Some(j)
+    Some(columns)
 }
 
 #[cfg(test)]
@@ -186,6 +212,26 @@ mod tests {
         let singular = DMatrix::from_element(2, 2, 1.0);
         let delta = newton_step(&singular, &DVector::from_vec(vec![-2.0, -2.0])).unwrap();
         assert!((delta[0] - 1.0).abs() < 1e-14 && (delta[1] - 1.0).abs() < 1e-14, "{delta}");
+    }
+
+    #[test]
+    fn the_parallel_difference_jacobian_is_the_serial_one_bit_for_bit() {
+        // f(x) = (x0 x1 - sin x2, e^{x1} + x0^3 x2, x2 / (1 + x0^2)), refused (None) where
+        // x1 > 1.3: the second column then steps backwards, in both versions.
+        let f = |x: &[f64]| (x[1] <= 1.3).then(|| DVector::from_vec(vec![x[0] * x[1] - x[2].sin(), x[1].exp() + x[0].powi(3) * x[2], x[2] / (1.0 + x[0] * x[0])]));
+        for theta in [vec![0.3, -1.2, 2.5], vec![1.7, 1.3, -0.4]] {
+            let r0 = f(&theta).unwrap();
+            let serial = forward_jacobian(f, &theta, &r0, 1e-7).unwrap();
+            let parallel = forward_jacobian_parallel(&f, &theta, &r0, 1e-7).unwrap();
+            assert_eq!(serial, parallel);
+            assert!((serial[(0, 0)] - theta[1]).abs() < 1e-5);
+        }
+        // a point refused on both sides of one unknown gives no Jacobian, in both
+        let g = |x: &[f64]| (x[0] == 0.5).then(|| DVector::from_vec(vec![x[0], x[1]]));
+        let theta = [0.5, 2.0];
+        let r0 = g(&theta).unwrap();
+        assert!(forward_jacobian(g, &theta, &r0, 1e-7).is_none());
+        assert!(forward_jacobian_parallel(&g, &theta, &r0, 1e-7).is_none());
     }
 
     #[test]

@@ -28,7 +28,8 @@ use nalgebra::{DMatrix, DVector};
 use super::{newton_friction, residual_run, simulate_theta, MAX_NEWTON_ITERATIONS, RESIDUAL_TOLERANCE};
 use crate::certificate::{certify, wrong_signs, WrongSign};
 use crate::costate::{normalise, null_vector, tagged_conditions, Condition, Conditions};
-use crate::newton::{forward_jacobian, newton, NewtonOutcome};
+use crate::newton::{forward_jacobian_parallel, newton, NewtonOutcome};
+use crate::parallel::join;
 use crate::profile::admissible;
 use crate::sensitivity::final_state_jacobian;
 use crate::simulation::{Input, Plant, Trajectory};
@@ -150,8 +151,8 @@ pub(crate) fn newton_augmented(plant: &Plant, d: f64, theta0: Vec<f64>, residual
             r.rows_mut(0, dim).copy_from(&(&traj.final_state - &target));
             r.rows_mut(dim, extra).copy_from(&costate_rows);
             let j = if jac {
-                let fd = forward_jacobian(
-                    |p| {
+                let fd = forward_jacobian_parallel(
+                    &|p: &[f64]| {
                         let (_, t) = residual_run(plant, p)?;
                         let (e, g) = extra_conditions(plant, d, &t, &residual)?;
                         (g == tags).then_some(e)
@@ -193,6 +194,10 @@ const RESTORE_ITERATIONS: usize = 8;
 /// evaluation of [`crate::newton::newton`]): the final state minus the target for the plain
 /// problem ([`plain_constraints`]), with the flexible part of `dx/dk` for the robust one.
 pub(crate) type Constraints<'a> = &'a mut dyn FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>;
+
+/// A second evaluator of the same [`Constraints`], for the helper thread
+/// ([`crate::parallel::join`]).
+pub(crate) type SpareConstraints<'a> = &'a mut (dyn FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> + Send);
 
 /// The plain problem's [`Constraints`]: final state minus target, exact Jacobian
 /// ([`final_state_jacobian`]); the run of the last evaluation is kept, so that its Jacobian
@@ -384,7 +389,7 @@ impl Compass {
     /// Runs the search until it stops, or pauses before a step once it has run `pause`
     /// simulations in all; true when it paused. Going on after a pause takes the very steps
     /// that a run without one would have taken.
-    fn run(&mut self, eval: Constraints, tol: f64, ceiling: f64, pause: usize, iterations: &mut usize) -> bool {
+    fn run(&mut self, eval: Constraints, mut spare: Option<SpareConstraints>, tol: f64, ceiling: f64, pause: usize, iterations: &mut usize) -> bool {
         let Self { theta, j, h, closings, budget } = self;
         let (first, last) = COMPASS_STEPS;
         while *h > last * theta[theta.len() - 1] && *budget > 0 {
@@ -405,31 +410,52 @@ impl Compass {
                 directions.push(-&c);
                 directions.push(c);
             }
-            let mut moved = false;
+            // The step's trial points in order (a closing once per point and pulse), each with
+            // the level it must end below.
+            let mut trials: Vec<(Vec<f64>, f64)> = Vec::with_capacity(directions.len());
             for v in &directions {
                 let trial: Vec<f64> = theta.iter().zip(v.iter()).map(|(t, s)| t + *h * s).collect();
-                let (trial, below) = if admissible(&trial) {
-                    (trial, theta[n] * (1.0 - 1e-12))
-                } else {
-                    match closed_pulse(&trial).filter(|k| !closings.contains(k)) {
-                        Some(k) => {
-                            closings.push(k);
-                            ([&theta[..k], &theta[k + 2..]].concat(), theta[n].min(ceiling * (1.0 - 1e-7)))
-                        }
-                        None => continue,
+                if admissible(&trial) {
+                    trials.push((trial, theta[n] * (1.0 - 1e-12)));
+                } else if let Some(k) = closed_pulse(&trial).filter(|k| !closings.contains(k)) {
+                    closings.push(k);
+                    trials.push(([&theta[..k], &theta[k + 2..]].concat(), theta[n].min(ceiling * (1.0 - 1e-7))));
+                }
+            }
+            // The first trial that lands below its level is the step. With a spare evaluator
+            // the next trial runs on the helper meanwhile, from the same budget: its outcome
+            // is the one it would have had in turn wherever it used no more than the budget
+            // left after the first (else it runs again, in turn).
+            let mut moved = false;
+            let mut k = 0;
+            while k < trials.len() {
+                let budget_now = *budget;
+                let (first_try, next_try) = match (trials.get(k + 1), spare.as_deref_mut()) {
+                    (Some(next), Some(spare)) => {
+                        let (a, b) = join(|| attempt(eval, &trials[k], tol, budget_now), || attempt(spare, next, tol, budget_now));
+                        (a, Some(b))
                     }
+                    _ => (attempt(eval, &trials[k], tol, budget_now), None),
                 };
-                if let Some(t) = restore_point(eval, trial, tol, budget) {
-                    if admissible(&t) && t[t.len() - 1] < below {
-                        if let Some(jt) = jacobian_at(eval, &t) {
-                            (*theta, *j) = (t, jt);
-                            moved = true;
-                            closings.clear();
-                            break;
-                        }
+                let mut outcomes = [Some(first_try), next_try];
+                for slot in 0..2 {
+                    let Some((mut found, mut used)) = outcomes[slot].take() else { break };
+                    if used > *budget {
+                        (found, used) = attempt(eval, &trials[k], tol, *budget);
+                    }
+                    *budget -= used;
+                    k += 1;
+                    if let Some((t, jt)) = found {
+                        (*theta, *j) = (t, jt);
+                        moved = true;
+                        closings.clear();
+                        break;
+                    }
+                    if *budget == 0 {
+                        break;
                     }
                 }
-                if *budget == 0 {
+                if moved || *budget == 0 {
                     break;
                 }
             }
@@ -437,6 +463,15 @@ impl Compass {
         }
         false
     }
+}
+
+/// One trial point of [`Compass`]: `trial` brought back to `R = 0` of `eval` ([`restore_point`],
+/// from a budget of `budget` simulations), kept with its Jacobian when it is admissible and ends
+/// below `below`; with the simulations it used.
+fn attempt(eval: Constraints, (trial, below): &(Vec<f64>, f64), tol: f64, mut budget: usize) -> (Option<(Vec<f64>, DMatrix<f64>)>, usize) {
+    let start = budget;
+    let found = restore_point(eval, trial.clone(), tol, &mut budget).filter(|t| admissible(t) && t[t.len() - 1] < *below).and_then(|t| jacobian_at(eval, &t).map(|jt| (t, jt)));
+    (found, start - budget)
 }
 
 /// The first switch `k` of `trial` (its switches, then `t_f`) whose pulse with the next one
@@ -915,7 +950,7 @@ fn graze_equations<'a>(plant: &'a Plant, d: f64, windows: &'a [[f64; 2]], residu
             Some((t, r, j)) if t == th => (r, j),
             _ => (value(th)?, None),
         };
-        let j = if jac && j.is_none() { forward_jacobian(&value, th, &r, FD_STEP) } else { j };
+        let j = if jac && j.is_none() { forward_jacobian_parallel(&value, th, &r, FD_STEP) } else { j };
         last = Some((th.to_vec(), r.clone(), j.clone()));
         Some((r, if jac { j } else { None }))
     }
@@ -1118,8 +1153,9 @@ fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, settle
             }
         };
         let mut eval = plain_constraints(plant, d);
+        let mut spare = plain_constraints(plant, d);
         let Some(mut compass) = Compass::start(&mut eval, start, tol) else { continue };
-        if compass.run(&mut eval, tol, tf0, COMPASS_PAUSE, iterations) {
+        if compass.run(&mut eval, Some(&mut spare), tol, tf0, COMPASS_PAUSE, iterations) {
             // Most of the budget spent (a long crawl along a kink): polish where the search
             // got to, and go on only if that gives nothing certified.
             let mut early = Vec::new();
@@ -1128,7 +1164,7 @@ fn descend_starts(plant: &Plant, d: f64, starts: Vec<Vec<f64>>, tf0: f64, settle
                 faster(&mut out);
                 return out;
             }
-            compass.run(&mut eval, tol, tf0, usize::MAX, iterations);
+            compass.run(&mut eval, Some(&mut spare), tol, tf0, usize::MAX, iterations);
         }
         let t = compass.theta;
         let short = without_collapsed_pulses(&t);
@@ -1416,16 +1452,41 @@ mod tests {
         let mut iterations = 0;
         let mut eval = plain_constraints(&plant, d);
         let mut whole = Compass::start(&mut eval, start.clone(), tol).unwrap();
-        assert!(!whole.run(&mut eval, tol, theta[n], usize::MAX, &mut iterations));
+        assert!(!whole.run(&mut eval, None, tol, theta[n], usize::MAX, &mut iterations));
         let used = COMPASS_SIMULATIONS - whole.budget;
         assert!(used > 300 && whole.theta[whole.theta.len() - 1] < theta[n] + 0.1, "{used} simulations to {:?}", whole.theta);
         for pause in [3, 30, 300] {
             let mut eval = plain_constraints(&plant, d);
             let mut compass = Compass::start(&mut eval, start.clone(), tol).unwrap();
-            assert!(compass.run(&mut eval, tol, theta[n], pause, &mut iterations), "no pause at {pause}");
-            assert!(!compass.run(&mut eval, tol, theta[n], usize::MAX, &mut iterations));
+            assert!(compass.run(&mut eval, None, tol, theta[n], pause, &mut iterations), "no pause at {pause}");
+            assert!(!compass.run(&mut eval, None, tol, theta[n], usize::MAX, &mut iterations));
             assert_eq!(compass.theta, whole.theta, "paused at {pause}");
             assert_eq!(compass.budget, whole.budget, "paused at {pause}");
+        }
+    }
+
+    #[test]
+    fn a_compass_search_with_a_spare_evaluator_takes_the_steps_of_one_without() {
+        // With a spare evaluator each trial point is tried beside the next one (on the helper
+        // thread, when it is free); the search must still take the first trial that lands
+        // below, with the budget spent as in turn: from the dip descent's start of `dip_point`,
+        // paused after 300 simulations (where descend_starts polishes) and run to its end, it
+        // ends on the same bits with the same budget left.
+        let (plant, d, theta, start) = dip_start();
+        let n = theta.len() - 1;
+        let tol = 1e3 * RESIDUAL_TOLERANCE * d;
+        let mut iterations = 0;
+        let search = |spare: bool, pause: usize, iterations: &mut usize| {
+            let mut eval = plain_constraints(&plant, d);
+            let mut other = plain_constraints(&plant, d);
+            let mut compass = Compass::start(&mut eval, start.clone(), tol).unwrap();
+            let paused = compass.run(&mut eval, spare.then_some(&mut other as SpareConstraints), tol, theta[n], pause, iterations);
+            (paused, compass.theta, compass.budget)
+        };
+        for pause in [300, usize::MAX] {
+            let alone = search(false, pause, &mut iterations);
+            assert_eq!(search(true, pause, &mut iterations), alone, "paused at {pause}");
+            assert_eq!(alone.0, pause == 300);
         }
     }
 
@@ -1445,7 +1506,7 @@ mod tests {
         let end = |from: &[f64], iterations: &mut usize| {
             let mut eval = plain_constraints(&plant, d);
             let mut compass = Compass::start(&mut eval, from.to_vec(), tol).unwrap();
-            compass.run(&mut eval, tol, theta[n], usize::MAX, iterations);
+            compass.run(&mut eval, None, tol, theta[n], usize::MAX, iterations);
             compass.theta
         };
         assert_ne!(end(&start, &mut iterations), end(&nudged, &mut iterations), "the search does not depend on the last bits here");

@@ -1,0 +1,220 @@
+//! Two pieces of the solver's work at once, where the machine has a spare core: [`join`] runs
+//! its second closure on a helper thread while the caller runs the first.
+//!
+//! The pieces are short (a trial point of a compass search, half the columns of a
+//! finite-difference Jacobian: 10-100 us), and they come between stretches of work that cannot
+//! be split. A thread that sleeps between them is too slow to wake: on the 2-core machine these
+//! benchmarks run on a wake-up through the kernel takes about 75 us, and `rayon::join` made the
+//! slider box's slowest solves slower, not faster (session 34, and again here: pairs of 40 us
+//! pieces with 40 us of other work between them took 146 us instead of 120). So the helper
+//! spins for [`SPIN`] after each piece before it parks, and a caller that finds it still parked,
+//! or busy with another thread's piece, runs both pieces itself: [`join`] is never slower than
+//! running them in turn by more than the cost of posting the piece.
+//!
+//! There is no helper in wasm (a page has one thread), on a machine with one core, or on the
+//! threads of a rayon pool (the batch solver already keeps every core busy). The results are the
+//! same either way: [`join`] only changes where the closures run.
+
+/// How long the helper spins for new work after a piece before it parks. Consecutive solves
+/// (the bench, a sweep, the CLI) keep it awake; after the last one it uses a core for this long.
+#[cfg(not(target_arch = "wasm32"))]
+const SPIN: std::time::Duration = std::time::Duration::from_millis(2);
+
+/// `(a(), b())`, with `b` run on the helper thread when one is free (see the module doc). A
+/// panic in either closure is resumed in the caller once both have finished.
+pub(crate) fn join<A, B, RA, RB>(a: A, b: B) -> (RA, RB)
+where
+    A: FnOnce() -> RA,
+    B: FnOnce() -> RB + Send,
+    RB: Send,
+{
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        helper::join(a, b)
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        (a(), b())
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+mod helper {
+    use super::SPIN;
+    use std::cell::UnsafeCell;
+    use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
+    use std::sync::atomic::{AtomicU8, Ordering};
+    use std::sync::OnceLock;
+    use std::thread::{self, Thread};
+    use std::time::Instant;
+
+    // The states of the one job slot. A caller moves it EMPTY -> CLAIMED (it owns the slot),
+    // writes the job, then -> POSTED; the helper takes it POSTED -> TAKEN and ends it -> DONE; or
+    // the caller takes it back POSTED -> CLAIMED and runs the job itself. The caller sets EMPTY.
+    const EMPTY: u8 = 0;
+    const CLAIMED: u8 = 1;
+    const POSTED: u8 = 2;
+    const TAKEN: u8 = 3;
+    const DONE: u8 = 4;
+
+    /// A job on the caller's stack, type-erased: `run(data)` runs it once.
+    #[derive(Clone, Copy)]
+    struct JobRef {
+        data: *const (),
+        run: unsafe fn(*const ()),
+    }
+
+    struct Slot {
+        state: AtomicU8,
+        job: UnsafeCell<Option<JobRef>>,
+        helper: OnceLock<Option<Thread>>,
+    }
+
+    // SAFETY: `job` is written only by the thread that moved `state` to CLAIMED, and read by the
+    // helper only after it moved `state` from POSTED to TAKEN (acquire, after the caller's
+    // release store of POSTED); the job it points to outlives that use because the caller does
+    // not return before the state is DONE or it took the job back.
+    unsafe impl Sync for Slot {}
+    unsafe impl Send for JobRef {}
+
+    static SLOT: Slot = Slot { state: AtomicU8::new(EMPTY), job: UnsafeCell::new(None), helper: OnceLock::new() };
+
+    /// The closure and its result, on the caller's stack.
+    struct StackJob<F, R> {
+        f: UnsafeCell<Option<F>>,
+        result: UnsafeCell<Option<thread::Result<R>>>,
+    }
+
+    impl<F: FnOnce() -> R, R> StackJob<F, R> {
+        /// SAFETY: `data` points to a live `StackJob<F, R>` that no other thread touches until
+        /// this returns.
+        unsafe fn run(data: *const ()) {
+            let job = unsafe { &*(data as *const Self) };
+            if let Some(f) = unsafe { (*job.f.get()).take() } {
+                let r = catch_unwind(AssertUnwindSafe(f));
+                unsafe { *job.result.get() = Some(r) };
+            }
+        }
+    }
+
+    /// The helper thread, started on first use; `None` with one core or where it cannot start.
+    fn helper() -> Option<&'static Thread> {
+        SLOT.helper
+            .get_or_init(|| {
+                if thread::available_parallelism().map_or(true, |n| n.get() < 2) {
+                    return None;
+                }
+                thread::Builder::new().name("frictopt-helper".into()).spawn(serve).ok().map(|h| h.thread().clone())
+            })
+            .as_ref()
+    }
+
+    /// The helper's loop: take posted jobs, spinning for [`SPIN`] after each, then park.
+    fn serve() {
+        loop {
+            let mut idle = Instant::now();
+            let mut spins: u32 = 0;
+            loop {
+                if SLOT.state.load(Ordering::Acquire) == POSTED && SLOT.state.compare_exchange(POSTED, TAKEN, Ordering::Acquire, Ordering::Relaxed).is_ok() {
+                    // SAFETY: see `Slot`: the job was written before POSTED and lives until DONE.
+                    if let Some(job) = unsafe { *SLOT.job.get() } {
+                        unsafe { (job.run)(job.data) };
+                    }
+                    SLOT.state.store(DONE, Ordering::Release);
+                    idle = Instant::now();
+                    continue;
+                }
+                spins = spins.wrapping_add(1);
+                if spins % 256 == 0 && idle.elapsed() > SPIN {
+                    break;
+                }
+                std::hint::spin_loop();
+            }
+            // (a job posted from here on unparks this thread: `unpark` before `park` makes
+            // `park` return at once)
+            thread::park();
+        }
+    }
+
+    pub(super) fn join<A, B, RA, RB>(a: A, b: B) -> (RA, RB)
+    where
+        A: FnOnce() -> RA,
+        B: FnOnce() -> RB + Send,
+        RB: Send,
+    {
+        // A rayon worker (the batch) keeps its core busy itself; a job of the helper's own (a
+        // nested join) and a slot in use by another thread run here.
+        let thread = match helper() {
+            Some(t) if rayon::current_thread_index().is_none() && thread::current().id() != t.id() => t,
+            _ => return (a(), b()),
+        };
+        if SLOT.state.compare_exchange(EMPTY, CLAIMED, Ordering::Acquire, Ordering::Relaxed).is_err() {
+            return (a(), b());
+        }
+        let job = StackJob { f: UnsafeCell::new(Some(b)), result: UnsafeCell::new(None) };
+        // SAFETY: this thread owns the slot (CLAIMED); `job` outlives every use (below).
+        unsafe { *SLOT.job.get() = Some(JobRef { data: &job as *const StackJob<B, RB> as *const (), run: StackJob::<B, RB>::run }) };
+        SLOT.state.store(POSTED, Ordering::Release);
+        thread.unpark();
+        let ra = catch_unwind(AssertUnwindSafe(a));
+        let rb = if SLOT.state.compare_exchange(POSTED, CLAIMED, Ordering::Acquire, Ordering::Acquire).is_ok() {
+            // Not taken yet (the helper was parked or slow to look): run it here.
+            unsafe { *SLOT.job.get() = None };
+            SLOT.state.store(EMPTY, Ordering::Release);
+            match job.f.into_inner() {
+                Some(f) => catch_unwind(AssertUnwindSafe(f)),
+                None => unreachable!("a job taken back is not run"),
+            }
+        } else {
+            while SLOT.state.load(Ordering::Acquire) != DONE {
+                std::hint::spin_loop();
+            }
+            unsafe { *SLOT.job.get() = None };
+            let r = job.result.into_inner();
+            SLOT.state.store(EMPTY, Ordering::Release);
+            match r {
+                Some(r) => r,
+                None => unreachable!("the helper ran the job"),
+            }
+        };
+        match (ra, rb) {
+            (Ok(ra), Ok(rb)) => (ra, rb),
+            (Err(p), _) | (_, Err(p)) => resume_unwind(p),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::join;
+
+    #[test]
+    fn join_returns_both_results_in_order_from_any_thread() {
+        let data: Vec<u64> = (0..1000).collect();
+        let handles: Vec<_> = (0..3)
+            .map(|k| {
+                let data = data.clone();
+                std::thread::spawn(move || {
+                    for i in 0..2000u64 {
+                        let (a, b) = join(|| data.iter().map(|x| x * (i + k)).sum::<u64>(), || data.iter().map(|x| x + i + k).sum::<u64>());
+                        assert_eq!(a, 499_500 * (i + k));
+                        assert_eq!(b, 499_500 + 1000 * (i + k));
+                    }
+                })
+            })
+            .collect();
+        for h in handles {
+            h.join().unwrap();
+        }
+    }
+
+    #[test]
+    fn a_nested_join_runs_and_a_panic_reaches_the_caller() {
+        let (a, (b, c)) = join(|| 1, || join(|| 2, || 3));
+        assert_eq!((a, b, c), (1, 2, 3));
+        let caught = std::panic::catch_unwind(|| join(|| 1, || -> i32 { panic!("in the second closure") }));
+        assert!(caught.is_err());
+        // the slot is free again afterwards
+        assert_eq!(join(|| 4, || 5), (4, 5));
+    }
+}
