@@ -3,8 +3,8 @@
 //! 200-point sweep over d in [0.5, 14] (Figure 10); also one residual simulation and one exact
 //! Jacobian at the paper's solution (the cost of a Newton iteration's parts).
 //! Then cold solves anywhere in the page's slider box: the median and 99th percentile of
-//! single solves at 3,000 seeded points are printed (and the 99th percentile of each thousand),
-//! and criterion times the first 200.
+//! single solves at 3,000 seeded points are printed (each point's fastest of three solves; and
+//! the 99th percentile of each thousand), and criterion times the first 200.
 //! Then the robust option: a cold solve and a warm re-solve at the benchmark, and one
 //! stiffness sensitivity `z` along its run.
 //! Targets (native, this machine, idle): warm re-solve <= 50 us, cold at the benchmark <= 1 ms,
@@ -22,6 +22,9 @@ mod slider_box;
 
 /// Points of the slider box whose cold solves give the printed median and 99th percentile.
 const SLIDER_BOX_POINTS: usize = 3000;
+
+/// Solves of each of those points; the fastest counts.
+const SLIDER_BOX_REPEATS: usize = 3;
 
 fn benches(c: &mut Criterion) {
     let bench = System::benchmark();
@@ -56,21 +59,24 @@ fn benches(c: &mut Criterion) {
     group.bench_function("200-point sweep d = 0.5..14", |b| b.iter(|| sweep(black_box(&bench), 0.5, 14.0, 200).unwrap()));
     group.finish();
 
-    // The percentiles from 3,000 points (about 15 s): 200 are too few for a 99th percentile
-    // where about 4% of the box (the stick-slip corner) takes over 30 ms (the first 200 of
-    // this seed hold one such point, and gave 5-7 ms), and 1,000 still vary: session 34 measured
-    // 21-26 ms on this seed's first 1,000 (the figure printed up to then) and 32-40 ms on its
-    // first 3,000. The 99th percentile of each thousand is printed too, as the spread.
+    // The percentiles from 3,000 points, each solved three times (about 20 s): 200 are too few
+    // for a 99th percentile where about 4% of the box (the stick-slip corner) takes over 30 ms
+    // (the first 200 of this seed hold one such point, and gave 5-7 ms), and 1,000 still vary:
+    // session 34 measured 21-26 ms on this seed's first 1,000 (the figure printed up to then)
+    // and 32-40 ms on its first 3,000. The 99th percentile of each thousand is printed too, as
+    // the spread. A point's time is the fastest of its three solves (the same work each time:
+    // the rest is the machine's noise, which moved single-solve 99th percentiles of the same
+    // build by 15% from run to run in session 35); the first solves' 99th percentile is
+    // printed as well.
     let mut rng = slider_box::Rng(11);
     let points: Vec<(System, f64)> = (0..SLIDER_BOX_POINTS).map(|_| slider_box::Point::random(&mut rng)).map(|p| (p.system(), p.d)).collect();
-    let times: Vec<f64> = points
-        .iter()
-        .map(|(sys, d)| {
-            let t = Instant::now();
-            let _ = black_box(solve(sys, *d, None));
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
+    let solve_ms = |(sys, d): &(System, f64)| {
+        let t = Instant::now();
+        let _ = black_box(solve(sys, *d, None));
+        t.elapsed().as_secs_f64() * 1e3
+    };
+    let first: Vec<f64> = points.iter().map(solve_ms).collect();
+    let times: Vec<f64> = points.iter().zip(&first).map(|(p, &ms)| (0..SLIDER_BOX_REPEATS - 1).map(|_| solve_ms(p)).fold(ms, f64::min)).collect();
     let sorted = |ms: &[f64]| {
         let mut ms = ms.to_vec();
         ms.sort_by(|a, b| a.total_cmp(b));
@@ -81,11 +87,12 @@ fn benches(c: &mut Criterion) {
     let slow = ms.iter().filter(|&&m| m > 30.0).count();
     let thousands: Vec<String> = times.chunks(1000).map(|c| format!("{:.1}", q(&sorted(c), 0.99))).collect();
     println!(
-        "cold solve anywhere in the slider box ({SLIDER_BOX_POINTS} points): median {:.3} ms, p99 {:.3} ms (each thousand: {} ms), max {:.3} ms, {slow} over 30 ms",
+        "cold solve anywhere in the slider box ({SLIDER_BOX_POINTS} points, fastest of {SLIDER_BOX_REPEATS} solves each): median {:.3} ms, p99 {:.3} ms (each thousand: {} ms), max {:.3} ms, {slow} over 30 ms; first solves alone: p99 {:.3} ms",
         q(&ms, 0.5),
         q(&ms, 0.99),
         thousands.join(", "),
-        q(&ms, 1.0)
+        q(&ms, 1.0),
+        q(&sorted(&first), 0.99)
     );
     let points = &points[..200];
     let mut group = c.benchmark_group("slider box");
