@@ -130,10 +130,7 @@ where
 
 /// [`forward_jacobian`] of a `Sync` function, its columns in two halves computed at once
 /// ([`crate::parallel::join`]): the same differences, so the same matrix.
-pub fn forward_jacobian_parallel<F>(f: &F, theta: &[f64], r0: &DVector<f64>, rel_step: f64) -> Option<DMatrix<f64>>
-where
-    F: Fn(&[f64]) -> Option<DVector<f64>> + Sync,
-{
+pub fn forward_jacobian_parallel(f: &(dyn Fn(&[f64]) -> Option<DVector<f64>> + Sync), theta: &[f64], r0: &DVector<f64>, rel_step: f64) -> Option<DMatrix<f64>> {
     let half = theta.len() / 2;
     let (first, second) = crate::parallel::join(|| differences(&mut |p: &[f64]| f(p), theta, r0, rel_step, 0..half), || differences(&mut |p: &[f64]| f(p), theta, r0, rel_step, half..theta.len()));
     let mut columns = first?;
@@ -146,11 +143,9 @@ fn from_columns(rows: usize, columns: &[DVector<f64>]) -> DMatrix<f64> {
     if columns.is_empty() { DMatrix::zeros(rows, 0) } else { DMatrix::from_columns(columns) }
 }
 
-/// The forward-difference columns `range` of [`forward_jacobian`].
-fn differences<F>(f: &mut F, theta: &[f64], r0: &DVector<f64>, rel_step: f64, range: std::ops::Range<usize>) -> Option<Vec<DVector<f64>>>
-where
-    F: FnMut(&[f64]) -> Option<DVector<f64>>,
-{
+/// The forward-difference columns `range` of [`forward_jacobian`] (`f` behind `dyn`: one copy
+/// of this loop for every caller, and the wasm build stays small).
+fn differences(f: &mut dyn FnMut(&[f64]) -> Option<DVector<f64>>, theta: &[f64], r0: &DVector<f64>, rel_step: f64, range: std::ops::Range<usize>) -> Option<Vec<DVector<f64>>> {
     let mut pert = theta.to_vec();
     let mut columns = Vec::with_capacity(range.len());
     for k in range {

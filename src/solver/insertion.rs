@@ -428,35 +428,27 @@ impl Compass {
             // left after the first (else it runs again, in turn).
             let mut moved = false;
             let mut k = 0;
-            while k < trials.len() {
-                let budget_now = *budget;
-                let (first_try, next_try) = match (trials.get(k + 1), spare.as_deref_mut()) {
+            while k < trials.len() && !moved && *budget > 0 {
+                let now = *budget;
+                let (here, next) = match (trials.get(k + 1), spare.as_deref_mut()) {
                     (Some(next), Some(spare)) => {
-                        let (a, b) = join(|| attempt(eval, &trials[k], tol, budget_now), || attempt(spare, next, tol, budget_now));
+                        let (a, b) = join(|| attempt(eval, &trials[k], tol, now), || attempt(spare, next, tol, now));
                         (a, Some(b))
                     }
-                    _ => (attempt(eval, &trials[k], tol, budget_now), None),
+                    _ => (attempt(eval, &trials[k], tol, now), None),
                 };
-                let mut outcomes = [Some(first_try), next_try];
-                for slot in 0..2 {
-                    let Some((mut found, mut used)) = outcomes[slot].take() else { break };
-                    if used > *budget {
-                        (found, used) = attempt(eval, &trials[k], tol, *budget);
+                for (found, used) in std::iter::once(here).chain(next) {
+                    if moved || *budget == 0 {
+                        break;
                     }
+                    let (found, used) = if used > *budget { attempt(eval, &trials[k], tol, *budget) } else { (found, used) };
                     *budget -= used;
                     k += 1;
                     if let Some((t, jt)) = found {
                         (*theta, *j) = (t, jt);
                         moved = true;
                         closings.clear();
-                        break;
                     }
-                    if *budget == 0 {
-                        break;
-                    }
-                }
-                if moved || *budget == 0 {
-                    break;
                 }
             }
             *h = if moved { (2.0 * *h).min(first * theta[theta.len() - 1]) } else { 0.5 * *h };
@@ -468,6 +460,7 @@ impl Compass {
 /// One trial point of [`Compass`]: `trial` brought back to `R = 0` of `eval` ([`restore_point`],
 /// from a budget of `budget` simulations), kept with its Jacobian when it is admissible and ends
 /// below `below`; with the simulations it used.
+#[inline(never)]
 fn attempt(eval: Constraints, (trial, below): &(Vec<f64>, f64), tol: f64, mut budget: usize) -> (Option<(Vec<f64>, DMatrix<f64>)>, usize) {
     let start = budget;
     let found = restore_point(eval, trial.clone(), tol, &mut budget).filter(|t| admissible(t) && t[t.len() - 1] < *below).and_then(|t| jacobian_at(eval, &t).map(|jt| (t, jt)));
