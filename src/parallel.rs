@@ -30,11 +30,36 @@ where
 {
     #[cfg(not(target_arch = "wasm32"))]
     {
-        helper::join(a, b)
+        let (ra, rb) = helper::both(a, b, true);
+        match rb {
+            Some(rb) => (ra, rb),
+            None => unreachable!("`both` runs `b` when it must"),
+        }
     }
     #[cfg(target_arch = "wasm32")]
     {
         (a(), b())
+    }
+}
+
+/// `(a(), b())` where the helper takes `b`, else `(a(), None)`: for work the caller may not
+/// need (`b` is dropped unrun where no helper took it; the caller runs it itself if it turns
+/// out to need it). `b` should stop early once `a`'s result makes it useless: the caller waits
+/// for a `b` the helper took.
+pub(crate) fn speculate<A, B, RA, RB>(a: A, b: B) -> (RA, Option<RB>)
+where
+    A: FnOnce() -> RA,
+    B: FnOnce() -> RB + Send,
+    RB: Send,
+{
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        helper::both(a, b, false)
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        drop(b);
+        (a(), None)
     }
 }
 
@@ -136,20 +161,23 @@ mod helper {
         }
     }
 
-    pub(super) fn join<A, B, RA, RB>(a: A, b: B) -> (RA, RB)
+    /// `a()`, and `b()` on the helper if it takes it; where it does not (none free, or not
+    /// in time), `b()` here with `must`, else not at all.
+    pub(super) fn both<A, B, RA, RB>(a: A, b: B, must: bool) -> (RA, Option<RB>)
     where
         A: FnOnce() -> RA,
         B: FnOnce() -> RB + Send,
         RB: Send,
     {
+        let alone = |a: A, b: B| (a(), must.then(b));
         // A rayon worker (the batch) keeps its core busy itself; a job of the helper's own (a
         // nested join) and a slot in use by another thread run here.
         let thread = match helper() {
             Some(t) if rayon::current_thread_index().is_none() && thread::current().id() != t.id() => t,
-            _ => return (a(), b()),
+            _ => return alone(a, b),
         };
         if SLOT.state.compare_exchange(EMPTY, CLAIMED, Ordering::Acquire, Ordering::Relaxed).is_err() {
-            return (a(), b());
+            return alone(a, b);
         }
         let job = StackJob { f: UnsafeCell::new(Some(b)), result: UnsafeCell::new(None) };
         // SAFETY: this thread owns the slot (CLAIMED); `job` outlives every use (below).
@@ -158,11 +186,12 @@ mod helper {
         thread.unpark();
         let ra = catch_unwind(AssertUnwindSafe(a));
         let rb = if SLOT.state.compare_exchange(POSTED, CLAIMED, Ordering::Acquire, Ordering::Acquire).is_ok() {
-            // Not taken yet (the helper was parked or slow to look): run it here.
+            // Not taken yet (the helper was parked or slow to look): run it here, if it must.
             unsafe { *SLOT.job.get() = None };
             SLOT.state.store(EMPTY, Ordering::Release);
             match job.f.into_inner() {
-                Some(f) => catch_unwind(AssertUnwindSafe(f)),
+                Some(f) if must => catch_unwind(AssertUnwindSafe(|| Some(f()))),
+                Some(_) => Ok(None),
                 None => unreachable!("a job taken back is not run"),
             }
         } else {
@@ -173,7 +202,7 @@ mod helper {
             let r = job.result.into_inner();
             SLOT.state.store(EMPTY, Ordering::Release);
             match r {
-                Some(r) => r,
+                Some(r) => r.map(Some),
                 None => unreachable!("the helper ran the job"),
             }
         };
@@ -205,6 +234,15 @@ mod tests {
             .collect();
         for h in handles {
             h.join().unwrap();
+        }
+    }
+
+    #[test]
+    fn speculate_gives_the_second_result_only_where_it_ran() {
+        for i in 0..2000u64 {
+            let (a, b) = super::speculate(|| i * 3, || i * 5);
+            assert_eq!(a, i * 3);
+            assert!(b.map_or(true, |b| b == i * 5));
         }
     }
 

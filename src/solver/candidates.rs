@@ -2,10 +2,13 @@
 //! conditions are necessary, not sufficient), and which one is fastest changes with the
 //! parameters, so a cold solve tries every start here and the caller compares what converges.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use nalgebra::DMatrix;
 
 use super::insertion::{exact_profile, graze_solve, newton_augmented, without_empty_pulses};
 use super::{newton_friction, newton_friction_plain, same, simulate_theta, MAX_CONTINUATION_STEPS};
+use crate::newton::NewtonOutcome;
 use crate::error::SolveError;
 use crate::frictionless::{biased_branches, biased_optimum, braking_pulse_seeds};
 use crate::profile::admissible;
@@ -105,11 +108,13 @@ impl<'a> Search<'a> {
         }
         // A profile with more switches than 2p - 1 (a warm start from an inserted pair) needs
         // the extra Pontryagin conditions to make its equations square.
-        let (out, plain) = if start.len() > self.plant.system().dim() {
-            (newton_augmented(self.plant, self.d, start, None), None)
-        } else {
-            newton_friction_plain(self.plant, self.d, start, jacobian)
-        };
+        let (out, plain) = newton_start(self.plant, self.d, start, jacobian);
+        self.record(out, plain, origin)
+    }
+
+    /// What Newton from a start gave (`out`, and the plain run at its end when it has it),
+    /// kept as [`Self::newton_to`] keeps it; the extremal when it converged.
+    fn record(&mut self, out: NewtonOutcome, plain: Option<Trajectory>, origin: Origin) -> Option<Vec<f64>> {
         self.iterations += out.iterations;
         if !out.converged {
             if out.residual.is_finite() && self.closest.as_ref().map_or(true, |(r, _)| out.residual < *r) {
@@ -196,49 +201,25 @@ impl<'a> Search<'a> {
     }
 
     /// Continuation in friction from `f_c = 0`, where `frictionless` solves the problem, to
-    /// the system's `f_c`, with a secant predictor and adaptive steps. Gives up (finding
-    /// nothing) when the step shrinks below `1e-6 f_c` or after [`MAX_CONTINUATION_STEPS`].
-    /// `from_start` is what Newton from `frictionless` itself on this plant gave (the cold
-    /// start before this one): the first step, a whole one from there, is that same run, and
-    /// is not run twice.
-    fn friction_continuation(&mut self, frictionless: &[f64], from_start: Option<Vec<f64>>) -> Result<(), SolveError> {
-        let system = self.plant.system();
-        let target_fc = system.friction();
-        let mut theta = frictionless.to_vec();
-        let mut fc = 0.0;
-        let mut step = target_fc;
-        let mut prev: Option<(f64, Vec<f64>)> = None;
-        for _ in 0..MAX_CONTINUATION_STEPS {
-            if fc >= target_fc {
-                break;
-            }
-            let next = (fc + step).min(target_fc);
-            if next == target_fc {
-                // The last step is an ordinary start on this plant (it records a failure).
-                let guess = predict(&theta, &prev, fc, next);
-                let landed = if guess == frictionless { from_start.clone() } else { self.newton_to(guess, None, Origin::FrictionContinuation) };
-                if let Some(t) = landed {
-                    self.land(t);
-                    return Ok(());
-                }
-                step *= 0.25;
-            } else {
-                let plant = Plant::new(&system.with_friction(next)?);
-                let out = newton_friction(&plant, self.d, predict(&theta, &prev, fc, next), None);
-                self.iterations += out.iterations;
-                if out.converged {
-                    prev = Some((fc, std::mem::replace(&mut theta, out.theta)));
-                    fc = next;
-                    step *= 2.0;
-                    continue;
-                }
-                step *= 0.25;
-            }
-            if step < 1e-6 * target_fc.max(1e-3) {
-                break;
+    /// the system's `f_c` ([`continuation`]), where Newton from `frictionless` itself on this
+    /// plant (the cold start before this one, `from_start`) did not converge: its attempts at
+    /// the system's friction are kept in turn (as [`Self::newton_to`] keeps a start) up to the
+    /// first that converges. `ahead`: that continuation, when the helper thread ran it beside
+    /// the other cold starts (it does not depend on them); else it is run here.
+    fn friction_continuation(&mut self, frictionless: &[f64], from_start: Option<Vec<f64>>, ahead: Option<Continuation>) -> Result<(), SolveError> {
+        if let Some(t) = from_start {
+            self.land(t);
+            return Ok(());
+        }
+        let Continuation { iterations, attempts, end } = ahead.unwrap_or_else(|| continuation(self.plant, self.d, frictionless, &AtomicBool::new(false)));
+        self.iterations += iterations;
+        for (out, plain) in attempts {
+            if let Some(t) = self.record(out, plain, Origin::FrictionContinuation) {
+                self.land(t);
+                return Ok(());
             }
         }
-        Ok(())
+        end
     }
 
     /// Every cold start: the friction-biased profiles, Newton straight from the frictionless
@@ -253,10 +234,100 @@ impl<'a> Search<'a> {
             return Ok(());
         }
         simulate_theta(self.plant, frictionless)?;
-        self.friction_biased(frictionless);
-        let from_start = self.land_from(frictionless.to_vec(), Origin::FrictionlessStart);
-        self.friction_continuation(frictionless, from_start)
+        let (plant, d) = (self.plant, self.d);
+        // (the continuation stops early once the start from `frictionless` has converged:
+        // then it is not used)
+        let unused = AtomicBool::new(false);
+        let (from_start, ahead) = crate::parallel::speculate(
+            || {
+                self.friction_biased(frictionless);
+                let from_start = self.land_from(frictionless.to_vec(), Origin::FrictionlessStart);
+                unused.store(from_start.is_some(), Ordering::Relaxed);
+                from_start
+            },
+            || continuation(plant, d, frictionless, &unused),
+        );
+        self.friction_continuation(frictionless, from_start, ahead)
     }
+}
+
+/// Newton from `start` on the plant with friction (with the extra Pontryagin conditions where
+/// it has more than `2p - 1` switches), and the plain run at its end when it has it.
+fn newton_start(plant: &Plant, d: f64, start: Vec<f64>, jacobian: Option<DMatrix<f64>>) -> (NewtonOutcome, Option<Trajectory>) {
+    if start.len() > plant.system().dim() {
+        (newton_augmented(plant, d, start, None), None)
+    } else {
+        newton_friction_plain(plant, d, start, jacobian)
+    }
+}
+
+/// What [`continuation`] did: the Newton iterations of its steps below the system's friction,
+/// its attempts at the system's friction in order (Newton's outcome and plain run; the last one
+/// converged, unless it gave up), and how it ended.
+pub(crate) struct Continuation {
+    iterations: usize,
+    attempts: Vec<(NewtonOutcome, Option<Trajectory>)>,
+    end: Result<(), SolveError>,
+}
+
+/// Continuation in friction from `f_c = 0`, where `frictionless` solves the problem, to the
+/// system's `f_c`, with a secant predictor and adaptive steps, for a start from `frictionless`
+/// itself that did not converge (its first whole step is that start). Gives up (finding
+/// nothing) when the step shrinks below `1e-6 f_c` or after [`MAX_CONTINUATION_STEPS`]. It only
+/// runs Newton, touching no [`Search`], so it can run on the helper thread
+/// ([`crate::parallel::speculate`]) while the other cold starts run; it stops early once
+/// `unused` is set.
+// (one copy for its two calls, on the helper and in turn: 0.3 KB of the wasm build)
+#[inline(never)]
+fn continuation(plant: &Plant, d: f64, frictionless: &[f64], unused: &AtomicBool) -> Continuation {
+    let system = plant.system();
+    let target_fc = system.friction();
+    let mut done = Continuation { iterations: 0, attempts: Vec::new(), end: Ok(()) };
+    let mut theta = frictionless.to_vec();
+    let mut fc = 0.0;
+    let mut step = target_fc;
+    let mut prev: Option<(f64, Vec<f64>)> = None;
+    for _ in 0..MAX_CONTINUATION_STEPS {
+        if fc >= target_fc || unused.load(Ordering::Relaxed) {
+            break;
+        }
+        let next = (fc + step).min(target_fc);
+        if next == target_fc {
+            // The last step is an ordinary start on this plant (the start from `frictionless`
+            // itself did not converge).
+            let guess = predict(&theta, &prev, fc, next);
+            if guess != frictionless && admissible(&guess) {
+                let (out, plain) = newton_start(plant, d, guess, None);
+                let converged = out.converged;
+                done.attempts.push((out, plain));
+                if converged {
+                    return done;
+                }
+            }
+            step *= 0.25;
+        } else {
+            let lower = match system.with_friction(next) {
+                Ok(lower) => Plant::new(&lower),
+                Err(e) => {
+                    done.end = Err(e.into());
+                    return done;
+                }
+            };
+            let out = newton_friction(&lower, d, predict(&theta, &prev, fc, next), None);
+            done.iterations += out.iterations;
+            if out.converged {
+                prev = Some((fc, std::mem::replace(&mut theta, out.theta)));
+                fc = next;
+                step *= 2.0;
+                continue;
+            }
+            step *= 0.25;
+        }
+        if step < 1e-6 * target_fc.max(1e-3) {
+            break;
+        }
+    }
+    done
 }
 
 /// Secant predictor from the last two continuation points (or the last point alone).
