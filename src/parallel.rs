@@ -11,9 +11,13 @@
 //! or busy with another thread's piece, runs both pieces itself: [`join`] is never slower than
 //! running them in turn by more than the cost of posting the piece.
 //!
+//! [`speculate`] is the same for work the caller may not need (the cold starts' friction
+//! continuation, used only where another start fails): where no helper takes it, it is not run
+//! at all, and the caller runs it afterwards if it turns out to need it.
+//!
 //! There is no helper in wasm (a page has one thread), on a machine with one core, or on the
 //! threads of a rayon pool (the batch solver already keeps every core busy). The results are the
-//! same either way: [`join`] only changes where the closures run.
+//! same either way: [`join`] and [`speculate`] only change where the closures run.
 
 /// How long the helper spins for new work after a piece before it parks. Consecutive solves
 /// (the bench, a sweep, the CLI) keep it awake; after the last one it uses a core for this long.
