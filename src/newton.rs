@@ -124,18 +124,20 @@ pub fn forward_jacobian<F>(mut f: F, theta: &[f64], r0: &DVector<f64>, rel_step:
 where
     F: FnMut(&[f64]) -> Option<DVector<f64>>,
 {
-    let columns = differences(&mut f, theta, r0, rel_step, 0..theta.len())?;
-    Some(from_columns(r0.len(), &columns))
+    let columns: Option<Vec<DVector<f64>>> = (0..theta.len()).map(|k| difference(&mut f, theta, r0, rel_step, k)).collect();
+    Some(from_columns(r0.len(), &columns?))
 }
 
-/// [`forward_jacobian`] of a `Sync` function, its columns in two halves computed at once
-/// ([`crate::parallel::join`]): the same differences, so the same matrix.
+/// [`forward_jacobian`] of a `Sync` function, its columns shared out between this thread and
+/// the helper ([`crate::parallel::share`]: where `f` resumes a run from the unknown before the
+/// perturbed one, as the solver's do, the first columns cost most): the same differences, so
+/// the same matrix.
 pub fn forward_jacobian_parallel(f: &(dyn Fn(&[f64]) -> Option<DVector<f64>> + Sync), theta: &[f64], r0: &DVector<f64>, rel_step: f64) -> Option<DMatrix<f64>> {
-    let half = theta.len() / 2;
-    let (first, second) = crate::parallel::join(|| differences(&mut |p: &[f64]| f(p), theta, r0, rel_step, 0..half), || differences(&mut |p: &[f64]| f(p), theta, r0, rel_step, half..theta.len()));
-    let mut columns = first?;
-    columns.extend(second?);
-    Some(from_columns(r0.len(), &columns))
+    let mut column = |k: usize, _: &dyn Fn() -> bool| difference(&mut |p: &[f64]| f(p), theta, r0, rel_step, k);
+    let mut other = column;
+    let columns = crate::parallel::share(theta.len(), &mut column, &mut other, &|c: &Option<DVector<f64>>| c.is_none());
+    let columns: Option<Vec<DVector<f64>>> = columns.into_iter().map(Option::flatten).collect();
+    Some(from_columns(r0.len(), &columns?))
 }
 
 /// The matrix of `columns` (`rows x 0` when there are none).
@@ -143,29 +145,23 @@ fn from_columns(rows: usize, columns: &[DVector<f64>]) -> DMatrix<f64> {
     if columns.is_empty() { DMatrix::zeros(rows, 0) } else { DMatrix::from_columns(columns) }
 }
 
-/// The forward-difference columns `range` of [`forward_jacobian`] (`f` behind `dyn`: one copy
-/// of this loop for every caller, and the wasm build stays small).
-fn differences(f: &mut dyn FnMut(&[f64]) -> Option<DVector<f64>>, theta: &[f64], r0: &DVector<f64>, rel_step: f64, range: std::ops::Range<usize>) -> Option<Vec<DVector<f64>>> {
+/// Column `k` of [`forward_jacobian`] (`f` behind `dyn`: one copy of this for every caller,
+/// and the wasm build stays small).
+fn difference(f: &mut dyn FnMut(&[f64]) -> Option<DVector<f64>>, theta: &[f64], r0: &DVector<f64>, rel_step: f64, k: usize) -> Option<DVector<f64>> {
     let mut pert = theta.to_vec();
-    let mut columns = Vec::with_capacity(range.len());
-    for k in range {
-        let h = rel_step * theta[k].abs().max(1.0);
-        // Step backwards for the last unknown (the final time) keeps ordering near t_f;
-        // forwards otherwise, falling back to the other side when inadmissible.
-        let mut sign = 1.0;
-        pert[k] = theta[k] + h;
-        let r = match f(&pert) {
-            Some(r) => r,
-            None => {
-                sign = -1.0;
-                pert[k] = theta[k] - h;
-                f(&pert)?
-            }
-        };
-        columns.push((r - r0) / (sign * h));
-        pert[k] = theta[k];
-    }
-    Some(columns)
+    let h = rel_step * theta[k].abs().max(1.0);
+    // Forwards, falling back to the other side where that is not admissible.
+    let mut sign = 1.0;
+    pert[k] = theta[k] + h;
+    let r = match f(&pert) {
+        Some(r) => r,
+        None => {
+            sign = -1.0;
+            pert[k] = theta[k] - h;
+            f(&pert)?
+        }
+    };
+    Some((r - r0) / (sign * h))
 }
 
 #[cfg(test)]

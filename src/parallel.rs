@@ -11,13 +11,19 @@
 //! or busy with another thread's piece, runs both pieces itself: [`join`] is never slower than
 //! running them in turn by more than the cost of posting the piece.
 //!
+//! [`share`] deals out a list of such pieces (a compass step's trial points, a Jacobian's
+//! columns) to both threads, each taking the next as it finishes one, and gives up the pieces
+//! after the first whose result settles the matter: pieces of uneven length no longer leave
+//! one thread waiting for the other's (with pairs of [`join`], the caller of the slider box's
+//! slowest solves spent about a tenth of its time waiting so; measured in session 36).
+//!
 //! [`speculate`] is the same for work the caller may not need (the cold starts' friction
 //! continuation, used only where another start fails): where no helper takes it, it is not run
 //! at all, and the caller runs it afterwards if it turns out to need it.
 //!
 //! There is no helper in wasm (a page has one thread), on a machine with one core, or on the
 //! threads of a rayon pool (the batch solver already keeps every core busy). The results are the
-//! same either way: [`join`] and [`speculate`] only change where the closures run.
+//! same either way: [`join`], [`share`] and [`speculate`] only change where the closures run.
 
 /// How long the helper spins for new work after a piece before it parks. Consecutive solves
 /// (the bench, a sweep, the CLI) keep it awake; after the last one it uses a core for this long.
@@ -65,6 +71,50 @@ where
         drop(b);
         (a(), None)
     }
+}
+
+/// Items `0..n` shared out between the caller, which runs `mine`, and the helper, which runs
+/// `theirs`, each taking the next item as it finishes one (pieces of uneven length keep both
+/// busy, where [`join`]'s pairs leave one waiting for the other): the results by item. Once an
+/// item's result is `enough`, no later item is started, and those under way are told to give
+/// up (the `cancelled` probe each gets turns true) and are dropped. `None` for each item not
+/// run or dropped (the caller runs those itself where it needs them); every item before the
+/// first that is `enough` has its result. Where no helper takes its share, the caller runs the
+/// items in turn up to the first that is `enough`.
+pub(crate) fn share<R: Send>(
+    n: usize,
+    mine: &mut dyn FnMut(usize, &dyn Fn() -> bool) -> R,
+    theirs: &mut (dyn FnMut(usize, &dyn Fn() -> bool) -> R + Send),
+    enough: &(dyn Fn(&R) -> bool + Sync),
+) -> Vec<Option<R>> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let next = AtomicUsize::new(0);
+    // the first item found `enough` so far (items after it are not needed)
+    let first = AtomicUsize::new(usize::MAX);
+    let work = |f: &mut dyn FnMut(usize, &dyn Fn() -> bool) -> R| {
+        let mut done = Vec::new();
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            if i >= n || i > first.load(Ordering::Relaxed) {
+                return done;
+            }
+            let cancelled = || first.load(Ordering::Relaxed) < i;
+            let r = f(i, &cancelled);
+            if cancelled() {
+                continue;
+            }
+            if enough(&r) {
+                first.fetch_min(i, Ordering::Relaxed);
+            }
+            done.push((i, r));
+        }
+    };
+    let (a, b) = join(|| work(mine), || work(theirs));
+    let mut out: Vec<Option<R>> = (0..n).map(|_| None).collect();
+    for (i, r) in a.into_iter().chain(b) {
+        out[i] = Some(r);
+    }
+    out
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -247,6 +297,33 @@ mod tests {
             let (a, b) = super::speculate(|| i * 3, || i * 5);
             assert_eq!(a, i * 3);
             assert!(b.map_or(true, |b| b == i * 5));
+        }
+    }
+
+    #[test]
+    fn share_gives_every_result_before_the_first_that_is_enough() {
+        // Items of uneven length (item i spins i % 7 thousand times), `enough` at the items
+        // listed: every result up to the first such item is there and right, whichever thread
+        // ran it; later ones are there only where they ran to the end, and are right too. (Where
+        // another test holds the helper, the caller runs them all: the same outcome.)
+        let work = |i: usize| -> usize {
+            let mut x = i;
+            for _ in 0..(i % 7) * 1000 {
+                x = std::hint::black_box(x.wrapping_mul(31).wrapping_add(7));
+            }
+            std::hint::black_box(x);
+            i * i
+        };
+        for round in 0..300 {
+            let stop = [None, Some(0), Some(5), Some(17), Some(39)][round % 5];
+            let out = super::share(40, &mut |i, _| work(i), &mut |i, _| work(i), &|r| stop.is_some_and(|s| *r == s * s));
+            assert_eq!(out.len(), 40);
+            for (i, r) in out.iter().enumerate() {
+                match r {
+                    Some(r) => assert_eq!(*r, i * i),
+                    None => assert!(stop.is_some_and(|s| i > s), "item {i} missing, first enough {stop:?}"),
+                }
+            }
         }
     }
 

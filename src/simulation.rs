@@ -395,6 +395,23 @@ impl Plant {
     /// [`crate::graze`] with `f_s > f_c`: where the dip of `v_s` no longer reaches zero, the run
     /// stops at its bottom, the smooth continuation of the runs that do stop.
     pub(crate) fn simulate_with(&self, input: &Input, t_end: f64, slide_after: f64, windows: &[[f64; 2]], stops: &[f64]) -> Result<Trajectory, SolveError> {
+        self.run(input, t_end, slide_after, windows, stops, None)
+    }
+
+    /// [`Plant::simulate_sliding_after`] of `input`, resumed from `base`, the run of
+    /// `base_input` with `base_slide_after` (no windows, no stops): the two inputs agree up to
+    /// some control switch, so the runs agree up to it too, and this one starts from `base`'s
+    /// state there ([`Checkpoint::find`]; from rest where there is none). The result is bit
+    /// for bit that of the plain call: the loop takes the same steps from the same state.
+    /// A finite-difference column perturbs one switch, and only the run after the switch
+    /// before it has to be simulated again.
+    pub fn simulate_sliding_after_resuming(&self, input: &Input, t_end: f64, slide_after: f64, (base_input, base, base_slide_after): (&Input, &Trajectory, f64)) -> Result<Trajectory, SolveError> {
+        let resume = Checkpoint::find(input, t_end.min(slide_after).min(base_slide_after), base_input, base);
+        self.run(input, t_end, slide_after, &[], &[], resume)
+    }
+
+    /// The simulation loop of [`Plant::simulate_with`], from rest or from `resume`.
+    fn run(&self, input: &Input, t_end: f64, slide_after: f64, windows: &[[f64; 2]], stops: &[f64], resume: Option<Checkpoint>) -> Result<Trajectory, SolveError> {
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(SolveError::Infeasible { reason: format!("final time must be positive, got {}", crate::error::human(t_end)) });
         }
@@ -414,19 +431,20 @@ impl Plant {
         }
         let q = self.system.velocity_index();
         let fc = self.system.friction();
-        let mut t = 0.0;
-        let mut x = DVector::zeros(self.system.dim());
-        let mut steps = TaylorScratch::new(x.len());
-        let mut next = 0; // index of the next input breakpoint
-        let mut u = input.levels[0];
-        let mut mode = self.mode_at_rest(self.applied_force(&x, u));
         // Room for a switch and an event of the pushed mass per input breakpoint, so that a
         // run's pushes seldom reallocate (Newton simulates several per solve).
         let room = 2 * input.times.len() + 4;
-        let mut segments = Vec::with_capacity(room);
-        let mut events = Vec::with_capacity(room);
+        let Checkpoint { mut t, mut next, mut segments, mut events, mut seg } = resume.unwrap_or_else(|| {
+            let x = DVector::zeros(self.system.dim());
+            let u = input.levels[0];
+            let mode = self.mode_at_rest(self.applied_force(&x, u));
+            Checkpoint { t: 0.0, next: 0, segments: Vec::with_capacity(room), events: Vec::with_capacity(room), seg: Segment { start: 0.0, end: 0.0, x0: x, u, mode } }
+        });
+        let mut x = seg.x0.clone();
+        let mut u = seg.u;
+        let mut mode = seg.mode;
+        let mut steps = TaylorScratch::new(x.len());
         let mut f = DVector::zeros(self.system.dim());
-        let mut seg = Segment { start: 0.0, end: 0.0, x0: x.clone(), u, mode };
         let mut slid_through: Option<f64> = None;
 
         macro_rules! event {
@@ -588,6 +606,59 @@ impl Plant {
         seg.end = t;
         segments.push(seg);
         Ok(Trajectory { segments, events, final_state: x, end: t, slid_through, grazes: Vec::new() })
+    }
+}
+
+/// The state of [`Plant::simulate_with`]'s loop right after a control switch, where a run
+/// can be resumed: the instant, the index of the next input breakpoint, the segments and
+/// events so far and the segment the switch began (its `x0`, `u` and `mode` are the loop's).
+struct Checkpoint {
+    t: f64,
+    next: usize,
+    segments: Vec<Segment>,
+    events: Vec<Event>,
+    seg: Segment,
+}
+
+impl Checkpoint {
+    /// The latest control switch of `base` (the run of `base_input`, no windows, no stops)
+    /// before `limit` where a run of `input` would be in the same state: the inputs have the
+    /// same breakpoints and levels up to and including it and none other at its instant, so
+    /// the two runs took the same steps up to it. (`limit` is at most both runs' end and both
+    /// `slide_after`: before these the loop does not look at them.)
+    fn find(input: &Input, limit: f64, base_input: &Input, base: &Trajectory) -> Option<Self> {
+        let common = input.times.iter().zip(&base_input.times).take_while(|(a, b)| a == b).count();
+        let same_level = |j: usize| input.levels.get(j).is_some_and(|l| base_input.levels.get(j) == Some(l));
+        // the index after each of the shared breakpoints, latest first
+        let next = (1..=common).rev().find(|&next| {
+            let t = input.times[next - 1];
+            t < limit
+                && (0..=next).all(same_level)
+                && input.times.get(next).map_or(true, |&s| s > t)
+                && base_input.times.get(next).map_or(true, |&s| s > t)
+        })?;
+        let t = input.times[next - 1];
+        // The switch's event, and the segments pushed up to it (one per event but the
+        // breakaways by a switch, which share the switch's segment).
+        let mut pushed = 0;
+        for (i, e) in base.events.iter().enumerate() {
+            if e.time > t {
+                break;
+            }
+            if !matches!(e.kind, EventKind::Breakaway { by_switch: true }) {
+                pushed += 1;
+            }
+            if e.kind == EventKind::ControlSwitch && e.time == t {
+                let seg = base.segments.get(pushed)?.clone();
+                if seg.start != t || seg.u != input.levels[next] {
+                    return None;
+                }
+                let breakaway = base.events.get(i + 1).is_some_and(|b| b.time == t && b.kind == EventKind::Breakaway { by_switch: true });
+                let events = base.events[..i + 1 + usize::from(breakaway)].to_vec();
+                return Some(Self { t, next, segments: base.segments[..pushed].to_vec(), events, seg });
+            }
+        }
+        None
     }
 }
 
@@ -754,6 +825,55 @@ mod tests {
         let stop = plain.velocity_zeros(1e-12)[0];
         assert!((through.slid_through.unwrap() - stop).abs() < 1e-12, "{:?} vs {stop}", through.slid_through);
         assert!(through.velocity_zeros(1e-12).is_empty());
+    }
+
+    #[test]
+    fn a_run_resumed_at_a_shared_switch_is_the_plain_run_bit_for_bit() {
+        // Seeded random bang-bang profiles on four plants (the benchmark; stick-slip at high
+        // friction; static above sliding friction; damped, stepped by the Taylor series), each
+        // switch and t_f perturbed in turn as a finite-difference column does: the run resumed
+        // from the profile's own run equals the plain one, and resumes from the switch before
+        // the perturbed one wherever that switch came before the end.
+        let plants = [
+            SystemParams::default(),
+            SystemParams { friction: 0.8, stiffness: vec![3.0], ..Default::default() },
+            SystemParams { friction: 0.5, static_friction: Some(0.9), ..Default::default() },
+            SystemParams { damping: vec![0.3], ..Default::default() },
+        ]
+        .map(|p| Plant::new(&System::new(p).unwrap()));
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut resumed, mut at_breakaway) = (0, 0);
+        for plant in &plants {
+            for _ in 0..40 {
+                let n = if uniform() < 0.5 { 3 } else { 5 };
+                let mut theta: Vec<f64> = (0..=n).map(|_| 0.2 + 8.0 * uniform()).collect();
+                theta.sort_by(f64::total_cmp);
+                let run = |th: &[f64]| plant.simulate_sliding_after(&Input::bang_bang(1.0, &th[..n]), th[n], th[n] * (1.0 - 1e-4));
+                let base_input = Input::bang_bang(1.0, &theta[..n]);
+                let Ok(base) = run(&theta) else { continue };
+                for k in 0..=n {
+                    let mut p = theta.clone();
+                    p[k] += 1e-7 * p[k];
+                    let input = Input::bang_bang(1.0, &p[..n]);
+                    let slide_after = p[n] * (1.0 - 1e-4);
+                    let plain = run(&p);
+                    let again = plant.simulate_sliding_after_resuming(&input, p[n], slide_after, (&base_input, &base, theta[n] * (1.0 - 1e-4)));
+                    assert_eq!(again, plain, "switch {k} of {theta:?}");
+                    if let Some(c) = Checkpoint::find(&input, p[n].min(slide_after), &base_input, &base) {
+                        assert_eq!(c.t, theta[k - 1], "resumed from the switch before the perturbed one");
+                        resumed += 1;
+                        at_breakaway += usize::from(c.events.last().is_some_and(|e| e.kind == EventKind::Breakaway { by_switch: true }));
+                    }
+                }
+            }
+        }
+        assert!(resumed > 400 && at_breakaway > 5, "{resumed} resumed runs, {at_breakaway} at a breakaway by a switch");
     }
 
     #[test]

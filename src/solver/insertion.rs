@@ -25,11 +25,11 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{newton_friction, residual_run, simulate_theta, MAX_NEWTON_ITERATIONS, RESIDUAL_TOLERANCE};
+use super::{newton_friction, residual_run, residual_run_near, simulate_theta, MAX_NEWTON_ITERATIONS, RESIDUAL_TOLERANCE};
 use crate::certificate::{certify, wrong_signs, WrongSign};
 use crate::costate::{normalise, null_vector, tagged_conditions, Condition, Conditions};
 use crate::newton::{forward_jacobian_parallel, newton, NewtonOutcome};
-use crate::parallel::join;
+use crate::parallel::share;
 use crate::profile::admissible;
 use crate::sensitivity::final_state_jacobian;
 use crate::simulation::{Input, Plant, Trajectory};
@@ -153,7 +153,7 @@ pub(crate) fn newton_augmented(plant: &Plant, d: f64, theta0: Vec<f64>, residual
             let j = if jac {
                 let fd = forward_jacobian_parallel(
                     &|p: &[f64]| {
-                        let (_, t) = residual_run(plant, p)?;
+                        let t = residual_run_near(plant, p, (th, &input, &traj))?;
                         let (e, g) = extra_conditions(plant, d, &t, &residual)?;
                         (g == tags).then_some(e)
                     },
@@ -196,7 +196,7 @@ const RESTORE_ITERATIONS: usize = 8;
 pub(crate) type Constraints<'a> = &'a mut dyn FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>;
 
 /// A second evaluator of the same [`Constraints`], for the helper thread
-/// ([`crate::parallel::join`]).
+/// ([`crate::parallel::share`]).
 pub(crate) type SpareConstraints<'a> = &'a mut (dyn FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> + Send);
 
 /// The plain problem's [`Constraints`]: final state minus target, exact Jacobian
@@ -423,32 +423,36 @@ impl Compass {
                 }
             }
             // The first trial that lands below its level is the step. With a spare evaluator
-            // the next trial runs on the helper meanwhile, from the same budget: its outcome
-            // is the one it would have had in turn wherever it used no more than the budget
-            // left after the first (else it runs again, in turn).
+            // the trials are shared out between this thread and the helper, each from the
+            // budget left at the step's start ([`share`]; those after one that lands are given
+            // up): a trial's outcome is the one it would have had in turn wherever it used no
+            // more than the budget left after the trials before it (else it runs again, in
+            // turn, as does every trial given up).
+            let now = *budget;
+            let ready = match spare.as_deref_mut() {
+                Some(spare) if trials.len() > 1 => share(
+                    trials.len(),
+                    &mut |i, cancelled| attempt(&mut |th: &[f64], jac| if cancelled() { None } else { eval(th, jac) }, &trials[i], tol, now),
+                    &mut |i, cancelled| attempt(&mut |th: &[f64], jac| if cancelled() { None } else { spare(th, jac) }, &trials[i], tol, now),
+                    &|(found, _)| found.is_some(),
+                ),
+                _ => Vec::new(),
+            };
+            let mut ready = ready.into_iter();
             let mut moved = false;
-            let mut k = 0;
-            while k < trials.len() && !moved && *budget > 0 {
-                let now = *budget;
-                let (here, next) = match (trials.get(k + 1), spare.as_deref_mut()) {
-                    (Some(next), Some(spare)) => {
-                        let (a, b) = join(|| attempt(eval, &trials[k], tol, now), || attempt(spare, next, tol, now));
-                        (a, Some(b))
-                    }
-                    _ => (attempt(eval, &trials[k], tol, now), None),
+            for trial in &trials {
+                if moved || *budget == 0 {
+                    break;
+                }
+                let (found, used) = match ready.next().flatten() {
+                    Some((found, used)) if used <= *budget => (found, used),
+                    _ => attempt(eval, trial, tol, *budget),
                 };
-                for (found, used) in std::iter::once(here).chain(next) {
-                    if moved || *budget == 0 {
-                        break;
-                    }
-                    let (found, used) = if used > *budget { attempt(eval, &trials[k], tol, *budget) } else { (found, used) };
-                    *budget -= used;
-                    k += 1;
-                    if let Some((t, jt)) = found {
-                        (*theta, *j) = (t, jt);
-                        moved = true;
-                        closings.clear();
-                    }
+                *budget -= used;
+                if let Some((t, jt)) = found {
+                    (*theta, *j) = (t, jt);
+                    moved = true;
+                    closings.clear();
                 }
             }
             *h = if moved { (2.0 * *h).min(first * theta[theta.len() - 1]) } else { 0.5 * *h };

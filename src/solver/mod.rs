@@ -108,6 +108,20 @@ pub(crate) fn residual_run(plant: &Plant, th: &[f64]) -> Option<(Input, Trajecto
     residual_run_windowed(plant, th, |th: &[f64]| SLIDE_WINDOW * th[th.len() - 1])
 }
 
+/// [`residual_run`]'s trajectory at `th`, resumed from the run at `base` (`(theta, input,
+/// trajectory)` of a [`residual_run`]) where the two profiles share their first switches
+/// ([`Plant::simulate_sliding_after_resuming`]): the same run, bit for bit, for less. For
+/// finite differences around `base`.
+pub(crate) fn residual_run_near(plant: &Plant, th: &[f64], (base_theta, base_input, base): (&[f64], &Input, &Trajectory)) -> Option<Trajectory> {
+    if th.len() < 2 || !admissible(th) || base_theta.len() < 2 {
+        return None;
+    }
+    let slide_after = |th: &[f64]| th[th.len() - 1] - SLIDE_WINDOW * th[th.len() - 1];
+    let n = th.len() - 1;
+    let input = Input::bang_bang(plant.system().u_max(), &th[..n]);
+    plant.simulate_sliding_after_resuming(&input, th[n], slide_after(th), (base_input, base, slide_after(base_theta))).ok()
+}
+
 /// [`residual_run`] sliding through a stop in the last `window(theta)` of the manoeuvre.
 pub(crate) fn residual_run_windowed(plant: &Plant, th: &[f64], window: impl Fn(&[f64]) -> f64) -> Option<(Input, Trajectory)> {
     if th.len() < 2 || !admissible(th) {
