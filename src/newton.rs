@@ -124,8 +124,11 @@ pub fn forward_jacobian<F>(mut f: F, theta: &[f64], r0: &DVector<f64>, rel_step:
 where
     F: FnMut(&[f64]) -> Option<DVector<f64>>,
 {
-    let columns: Option<Vec<DVector<f64>>> = (0..theta.len()).map(|k| difference(&mut f, theta, r0, rel_step, k)).collect();
-    Some(from_columns(r0.len(), &columns?))
+    let mut j = DMatrix::zeros(r0.len(), theta.len());
+    for k in 0..theta.len() {
+        j.set_column(k, &difference(&mut f, theta, r0, rel_step, k)?);
+    }
+    Some(j)
 }
 
 /// [`forward_jacobian`] of a `Sync` function, its columns shared out between this thread and
@@ -136,13 +139,11 @@ pub fn forward_jacobian_parallel(f: &(dyn Fn(&[f64]) -> Option<DVector<f64>> + S
     let mut column = |k: usize, _: &dyn Fn() -> bool| difference(&mut |p: &[f64]| f(p), theta, r0, rel_step, k);
     let mut other = column;
     let columns = crate::parallel::share(theta.len(), &mut column, &mut other, &|c: &Option<DVector<f64>>| c.is_none());
-    let columns: Option<Vec<DVector<f64>>> = columns.into_iter().map(Option::flatten).collect();
-    Some(from_columns(r0.len(), &columns?))
-}
-
-/// The matrix of `columns` (`rows x 0` when there are none).
-fn from_columns(rows: usize, columns: &[DVector<f64>]) -> DMatrix<f64> {
-    if columns.is_empty() { DMatrix::zeros(rows, 0) } else { DMatrix::from_columns(columns) }
+    let mut j = DMatrix::zeros(r0.len(), theta.len());
+    for (k, c) in columns.iter().enumerate() {
+        j.set_column(k, c.as_ref()?.as_ref()?);
+    }
+    Some(j)
 }
 
 /// Column `k` of [`forward_jacobian`] (`f` behind `dyn`: one copy of this for every caller,

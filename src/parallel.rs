@@ -81,7 +81,37 @@ where
 /// run or dropped (the caller runs those itself where it needs them); every item before the
 /// first that is `enough` has its result. Where no helper takes its share, the caller runs the
 /// items in turn up to the first that is `enough`.
+#[inline]
 pub(crate) fn share<R: Send>(
+    n: usize,
+    mine: &mut dyn FnMut(usize, &dyn Fn() -> bool) -> R,
+    theirs: &mut (dyn FnMut(usize, &dyn Fn() -> bool) -> R + Send),
+    enough: &(dyn Fn(&R) -> bool + Sync),
+) -> Vec<Option<R>> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        // (one thread: `theirs` is never called, and the build keeps no copy of it)
+        let _ = theirs;
+        let mut out: Vec<Option<R>> = (0..n).map(|_| None).collect();
+        for (i, slot) in out.iter_mut().enumerate() {
+            let r = mine(i, &|| false);
+            let last = enough(&r);
+            *slot = Some(r);
+            if last {
+                break;
+            }
+        }
+        out
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        shared(n, mine, theirs, enough)
+    }
+}
+
+/// [`share`] with the helper.
+#[cfg(not(target_arch = "wasm32"))]
+fn shared<R: Send>(
     n: usize,
     mine: &mut dyn FnMut(usize, &dyn Fn() -> bool) -> R,
     theirs: &mut (dyn FnMut(usize, &dyn Fn() -> bool) -> R + Send),

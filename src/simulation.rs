@@ -654,8 +654,10 @@ impl Checkpoint {
                     return None;
                 }
                 let breakaway = base.events.get(i + 1).is_some_and(|b| b.time == t && b.kind == EventKind::Breakaway { by_switch: true });
-                let events = base.events[..i + 1 + usize::from(breakaway)].to_vec();
-                return Some(Self { t, next, segments: base.segments[..pushed].to_vec(), events, seg });
+                let (mut segments, mut events) = (base.segments.clone(), base.events.clone());
+                segments.truncate(pushed);
+                events.truncate(i + 1 + usize::from(breakaway));
+                return Some(Self { t, next, segments, events, seg });
             }
         }
         None

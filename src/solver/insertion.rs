@@ -429,7 +429,7 @@ impl Compass {
             // more than the budget left after the trials before it (else it runs again, in
             // turn, as does every trial given up).
             let now = *budget;
-            let ready = match spare.as_deref_mut() {
+            let mut ready = match spare.as_deref_mut() {
                 Some(spare) if trials.len() > 1 => share(
                     trials.len(),
                     &mut |i, cancelled| attempt(&mut |th: &[f64], jac| if cancelled() { None } else { eval(th, jac) }, &trials[i], tol, now),
@@ -438,13 +438,12 @@ impl Compass {
                 ),
                 _ => Vec::new(),
             };
-            let mut ready = ready.into_iter();
             let mut moved = false;
-            for trial in &trials {
+            for (k, trial) in trials.iter().enumerate() {
                 if moved || *budget == 0 {
                     break;
                 }
-                let (found, used) = match ready.next().flatten() {
+                let (found, used) = match ready.get_mut(k).and_then(Option::take) {
                     Some((found, used)) if used <= *budget => (found, used),
                     _ => attempt(eval, trial, tol, *budget),
                 };
