@@ -78,57 +78,71 @@ where
             last = Some(j.clone());
         }
         let Some(delta) = newton_step(&j, &r) else { break };
-        let accepts = move |alpha: f64, rt: &DVector<f64>| {
-            let nt = rt.amax();
-            nt < norm * (1.0 - 1e-4 * alpha) || nt <= tol
-        };
-        // (with a stale Jacobian the search stops at the first length refused)
-        let mut ready = match spare {
-            Some(spare) if fresh => crate::parallel::share(
-                HALVINGS,
-                &mut |i, _| eval(&along(&theta, &delta, halving(i)), false).map(|(r, _)| r),
-                &mut |i, _| spare(&along(&theta, &delta, halving(i))),
-                &|i, r| r.as_ref().is_some_and(|rt| accepts(halving(i), rt)),
-            ),
-            _ => Vec::new(),
-        };
         let mut accepted = false;
-        for i in 0..HALVINGS {
-            let alpha = halving(i);
-            let trial = along(&theta, &delta, alpha);
-            let value = match ready.get_mut(i).and_then(Option::take) {
-                Some(value) => value,
-                None => eval(&trial, false).map(|(r, _)| r),
-            };
-            if let Some(rt) = value {
-                let nt = rt.amax();
-                if accepts(alpha, &rt) {
-                    if broyden && alpha == 1.0 {
-                        // J += (dr - J dtheta) dtheta^T / |dtheta|^2
-                        let dr = &rt - &r;
-                        let dd = delta.norm_squared();
-                        if dd > 0.0 {
-                            jac = Some(&j + (dr - &j * &delta) * delta.transpose() / dd);
-                        }
-                    }
-                    theta = trial;
-                    r = rt;
-                    norm = nt;
-                    accepted = true;
-                    break;
+        if let Some((alpha, trial, rt)) = line_search(&mut |t| eval(t, false).map(|(r, _)| r), spare, &theta, &delta, norm, tol, fresh) {
+            if broyden && alpha == 1.0 {
+                // J += (dr - J dtheta) dtheta^T / |dtheta|^2
+                let dr = &rt - &r;
+                let dd = delta.norm_squared();
+                if dd > 0.0 {
+                    jac = Some(&j + (dr - &j * &delta) * delta.transpose() / dd);
                 }
             }
-            if !fresh {
-                // A stale Jacobian (Broyden's update or `jacobian0`): re-evaluate rather than
-                // creep along its direction.
-                break;
-            }
+            theta = trial;
+            norm = rt.amax();
+            r = rt;
+            accepted = true;
         }
         if !accepted && fresh {
             break;
         }
     }
     NewtonOutcome { theta, residual: norm, iterations, converged: norm <= tol, jacobian: last }
+}
+
+/// The line search of [`newton_shared`]: the first of the step lengths `1, 1/2, 1/4, ...`
+/// along `delta` whose residual (`value`, and `spare` on the helper) is below `norm` by the
+/// sufficient decrease, or at most `tol`, with its point and residual; with a stale Jacobian
+/// (not `fresh`) only the whole step is tried (a refused one calls for a fresh Jacobian rather
+/// than creeping along its direction). (Behind `dyn`: one copy for every caller.)
+fn line_search(value: &mut dyn FnMut(&[f64]) -> Option<DVector<f64>>, spare: Option<SpareResidual>, theta: &[f64], delta: &DVector<f64>, norm: f64, tol: f64, fresh: bool) -> Option<(f64, Vec<f64>, DVector<f64>)> {
+    let accepts = move |alpha: f64, rt: &DVector<f64>| {
+        let nt = rt.amax();
+        nt < norm * (1.0 - 1e-4 * alpha) || nt <= tol
+    };
+    let mut ready = match spare {
+        Some(spare) if fresh => shared_lengths(value, spare, theta, delta, &accepts),
+        _ => Vec::new(),
+    };
+    for i in 0..if fresh { HALVINGS } else { 1 } {
+        let alpha = halving(i);
+        let trial = along(theta, delta, alpha);
+        let found = match ready.get_mut(i).and_then(Option::take) {
+            Some(found) => found,
+            None => value(&trial),
+        };
+        if let Some(rt) = found.filter(|rt| accepts(alpha, rt)) {
+            return Some((alpha, trial, rt));
+        }
+    }
+    None
+}
+
+/// The residuals at the step lengths of [`newton_shared`]'s line search, shared out between
+/// `eval` and `spare` ([`crate::parallel::share`]) up to the first that `accepts`; `None` for
+/// each not evaluated. (Behind `dyn`, one copy for every caller; in wasm, with no helper, none
+/// is evaluated here and the search evaluates them in turn.)
+fn shared_lengths(eval: &mut dyn FnMut(&[f64]) -> Option<DVector<f64>>, spare: SpareResidual, theta: &[f64], delta: &DVector<f64>, accepts: &(dyn Fn(f64, &DVector<f64>) -> bool + Sync)) -> Vec<Option<Option<DVector<f64>>>> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        let _ = (eval, spare, theta, delta, accepts);
+        Vec::new()
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let enough = |i: usize, r: &Option<DVector<f64>>| r.as_ref().is_some_and(|rt| accepts(halving(i), rt));
+        crate::parallel::share(HALVINGS, &mut |i, _| eval(&along(theta, delta, halving(i))), &mut |i, _| spare(&along(theta, delta, halving(i))), &enough)
+    }
 }
 
 /// The `i`-th step length of the line search, `2^-i` (exactly).
