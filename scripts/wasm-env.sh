@@ -10,7 +10,7 @@
 #   bash scripts/wasm-env.sh exec CMD...    any command, e.g. `exec cargo build --target wasm32-unknown-unknown`
 #
 # Environment: WASM_RUST_OPT_LEVEL (rustc opt-level of the page build, default s),
-# WASM_OPT_LEVEL (wasm-opt level, default -Os), WASM_SIZE_LIMIT_KB (default 824; over it only
+# WASM_OPT_LEVEL (wasm-opt level, default -Os), WASM_SIZE_LIMIT_KB (default 823; over it only
 # warns unless WASM_SIZE_STRICT=1).
 set -euo pipefail
 
@@ -58,7 +58,7 @@ case "$cmd" in
     mv "$wasm.opt" "$wasm"
     after=$(stat -c %s "$wasm")
     say "wasm-opt $level: $wasm $(kb "$before") KB -> $(kb "$after") KB"
-    limit="${WASM_SIZE_LIMIT_KB:-824}"
+    limit="${WASM_SIZE_LIMIT_KB:-823}"
     if [ "$after" -gt $((limit * 1024)) ]; then
       msg="$wasm is $(kb "$after") KB, over the ${limit} KB budget"
       if [ "${WASM_SIZE_STRICT:-0}" = 1 ]; then die "$msg"; else say "WARNING: $msg"; fi

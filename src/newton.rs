@@ -29,29 +29,7 @@ pub struct NewtonOutcome {
 /// `jacobian0`, when given (a nearby problem's last Jacobian), is used instead of the first
 /// evaluation; like a Broyden update it is replaced by a fresh evaluation as soon as its full
 /// step is refused.
-pub fn newton<F>(eval: F, theta0: Vec<f64>, tol: f64, max_iter: usize, broyden: bool, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome
-where
-    F: FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>,
-{
-    newton_shared(eval, None, theta0, tol, max_iter, broyden, jacobian0)
-}
-
-/// Most step lengths (`1, 1/2, 1/4, ...`) the line search of [`newton`] tries.
-const HALVINGS: usize = 12;
-
-/// A residual evaluator for the helper thread: `r(theta)` as [`newton`]'s `eval` gives it
-/// (`None` where that gives `None`).
-pub type SpareResidual<'a> = &'a (dyn Fn(&[f64]) -> Option<DVector<f64>> + Sync);
-
-/// [`newton`] whose line search, after a fresh Jacobian, tries its step lengths on both
-/// threads ([`crate::parallel::share`]: this one with `eval`, the helper with `spare`, the
-/// next length to each as it finishes one, the longer ones given up once one is accepted).
-/// The step taken is the one the search takes in turn (the longest accepted), so the
-/// iterates are the same; in the slider box's slowest solves the line searches refuse 2.7
-/// lengths an iteration on average (the residual has kinks), one after the other without it.
-/// An `eval` that keeps the run of the point it last evaluated, for the Jacobian there,
-/// should share that with `spare`: the accepted length may be the helper's.
-pub fn newton_shared<F>(mut eval: F, spare: Option<SpareResidual>, theta0: Vec<f64>, tol: f64, max_iter: usize, broyden: bool, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome
+pub fn newton<F>(mut eval: F, theta0: Vec<f64>, tol: f64, max_iter: usize, broyden: bool, jacobian0: Option<DMatrix<f64>>) -> NewtonOutcome
 where
     F: FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>,
 {
@@ -78,81 +56,40 @@ where
             last = Some(j.clone());
         }
         let Some(delta) = newton_step(&j, &r) else { break };
+        let mut alpha = 1.0;
         let mut accepted = false;
-        if let Some((alpha, trial, rt)) = line_search(&mut |t| eval(t, false).map(|(r, _)| r), spare, &theta, &delta, norm, tol, fresh) {
-            if broyden && alpha == 1.0 {
-                // J += (dr - J dtheta) dtheta^T / |dtheta|^2
-                let dr = &rt - &r;
-                let dd = delta.norm_squared();
-                if dd > 0.0 {
-                    jac = Some(&j + (dr - &j * &delta) * delta.transpose() / dd);
+        for _ in 0..12 {
+            let trial: Vec<f64> = theta.iter().zip(delta.iter()).map(|(t, d)| t + alpha * d).collect();
+            if let Some((rt, _)) = eval(&trial, false) {
+                let nt = rt.amax();
+                if nt < norm * (1.0 - 1e-4 * alpha) || nt <= tol {
+                    if broyden && alpha == 1.0 {
+                        // J += (dr - J dtheta) dtheta^T / |dtheta|^2
+                        let dr = &rt - &r;
+                        let dd = delta.norm_squared();
+                        if dd > 0.0 {
+                            jac = Some(&j + (dr - &j * &delta) * delta.transpose() / dd);
+                        }
+                    }
+                    theta = trial;
+                    r = rt;
+                    norm = nt;
+                    accepted = true;
+                    break;
                 }
             }
-            theta = trial;
-            norm = rt.amax();
-            r = rt;
-            accepted = true;
+            if !fresh {
+                // A stale Jacobian (Broyden's update or `jacobian0`): re-evaluate rather than
+                // creep along its direction.
+                break;
+            }
+            alpha *= 0.5;
         }
         if !accepted && fresh {
             break;
         }
     }
     NewtonOutcome { theta, residual: norm, iterations, converged: norm <= tol, jacobian: last }
-}
-
-/// The line search of [`newton_shared`]: the first of the step lengths `1, 1/2, 1/4, ...`
-/// along `delta` whose residual (`value`, and `spare` on the helper) is below `norm` by the
-/// sufficient decrease, or at most `tol`, with its point and residual; with a stale Jacobian
-/// (not `fresh`) only the whole step is tried (a refused one calls for a fresh Jacobian rather
-/// than creeping along its direction). (Behind `dyn`: one copy for every caller.)
-fn line_search(value: &mut dyn FnMut(&[f64]) -> Option<DVector<f64>>, spare: Option<SpareResidual>, theta: &[f64], delta: &DVector<f64>, norm: f64, tol: f64, fresh: bool) -> Option<(f64, Vec<f64>, DVector<f64>)> {
-    let accepts = move |alpha: f64, rt: &DVector<f64>| {
-        let nt = rt.amax();
-        nt < norm * (1.0 - 1e-4 * alpha) || nt <= tol
-    };
-    let mut ready = match spare {
-        Some(spare) if fresh => shared_lengths(value, spare, theta, delta, &accepts),
-        _ => Vec::new(),
-    };
-    for i in 0..if fresh { HALVINGS } else { 1 } {
-        let alpha = halving(i);
-        let trial = along(theta, delta, alpha);
-        let found = match ready.get_mut(i).and_then(Option::take) {
-            Some(found) => found,
-            None => value(&trial),
-        };
-        if let Some(rt) = found.filter(|rt| accepts(alpha, rt)) {
-            return Some((alpha, trial, rt));
-        }
-    }
-    None
-}
-
-/// The residuals at the step lengths of [`newton_shared`]'s line search, shared out between
-/// `eval` and `spare` ([`crate::parallel::share`]) up to the first that `accepts`; `None` for
-/// each not evaluated. (Behind `dyn`, one copy for every caller; in wasm, with no helper, none
-/// is evaluated here and the search evaluates them in turn.)
-fn shared_lengths(eval: &mut dyn FnMut(&[f64]) -> Option<DVector<f64>>, spare: SpareResidual, theta: &[f64], delta: &DVector<f64>, accepts: &(dyn Fn(f64, &DVector<f64>) -> bool + Sync)) -> Vec<Option<Option<DVector<f64>>>> {
-    #[cfg(target_arch = "wasm32")]
-    {
-        let _ = (eval, spare, theta, delta, accepts);
-        Vec::new()
-    }
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        let enough = |i: usize, r: &Option<DVector<f64>>| r.as_ref().is_some_and(|rt| accepts(halving(i), rt));
-        crate::parallel::share(HALVINGS, &mut |i, _| eval(&along(theta, delta, halving(i))), &mut |i, _| spare(&along(theta, delta, halving(i))), &enough)
-    }
-}
-
-/// The `i`-th step length of the line search, `2^-i` (exactly).
-fn halving(i: usize) -> f64 {
-    0.5f64.powi(i as i32)
-}
-
-/// `theta + alpha delta`.
-fn along(theta: &[f64], delta: &DVector<f64>, alpha: f64) -> Vec<f64> {
-    theta.iter().zip(delta.iter()).map(|(t, d)| t + alpha * d).collect()
 }
 
 /// Smallest ratio of the smallest to the largest pivot of the LU factors for which
@@ -201,7 +138,7 @@ where
 pub fn forward_jacobian_parallel(f: &(dyn Fn(&[f64]) -> Option<DVector<f64>> + Sync), theta: &[f64], r0: &DVector<f64>, rel_step: f64) -> Option<DMatrix<f64>> {
     let mut column = |k: usize, _: &dyn Fn() -> bool| difference(&mut |p: &[f64]| f(p), theta, r0, rel_step, k);
     let mut other = column;
-    let columns = crate::parallel::share(theta.len(), &mut column, &mut other, &|_, c: &Option<DVector<f64>>| c.is_none());
+    let columns = crate::parallel::share(theta.len(), &mut column, &mut other, &|c: &Option<DVector<f64>>| c.is_none());
     let mut j = DMatrix::zeros(r0.len(), theta.len());
     for (k, c) in columns.iter().enumerate() {
         j.set_column(k, c.as_ref()?.as_ref()?);
@@ -287,29 +224,6 @@ mod tests {
         let r0 = g(&theta).unwrap();
         assert!(forward_jacobian(g, &theta, &r0, 1e-7).is_none());
         assert!(forward_jacobian_parallel(&g, &theta, &r0, 1e-7).is_none());
-    }
-
-    #[test]
-    fn a_line_search_shared_with_the_helper_takes_the_steps_it_takes_alone() {
-        // r(x) = (atan(4 (x0 - 1)) + 0.3 |x1|, atan(3 x1) - 0.2 x0 + 0.1): from far away the
-        // Newton steps overshoot the arctangents and the line search halves them, and |x1| has a
-        // kink. From several starts the outcome with the spare evaluator is the serial
-        // one, field by field; the searches did refuse lengths (a spare had work to share).
-        let r = |x: &[f64]| Some(DVector::from_vec(vec![(4.0 * (x[0] - 1.0)).atan() + 0.3 * x[1].abs(), (3.0 * x[1]).atan() - 0.2 * x[0] + 0.1]));
-        let jacobian = |x: &[f64]| {
-            let (a, b) = (4.0 * (x[0] - 1.0), 3.0 * x[1]);
-            DMatrix::from_row_slice(2, 2, &[4.0 / (1.0 + a * a), 0.3 * x[1].signum(), -0.2, 3.0 / (1.0 + b * b)])
-        };
-        let mut refused = 0;
-        for start in [[4.0, -2.5], [-3.0, 2.2], [0.05, 0.45], [6.0, 5.0], [-1.0, 0.1]] {
-            let mut calls = 0;
-            let alone = newton(|t, jac| { calls += 1; Some((r(t)?, jac.then(|| jacobian(t)))) }, start.to_vec(), 1e-13, 40, false, None);
-            let shared = newton_shared(|t, jac| Some((r(t)?, jac.then(|| jacobian(t)))), Some(&r), start.to_vec(), 1e-13, 40, false, None);
-            assert_eq!(shared, alone, "from {start:?}");
-            // (calls: one residual and one Jacobian per iteration, and the lengths tried)
-            refused += calls - 1 - 2 * alone.iterations;
-        }
-        assert!(refused > 5, "{refused} lengths refused in all");
     }
 
     #[test]

@@ -12,7 +12,7 @@
 //! running them in turn by more than the cost of posting the piece.
 //!
 //! [`share`] deals out a list of such pieces (a compass step's trial points, a Jacobian's
-//! columns, the step lengths of a Newton line search) to both threads, each taking the next as it finishes one, and gives up the pieces
+//! columns) to both threads, each taking the next as it finishes one, and gives up the pieces
 //! after the first whose result settles the matter: pieces of uneven length no longer leave
 //! one thread waiting for the other's (with pairs of [`join`], the caller of the slider box's
 //! slowest solves spent about a tenth of its time waiting so; measured in session 36).
@@ -86,7 +86,7 @@ pub(crate) fn share<R: Send>(
     n: usize,
     mine: &mut dyn FnMut(usize, &dyn Fn() -> bool) -> R,
     theirs: &mut (dyn FnMut(usize, &dyn Fn() -> bool) -> R + Send),
-    enough: &(dyn Fn(usize, &R) -> bool + Sync),
+    enough: &(dyn Fn(&R) -> bool + Sync),
 ) -> Vec<Option<R>> {
     #[cfg(target_arch = "wasm32")]
     {
@@ -95,7 +95,7 @@ pub(crate) fn share<R: Send>(
         let mut out: Vec<Option<R>> = (0..n).map(|_| None).collect();
         for (i, slot) in out.iter_mut().enumerate() {
             let r = mine(i, &|| false);
-            let last = enough(i, &r);
+            let last = enough(&r);
             *slot = Some(r);
             if last {
                 break;
@@ -115,7 +115,7 @@ fn shared<R: Send>(
     n: usize,
     mine: &mut dyn FnMut(usize, &dyn Fn() -> bool) -> R,
     theirs: &mut (dyn FnMut(usize, &dyn Fn() -> bool) -> R + Send),
-    enough: &(dyn Fn(usize, &R) -> bool + Sync),
+    enough: &(dyn Fn(&R) -> bool + Sync),
 ) -> Vec<Option<R>> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     let next = AtomicUsize::new(0);
@@ -133,7 +133,7 @@ fn shared<R: Send>(
             if cancelled() {
                 continue;
             }
-            if enough(i, &r) {
+            if enough(&r) {
                 first.fetch_min(i, Ordering::Relaxed);
             }
             done.push((i, r));
@@ -346,7 +346,7 @@ mod tests {
         };
         for round in 0..300 {
             let stop = [None, Some(0), Some(5), Some(17), Some(39)][round % 5];
-            let out = super::share(40, &mut |i, _| work(i), &mut |i, _| work(i), &|_, r| stop.is_some_and(|s| *r == s * s));
+            let out = super::share(40, &mut |i, _| work(i), &mut |i, _| work(i), &|r| stop.is_some_and(|s| *r == s * s));
             assert_eq!(out.len(), 40);
             for (i, r) in out.iter().enumerate() {
                 match r {

@@ -25,10 +25,10 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{newton_friction, residual_run, residual_run_near, simulate_theta, Runs, MAX_NEWTON_ITERATIONS, RESIDUAL_TOLERANCE};
+use super::{newton_friction, residual_run, residual_run_near, simulate_theta, MAX_NEWTON_ITERATIONS, RESIDUAL_TOLERANCE};
 use crate::certificate::{certify, wrong_signs, WrongSign};
 use crate::costate::{normalise, null_vector, tagged_conditions, Condition, Conditions};
-use crate::newton::{forward_jacobian_parallel, newton, newton_shared, NewtonOutcome};
+use crate::newton::{forward_jacobian_parallel, newton, NewtonOutcome};
 use crate::parallel::share;
 use crate::profile::admissible;
 use crate::sensitivity::final_state_jacobian;
@@ -139,27 +139,17 @@ pub(crate) fn newton_augmented(plant: &Plant, d: f64, theta0: Vec<f64>, residual
     };
     let target = plant.system().target(d);
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
-    let runs = Runs::new();
-    let equations = |traj: &Trajectory, costate_rows: &DVector<f64>| {
-        let mut r = DVector::zeros(n + 1);
-        r.rows_mut(0, dim).copy_from(&(&traj.final_state - &target));
-        r.rows_mut(dim, extra).copy_from(costate_rows);
-        r
-    };
-    let spare = |th: &[f64]| {
-        let (input, traj) = residual_run(plant, th)?;
-        let r = equations(&traj, &extra_conditions(plant, d, &traj, &residual)?.0);
-        runs.keep(th, input, traj);
-        Some(r)
-    };
-    newton_shared(
+    let mut last: Option<(Vec<f64>, Input, Trajectory)> = None;
+    newton(
         |th, jac| {
-            let (input, traj) = match runs.take(th) {
-                Some(run) => run,
-                None => residual_run(plant, th)?,
+            let (input, traj) = match last.take() {
+                Some((t, input, traj)) if t == th => (input, traj),
+                _ => residual_run(plant, th)?,
             };
             let (costate_rows, tags) = extra_conditions(plant, d, &traj, &residual)?;
-            let r = equations(&traj, &costate_rows);
+            let mut r = DVector::zeros(n + 1);
+            r.rows_mut(0, dim).copy_from(&(&traj.final_state - &target));
+            r.rows_mut(dim, extra).copy_from(&costate_rows);
             let j = if jac {
                 let fd = forward_jacobian_parallel(
                     &|p: &[f64]| {
@@ -180,10 +170,9 @@ pub(crate) fn newton_augmented(plant: &Plant, d: f64, theta0: Vec<f64>, residual
             } else {
                 None
             };
-            runs.keep(th, input, traj);
+            last = Some((th.to_vec(), input, traj));
             Some((r, j))
         },
-        Some(&spare),
         theta0,
         tol,
         MAX_NEWTON_ITERATIONS,
@@ -445,7 +434,7 @@ impl Compass {
                     trials.len(),
                     &mut |i, cancelled| attempt(&mut |th: &[f64], jac| if cancelled() { None } else { eval(th, jac) }, &trials[i], tol, now),
                     &mut |i, cancelled| attempt(&mut |th: &[f64], jac| if cancelled() { None } else { spare(th, jac) }, &trials[i], tol, now),
-                    &|_, (found, _)| found.is_some(),
+                    &|(found, _)| found.is_some(),
                 ),
                 _ => Vec::new(),
             };

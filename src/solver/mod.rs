@@ -26,8 +26,6 @@
 mod candidates;
 mod insertion;
 
-use std::sync::Mutex;
-
 use nalgebra::DMatrix;
 
 use crate::certificate::{certify, wrong_signs};
@@ -35,7 +33,7 @@ use crate::error::SolveError;
 use crate::filter::net_input;
 use crate::frictionless::{frictionless_optimum, has_closed_form, polish};
 use crate::model::{validate_displacement, System};
-use crate::newton::{newton_shared, NewtonOutcome};
+use crate::newton::{newton, NewtonOutcome};
 use crate::sensitivity::final_state_jacobian;
 use crate::profile::admissible;
 use crate::series::{check_samples, sample_trajectory};
@@ -186,70 +184,29 @@ pub(crate) fn newton_friction_plain(plant: &Plant, d: f64, theta0: Vec<f64>, jac
 
 /// [`newton_friction`] with the slide-through window `window(theta)`; also returns the
 /// residual run at the final `theta`.
-fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>, window: impl Fn(&[f64]) -> f64 + Copy + Sync) -> (NewtonOutcome, Option<Trajectory>) {
+fn newton_windowed(plant: &Plant, d: f64, theta0: Vec<f64>, jacobian0: Option<DMatrix<f64>>, window: impl Fn(&[f64]) -> f64 + Copy) -> (NewtonOutcome, Option<Trajectory>) {
     let target = plant.system().target(d);
     let tol = RESIDUAL_TOLERANCE * d.max(1.0);
-    let runs = Runs::new();
-    let spare = |th: &[f64]| {
-        let (input, traj) = residual_run_windowed(plant, th, window)?;
-        let r = &traj.final_state - &target;
-        runs.keep(th, input, traj);
-        Some(r)
-    };
-    let out = newton_shared(
+    let mut last: Option<(Vec<f64>, Input, Trajectory)> = None;
+    let out = newton(
         |th, jac| {
-            let (input, traj) = match runs.take(th) {
-                Some(run) => run,
-                None => residual_run_windowed(plant, th, window)?,
+            let (input, traj) = match last.take() {
+                Some((t, input, traj)) if t == th => (input, traj),
+                _ => residual_run_windowed(plant, th, window)?,
             };
             let r = &traj.final_state - &target;
             let j = if jac { Some(final_state_jacobian(plant, &input, &traj)) } else { None };
-            runs.keep(th, input, traj);
+            last = Some((th.to_vec(), input, traj));
             Some((r, j))
         },
-        Some(&spare),
         theta0,
         tol,
         MAX_NEWTON_ITERATIONS,
         false,
         jacobian0,
     );
-    let traj = runs.take(&out.theta).map(|(_, traj)| traj);
+    let traj = last.and_then(|(t, _, traj)| (t == out.theta).then_some(traj));
     (out, traj)
-}
-
-/// The last runs of a Newton solve's residual, kept for its Jacobian at the point the line
-/// search accepts and shared by its evaluators on both threads
-/// ([`crate::newton::newton_shared`]): whichever thread ran the accepted point, its run is
-/// not made again.
-pub(crate) struct Runs(Mutex<Vec<(Vec<f64>, Input, Trajectory)>>);
-
-impl Runs {
-    /// Runs kept (a line search's refused points, the accepted one, those under way on the
-    /// other thread when it was accepted).
-    const KEPT: usize = 8;
-
-    pub(crate) fn new() -> Self {
-        Self(Mutex::new(Vec::new()))
-    }
-
-    /// The run at `theta`, taken out, where one is kept.
-    pub(crate) fn take(&self, theta: &[f64]) -> Option<(Input, Trajectory)> {
-        let mut runs = self.0.lock().ok()?;
-        let k = runs.iter().position(|(t, _, _)| t == theta)?;
-        let (_, input, traj) = runs.remove(k);
-        Some((input, traj))
-    }
-
-    /// Keeps the run at `theta` (dropping the oldest beyond [`Self::KEPT`]).
-    pub(crate) fn keep(&self, theta: &[f64], input: Input, traj: Trajectory) {
-        if let Ok(mut runs) = self.0.lock() {
-            if runs.len() >= Self::KEPT {
-                runs.remove(0);
-            }
-            runs.push((theta.to_vec(), input, traj));
-        }
-    }
 }
 
 /// Time-optimal rest-to-rest solution for displacement `d`, optionally warm-started.
