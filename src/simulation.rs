@@ -865,9 +865,11 @@ mod tests {
                     let input = Input::bang_bang(1.0, &p[..n]);
                     let slide_after = p[n] * (1.0 - 1e-4);
                     let plain = run(&p);
-                    let again = plant.simulate_sliding_after_resuming(&input, p[n], slide_after, (&base_input, &base, theta[n] * (1.0 - 1e-4)));
+                    let base_slide_after = theta[n] * (1.0 - 1e-4);
+                    let again = plant.simulate_sliding_after_resuming(&input, p[n], slide_after, (&base_input, &base, base_slide_after));
                     assert_eq!(again, plain, "switch {k} of {theta:?}");
-                    if let Some(c) = Checkpoint::find(&input, p[n].min(slide_after), &base_input, &base) {
+                    // (the checkpoint that call resumed from)
+                    if let Some(c) = Checkpoint::find(&input, p[n].min(slide_after).min(base_slide_after), &base_input, &base) {
                         assert_eq!(c.t, theta[k - 1], "resumed from the switch before the perturbed one");
                         resumed += 1;
                         at_breakaway += usize::from(c.events.last().is_some_and(|e| e.kind == EventKind::Breakaway { by_switch: true }));
