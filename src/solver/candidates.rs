@@ -264,7 +264,7 @@ fn newton_start(plant: &Plant, d: f64, start: Vec<f64>, jacobian: Option<DMatrix
 /// What [`continuation`] did: the Newton iterations of its steps below the system's friction,
 /// its attempts at the system's friction in order (Newton's outcome and plain run; the last one
 /// converged, unless it gave up), and how it ended.
-pub(crate) struct Continuation {
+struct Continuation {
     iterations: usize,
     attempts: Vec<(NewtonOutcome, Option<Trajectory>)>,
     end: Result<(), SolveError>,

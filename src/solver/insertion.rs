@@ -193,11 +193,15 @@ const RESTORE_ITERATIONS: usize = 8;
 /// Equations that hold on a manifold of profiles: `R(theta)`, and its Jacobian when asked (the
 /// evaluation of [`crate::newton::newton`]): the final state minus the target for the plain
 /// problem ([`plain_constraints`]), with the flexible part of `dx/dk` for the robust one.
-pub(crate) type Constraints<'a> = &'a mut dyn FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)>;
+pub(crate) type Constraints<'a> = &'a mut dyn FnMut(&[f64], bool) -> Evaluation;
+
+/// What a [`Constraints`] evaluation gives: `R(theta)` and, when asked, its Jacobian; `None`
+/// where `theta` cannot be evaluated.
+pub(crate) type Evaluation = Option<(DVector<f64>, Option<DMatrix<f64>>)>;
 
 /// A second evaluator of the same [`Constraints`], for the helper thread
 /// ([`crate::parallel::share`]).
-pub(crate) type SpareConstraints<'a> = &'a mut (dyn FnMut(&[f64], bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> + Send);
+pub(crate) type SpareConstraints<'a> = &'a mut (dyn FnMut(&[f64], bool) -> Evaluation + Send);
 
 /// The plain problem's [`Constraints`]: final state minus target, exact Jacobian
 /// ([`final_state_jacobian`]); the run of the last evaluation is kept, so that its Jacobian
